@@ -1,0 +1,1 @@
+"""Shipped proofs: one declarative module per paper theorem (see lyapcert.registry)."""

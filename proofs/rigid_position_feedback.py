@@ -1,0 +1,208 @@
+"""Paper 003 (Battilotti–Lanari–Ortega), Sec. 4.1 with Theorem 2: set-point control
+of a rigid robot from joint positions only, by passivity plus output injection.
+
+Spec: shared/spec/passivity-output-injection.md §4 and obligations R1–R14.
+This module only declares: model, controller, Lyapunov function, obligations.
+"""
+
+from functools import lru_cache
+from types import SimpleNamespace
+
+import numpy as np
+import sympy
+
+from lyapcert.checks import (
+    all_of, eigenvalue_exceeds_constant, identity, implication, logic, matrix_bound_at_vertices,
+    negative_at_witness, vertex_lambda_min, vertex_spectral_norm,
+)
+from lyapcert.confirmation import RunSpec, SimulationPlan, simulation_claim
+from lyapcert.gainfile import Choice, Matrix, Scalar, Schema, Vector
+from lyapcert.mechanics import PLANAR_TWO_LINK_PLANTS, planar_two_link
+from lyapcert.obligation import Kind, Obligation, Proof
+from lyapcert.output_injection_setpoint import (
+    configuration_box, gravity_bound_radius, potential_search_radius, setpoint_objects,
+)
+from lyapcert.potential import potential_positive, unique_critical_point
+from lyapcert.results import Verdict
+from lyapcert.setpoint_synthesis import RIGID_SYNTHESIS
+
+PROOF_ID = "rigid-position-feedback"
+
+SCHEMA = Schema(
+    {
+        "model": {
+            "plant": Choice("parameter set of the two-link arm", ("nominal", "true"), default="nominal"),
+            **{p: Scalar(f"override of {p} (exact)", sign="positive", required=False) for p in ("m1", "m2", "l1", "l2", "g")},
+        },
+        "target": {"qd": Vector("desired configuration qd [rad], e.g. [\"pi/2\", 0]", 2)},
+        "gains": {
+            "Kp": Matrix("proportional gain Kp, symmetric positive definite (2x2, or 2 diagonal entries)", 2),
+            "lambda": Scalar("output-injection constant λ > 0 of (3.16)", sign="positive"),
+            "k": Scalar("filter gain k > 0 of σ̇ = k(y − σ)", sign="positive"),
+        },
+        "constants": {"epsilon": Scalar("named margin ε of R5: Kp + ∂τg/∂q ⪰ εI", sign="positive", default="1/100")},
+        "simulation": {
+            "q0": Vector("initial configuration q(0), at rest", 2, default=[0, 0]),
+            "sigma0": Choice("σ(0): 'output' = y(0), 'zero' = 0", ("output", "zero"), default="output"),
+            "t_final": Scalar("horizon [s] (default: from the slowest linearised mode, at least 40 s)",
+                              sign="positive", required=False),
+        },
+    },
+    obligation_ids=tuple(f"R{i}" for i in range(1, 15)),
+)
+
+MODEL = planar_two_link()
+Q = MODEL.q
+FEATURES = (sympy.sin(Q[0]), sympy.sin(Q[0] + Q[1]))  # ∂τg/∂q is affine in these
+INERTIA_FEATURES = (sympy.cos(Q[1]),)  # D is affine in this
+
+
+def build(gains, tolerances):
+    parameters = dict(PLANAR_TWO_LINK_PLANTS[gains["model.plant"]])
+    parameters.update({p: gains[f"model.{p}"] for p in ("m1", "m2", "l1", "l2", "g") if gains[f"model.{p}"] is not None})
+    return setpoint_objects(MODEL, parameters, gains["target.qd"], gains["gains.Kp"], gains["gains.lambda"],
+                            gains["gains.k"]) | {"symbolic": symbolic_instance()}
+
+
+@lru_cache(maxsize=1)
+def symbolic_instance():
+    """Every parameter symbolic: masses, lengths, g, qd, diagonal Kp, λ, k (for R1, R2, R8–R11)."""
+    qd = sympy.Matrix(sympy.symbols("qd1 qd2", real=True))
+    kp = sympy.symbols("kp1 kp2", positive=True)
+    lam, k = sympy.symbols("lambda k", positive=True)
+    return SimpleNamespace(**setpoint_objects(MODEL, {}, qd, sympy.diag(*kp), lam, k))
+
+
+def _plan(ctx):
+    setpoint, injection = ctx.setpoint, ctx.injection
+    loop, V = injection.closed_loop, injection.lyapunov
+    qd = np.array([float(v) for v in setpoint.qd])
+    n = len(qd)
+    target = np.zeros(3 * n)
+
+    def start(x1):
+        sigma = x1 if ctx.gains["simulation.sigma0"] == "output" else np.zeros(n)
+        return np.concatenate([x1, np.zeros(n), sigma])
+
+    q0 = np.array([float(v) for v in ctx.gains["simulation.q0"]])
+    t_final = ctx.gains["simulation.t_final"]
+    t_final = float(t_final) if t_final is not None else None
+    runs = [RunSpec(f"q(0) = {q0.round(4).tolist()}", loop, start(q0 - qd), target, V, t_final),
+            RunSpec("within 1e-3 of the target", loop, start(np.full(n, 1e-3)), target, V, t_final)]
+    equilibria = []
+    r13 = ctx.results.get("R13")
+    if r13 is not None and r13.verdict is Verdict.REFUTED:
+        for e in r13.witness["equilibria"]:
+            equilibria.append((f"q* = {np.round(e['q'], 6).tolist()}", loop, np.array(e["state"]), V))
+    return SimulationPlan(
+        runs, [f"q{i + 1} − qd{i + 1}" for i in range(n)], lambda tr: tr.x[:, :n],
+        "rigid arm, position feedback (3.16)", "V^σ(t)", equilibria,
+        assumptions={"targets/ICs": "spec §8: start at rest", "sigma0": ctx.gains["simulation.sigma0"],
+                     "integrator": "Radau, rtol/atol from tolerances (spec: 1e-9, 1e-11)"},
+    )
+
+
+sym = lambda ctx: ctx.symbolic  # noqa: E731 - getters keep the declarations below on one line each
+
+
+def _x2_row(s):
+    return s.setpoint.x2.T
+
+
+OBLIGATIONS = (
+    Obligation("R1", "Sec. 4.1, skew-symmetry of Ḋ − 2C",
+               "Ḋ − 2C is skew-symmetric and C(q, q̇)q̇ is the Euler–Lagrange Coriolis vector (symbolic masses, lengths)",
+               "(Ḋ − 2C) + (Ḋ − 2C)ᵀ ≡ 0;  C q̇ ≡ d/dt ∂T/∂q̇ − ∂T/∂q − D q̈", Kind.HYPOTHESIS, "EXACT",
+               identity(lambda ctx: {
+                   "skew": (lambda S: S + S.T)(MODEL.D_dot - 2 * MODEL.C),
+                   "euler-lagrange": MODEL.C * sympy.Matrix(MODEL.qdot) - MODEL.euler_lagrange_velocity_terms(),
+               }, "Ḋ − 2C skew and Cq̇ Euler–Lagrange")),
+    Obligation("R2", "(4.1)", "the error model (4.1) with u = τ − τg(qd), derived from the physical model, equals f + g u",
+               "ẋ = f(x) + g(x)u with f = (x2, −D⁻¹[Cx2 + τg(x1+qd) − τg(qd)]), g = (0, D⁻¹)", Kind.PROOF_STEP, "EXACT",
+               identity(lambda ctx: sym(ctx).setpoint.plant.rhs(sym(ctx).setpoint.u) - sym(ctx).setpoint.printed_plant(),
+                        "derived error model = printed (4.1)")),
+    Obligation("R3", "Sec. 4.1, γ of ‖τg(q1) − τg(q2)‖ ≤ γ‖q1 − q2‖", "the model constant γ = sup_q ‖∂τg/∂q(q)‖₂",
+               "γ = sup_q ‖∂τg/∂q‖₂", Kind.MODEL_CONSTANT, "ENCL",
+               vertex_spectral_norm(lambda ctx: ctx.model.gravity_jacobian, lambda ctx: Q, lambda ctx: FEATURES,
+                                    lambda ctx: configuration_box(Q))),
+    Obligation("R4", "Sec. 4.1, λmin(Kp) > γ", "the paper's sufficient condition λmin(Kp) > γ", "λmin(Kp) − γ > 0",
+               Kind.HYPOTHESIS, "EXACT", eigenvalue_exceeds_constant(lambda ctx: ctx.setpoint.Kp, "R3", "λmin(Kp) > γ"),
+               depends_on=("R3",)),
+    Obligation("R5", "Sec. 4.1, ∇²U ≻ 0 (the property λmin(Kp) > γ is meant to ensure)",
+               "Kp + ∂τg/∂q(q) ⪰ εI for every configuration q", "∀q: Kp + ∂τg/∂q(q) − εI ⪰ 0", Kind.HYPOTHESIS,
+               "LMI (vertices) + REGION",
+               matrix_bound_at_vertices(lambda ctx: ctx.setpoint.Kp + ctx.model.gravity_jacobian, lambda ctx: Q,
+                                        lambda ctx: FEATURES, lambda ctx: configuration_box(Q),
+                                        lambda ctx: ctx.gains["constants.epsilon"], "Kp + ∂τg/∂q ⪰ εI")),
+    Obligation("R6", "Sec. 4.1, λmin(Kp) > γ ⇒ ∇²U ≻ 0", "R4 implies R5 (Weyl; ∂τg/∂q symmetric)",
+               "λmin(Kp + A) ≥ λmin(Kp) − ‖A‖₂ ≥ λmin(Kp) − γ", Kind.PROOF_STEP, "LOGIC",
+               implication(("R4",), "R5", "Weyl's inequality for symmetric Kp and ∂τg/∂q",
+                           identity(lambda ctx: ctx.model.gravity_jacobian - ctx.model.gravity_jacobian.T,
+                                    "∂τg/∂q symmetric")),
+               depends_on=("R4", "R5")),
+    Obligation("R7", "Thm 2 (H1), V_SF positive definite and proper",
+               "V_SF is positive definite with its unique global minimum at 0 and proper (from R5 and D ⪰ d·I, d > 0)",
+               "V_SF ≥ ½ d‖x2‖² + (ε/2)‖x1‖²", Kind.HYPOTHESIS, "LOGIC, REGION",
+               all_of(vertex_lambda_min(lambda ctx: ctx.model.D, lambda ctx: Q, lambda ctx: INERTIA_FEATURES,
+                                        "D(q) ⪰ d·I with d > 0"),
+                      potential_positive(lambda ctx: ctx.setpoint.potential, lambda ctx: ctx.setpoint.x1,
+                                         potential_search_radius, "R5")),
+               depends_on=("R5",)),
+    Obligation("R8", "Sec. 4.1, V̇_SF = x2ᵀ(Kp x1 + u)", "passivity identity along (4.1), symbolic parameters, diagonal Kp",
+               "V̇_SF − x2ᵀ(Kp x1 + u) ≡ 0", Kind.PROOF_STEP, "EXACT",
+               identity(lambda ctx: sym(ctx).injection.storage_rate(sym(ctx).setpoint.u)
+                        - (_x2_row(sym(ctx)) * (sym(ctx).setpoint.Kp * sym(ctx).setpoint.x1 + sym(ctx).setpoint.u))[0, 0],
+                        "V̇_SF = x2ᵀ(Kp x1 + u)")),
+    Obligation("R9", "Sec. 4.1 / Thm 2 (H1), L_gV_SF = ẏᵀ", "L_gV_SF = x2ᵀ = ẏᵀ, and ẏ does not depend on u",
+               "L_gV_SF − x2ᵀ ≡ 0; ∂ẏ/∂u ≡ 0", Kind.HYPOTHESIS, "EXACT",
+               identity(lambda ctx: {
+                   "L_gV_SF = x2ᵀ": sym(ctx).injection.lgv() - _x2_row(sym(ctx)),
+                   "∂ẏ/∂u = 0": sym(ctx).injection.output_rate(sym(ctx).setpoint.u).jacobian(list(sym(ctx).setpoint.u)),
+               }, "L_gV_SF = ẏᵀ")),
+    Obligation("R10", "Sec. 4.1, u_SF = −Kp x1 gives α_SF = 0", "along u = u_SF(y) = −Kp x1, V̇_SF ≡ 0",
+               "V̇_SF|_{u = −Kp x1} ≡ 0", Kind.HYPOTHESIS, "EXACT",
+               identity(lambda ctx: sym(ctx).injection.storage_rate(sym(ctx).setpoint.u_sf), "α_SF = 0")),
+    Obligation("R11", "Thm 2 proof (T2.2), V̇^σ = −k‖y − σ‖²",
+               "along the closed loop (3.16), V̇^σ = −k‖x1 − σ‖² (symbolic parameters, and the gain-set instance)",
+               "V̇^σ + k‖x1 − σ‖² ≡ 0", Kind.PROOF_STEP, "EXACT",
+               identity(lambda ctx: {
+                   name: inj.closed_loop.derivative(inj.lyapunov) + inj.k * (inj.innovation.T * inj.innovation)[0, 0]
+                   for name, inj in (("symbolic", sym(ctx).injection), ("instance", ctx.injection))
+               }, "V̇^σ = −k‖y − σ‖²")),
+    Obligation("R12", "Thm 2 proof (T2.1)", "λ > 0, k > 0 and V^σ = λV_SF + ½‖y − σ‖² positive definite and proper in (x, σ)",
+               "V^σ ≻ 0, V^σ → ∞", Kind.PROOF_STEP, "LOGIC",
+               logic(("R7",), "V^σ = λV_SF + ½‖y − σ‖² with λ > 0 is positive definite and proper when V_SF is",
+                     lambda ctx: (Verdict.PROVED if ctx.injection.lam > 0 and ctx.injection.k > 0 else Verdict.REFUTED,
+                                  {"lambda": ctx.injection.lam, "k": ctx.injection.k}),
+                     refute_with=negative_at_witness(
+                         lambda ctx: ctx.injection.lyapunov, lambda ctx: ctx.injection.closed_loop.states,
+                         lambda ctx, w: (w["x"] + [0.0] * len(w["x"]) + w["x"]) if "x" in w else None,
+                         "R7", "V^σ positive definite")),
+               depends_on=("R7",)),
+    Obligation("R13", "Thm 2 proof (T2.3) and (H2), LaSalle",
+               "the largest invariant set in {V̇^σ = 0} is the origin: ∇U(x1) = 0 only at x1 = 0",
+               "Kp x1 + τg(x1 + qd) − τg(qd) = 0 ⇒ x1 = 0", Kind.PROOF_STEP, "REGION",
+               unique_critical_point(lambda ctx: ctx.setpoint.potential_gradient, lambda ctx: ctx.setpoint.x1,
+                                     gravity_bound_radius, "R5",
+                                     lambda ctx, x1: ctx.describe_equilibrium(x1)),
+               depends_on=("R5",)),
+    Obligation("R14", "Thm 2 conclusion: (x, σ) = 0 GAS", "in simulation from the spec's initial conditions the loop "
+               "converges with V^σ non-increasing; every R13 equilibrium is confirmed", "x(t), σ(t) → 0; V̇^σ ≤ 0",
+               Kind.SIMULATION_CLAIM, "SIM", simulation_claim(_plan, "GAS of (3.16)"), depends_on=("R13",),
+               required=Verdict.HOLDS_NUMERICALLY),
+)
+
+PROOF = Proof(
+    id=PROOF_ID,
+    title="Rigid robot, joint-position feedback: passivity + output injection (Theorem 2)",
+    paper="Battilotti, Lanari, Ortega, On the role of passivity and output injection in the output feedback "
+          "stabilisation problem: application to robot control, Sec. 4.1 and Theorem 2",
+    spec="shared/spec/passivity-output-injection.md §4, §7 (R1–R14)",
+    schema=SCHEMA,
+    build=build,
+    obligations=OBLIGATIONS,
+    synthesis=RIGID_SYNTHESIS,
+    simulation=_plan,
+    simulation_needs=("R13",),
+    conclusion="for every λ > 0 and k > 0 the point (x, σ) = 0 is globally asymptotically stable",
+)

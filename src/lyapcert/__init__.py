@@ -1,0 +1,32 @@
+"""lyapcert: machine-checked Lyapunov proof obligations for robot controllers.
+
+A proof is a list of named obligations (paper equation labels, kinds, methods)
+checked against a gain set; every check returns a :class:`Result` carrying a
+:class:`Verdict` (proved / holds-numerically / refuted / inconclusive) and its
+evidence (margins, exact certificates, witnesses, solver status, timing).
+"""
+
+__version__ = "0.1.0"
+
+from .errors import (  # noqa: E402
+    GainFileError, InputError, IntegrationError, InternalInconsistency, LyapcertError, ModelError, RecheckError,
+    SolverError,
+)
+from .results import Result, Verdict  # noqa: E402
+from .tolerances import DEFAULT_TOLERANCES, Tolerances  # noqa: E402
+
+__all__ = [
+    "__version__",
+    "Verdict",
+    "Result",
+    "Tolerances",
+    "DEFAULT_TOLERANCES",
+    "LyapcertError",
+    "InputError",
+    "GainFileError",
+    "ModelError",
+    "SolverError",
+    "IntegrationError",
+    "RecheckError",
+    "InternalInconsistency",
+]

@@ -1,0 +1,300 @@
+"""The ``lyapcert`` command line. Run ``lyapcert COMMAND --help`` for each command."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import time
+from pathlib import Path
+
+from .errors import InputError, IntegrationError, LyapcertError, RecheckError
+
+EXIT_OK, EXIT_REFUTED, EXIT_USAGE, EXIT_INCONCLUSIVE = 0, 1, 2, 3
+
+
+def _progress(enabled: bool):
+    if not enabled or not sys.stderr.isatty():
+        return None
+    started = time.perf_counter()
+
+    def say(message: str):
+        sys.stderr.write(f"\r\033[K[{time.perf_counter() - started:6.1f} s] {message[:100]}")
+        sys.stderr.flush()
+
+    return say
+
+
+def _clear_progress(say):
+    if say is not None:
+        sys.stderr.write("\r\033[K")
+        sys.stderr.flush()
+
+
+def _load(proof_id: str, gains_path: str):
+    from .gainfile import load_gain_file
+    from .registry import get_proof
+
+    proof = get_proof(proof_id)
+    return proof, load_gain_file(gains_path, proof.schema, proof.id)
+
+
+def cmd_list(args) -> int:
+    from .registry import all_proofs, shipped_gain_files
+
+    for proof in all_proofs().values():
+        files = shipped_gain_files(proof.id)
+        print(f"{proof.id}: {proof.title}")
+        print(f"    {len(proof.obligations)} obligations ({', '.join(o.id for o in proof.obligations)})")
+        print(f"    gain sets: {', '.join(f.name for f in files) or 'none'}")
+        if proof.synthesis:
+            print(f"    synthesis objectives: {', '.join(proof.synthesis.objectives)}")
+    return EXIT_OK
+
+
+def cmd_show(args) -> int:
+    from .registry import get_proof
+
+    proof = get_proof(args.proof)
+    print(f"{proof.id} — {proof.title}\npaper: {proof.paper}\nspec: {proof.spec}\nconclusion: {proof.conclusion}\n")
+    for o in proof.obligations:
+        deps = f"  (needs {', '.join(o.depends_on)})" if o.depends_on else ""
+        print(f"{o.id:<5} [{o.kind.value}; {o.method}; requires {o.required.value}] {o.label}{deps}")
+        print(f"      {o.statement}\n      {o.math}")
+    print("\nGain file fields:\n" + proof.schema.describe())
+    if proof.synthesis:
+        print("\nSynthesis objectives:")
+        for name, text in proof.synthesis.objectives.items():
+            print(f"  {name}: {text}")
+        print("Synthesis options (--option NAME=VALUE):")
+        for name, (text, default) in proof.synthesis.options.items():
+            print(f"  {name}: {text} (default {default})")
+    return EXIT_OK
+
+
+def cmd_verify(args) -> int:
+    from .report import format_report, write_json
+    from .runner import exit_status, verify
+
+    proof, gains = _load(args.proof, args.gains)
+    only = set(args.only.split(",")) if args.only else None
+    if only:
+        unknown = only - {o.id for o in proof.obligations}
+        if unknown:
+            raise InputError(f"--only: unknown obligation(s) {', '.join(sorted(unknown))} of {proof.id}")
+    say = _progress(not args.quiet)
+    report = verify(proof, gains, progress=say, only=only)
+    _clear_progress(say)
+    status = exit_status(report)
+    print(format_report(report, exit_code=status))
+    if args.json:
+        write_json(report, args.json)
+        print(f"result written to {args.json}")
+    if args.print_expected:
+        print("\n[expected]")
+        for obligation_id, result in report.results.items():
+            print(f'{obligation_id} = "{result.verdict.value}"')
+    return status
+
+
+def cmd_simulate(args) -> int:
+    from .confirmation import run_plan
+    from .plotting import plot_runs
+    from .runner import build_context, run_obligations
+
+    proof, gains = _load(args.proof, args.gains)
+    if proof.simulation is None:
+        raise InputError(f"proof '{proof.id}' declares no simulation")
+    if args.plot and Path(args.plot).suffix.lower() != ".png":
+        raise InputError(f"--plot: expected a file name ending in .png, found {args.plot}")
+    say = _progress(True)
+    ctx = build_context(proof, gains, progress=say)
+    run_obligations(ctx, set(proof.simulation_needs))
+    plan = proof.simulation(ctx)
+    if say:
+        say("integrating")
+    outcome = run_plan(plan, ctx.tolerances)
+    _clear_progress(say)
+    print(f"{proof.id}: {plan.title} — gain set {gains.name}")
+    for key, value in plan.assumptions.items():
+        print(f"  assumption: {key}: {value}")
+    print(f"\n{'run':<34} {'horizon':>8} {'final error':>12} {'converged':>10} {'V non-incr.':>12} {'slowest Re s':>13}")
+    for run in outcome["runs"]:
+        slow = max(e.real for e in run["linearisation_at_target"])
+        print(f"{run['label'][:34]:<34} {run['horizon']:8.1f} {run['final_error']:12.3e} {str(run['converged']):>10} "
+              f"{str(run['monotonicity']['non_increasing']):>12} {slow:13.4g}")
+    if outcome["equilibria"]:
+        print(f"\n{'spurious equilibrium':<34} {'drift (5 s)':>12} {'stays':>6} {'stable':>7}  linearisation")
+        for e in outcome["equilibria"]:
+            eig = ", ".join(f"{z.real:.3g}{z.imag:+.3g}j" for z in e["linearisation"])
+            print(f"{e['label'][:34]:<34} {e['drift_over_horizon']:12.2e} {str(e['stays']):>6} {str(e['stable']):>7}  {eig}")
+    if args.plot:
+        path = plot_runs(outcome["trajectories"], args.plot, title=f"{proof.id} — {gains.name}",
+                         error_labels=plan.error_labels, error_of=plan.error_of, V_label=plan.V_label)
+        print(f"\nplot written to {path}")
+    if args.json:
+        from .confirmation import _jsonable_runs
+
+        Path(args.json).write_text(json.dumps(_jsonable_runs(outcome), indent=2) + "\n", encoding="utf-8")
+        print(f"runs written to {args.json}")
+    ok = all(r["converged"] and r["monotonicity"]["non_increasing"] for r in outcome["runs"])
+    return EXIT_OK if ok and not any(e["stays"] for e in outcome["equilibria"]) else EXIT_REFUTED
+
+
+def _parse_options(items):
+    options = {}
+    for item in items or []:
+        name, sep, value = item.partition("=")
+        if not sep or not name:
+            raise InputError(f"--option: expected NAME=VALUE, found {item!r}")
+        options[name] = value
+    return options
+
+
+def cmd_synthesize(args) -> int:
+    import tomllib
+
+    from .registry import get_proof
+    from .report import format_report
+    from .synthesis import synthesize
+
+    proof = get_proof(args.proof)
+    base = None
+    if args.base:
+        try:
+            base = tomllib.loads(Path(args.base).read_text(encoding="utf-8"))
+        except FileNotFoundError:
+            raise InputError(f"--base: {args.base}: no such file") from None
+        except tomllib.TOMLDecodeError as exc:
+            raise InputError(f"--base: {args.base}: not valid TOML ({exc})") from None
+    out = Path(args.out) if args.out else None
+    say = _progress(True)
+    report, document, evidence = synthesize(proof, base, args.objective, _parse_options(args.option), out,
+                                            force=args.force, progress=say)
+    _clear_progress(say)
+    print(format_report(report, exit_code=0))
+    print(f"\nsynthesized: {document['description']}")
+    print(f"gains: {document['gains']}")
+    print(f"written to {out}" if out else "(no --out given: nothing written)")
+    return EXIT_OK
+
+
+def cmd_check(args) -> int:
+    from .gainfile import load_gain_file
+    from .registry import all_proofs, shipped_gain_files
+    from .report import format_check_table, junit_xml, write_json
+    from .runner import verify
+
+    proofs = all_proofs()
+    if args.proof:
+        if args.proof not in proofs:
+            raise InputError(f"--proof: unknown proof '{args.proof}'; known: {', '.join(proofs)}")
+        proofs = {args.proof: proofs[args.proof]}
+    rows, cases, failures, sets = [], [], 0, 0
+    say = _progress(True)
+    for proof in proofs.values():
+        for path in shipped_gain_files(proof.id):
+            gains = load_gain_file(path, proof.schema, proof.id)
+            sets += 1
+            report = verify(proof, gains, progress=say)
+            mismatches = {m[0]: m for m in report.expectation_mismatches()}
+            for obligation in proof.obligations:
+                result = report.results[obligation.id]
+                expected = gains.expected.get(obligation.id)
+                expected_text = expected.value if expected else f">= {obligation.required.value}"
+                ok = obligation.id not in mismatches
+                failures += not ok
+                rows.append((proof.id, gains.name, obligation.id, expected_text, result.verdict.value, result.margin, ok))
+                cases.append((f"{proof.id}.{gains.name}", obligation.id, ok,
+                              f"expected {expected_text}, got {result.verdict.value}: {result.message}", result.seconds))
+            if args.json:
+                write_json(report, Path(args.json) / f"{proof.id}.{gains.name}.json")
+    _clear_progress(say)
+    print(format_check_table(rows))
+    print(f"\n{sets} gain set(s), {len(rows)} obligation checks, {failures} not as expected")
+    if args.junit:
+        Path(args.junit).parent.mkdir(parents=True, exist_ok=True)
+        Path(args.junit).write_text(junit_xml(cases), encoding="utf-8")
+        print(f"JUnit report written to {args.junit}")
+    if sets == 0:
+        print("no shipped gain sets found: nothing was checked", file=sys.stderr)
+        return EXIT_REFUTED
+    return EXIT_OK if failures == 0 else EXIT_REFUTED
+
+
+def cmd_recheck(args) -> int:
+    from .recheck import recheck_file
+
+    outcome = recheck_file(args.result)
+    for obligation_id, label, reason in outcome.failures:
+        print(f"FAILED {obligation_id} {label}: {reason}")
+    print(f"{args.result}: digest {'ok' if outcome.digest_ok else 'MISMATCH'}, {outcome.checked} exact certificate(s) "
+          f"re-checked, {len(outcome.failures)} failure(s)")
+    return EXIT_OK if outcome.ok else EXIT_REFUTED
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog="lyapcert",
+        description="Machine-checked Lyapunov stability proofs for robot controllers. Exit status: 0 every "
+                    "obligation at its required strength, 1 refuted (or check/recheck failed), 2 usage or input "
+                    "error, 3 inconclusive.",
+    )
+    sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
+    p = sub.add_parser("list", help="list the shipped proofs and gain sets")
+    p.set_defaults(run=cmd_list)
+    p = sub.add_parser("show", help="show a proof's obligations, gain-file fields and synthesis objectives")
+    p.add_argument("proof", help="proof id, e.g. rigid-position-feedback")
+    p.set_defaults(run=cmd_show)
+    p = sub.add_parser("verify", help="check every obligation of a proof against a gain set")
+    p.add_argument("proof", help="proof id (see 'lyapcert list')")
+    p.add_argument("--gains", required=True, metavar="FILE", help="gain file (TOML)")
+    p.add_argument("--json", metavar="OUT", help="write the full result (evidence, certificates) as JSON")
+    p.add_argument("--only", metavar="IDS", help="comma-separated obligation ids (their dependencies run too)")
+    p.add_argument("--quiet", action="store_true", help="no progress display")
+    p.add_argument("--print-expected", action="store_true",
+                   help="print the verdicts as an [expected] table to record in the gain file")
+    p.set_defaults(run=cmd_verify)
+    p = sub.add_parser("simulate", help="simulate the proof's closed loop (same symbolic model as the proof)")
+    p.add_argument("proof")
+    p.add_argument("--gains", required=True, metavar="FILE")
+    p.add_argument("--plot", metavar="OUT.png", help="save a plot of the errors and V(t)")
+    p.add_argument("--json", metavar="OUT", help="write the run summary as JSON")
+    p.set_defaults(run=cmd_simulate)
+    p = sub.add_parser("synthesize", help="search gains meeting every obligation; re-verified before writing")
+    p.add_argument("proof")
+    p.add_argument("--objective", help="objective (see 'lyapcert show PROOF')")
+    p.add_argument("--base", metavar="FILE", help="gain file supplying model, target and simulation settings")
+    p.add_argument("--option", action="append", metavar="NAME=VALUE", help="synthesis option (repeatable)")
+    p.add_argument("--out", metavar="FILE", help="where to write the synthesized gain file")
+    p.add_argument("--force", action="store_true", help="overwrite --out if it exists")
+    p.set_defaults(run=cmd_synthesize)
+    p = sub.add_parser("check", help="verify every shipped gain set of every proof against its expected verdicts")
+    p.add_argument("--proof", help="only this proof")
+    p.add_argument("--junit", metavar="FILE", help="write a JUnit XML report")
+    p.add_argument("--json", metavar="DIR", help="write each result as DIR/<proof>.<gain set>.json")
+    p.set_defaults(run=cmd_check)
+    p = sub.add_parser("recheck", help="re-verify the exact parts of a saved result without any solver")
+    p.add_argument("result", metavar="RESULT.json")
+    p.set_defaults(run=cmd_recheck)
+    return parser
+
+
+def main(argv=None) -> int:
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    try:
+        return args.run(args)
+    except RecheckError as exc:
+        print(f"lyapcert: recheck failed: {exc}", file=sys.stderr)
+        return EXIT_REFUTED
+    except (InputError, IntegrationError, LyapcertError) as exc:
+        print(f"lyapcert: error: {exc}", file=sys.stderr)
+        return EXIT_USAGE if isinstance(exc, InputError) else EXIT_REFUTED
+    except KeyboardInterrupt:
+        print("lyapcert: interrupted", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":
+    sys.exit(main())

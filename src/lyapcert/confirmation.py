@@ -1,0 +1,130 @@
+"""Simulation confirmation of a closed loop: runs from declared initial states,
+convergence and monotonicity of V checked, linearisations reported, and
+spurious equilibria found by a proof step confirmed by simulation.
+
+Simulation is sample evidence: it can refute or hold numerically, never prove.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .dynamics import ClosedLoop
+from .errors import IntegrationError
+from .results import Result, Verdict
+from .simulate import Trajectory, horizon_from_linearisation, monotonicity, simulate
+
+__all__ = ["RunSpec", "SimulationPlan", "run_plan", "simulation_claim"]
+
+
+@dataclass
+class RunSpec:
+    label: str
+    loop: ClosedLoop
+    x0: np.ndarray
+    target: np.ndarray
+    V: object  # sympy expression in loop.states
+    t_final: float | None = None  # None: from the linearisation at the target
+
+
+@dataclass
+class SimulationPlan:
+    runs: list
+    error_labels: list
+    error_of: object  # Trajectory -> array (len(t), k)
+    title: str
+    V_label: str = "V(t)"
+    equilibria: list = field(default_factory=list)  # (label, loop, state, V) to confirm
+    assumptions: dict = field(default_factory=dict)  # echoed in every report
+
+
+def _eigenvalues(loop, point):
+    return np.linalg.eigvals(loop.linearisation(point))
+
+
+def run_plan(plan: SimulationPlan, tolerances) -> dict:
+    outcome = {"runs": [], "equilibria": [], "trajectories": [], "assumptions": plan.assumptions}
+    for spec in plan.runs:
+        eig = _eigenvalues(spec.loop, spec.target)
+        horizon = spec.t_final or horizon_from_linearisation(eig, tolerances)
+        trajectory = simulate(spec.loop, spec.x0, horizon, V=spec.V, tolerances=tolerances)
+        final_error = float(np.linalg.norm(trajectory.final_state() - spec.target))
+        mono = monotonicity(trajectory.V, tolerances)
+        outcome["runs"].append({
+            "label": spec.label, "x0": spec.x0.tolist(), "horizon": horizon, "method": trajectory.method,
+            "rtol": trajectory.rtol, "atol": trajectory.atol, "final_error": final_error,
+            "converged": final_error < tolerances.sim_converged_error, "V0": float(trajectory.V[0]),
+            "V_final": float(trajectory.V[-1]), "monotonicity": mono,
+            "linearisation_at_target": [complex(e) for e in eig], "seconds": trajectory.seconds,
+        })
+        outcome["trajectories"].append((spec.label, trajectory))
+    for label, loop, state, V in plan.equilibria:
+        state = np.asarray(state, dtype=float)
+        eig = _eigenvalues(loop, state)
+        residual = float(np.linalg.norm(loop.numeric_rhs()(0.0, state)))
+        horizon = 5.0
+        try:
+            trajectory = simulate(loop, state, horizon, V=V, tolerances=tolerances, samples=201)
+            drift = float(np.max(np.linalg.norm(trajectory.x - state, axis=1)))
+        except IntegrationError as exc:
+            drift, trajectory = float("inf"), None
+            outcome.setdefault("errors", []).append(str(exc))
+        outcome["equilibria"].append({
+            "label": label, "state": state.tolist(), "rhs_residual": residual, "drift_over_horizon": drift,
+            "horizon": horizon, "stays": drift < tolerances.sim_equilibrium_drift,
+            "linearisation": [complex(e) for e in eig],
+            "stable": bool(np.all(np.real(eig) < 0)),
+        })
+    return outcome
+
+
+def _jsonable_runs(outcome):
+    def fix(value):
+        if isinstance(value, complex):
+            return [value.real, value.imag]
+        if isinstance(value, list):
+            return [fix(v) for v in value]
+        if isinstance(value, dict):
+            return {k: fix(v) for k, v in value.items()}
+        return value
+
+    return {"runs": fix(outcome["runs"]), "equilibria": fix(outcome["equilibria"]),
+            "assumptions": outcome["assumptions"], "errors": outcome.get("errors", [])}
+
+
+def simulation_claim(get_plan, claim: str):
+    """GAS in simulation: every run converges with V non-increasing; every
+    spurious equilibrium supplied by the plan is confirmed (refutes GAS)."""
+
+    def check(ctx) -> Result:
+        plan = get_plan(ctx)
+        outcome = run_plan(plan, ctx.tolerances)
+        details = _jsonable_runs(outcome)
+        confirmed = [e for e in outcome["equilibria"] if e["stays"]]
+        if confirmed:
+            e = confirmed[0]
+            return Result(Verdict.REFUTED, "SIM (scipy Radau)",
+                          f"{claim}: refuted; the loop started at the spurious equilibrium {e['label']} stays there "
+                          f"(drift {e['drift_over_horizon']:.2e} over {e['horizon']} s)",
+                          witness={"initial_state": e["state"], "drift": e["drift_over_horizon"],
+                                   "linearisation": details["equilibria"][0]["linearisation"]},
+                          refutes_conclusion=True, details=details)
+        for run in outcome["runs"]:
+            if not run["monotonicity"]["non_increasing"]:
+                return Result(Verdict.REFUTED, "SIM", f"{claim}: V increases along run {run['label']}",
+                              margin=-run["monotonicity"]["max_increase"],
+                              witness={"initial_state": run["x0"], "max_increase": run["monotonicity"]["max_increase"]},
+                              refutes_conclusion=True, details=details)
+            if not run["converged"]:
+                return Result(Verdict.REFUTED, "SIM", f"{claim}: run {run['label']} does not converge "
+                              f"(final error {run['final_error']:.3g} after {run['horizon']:.3g} s)",
+                              witness={"initial_state": run["x0"], "final_error": run["final_error"]},
+                              refutes_conclusion=True, details=details)
+        worst = max(r["final_error"] for r in outcome["runs"])
+        return Result(Verdict.HOLDS_NUMERICALLY, "SIM (scipy Radau, rtol/atol from tolerances)",
+                      f"{claim}: {len(outcome['runs'])} run(s) converge (max final error {worst:.2e}), V non-increasing",
+                      margin=ctx.tolerances.sim_converged_error - worst, details=details)
+
+    return check

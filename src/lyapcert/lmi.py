@@ -1,0 +1,197 @@
+"""Linear matrix inequalities with exact rational certificates.
+
+An LMI is stored as exact affine data, F(x) = F0 + Σ xᵢ Fᵢ with rational Fᵢ,
+so the cvxpy problem and the exact re-check are built from the same source.
+Solving: cvxpy + Clarabel; only the status ``optimal`` counts. The solution is
+backed off from the boundary, rounded to rationals, and every inequality
+F(x) ⪰ margin·I is re-checked exactly by LDLᵀ over the rationals. A result
+that fails the exact re-check is at best ``holds-numerically``.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+from fractions import Fraction
+
+import numpy as np
+import sympy
+
+from .rational import fraction_text, positive_definite_certificate, to_fraction
+from .tolerances import DEFAULT_TOLERANCES, Tolerances
+
+__all__ = ["AffineMatrix", "LmiProblem", "LmiSolution", "solve_lmi"]
+
+
+@dataclass(frozen=True)
+class AffineMatrix:
+    """F(x) = constant + Σ coefficients[name]·x[name], symmetric rational matrices."""
+
+    label: str
+    constant: tuple  # tuple of tuples of Fraction
+    coefficients: dict  # variable name -> tuple of tuples of Fraction
+
+    @staticmethod
+    def from_sympy(label: str, matrix, variables) -> "AffineMatrix":
+        """Extract exact affine data from a sympy matrix affine in ``variables``.
+
+        Raises ValueError when the matrix is not symmetric, not affine in the
+        variables, or has non-rational coefficients (the premise of exactness).
+        """
+        matrix = sympy.Matrix(matrix)
+        if matrix != matrix.T and sympy.simplify(matrix - matrix.T) != sympy.zeros(*matrix.shape):
+            raise ValueError(f"LMI {label}: matrix is not symmetric")
+        zero = {v: 0 for v in variables}
+        coefficients = {}
+        for v in variables:
+            d = matrix.diff(v)
+            if d.free_symbols & set(variables):
+                raise ValueError(f"LMI {label}: not affine in {v}")
+            coefficients[str(v)] = _fraction_rows(d.subs(zero), label)
+        return AffineMatrix(label, _fraction_rows(matrix.subs(zero), label), coefficients)
+
+    @property
+    def size(self) -> int:
+        return len(self.constant)
+
+    def exact(self, values: dict) -> list:
+        n = self.size
+        out = [[self.constant[i][j] for j in range(n)] for i in range(n)]
+        for name, coef in self.coefficients.items():
+            x = values[name]
+            if x:
+                for i in range(n):
+                    for j in range(n):
+                        out[i][j] += x * coef[i][j]
+        return out
+
+    def numeric(self, values: dict) -> np.ndarray:
+        return np.array([[float(v) for v in row] for row in self.exact({k: Fraction(v) for k, v in values.items()})])
+
+    def cvx(self, variables: dict):
+        import cvxpy as cp
+
+        expr = np.array([[float(v) for v in row] for row in self.constant])
+        total = cp.Constant(expr)
+        for name, coef in self.coefficients.items():
+            total = total + variables[name] * np.array([[float(v) for v in row] for row in coef])
+        return total
+
+
+def _fraction_rows(matrix, label):
+    try:
+        return tuple(tuple(to_fraction(matrix[i, j]) for j in range(matrix.cols)) for i in range(matrix.rows))
+    except ValueError as exc:
+        raise ValueError(f"LMI {label}: coefficient is not rational ({exc})") from None
+
+
+@dataclass
+class LmiProblem:
+    """Find x with every F_j(x) ⪰ margin·I.
+
+    ``margin`` is either a fixed rational (then ``objective`` is minimised) or
+    None, in which case the common margin t is a variable and is maximised.
+    ``bounds`` are exact bounds on the scalar variables (lo, hi), None = free.
+    ``objective`` maps variable name -> cost coefficient (minimised).
+    """
+
+    variables: tuple
+    inequalities: tuple  # AffineMatrix
+    margin: Fraction | None = None
+    objective: dict = field(default_factory=dict)
+    bounds: dict = field(default_factory=dict)
+    fixed: dict = field(default_factory=dict)  # variable name -> exact value (not solved for)
+
+
+@dataclass
+class LmiSolution:
+    status: str  # solver status string
+    success: bool  # optimal status AND exact re-check passed
+    exact_ok: bool
+    values: dict  # variable name -> Fraction (the rounded, re-checked point)
+    margin: Fraction | None  # margin certified exactly (or claimed, if exact_ok is False)
+    float_margin: float | None  # the solver's margin before back-off
+    certificates: list
+    failures: list  # labels of inequalities failing the exact re-check, with witnesses
+    solver: dict
+
+    @property
+    def verdict_strength(self) -> str:
+        if self.success:
+            return "proved"
+        if self.status == "optimal":
+            return "holds-numerically"
+        return "inconclusive"
+
+
+def _round_value(x: float, tolerances: Tolerances) -> Fraction:
+    return Fraction(float(x)).limit_denominator(tolerances.rational_max_denominator)
+
+
+def solve_lmi(problem: LmiProblem, tolerances: Tolerances = DEFAULT_TOLERANCES) -> LmiSolution:
+    import cvxpy as cp
+
+    names = [str(v) for v in problem.variables if str(v) not in problem.fixed]
+    x = {name: cp.Variable(name=name) for name in names}
+    for name, value in problem.fixed.items():
+        x[name] = cp.Constant(float(value))
+    t = cp.Variable(name="margin") if problem.margin is None else None
+    scale = max(
+        1.0,
+        max(np.abs(np.array([[float(v) for v in row] for row in F.constant])).max() for F in problem.inequalities),
+    )
+    constraints = []
+    for F in problem.inequalities:
+        n = F.size
+        expr = F.cvx(x)
+        expr = 0.5 * (expr + expr.T)
+        shift = t if t is not None else float(problem.margin) * (1 + tolerances.lmi_backoff) + tolerances.lmi_min_relative_margin * scale
+        constraints.append(expr - shift * np.eye(n) >> 0)
+    for name, (lo, hi) in problem.bounds.items():
+        if name in problem.fixed:
+            continue
+        if lo is not None:
+            constraints.append(x[name] >= float(lo))
+        if hi is not None:
+            constraints.append(x[name] <= float(hi))
+    if t is not None:
+        constraints.append(t <= 1e6 * scale)  # keeps the margin problem bounded
+        objective = cp.Maximize(t - sum(float(c) * x[k] for k, c in problem.objective.items()) if problem.objective else t)
+    else:
+        objective = cp.Minimize(sum(float(c) * x[k] for k, c in problem.objective.items()) if problem.objective else 0)
+    cvx_problem = cp.Problem(objective, constraints)
+    started = time.perf_counter()
+    try:
+        cvx_problem.solve(solver=cp.CLARABEL)
+        status = cvx_problem.status
+    except cp.error.SolverError as exc:
+        status = f"solver error: {exc}"
+    stats = {
+        "solver": "CLARABEL",
+        "cvxpy": cp.__version__,
+        "status": status,
+        "seconds": round(time.perf_counter() - started, 6),
+    }
+    try:
+        stats["iterations"] = cvx_problem.solver_stats.num_iters
+    except Exception:  # solver_stats may be absent after a solver error
+        pass
+    if status != cp.OPTIMAL:
+        return LmiSolution(status, False, False, {}, None, None, [], [], stats)
+    values = {name: _round_value(x[name].value, tolerances) for name in names}
+    values.update({k: to_fraction(v) for k, v in problem.fixed.items()})
+    if t is not None:
+        float_margin = float(t.value)
+        claimed = float_margin * (1 - tolerances.lmi_backoff) if float_margin > 0 else float_margin * (1 + tolerances.lmi_backoff)
+        margin = _round_value(claimed, tolerances)
+    else:
+        float_margin = None
+        margin = to_fraction(problem.margin)
+    certificates, failures = [], []
+    for F in problem.inequalities:
+        holds, cert = positive_definite_certificate(F.exact(values), margin, label=F.label)
+        cert["variables"] = {k: fraction_text(v) for k, v in values.items()}
+        (certificates if holds else failures).append(cert)
+    exact_ok = not failures
+    stats["margin_scale"] = scale
+    return LmiSolution(status, exact_ok, exact_ok, values, margin, float_margin, certificates, failures, stats)

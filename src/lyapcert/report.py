@@ -1,0 +1,126 @@
+"""Text, JSON and JUnit renderings of proof reports. Only this layer and the CLI print."""
+
+from __future__ import annotations
+
+import json
+from fractions import Fraction
+from pathlib import Path
+from xml.sax.saxutils import escape
+
+from .obligation import consequence_of
+from .results import Verdict, jsonable
+
+__all__ = ["format_report", "format_margin", "write_json", "junit_xml", "format_check_table"]
+
+
+def format_margin(margin) -> str:
+    if margin is None:
+        return "—"
+    value = float(margin) if isinstance(margin, (Fraction, int, float)) else None
+    if value is None:
+        try:
+            value = float(margin)
+        except (TypeError, ValueError):
+            return str(margin)
+    return f"{value:+.4g}"
+
+
+def _short(text: str, width: int) -> str:
+    text = " ".join(str(text).split())
+    return text if len(text) <= width else text[: width - 1] + "…"
+
+
+def _witness_text(witness) -> str:
+    def fmt(value):
+        if isinstance(value, float):
+            return f"{value:.6g}"
+        if isinstance(value, Fraction):
+            return f"{float(value):.6g}"
+        if isinstance(value, list):
+            return "[" + ", ".join(fmt(v) for v in value) + "]"
+        if isinstance(value, dict):
+            return "{" + ", ".join(f"{k}: {fmt(v)}" for k, v in value.items()) + "}"
+        return str(value)
+
+    return "; ".join(f"{k} = {fmt(v)}" for k, v in witness.items())
+
+
+def format_report(report, *, exit_code: int | None = None) -> str:
+    proof, gains = report.proof, report.gains
+    variants = ", ".join(f"{k}={v}" for section in ("model", "simulation") for k, v in gains.values.get(section, {}).items()
+                         if isinstance(v, str))
+    lines = [f"{proof.id} — {proof.title}", f"paper: {proof.paper}",
+             f"gain set: {gains.name} ({gains.path})" + (f" — {gains.description}" if gains.description else ""),
+             f"variants: {variants or 'defaults'}", ""]
+    header = f"{'id':<5} {'kind':<16} {'method':<9} {'verdict':<18} {'margin':>10}  evidence"
+    lines += [header, "-" * len(header)]
+    for obligation in proof.obligations:
+        if obligation.id not in report.results:
+            continue
+        result = report.results[obligation.id]
+        mark = "" if result.verdict.at_least(obligation.required) else " ✗"
+        method = obligation.method.split()[0].rstrip(",")
+        lines.append(f"{obligation.id:<5} {obligation.kind.value:<16} {method:<9} {result.verdict.value + mark:<18} "
+                     f"{format_margin(result.margin):>10}  {obligation.label}: {_short(result.message, 90)}")
+    witnesses = [(o, report.results[o.id]) for o in proof.obligations
+                 if o.id in report.results and report.results[o.id].witness]
+    if witnesses:
+        lines += ["", "Witnesses (re-evaluated independently):"]
+        for obligation, result in witnesses:
+            meaning = consequence_of(obligation.kind, result) or ""
+            lines.append(f"  {obligation.id} {obligation.label} — {meaning}")
+            lines.append(f"      {_witness_text(result.witness)}")
+    summary = report.summary()
+    lines += ["", "What the verdicts mean for the theorem:"]
+    lines.append("  hypotheses not met:      " + (", ".join(summary["hypotheses_not_met"]) or "none"))
+    lines.append("  proof steps invalid:     " + (", ".join(summary["proof_steps_invalid"]) or "none"))
+    lines.append("  consequences of those:   " + (", ".join(summary["refuted_as_consequences"]) or "none"))
+    lines.append("  conclusion refuted by:   " + (", ".join(summary["conclusion_refuted_by"]) or "none"))
+    chain = [f"{o.id} ⇐ {', '.join(o.depends_on)}" for o in proof.obligations if o.depends_on]
+    if chain:
+        lines.append("  argument structure:      " + "; ".join(chain))
+    lines.append("")
+    status = f" (exit {exit_code})" if exit_code is not None else ""
+    lines.append(f"verdict: {report.verdict.value}{status} — {len(report.results)} obligations in {report.seconds:.1f} s")
+    lines.append("versions: " + ", ".join(f"{k} {v}" for k, v in report.versions.items()))
+    tol = report.tolerances
+    lines.append(f"tolerances: LMI back-off {tol.lmi_backoff}, sim rtol/atol {tol.sim_rtol}/{tol.sim_atol}, "
+                 f"seed {tol.seed} (all: --json)")
+    return "\n".join(lines)
+
+
+def write_json(report, path) -> dict:
+    body = report.to_dict()
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text(json.dumps(body, indent=2, ensure_ascii=False) + "\n", encoding="utf-8")
+    return body
+
+
+def format_check_table(rows) -> str:
+    """rows: (proof id, gain set, obligation id, expected, actual, margin, ok)."""
+    header = f"{'proof':<26} {'gain set':<16} {'id':<5} {'expected':<18} {'verdict':<18} {'margin':>10}  ok"
+    lines = [header, "-" * len(header)]
+    for proof_id, gain_set, obligation_id, expected, actual, margin, ok in rows:
+        lines.append(f"{proof_id:<26} {gain_set:<16} {obligation_id:<5} {expected:<18} {actual:<18} "
+                     f"{format_margin(margin):>10}  {'yes' if ok else 'NO'}")
+    return "\n".join(lines)
+
+
+def junit_xml(cases) -> str:
+    """cases: (suite, name, ok, message, seconds)."""
+    suites: dict = {}
+    for suite, name, ok, message, seconds in cases:
+        suites.setdefault(suite, []).append((name, ok, message, seconds))
+    out = ['<?xml version="1.0" encoding="UTF-8"?>', "<testsuites>"]
+    for suite, entries in suites.items():
+        failures = sum(1 for e in entries if not e[1])
+        out.append(f'  <testsuite name="{escape(suite)}" tests="{len(entries)}" failures="{failures}">')
+        for name, ok, message, seconds in entries:
+            out.append(f'    <testcase classname="{escape(suite)}" name="{escape(name)}" time="{seconds:.3f}">')
+            if not ok:
+                out.append(f'      <failure message="{escape(message, {chr(34): "&quot;"})}"/>')
+            out.append("    </testcase>")
+        out.append("  </testsuite>")
+    out.append("</testsuites>")
+    return "\n".join(out) + "\n"

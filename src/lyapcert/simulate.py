@@ -1,0 +1,84 @@
+"""Simulation of a ``ClosedLoop`` with scipy, and the checks made on a run.
+
+The right-hand side is lambdified from the same sympy closed loop the proof
+uses. A failed integration raises IntegrationError with the solver's message.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+import sympy
+from scipy.integrate import solve_ivp
+
+from .dynamics import ClosedLoop
+from .errors import IntegrationError
+from .tolerances import DEFAULT_TOLERANCES, Tolerances
+
+__all__ = ["Trajectory", "simulate", "monotonicity", "horizon_from_linearisation"]
+
+
+@dataclass
+class Trajectory:
+    loop_name: str
+    states: tuple
+    t: np.ndarray
+    x: np.ndarray  # shape (len(t), n)
+    V: np.ndarray | None
+    method: str
+    rtol: float
+    atol: float
+    nfev: int
+    seconds: float
+    extras: dict = field(default_factory=dict)
+
+    def final_state(self) -> np.ndarray:
+        return self.x[-1]
+
+
+def simulate(loop: ClosedLoop, x0, t_final: float, *, V=None, method: str = "Radau",
+             tolerances: Tolerances = DEFAULT_TOLERANCES, samples: int = 2001, max_step: float = np.inf) -> Trajectory:
+    f = loop.numeric_rhs()
+    options = {}
+    if method in ("Radau", "BDF", "LSODA"):
+        options["jac"] = loop.numeric_jacobian()
+    t_eval = np.linspace(0.0, float(t_final), samples)
+    started = time.perf_counter()
+    solution = solve_ivp(f, (0.0, float(t_final)), np.asarray(x0, dtype=float), method=method, t_eval=t_eval,
+                         rtol=tolerances.sim_rtol, atol=tolerances.sim_atol, max_step=max_step, **options)
+    seconds = time.perf_counter() - started
+    if not solution.success:
+        raise IntegrationError(f"{loop.name}: solve_ivp ({method}) failed at t={solution.t[-1] if solution.t.size else 0.0}: {solution.message}")
+    x = solution.y.T
+    values = None
+    if V is not None:
+        V_fn = sympy.lambdify(list(loop.states), V, modules="numpy", cse=True)
+        values = np.asarray(V_fn(*x.T), dtype=float) * np.ones(x.shape[0])
+    return Trajectory(loop.name, loop.states, solution.t, x, values, method, tolerances.sim_rtol, tolerances.sim_atol,
+                      int(solution.nfev), seconds)
+
+
+def monotonicity(values: np.ndarray, tolerances: Tolerances = DEFAULT_TOLERANCES) -> dict:
+    """Is V non-increasing within the integration-error allowance?"""
+    steps = np.diff(values)
+    allowance = tolerances.sim_v_increase_rel * max(1.0, float(abs(values[0])))
+    increasing = steps > allowance
+    return {
+        "non_increasing": bool(not increasing.any()),
+        "max_increase": float(steps.max()) if steps.size else 0.0,
+        "allowance": allowance,
+        "fraction_of_steps_increasing": float(increasing.mean()) if steps.size else 0.0,
+        "first_increase_index": int(np.argmax(increasing)) if increasing.any() else None,
+    }
+
+
+def horizon_from_linearisation(eigenvalues, tolerances: Tolerances = DEFAULT_TOLERANCES) -> float:
+    """At least sim_horizon_factor / |Re s_slow|, never under sim_min_horizon."""
+    real = np.real(np.asarray(eigenvalues))
+    stable = real[real < 0]
+    if stable.size == 0:
+        return tolerances.sim_min_horizon
+    slow = float(np.max(stable))  # closest to the imaginary axis
+    return max(tolerances.sim_min_horizon, tolerances.sim_horizon_factor / abs(slow))

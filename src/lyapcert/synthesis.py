@@ -1,0 +1,63 @@
+"""Synthesis driver: search gains and free constants for a proof's objective,
+re-verify the result through the proof's original obligations, and write the
+gain file only when every obligation reaches its required strength.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Callable
+
+from .errors import InputError, LyapcertError
+from .gainfile import dump_gain_document, parse_gain_document
+from .runner import exit_status, verify
+from .tolerances import DEFAULT_TOLERANCES, Tolerances
+
+__all__ = ["Synthesis", "SynthesisFailed", "synthesize"]
+
+
+class SynthesisFailed(LyapcertError, RuntimeError):
+    """No gain set was found, or the one found did not re-verify (nothing was written)."""
+
+
+@dataclass(frozen=True)
+class Synthesis:
+    objectives: dict  # name -> description (with the math)
+    default_objective: str
+    search: Callable  # (base document, objective, options, tolerances, progress) -> (document, search evidence)
+    default_base: dict = field(default_factory=dict)
+    options: dict = field(default_factory=dict)  # option name -> (description, default)
+
+
+def synthesize(proof, base_document: dict | None, objective: str | None, options: dict, out: Path | None,
+               *, force: bool = False, tolerances: Tolerances = DEFAULT_TOLERANCES, progress=None):
+    if proof.synthesis is None:
+        raise InputError(f"proof '{proof.id}' declares no synthesis")
+    spec = proof.synthesis
+    objective = objective or spec.default_objective
+    if objective not in spec.objectives:
+        raise InputError(f"--objective: expected one of {', '.join(spec.objectives)}, found '{objective}'")
+    unknown = set(options) - set(spec.options)
+    if unknown:
+        raise InputError(f"unknown synthesis option(s) {', '.join(sorted(unknown))}; known: {', '.join(spec.options)}")
+    if out is not None and out.exists() and not force:
+        raise InputError(f"--out: {out} exists; pass --force to overwrite it")
+    merged = {k: default for k, (_, default) in spec.options.items()} | options
+    base = dict(base_document or spec.default_base)
+    base["proof"] = proof.id
+    document, evidence = spec.search(base, objective, merged, tolerances, progress or (lambda m: None))
+    gains = parse_gain_document(document, proof.schema, proof.id, str(out or "<synthesized>"))
+    report = verify(proof, gains, tolerances=tolerances, progress=progress)
+    status = exit_status(report)
+    if status != 0:
+        failing = [i for i in report.results if not report.meets_requirement(i)]
+        raise SynthesisFailed(
+            f"the synthesized gains did not re-verify (obligations {', '.join(failing)} below their required "
+            "strength); nothing was written"
+        )
+    document["expected"] = {i: r.verdict.value for i, r in report.results.items()}
+    if out is not None:
+        out.parent.mkdir(parents=True, exist_ok=True)
+        out.write_text(dump_gain_document(document, header=evidence.get("header", "")), encoding="utf-8")
+    return report, document, evidence

@@ -1,0 +1,60 @@
+"""The one tolerances object of lyapcert.
+
+Every numeric threshold used by an algorithm lives here, with its meaning.
+A ``Tolerances`` instance is passed explicitly and echoed in every report.
+"""
+
+from dataclasses import asdict, dataclass, replace
+
+__all__ = ["Tolerances", "DEFAULT_TOLERANCES"]
+
+
+@dataclass(frozen=True)
+class Tolerances:
+    #: LMI: status must be optimal; the margin found is backed off by this
+    #: fraction before rounding, so the rounded certificate stays strictly inside.
+    lmi_backoff: float = 0.05
+    #: LMI: certificates are rounded to rationals with this denominator bound.
+    rational_max_denominator: int = 10**9
+    #: LMI: a floating-point margin below this (relative to the matrix scale)
+    #: is treated as "no margin" (holds-numerically cannot be claimed).
+    lmi_min_relative_margin: float = 1e-7
+    #: Region engine: maximum number of cells evaluated in one branch and bound.
+    region_max_cells: int = 400_000
+    #: Region engine: wall-clock budget in seconds for one branch and bound.
+    region_time_budget: float = 60.0
+    #: Region engine: number of seeded random samples for the witness search.
+    witness_samples: int = 4096
+    #: Region engine: seed of every random sample drawn by lyapcert.
+    seed: int = 20261212
+    #: Enclosures: stop refining when upper - attained <= this * max(1, |attained|).
+    enclosure_relative_gap: float = 1e-6
+    #: Symbolic checks: number of random high-precision points used to look for
+    #: a witness when simplification does not reach zero.
+    identity_probe_points: int = 6
+    #: Symbolic checks: decimal digits of the high-precision probe evaluation.
+    identity_probe_digits: int = 50
+    #: Symbolic checks: a probe residual above this (relative) refutes the identity.
+    identity_probe_threshold: float = 1e-30
+    #: Simulation: relative and absolute integration tolerances (spec: 1e-9, 1e-11).
+    sim_rtol: float = 1e-9
+    sim_atol: float = 1e-11
+    #: Simulation: V(t) counts as non-increasing if no increase between output
+    #: samples exceeds this times max(1, V(0)) (integration error allowance).
+    sim_v_increase_rel: float = 1e-7
+    #: Simulation: a run converges if the final error norm is below this.
+    sim_converged_error: float = 1e-3
+    #: Simulation: minimum horizon in seconds, and horizon factor on 1/|Re s_slow|.
+    sim_min_horizon: float = 40.0
+    sim_horizon_factor: float = 10.0
+    #: Simulation: a confirmed equilibrium stays within this distance of its start.
+    sim_equilibrium_drift: float = 1e-6
+
+    def with_(self, **changes) -> "Tolerances":
+        return replace(self, **changes)
+
+    def to_dict(self) -> dict:
+        return asdict(self)
+
+
+DEFAULT_TOLERANCES = Tolerances()
