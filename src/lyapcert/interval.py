@@ -84,7 +84,7 @@ class Interval:
 
     def __mul__(self, other):
         o = self._coerce(other)
-        with np.errstate(invalid="ignore"):
+        with np.errstate(invalid="ignore", over="ignore"):
             products = np.stack(np.broadcast_arrays(self.lo * o.lo, self.lo * o.hi, self.hi * o.lo, self.hi * o.hi))
         # 0 * inf is nan; the true product set is then unbounded on that side.
         lo = np.where(np.isnan(products).any(axis=0), -_INF, np.nanmin(np.where(np.isnan(products), _INF, products), axis=0))
@@ -95,7 +95,7 @@ class Interval:
 
     def reciprocal(self):
         straddles = (self.lo <= 0) & (self.hi >= 0)
-        with np.errstate(divide="ignore"):
+        with np.errstate(divide="ignore", over="ignore"):
             lo = np.where(straddles, -_INF, _down(1.0 / self.hi))
             hi = np.where(straddles, _INF, _up(1.0 / self.lo))
         return Interval(lo, hi)
@@ -118,13 +118,15 @@ class Interval:
             return self.pow_int(-n).reciprocal()
         if n == 1:
             return self
-        a, b = self.lo**n, self.hi**n
+        with np.errstate(over="ignore"):
+            a, b = self.lo**n, self.hi**n
         if n % 2:
             return Interval(_down(a), _up(b))
         lo = np.where((self.lo <= 0) & (self.hi >= 0), 0.0, np.minimum(a, b))
         # x**n is computed by repeated multiplication: allow n ulps each way.
-        lo = np.maximum(lo * (1 - 2 * n * np.finfo(float).eps), 0.0)
-        hi = np.maximum(a, b) * (1 + 2 * n * np.finfo(float).eps)
+        with np.errstate(over="ignore"):
+            lo = np.maximum(lo * (1 - 2 * n * np.finfo(float).eps), 0.0)
+            hi = np.maximum(a, b) * (1 + 2 * n * np.finfo(float).eps)
         return Interval(_down(lo), _up(hi))
 
     def sqr(self):

@@ -17,7 +17,9 @@ from fractions import Fraction
 import numpy as np
 import sympy
 
-from .rational import fraction_text, positive_definite_certificate, to_fraction
+from .rational import (
+    fraction_text, frobenius_inner, positive_definite_certificate, to_fraction, verify_infeasibility_certificate,
+)
 from .tolerances import DEFAULT_TOLERANCES, Tolerances
 
 __all__ = ["AffineMatrix", "LmiProblem", "LmiSolution", "solve_lmi"]
@@ -128,6 +130,56 @@ def _round_value(x: float, tolerances: Tolerances) -> Fraction:
     return Fraction(float(x)).limit_denominator(tolerances.rational_max_denominator)
 
 
+def _farkas_certificate(problem: LmiProblem, constraints, names, tolerances):
+    """Turn the solver's dual ray into an exact Farkas certificate, or None.
+
+    The dual blocks are rounded to rationals, projected exactly onto
+    Σ_j ⟨A_ij, Z_j⟩ = 0, and the certificate is kept only if it re-checks.
+    """
+    shift = to_fraction(problem.margin)
+    blocks = []
+    for F, constraint in zip(problem.inequalities, constraints):
+        if constraint.dual_value is None:
+            return None
+        Z = np.asarray(constraint.dual_value, dtype=float)
+        Z = 0.5 * (Z + Z.T)
+        n = F.size
+        Zq = [[Fraction(float(Z[i, j])).limit_denominator(tolerances.rational_max_denominator) for j in range(n)]
+              for i in range(n)]
+        constant = [[F.constant[i][j] - (shift if i == j else 0) for j in range(n)] for i in range(n)]
+        blocks.append({"Z": Zq, "constant": constant, "coefficients": {k: [list(r) for r in F.coefficients.get(k, ())]
+                                                                       for k in names}, "label": F.label})
+    # exact projection: Z_j <- Z_j + Σ_k μ_k A_kj with Gram(A) μ = -b
+    m = len(names)
+    if m:
+        gram = sympy.Matrix(m, m, lambda a, b: sum(sympy.Rational(frobenius_inner(bl["coefficients"][names[a]],
+                                                                                    bl["coefficients"][names[b]]))
+                                                   for bl in blocks if bl["coefficients"][names[a]]
+                                                   and bl["coefficients"][names[b]]))
+        rhs = sympy.Matrix([-sum(sympy.Rational(frobenius_inner(bl["coefficients"][k], bl["Z"]))
+                                 for bl in blocks if bl["coefficients"][k]) for k in names])
+        if gram.det() == 0:
+            return None
+        mu = gram.LUsolve(rhs)
+        for bl in blocks:
+            for a, k in enumerate(names):
+                coef = bl["coefficients"][k]
+                if coef:
+                    step = Fraction(int(mu[a].p), int(mu[a].q))
+                    bl["Z"] = [[z + step * c for z, c in zip(zr, cr)] for zr, cr in zip(bl["Z"], coef)]
+    text = lambda M: [[fraction_text(v) for v in row] for row in M]  # noqa: E731
+    cert = {
+        "type": "lmi-infeasibility",
+        "label": "Farkas certificate of LMI infeasibility",
+        "claim": "Z_j ⪰ 0, Σ_j <A_ij, Z_j> = 0 for every variable i, Σ_j <A0_j - margin·I, Z_j> < 0",
+        "variables": list(names),
+        "blocks": [{"label": bl["label"], "Z": text(bl["Z"]), "constant": text(bl["constant"]),
+                    "coefficients": {k: text(v) if v else text([[0] * len(bl["Z"])] * len(bl["Z"]))
+                                     for k, v in bl["coefficients"].items()}} for bl in blocks],
+    }
+    return cert if verify_infeasibility_certificate(cert) else None
+
+
 def solve_lmi(problem: LmiProblem, tolerances: Tolerances = DEFAULT_TOLERANCES) -> LmiSolution:
     import cvxpy as cp
 
@@ -177,7 +229,12 @@ def solve_lmi(problem: LmiProblem, tolerances: Tolerances = DEFAULT_TOLERANCES) 
     except Exception:  # solver_stats may be absent after a solver error
         pass
     if status != cp.OPTIMAL:
-        return LmiSolution(status, False, False, {}, None, None, [], [], stats)
+        certificates = []
+        if status == cp.INFEASIBLE and t is None and not problem.bounds:
+            cert = _farkas_certificate(problem, constraints, names, tolerances)
+            if cert is not None:
+                certificates.append(cert)
+        return LmiSolution(status, False, False, {}, None, None, certificates, [], stats)
     values = {name: _round_value(x[name].value, tolerances) for name in names}
     values.update({k: to_fraction(v) for k, v in problem.fixed.items()})
     if t is not None:

@@ -169,3 +169,39 @@ def verify_psd_certificate(cert: dict) -> bool:
         value = quadratic_form(S, x)
         return value <= 0 and value == parse_fraction(cert["value"])
     return False
+
+
+def positive_semidefinite(Q) -> bool:
+    """Exact Q ⪰ 0 by LDLᵀ with diagonal pivoting: a zero pivot must leave a zero Schur complement."""
+    S = [list(row) for row in fraction_matrix(Q)]
+    while S:
+        n = len(S)
+        k = max(range(n), key=lambda i: S[i][i])
+        pivot = S[k][k]
+        if pivot < 0:
+            return False
+        if pivot == 0:
+            return all(v == 0 for row in S for v in row)
+        rest = [i for i in range(n) if i != k]
+        S = [[S[i][j] - S[i][k] * S[k][j] / pivot for j in rest] for i in rest]
+    return True
+
+
+def frobenius_inner(A, B) -> Fraction:
+    return sum(a * b for row_a, row_b in zip(A, B) for a, b in zip(row_a, row_b))
+
+
+def verify_infeasibility_certificate(cert: dict) -> bool:
+    """Farkas certificate for {x : F_j(x) ⪰ 0 ∀j}, F_j(x) = A0_j + Σ_i x_i A_ij: blocks Z_j ⪰ 0 with
+    Σ_j ⟨A_ij, Z_j⟩ = 0 for every i and Σ_j ⟨A0_j, Z_j⟩ < 0. No x can then exist, since
+    0 <= Σ_j ⟨F_j(x), Z_j⟩ = Σ_j ⟨A0_j, Z_j⟩ < 0."""
+    blocks = cert["blocks"]
+    parse = lambda M: [[parse_fraction(v) for v in row] for row in M]  # noqa: E731
+    Z = [parse(b["Z"]) for b in blocks]
+    A0 = [parse(b["constant"]) for b in blocks]
+    if not all(positive_semidefinite(z) for z in Z):
+        return False
+    for name in cert["variables"]:
+        if sum(frobenius_inner(parse(b["coefficients"][name]), z) for b, z in zip(blocks, Z)) != 0:
+            return False
+    return sum(frobenius_inner(a, z) for a, z in zip(A0, Z)) < 0

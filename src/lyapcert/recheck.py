@@ -16,7 +16,7 @@ import sympy
 
 from .errors import RecheckError
 from .identities import check_zero
-from .rational import verify_psd_certificate
+from .rational import verify_infeasibility_certificate, verify_psd_certificate
 from .runner import RESULT_FORMAT, digest_of
 
 __all__ = ["RecheckOutcome", "recheck_file", "recheck_body"]
@@ -47,6 +47,8 @@ def recheck_body(body: dict, *, symbolic: bool = True) -> RecheckOutcome:
             try:
                 if kind in ("ldl-positive-definite", "nonpositive-direction"):
                     ok = verify_psd_certificate(cert)
+                elif kind == "lmi-infeasibility":
+                    ok = verify_infeasibility_certificate(cert)
                 elif kind == "symbolic-identity":
                     ok = (not symbolic) or check_zero(sympy.sympify(cert["expression"])).status == "proved"
                 else:

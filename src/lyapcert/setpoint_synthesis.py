@@ -72,8 +72,13 @@ def search_rigid(base: dict, objective: str, options: dict, tolerances, progress
     problem = LmiProblem(variables, (r4, *r5, top), margin=Fraction(0), objective=cost)
     solution = solve_lmi(problem, tolerances)
     if not solution.success:
+        conflict = ""
+        if solution.certificates and solution.certificates[0]["type"] == "lmi-infeasibility":
+            labels = [b["label"] for b in solution.certificates[0]["blocks"]
+                      if any(v != "0/1" for row in b["Z"] for v in row)]
+            conflict = f"; an exact Farkas certificate proves infeasibility, conflicting constraints: {', '.join(labels)}"
         raise SynthesisFailed(f"gain LMI: solver status {solution.status}, exact re-check "
-                              f"{'passed' if solution.exact_ok else 'failed'}")
+                              f"{'passed' if solution.exact_ok else 'failed'}{conflict}")
     values = dict(solution.values)
     names = [str(v) for v in variables if str(v) != "s"]
     for digits in range(2, 10):

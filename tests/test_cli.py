@@ -1,0 +1,93 @@
+"""The lyapcert command line as a user runs it."""
+
+import json
+import subprocess
+import sys
+
+import pytest
+
+from lyapcert.registry import gains_dir
+
+
+def run(*args):
+    return subprocess.run([sys.executable, "-m", "lyapcert.cli", *args], capture_output=True, text=True)
+
+
+GAINS = gains_dir()
+
+
+def test_list_and_show_name_the_proof():
+    out = run("list")
+    assert out.returncode == 0 and "rigid-position-feedback" in out.stdout
+    show = run("show", "rigid-position-feedback")
+    assert show.returncode == 0 and "R13" in show.stdout and "gains.Kp" not in show.stderr
+
+
+def test_help_for_every_command():
+    for command in ("list", "show", "verify", "simulate", "synthesize", "check", "recheck"):
+        assert run(command, "--help").returncode == 0
+
+
+@pytest.fixture(scope="module")
+def refuted_json(tmp_path_factory):
+    out = tmp_path_factory.mktemp("r") / "refuted.json"
+    result = run("verify", "rigid-position-feedback", "--gains", str(GAINS / "rigid-position-feedback.refuted.toml"),
+                 "--json", str(out))
+    return result, out
+
+
+def test_verify_refuted_exits_1_naming_obligation_and_witness(refuted_json):
+    result, out = refuted_json
+    assert result.returncode == 1
+    assert "R4" in result.stdout and "violated" in result.stdout and "configuration" in result.stdout
+    body = json.loads(out.read_text())
+    assert body["proof"] == "rigid-position-feedback" and body["verdict"] == "refuted"
+    entry = {o["id"]: o for o in body["obligations"]}
+    for key in ("id", "label", "verdict", "margin", "witness"):
+        assert key in entry["R4"]
+    assert entry["R5"]["witness"] is not None and entry["R1"]["witness"] is None
+
+
+def test_recheck_passes_and_fails_after_one_number_is_changed(refuted_json, tmp_path):
+    _, out = refuted_json
+    assert run("recheck", str(out)).returncode == 0
+    body = json.loads(out.read_text())
+    cert = next(c for o in body["obligations"] for c in o["certificates"] if c["type"] == "ldl-positive-definite")
+    cert["D"][0] = cert["D"][0] + "1"  # change one number of the certificate
+    edited = tmp_path / "edited.json"
+    edited.write_text(json.dumps(body))
+    result = run("recheck", str(edited))
+    assert result.returncode == 1 and "FAILED" in result.stdout
+
+
+def test_simulate_writes_a_plot(tmp_path):
+    plot = tmp_path / "run.png"
+    result = run("simulate", "rigid-position-feedback", "--gains",
+                 str(GAINS / "rigid-position-feedback.refuted.toml"), "--plot", str(plot))
+    assert result.returncode == 1  # a spurious equilibrium holds the loop
+    assert plot.exists() and plot.stat().st_size > 10_000
+    assert "spurious equilibrium" in result.stdout
+
+
+def test_unknown_proof_is_an_input_error():
+    result = run("verify", "no-such-proof", "--gains", "x.toml")
+    assert result.returncode == 2 and "known proofs" in result.stderr
+
+
+@pytest.mark.slow
+def test_synthesize_produces_a_set_that_verify_proves(tmp_path):
+    out = tmp_path / "syn.toml"
+    result = run("synthesize", "rigid-position-feedback", "--objective", "min-trace", "--option", "margin=2",
+                 "--out", str(out))
+    assert result.returncode == 0, result.stderr
+    verified = run("verify", "rigid-position-feedback", "--gains", str(out))
+    assert verified.returncode == 0
+
+
+@pytest.mark.slow
+def test_check_passes_on_every_shipped_gain_set(tmp_path):
+    junit = tmp_path / "junit.xml"
+    result = run("check", "--junit", str(junit), "--json", str(tmp_path / "json"))
+    assert result.returncode == 0, result.stdout[-2000:]
+    assert "0 not as expected" in result.stdout
+    assert junit.read_text().count("<testcase") >= 4 * 14

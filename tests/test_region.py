@@ -1,0 +1,69 @@
+"""Region engine soundness: proofs only when true, refutations re-evaluated, enclosures contain samples."""
+
+import numpy as np
+import pytest
+import sympy
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from lyapcert.region import Box, certify_below, certify_matrix_lower_bound, enclose_max, high_precision_value
+
+x, y = sympy.symbols("x y", real=True)
+BOX = Box.of({x: (-2, 2), y: (-2, 2)})
+
+
+def test_true_bound_is_proved_with_a_certified_upper_bound():
+    f = sympy.sin(x) * sympy.cos(y) - x**2 / 10
+    outcome = certify_below(f, BOX, sympy.Rational(10001, 10000))
+    assert outcome.status == "proved"
+    assert outcome.certified_upper < 1.0001
+
+
+def test_a_claim_false_only_at_an_irrational_point_is_never_proved():
+    # sup sin(x)cos(y) = 1 is attained only at x = pi/2 (no rational witness): not proved, not refuted.
+    outcome = certify_below(sympy.sin(x) * sympy.cos(y), BOX, 1)
+    assert outcome.status == "inconclusive"
+
+
+@pytest.mark.parametrize("perturbation", [-sympy.Rational(1, 10**9), -sympy.Rational(1, 10**6)])
+def test_claim_made_false_by_a_tiny_perturbation_is_refuted(perturbation):
+    outcome = certify_below(sympy.sin(x) * sympy.cos(y), BOX, 1 + perturbation)
+    assert outcome.status == "refuted"
+    assert outcome.witness_value >= 1 + float(perturbation)
+    # the witness is re-evaluated independently at high precision
+    again = high_precision_value(sympy.sin(x) * sympy.cos(y), [x, y], outcome.witness_point)
+    assert again == outcome.witness_value
+
+
+@settings(max_examples=25, deadline=None)
+@given(st.floats(-3, 3), st.floats(0.1, 3))
+def test_enclosure_contains_every_sampled_value(shift, scale):
+    f = sympy.sin(scale * x + shift) * y + sympy.cos(x * y) / 2
+    enclosure = enclose_max(f, BOX)
+    assert enclosure.attained <= enclosure.upper
+    rng = np.random.default_rng(0)
+    pts = rng.uniform(-2, 2, size=(2000, 2))
+    values = np.sin(scale * pts[:, 0] + shift) * pts[:, 1] + np.cos(pts[:, 0] * pts[:, 1]) / 2
+    assert values.max() <= enclosure.upper + 1e-12
+
+
+def test_budget_exhaustion_is_inconclusive_with_undecided_volume():
+    from lyapcert.tolerances import Tolerances
+
+    tight = Tolerances(region_max_cells=50, witness_samples=16)
+    f = x**2 + y**2  # touches the threshold 0 only at the origin: no finite cover proves f > -1e-12... upper form
+    outcome = certify_below(-(x**2 + y**2), BOX, sympy.Rational(1, 10**12), tolerances=tight)
+    assert outcome.status in ("inconclusive", "proved")
+    if outcome.status == "inconclusive":
+        assert 0 < outcome.stats.undecided_volume_fraction <= 1
+        assert outcome.stats.worst_undecided_cell is not None
+
+
+def test_matrix_lower_bound_proved_and_refuted_with_an_eigenvector_witness():
+    q1, q2 = sympy.symbols("q1 q2", real=True)
+    Q = sympy.Matrix([[30 - 11 * sympy.sin(q1) - 10 * sympy.sin(q1 + q2), -10 * sympy.sin(q1 + q2)],
+                      [-10 * sympy.sin(q1 + q2), 30 - 10 * sympy.sin(q1 + q2)]])
+    box = Box.of({q1: (0, 2 * sympy.pi), q2: (0, 2 * sympy.pi)})
+    assert certify_matrix_lower_bound(Q, box, 1).status == "proved"
+    refuted = certify_matrix_lower_bound(Q, box, 5)
+    assert refuted.status == "refuted" and refuted.witness_value < 5

@@ -1,0 +1,105 @@
+"""The rigid-position-feedback proof: verdicts both ways, witnesses, and their meaning."""
+
+import numpy as np
+import pytest
+import sympy
+
+from lyapcert.gainfile import load_gain_file
+from lyapcert.registry import get_proof, shipped_gain_files
+from lyapcert.results import Verdict
+from lyapcert.runner import exit_status, verify
+
+PROOF = get_proof("rigid-position-feedback")
+
+
+def _verify(name):
+    path = next(p for p in shipped_gain_files(PROOF.id) if p.name == f"{PROOF.id}.{name}.toml")
+    gains = load_gain_file(path, PROOF.schema, PROOF.id)
+    return verify(PROOF, gains)
+
+
+@pytest.fixture(scope="module")
+def refuted():
+    return _verify("refuted")
+
+
+@pytest.fixture(scope="module")
+def sufficient_fails():
+    return _verify("sufficient-condition-fails")
+
+
+def test_every_spec_obligation_is_declared_in_order():
+    assert [o.id for o in PROOF.obligations] == [f"R{i}" for i in range(1, 15)]
+
+
+def test_gamma_is_computed_from_the_model(refuted):
+    # γ = ‖[[a+b, b], [b, b]]‖₂ with a = (m1+m2) g l1, b = m2 g l2 (nominal arm): an independent float check
+    a, b = 1.2 * 9.81 * 1.0, 0.7 * 9.81 * 1.5
+    gamma = np.linalg.norm(np.array([[a + b, b], [b, b]]), 2)
+    value = refuted.results["R3"].value
+    assert float(value["lower"]) <= gamma * (1 + 1e-12) and gamma * (1 - 1e-12) <= float(value["upper"])
+    assert float(value["upper"]) - float(value["lower"]) < 1e-9
+
+
+def test_refuted_set_is_refuted_with_witnesses(refuted):
+    r = refuted.results
+    assert exit_status(refuted) == 1
+    for obligation_id in ("R4", "R5", "R7", "R13", "R14"):
+        assert r[obligation_id].verdict is Verdict.REFUTED, obligation_id
+    # identities hold whatever the gains
+    for obligation_id in ("R1", "R2", "R8", "R9", "R10", "R11"):
+        assert r[obligation_id].verdict is Verdict.PROVED, obligation_id
+    assert r["R4"].margin < 0
+    # R5's witness is an exact direction at a configuration, re-checkable
+    witness = r["R5"].witness
+    q = [sympy.sympify(c) for c in witness["configuration"]]
+    Kp = sympy.diag(10, 10)
+    H = (Kp + PROOF.build(_gains("refuted"), None)["model"].gravity_jacobian).subs(dict(zip(PROOF.build(
+        _gains("refuted"), None)["model"].q, q)))
+    x = sympy.Matrix([sympy.Rational(v).limit_denominator(10**12) for v in witness["direction"]])
+    assert (x.T * (H - sympy.Rational(1, 100) * sympy.eye(2)) * x)[0, 0] < 0
+
+
+def _gains(name):
+    path = next(p for p in shipped_gain_files(PROOF.id) if p.name == f"{PROOF.id}.{name}.toml")
+    return load_gain_file(path, PROOF.schema, PROOF.id)
+
+
+def test_spurious_equilibrium_is_a_real_equilibrium_and_refutes_the_conclusion(refuted):
+    r13 = refuted.results["R13"]
+    assert r13.refutes_conclusion
+    objects = PROOF.build(_gains("refuted"), None)
+    loop = objects["injection"].closed_loop
+    rhs = loop.numeric_rhs()
+    for equilibrium in r13.witness["equilibria"]:
+        state = np.array(equilibrium["state"])
+        assert np.linalg.norm(state) > 0.5
+        assert np.linalg.norm(rhs(0.0, state)) < 1e-9
+    summary = refuted.summary()
+    assert "R13" in summary["conclusion_refuted_by"] and "R4" in summary["hypotheses_not_met"]
+    assert "R12" in summary["refuted_as_consequences"]
+
+
+def test_failing_only_the_sufficient_condition_is_reported_apart(sufficient_fails):
+    r = sufficient_fails.results
+    assert r["R4"].verdict is Verdict.REFUTED
+    assert r["R5"].verdict is Verdict.PROVED and r["R5"].margin > 0
+    assert r["R13"].verdict is Verdict.PROVED and r["R7"].verdict is Verdict.PROVED
+    assert r["R14"].verdict is Verdict.HOLDS_NUMERICALLY
+    assert sufficient_fails.summary()["conclusion_refuted_by"] == []
+
+
+def test_shipped_expectations_match(refuted, sufficient_fails):
+    assert refuted.expectation_mismatches() == []
+    assert sufficient_fails.expectation_mismatches() == []
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name", ["generic-true-plant", "synthesized"])
+def test_proved_sets_are_proved(name):
+    report = _verify(name)
+    assert exit_status(report) == 0
+    for obligation in PROOF.obligations:
+        expected = Verdict.HOLDS_NUMERICALLY if obligation.id == "R14" else Verdict.PROVED
+        assert report.results[obligation.id].verdict is expected, obligation.id
+    assert report.expectation_mismatches() == []
