@@ -52,10 +52,9 @@ def test_refuted_set_is_refuted_with_witnesses(refuted):
     assert r["R4"].margin < 0
     # R5's witness is an exact direction at a configuration, re-checkable
     witness = r["R5"].witness
+    model = PROOF.build(_gains("refuted"), None)["model"]
     q = [sympy.sympify(c) for c in witness["configuration"]]
-    Kp = sympy.diag(10, 10)
-    H = (Kp + PROOF.build(_gains("refuted"), None)["model"].gravity_jacobian).subs(dict(zip(PROOF.build(
-        _gains("refuted"), None)["model"].q, q)))
+    H = (sympy.diag(10, 10) + model.gravity_jacobian).subs(dict(zip(model.q, q)))
     x = sympy.Matrix([sympy.Rational(v).limit_denominator(10**12) for v in witness["direction"]])
     assert (x.T * (H - sympy.Rational(1, 100) * sympy.eye(2)) * x)[0, 0] < 0
 

@@ -233,6 +233,57 @@ def cmd_recheck(args) -> int:
     return EXIT_OK if outcome.ok else EXIT_REFUTED
 
 
+def _parse_vars(items):
+    variables = {}
+    for item in items or []:
+        name, sep, rest = item.partition("=")
+        lo, sep2, hi = rest.partition(":")
+        if not sep or not sep2 or not name.isidentifier():
+            raise InputError(f"--var: expected NAME=LO:HI (e.g. x=-1:1 or q=0:2*pi), found {item!r}")
+        variables[name] = (lo, hi)
+    return variables
+
+
+def cmd_bound(args) -> int:
+    from .claims import check_bound, check_matrix
+    from .report import _witness_text
+    from .results import Verdict
+
+    variables = _parse_vars(args.var)
+    say = _progress(True)
+    if args.matrix is not None:
+        if args.expr is not None:
+            raise InputError("give either EXPR or --matrix, not both")
+        kind = "psd" if args.psd else "nsd" if args.nsd else None
+        result = check_matrix(args.matrix, variables, kind=kind, margin=args.margin or 0, progress=say)
+    else:
+        if args.expr is None:
+            raise InputError("EXPR is required (or --matrix)")
+        result = check_bound(args.expr, variables, below=args.below, above=args.above, outside_ball=args.outside_ball,
+                             progress=say)
+    _clear_progress(say)
+    cover = result.details["cover"]
+    print(f"verdict: {result.verdict.value}")
+    print(f"claim: {result.message}")
+    if result.witness:
+        print(f"witness (re-evaluated at 50 digits): {_witness_text(result.witness)}")
+    local = cover.get("local")
+    if local:
+        print(f"equilibrium: f < 0 certified on 0 < ‖x‖∞ <= {local['radius']:.6g} by the Taylor certificate "
+              f"(curvature {float(local['curvature'] or 0):.6g}, third-order bound {local['third_order_bound']})")
+    print(f"cover: {cover['cells']} cells, depth {cover['max_depth']}, {cover['seconds']:.3f} s, "
+          f"{cover['samples']} samples, stopped by {cover['stopped_by'] or 'witness search'}"
+          + (f", {cover['excluded_cells']} cells outside the claim or local" if cover.get("excluded_cells") else ""))
+    if cover.get("undecided_cells"):
+        print(f"undecided: {cover['undecided_cells']} cells, volume fraction {cover['undecided_volume_fraction']:.3g}, "
+              f"worst cell {cover['worst_undecided_cell']}")
+    if args.json:
+        Path(args.json).write_text(json.dumps({"claim": result.message, **result.to_dict()}, indent=2) + "\n",
+                                   encoding="utf-8")
+        print(f"result written to {args.json}")
+    return {Verdict.PROVED: EXIT_OK, Verdict.REFUTED: EXIT_REFUTED}.get(result.verdict, EXIT_INCONCLUSIVE)
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="lyapcert",
@@ -274,6 +325,22 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--junit", metavar="FILE", help="write a JUnit XML report")
     p.add_argument("--json", metavar="DIR", help="write each result as DIR/<proof>.<gain set>.json")
     p.set_defaults(run=cmd_check)
+    p = sub.add_parser("bound", help="decide a claim of your own over a box: f < C, f > C, or a matrix ⪰ / ⪯ 0",
+                       description="Examples: lyapcert bound 'x**2 + y**2 - 3' --var x=-1:1 --var y=-1:1 --below 0 ; "
+                                   "lyapcert bound --matrix '[[2, sin(q)], [sin(q), 2]]' --var q=0:2*pi --psd")
+    p.add_argument("expr", nargs="?", metavar="EXPR", help="scalar sympy expression in the declared variables")
+    p.add_argument("--var", action="append", metavar="NAME=LO:HI", help="a variable and its range (repeatable)")
+    group = p.add_mutually_exclusive_group()
+    group.add_argument("--below", metavar="C", help="claim EXPR < C on the box")
+    group.add_argument("--above", metavar="C", help="claim EXPR > C on the box")
+    p.add_argument("--outside-ball", metavar="R", help="claim only where ‖x‖₂ >= R")
+    p.add_argument("--matrix", metavar="'[[...],[...]]'", help="symmetric matrix expression instead of EXPR")
+    kind = p.add_mutually_exclusive_group()
+    kind.add_argument("--psd", action="store_true", help="claim the matrix ⪰ margin·I")
+    kind.add_argument("--nsd", action="store_true", help="claim the matrix ⪯ −margin·I")
+    p.add_argument("--margin", metavar="M", help="named margin of --psd/--nsd (default 0)")
+    p.add_argument("--json", metavar="OUT", help="write the result as JSON")
+    p.set_defaults(run=cmd_bound)
     p = sub.add_parser("recheck", help="re-verify the exact parts of a saved result without any solver")
     p.add_argument("result", metavar="RESULT.json")
     p.set_defaults(run=cmd_recheck)

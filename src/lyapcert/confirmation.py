@@ -103,11 +103,15 @@ def simulation_claim(get_plan, claim: str):
         outcome = run_plan(plan, ctx.tolerances)
         details = _jsonable_runs(outcome)
         confirmed = [e for e in outcome["equilibria"] if e["stays"]]
+        unstable_target = max((max(z.real for z in r["linearisation_at_target"]) for r in outcome["runs"]), default=0)
+        target_note = (f"; the target itself is unstable (linearisation eigenvalue with Re = {unstable_target:.4g})"
+                       if unstable_target > 0 else "")
+        details["target_linearisation_max_real_part"] = unstable_target
         if confirmed:
             e = confirmed[0]
             return Result(Verdict.REFUTED, "SIM (scipy Radau)",
                           f"{claim}: refuted; the loop started at the spurious equilibrium {e['label']} stays there "
-                          f"(drift {e['drift_over_horizon']:.2e} over {e['horizon']} s)",
+                          f"(drift {e['drift_over_horizon']:.2e} over {e['horizon']} s){target_note}",
                           witness={"initial_state": e["state"], "drift": e["drift_over_horizon"],
                                    "linearisation": details["equilibria"][0]["linearisation"]},
                           refutes_conclusion=True, details=details)

@@ -74,6 +74,8 @@ class CoverStats:
     worst_undecided_cell: dict | None = None
     samples: int = 0
     stopped_by: str = ""
+    excluded_cells: int = 0  # cells decided by the local certificate or outside the claim
+    local: dict | None = None  # the equilibrium neighbourhood certificate, when used
 
     def to_dict(self):
         return self.__dict__.copy()
@@ -136,6 +138,26 @@ def _search_max(expr, symbols, box, tolerances, seed_offset=0):
         if v > best_v:
             best_x, best_v = np.clip(x, exact_lo, exact_hi), v
     return best_x, best_v, pts.shape[0]
+
+
+def _search_outside(expr, symbols, box, tolerances, inner_radius, ball, x, v):
+    """Witness search restricted to the claimed region (outside the box B_r / the ball)."""
+    fn = compile_float(expr, symbols)
+    lo, hi = box.float_bounds
+    pts = _sample(lo, hi, tolerances.witness_samples, tolerances.seed + 1)
+    keep = np.max(np.abs(pts), axis=1) > 0  # the claim never includes the excluded equilibrium itself
+    if inner_radius > 0:
+        keep &= np.max(np.abs(pts), axis=1) > inner_radius
+    if ball:
+        keep &= np.linalg.norm(pts, axis=1) >= float(ball)
+    pts = pts[keep]
+    if not pts.shape[0]:
+        return x, -np.inf
+    with np.errstate(all="ignore"):
+        values = _eval_points(fn, pts)
+    values = np.where(np.isfinite(values), values, -np.inf)
+    i = int(np.argmax(values))
+    return pts[i], values[i]
 
 
 @dataclass
@@ -236,11 +258,34 @@ def _sensitive_axis(sensitivity_of):
 
 
 def certify_below(expr, box: Box, threshold, *, strict: bool = True, tolerances: Tolerances = DEFAULT_TOLERANCES,
-                  progress=None) -> BoundOutcome:
-    """Decide f(x) < threshold (strict) or f(x) <= threshold for all x in the box."""
+                  progress=None, outside_ball: float | None = None, equilibrium: bool = False) -> BoundOutcome:
+    """Decide f(x) < threshold (strict) or f(x) <= threshold for all x in the box.
+
+    ``outside_ball=R`` restricts the claim to ‖x‖₂ >= R (cells inside the ball
+    are outside the claim). ``equilibrium=True`` (threshold 0, f(0) = 0) proves
+    the claim on a neighbourhood of 0 by a local Taylor certificate
+    (lyapcert.local) and covers the rest by branch and bound; the radius is
+    reported in ``stats.local``.
+    """
     symbols = list(box.symbols)
     threshold_iv = interval_constant(threshold)
+    local_radius = 0.0
+    local = None
+    if equilibrium:
+        from .local import local_negativity
+
+        if threshold != 0:
+            raise ValueError("equilibrium=True certifies f < 0 away from 0: threshold must be 0")
+        lo_b, hi_b = box.float_bounds
+        local = local_negativity(expr, symbols, float(np.min(np.minimum(-lo_b, hi_b))))
+        local_radius = local.radius if local.status == "proved" else 0.0
+        if local.witness is not None:
+            stats = CoverStats(local=local.to_dict(), stopped_by="local witness")
+            return BoundOutcome("refuted", None, local.witness, local.witness_value, stats)
     x, v, nsamples = _search_max(expr, symbols, box, tolerances)
+    if equilibrium or outside_ball:
+        # the witness must lie in the claimed region: re-search away from the excluded set
+        x, v = _search_outside(expr, symbols, box, tolerances, local_radius, outside_ball, x, v)
     stats = CoverStats(samples=nsamples)
     if v >= float(threshold_iv.lo):
         exact = high_precision_value(expr, symbols, x, tolerances.identity_probe_digits)
@@ -252,15 +297,28 @@ def certify_below(expr, box: Box, threshold, *, strict: bool = True, tolerances:
     cover.stats.samples = nsamples
     best_upper = [-np.inf]
 
+    excluded_cells = [0]
+
     def decide(lo, hi):
         value, _ = enclose(lo, hi)
         ok = value.hi < threshold_iv.lo if strict else value.hi <= threshold_iv.lo
         if ok.any():
             best_upper[0] = max(best_upper[0], float(value.hi[ok].max()))
-        bad = value.lo >= threshold_iv.hi if strict else value.lo > threshold_iv.hi
+        far = np.maximum(np.abs(lo), np.abs(hi))
+        skip = np.zeros(lo.shape[0], dtype=bool)
+        if local_radius > 0:
+            skip |= np.all(far <= local_radius, axis=1)
+        if outside_ball:
+            skip |= np.sqrt((far**2).sum(axis=1)) < float(outside_ball) * (1 - 1e-12)
+        excluded_cells[0] += int((skip & ~ok).sum())
+        ok = ok | skip
+        bad = (value.lo >= threshold_iv.hi if strict else value.lo > threshold_iv.hi) & ~skip
         return ok, (int(np.argmax(bad)) if bad.any() else None)
 
     status, info = cover.run(decide, _sensitive_axis(enclose), progress)
+    cover.stats.excluded_cells = excluded_cells[0]
+    if local is not None:
+        cover.stats.local = local.to_dict()
     if status == "refuted":
         centre = 0.5 * (info[0] + info[1])
         exact = high_precision_value(expr, symbols, centre, tolerances.identity_probe_digits)
