@@ -76,3 +76,15 @@ def test_bound_command_exit_statuses():
     bad = run("x + z", "--var", "x=0:1", "--below", "3")
     assert bad.returncode == 2 and "unknown symbol" in bad.stderr and "Traceback" not in bad.stderr
     assert run("x", "--var", "x=1:0", "--below", "3").returncode == 2
+
+
+def test_cvc5_cross_check_agrees_on_a_true_claim():
+    import pytest
+
+    from lyapcert.smt import cvc5_available
+
+    if not cvc5_available():
+        pytest.skip("cvc5 is an optional extra (pip install lyapcert[smt])")
+    result = check_bound("x**2 + y**2 - 3", {"x": ("-1", "1"), "y": ("-1", "1")}, below=0, smt=True)
+    cross = result.details["cross_check"]
+    assert result.verdict is Verdict.PROVED and cross["answer"] == "unsat" and cross["agrees"] is True

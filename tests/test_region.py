@@ -67,3 +67,16 @@ def test_matrix_lower_bound_proved_and_refuted_with_an_eigenvector_witness():
     assert certify_matrix_lower_bound(Q, box, 1).status == "proved"
     refuted = certify_matrix_lower_bound(Q, box, 5)
     assert refuted.status == "refuted" and refuted.witness_value < 5
+
+
+@pytest.mark.parametrize("threshold, expected", [(sympy.Rational(12, 10), "proved"), (sympy.Rational(9, 10), "refuted")])
+def test_parallel_cover_gives_the_serial_result(threshold, expected):
+    from lyapcert.region import certify_below_parallel
+
+    f = sympy.sin(x) * sympy.cos(y) + x * y / 10
+    serial = certify_below_parallel(f, BOX, threshold, workers=1, pieces=8)
+    parallel = certify_below_parallel(f, BOX, threshold, workers=2, pieces=8)
+    assert serial.status == parallel.status == expected
+    assert serial.certified_upper == parallel.certified_upper
+    assert serial.witness_point == parallel.witness_point
+    assert serial.stats.cells == parallel.stats.cells

@@ -62,7 +62,7 @@ def _verdict(status: str) -> Verdict:
 
 
 def check_bound(expr, variables: dict, *, below=None, above=None, outside_ball=None, strict: bool = True,
-                tolerances: Tolerances = DEFAULT_TOLERANCES, progress=None) -> Result:
+                tolerances: Tolerances = DEFAULT_TOLERANCES, progress=None, smt: bool = False) -> Result:
     if (below is None) == (above is None):
         raise InputError("give exactly one of --below C and --above C")
     symbols, box = _symbols(variables)
@@ -89,11 +89,34 @@ def check_bound(expr, variables: dict, *, below=None, above=None, outside_ball=N
                "refuted": f"{claim}: refuted at the witness",
                "inconclusive": f"{claim}: undecided ({outcome.stats.stopped_by}); "
                                f"undecided volume fraction {outcome.stats.undecided_volume_fraction:.3g}"}[outcome.status]
+    details = {"cover": outcome.stats.to_dict()}
+    if smt:
+        details["cross_check"] = _smt_cross_check(g, box, c, strict, outcome, tolerances, ball, equilibrium)
     return Result(_verdict(outcome.status), "REGION (interval branch and bound" +
                   (", local Taylor certificate at 0)" if equilibrium else ")"), message,
                   margin=(float(c) - outcome.certified_upper) if outcome.certified_upper is not None else None,
-                  value={"certified_bound": bound}, witness=witness, details={"cover": outcome.stats.to_dict()},
+                  value={"certified_bound": bound}, witness=witness, details=details,
                   seconds=time.perf_counter() - started)
+
+
+def _smt_cross_check(g, box, c, strict, outcome, tolerances, ball, equilibrium) -> dict:
+    """cvc5's answer on the same claim, and whether it agrees with lyapcert's verdict."""
+    from .region import high_precision_value
+    from .smt import cross_check_below, cvc5_available
+
+    if not cvc5_available():
+        return {"solver": "cvc5", "answer": "not installed (pip install lyapcert[smt])", "agrees": None}
+    if ball is not None or equilibrium:
+        return {"solver": "cvc5", "answer": "not sent (the claim excludes a neighbourhood)", "agrees": None}
+    answer = cross_check_below(g, box, c, strict=strict)
+    if answer["answer"] == "sat" and all(v is not None for v in answer["model"].values()):
+        point = [answer["model"][str(s)] for s in box.symbols]
+        value = high_precision_value(g, list(box.symbols), point)
+        answer["model_reevaluated"] = str(value)
+        answer["model_is_counterexample"] = bool(value >= c if strict else value > c)
+    expected = {"proved": "unsat", "refuted": "sat"}.get(outcome.status)
+    answer["agrees"] = None if answer["answer"] == "unknown" or expected is None else answer["answer"] == expected
+    return answer
 
 
 def check_matrix(matrix, variables: dict, *, kind: str, margin=0, tolerances: Tolerances = DEFAULT_TOLERANCES,

@@ -27,6 +27,8 @@ __all__ = [
     "Enclosure",
     "MatrixOutcome",
     "certify_below",
+    "certify_below_parallel",
+    "split_box",
     "enclose_max",
     "enclose_min",
     "certify_matrix_lower_bound",
@@ -455,3 +457,62 @@ def certify_matrix_lower_bound(matrix, box: Box, level, *, tolerances: Tolerance
             return MatrixOutcome("refuted", None, [float(c) for c in point], [float(v) for v in x], exact, cover.stats)
         return MatrixOutcome("inconclusive", None, None, None, None, cover.stats)
     return MatrixOutcome(status, best[0] if status == "proved" else None, None, None, None, cover.stats)
+
+
+def split_box(box: Box, pieces: int) -> list[Box]:
+    """Deterministic exact bisection of the widest sides into at least ``pieces`` sub-boxes."""
+    boxes = [box]
+    while len(boxes) < pieces:
+        next_boxes = []
+        for b in boxes:
+            widths = [hi - lo for lo, hi in zip(b.lower, b.upper)]
+            axis = max(range(len(widths)), key=lambda i: float(widths[i]))
+            middle = (b.lower[axis] + b.upper[axis]) / 2
+            left_upper = tuple(middle if i == axis else v for i, v in enumerate(b.upper))
+            right_lower = tuple(middle if i == axis else v for i, v in enumerate(b.lower))
+            next_boxes += [Box(b.symbols, b.lower, left_upper), Box(b.symbols, right_lower, b.upper)]
+        boxes = next_boxes
+    return boxes
+
+
+def _certify_piece(args):
+    expr, piece, threshold, strict, tolerances, outside_ball = args
+    return certify_below(expr, piece, threshold, strict=strict, tolerances=tolerances, outside_ball=outside_ball)
+
+
+def certify_below_parallel(expr, box: Box, threshold, *, workers: int = 2, pieces: int = 8, strict: bool = True,
+                           tolerances: Tolerances = DEFAULT_TOLERANCES, outside_ball: float | None = None) -> BoundOutcome:
+    """certify_below over ``pieces`` exact sub-boxes on ``workers`` processes.
+
+    Each sub-box is decided independently and the outcomes are merged in
+    sub-box order, so the result does not depend on ``workers`` (1 runs the
+    same pieces serially). The per-piece budget is the global one divided by
+    the number of pieces.
+    """
+    from concurrent.futures import ProcessPoolExecutor
+
+    parts = split_box(box, pieces)
+    piece_tolerances = tolerances.with_(region_max_cells=max(1, tolerances.region_max_cells // len(parts)),
+                                        region_time_budget=tolerances.region_time_budget / len(parts) * max(1, workers))
+    jobs = [(expr, p, threshold, strict, piece_tolerances, outside_ball) for p in parts]
+    if workers <= 1:
+        outcomes = [_certify_piece(job) for job in jobs]
+    else:
+        with ProcessPoolExecutor(max_workers=workers) as pool:
+            outcomes = list(pool.map(_certify_piece, jobs))
+    stats = CoverStats(
+        cells=sum(o.stats.cells for o in outcomes), max_depth=max(o.stats.max_depth for o in outcomes),
+        seconds=sum(o.stats.seconds for o in outcomes), samples=sum(o.stats.samples for o in outcomes),
+        undecided_cells=sum(o.stats.undecided_cells for o in outcomes),
+        undecided_volume_fraction=sum(o.stats.undecided_volume_fraction for o in outcomes) / len(outcomes),
+        excluded_cells=sum(o.stats.excluded_cells for o in outcomes),
+        stopped_by=f"{len(parts)} pieces on {workers} worker(s)",
+    )
+    refuted = next((o for o in outcomes if o.status == "refuted"), None)
+    if refuted is not None:
+        return BoundOutcome("refuted", None, refuted.witness_point, refuted.witness_value, stats)
+    if all(o.status == "proved" for o in outcomes):
+        return BoundOutcome("proved", max(o.certified_upper for o in outcomes), None, None, stats)
+    worst = next(o for o in outcomes if o.status != "proved")
+    stats.worst_undecided_cell = worst.stats.worst_undecided_cell
+    return BoundOutcome("inconclusive", None, None, None, stats)
