@@ -133,9 +133,9 @@ def cmd_simulate(args) -> int:
                          error_labels=plan.error_labels, error_of=plan.error_of, V_label=plan.V_label)
         print(f"\nplot written to {path}")
     if args.json:
-        from .confirmation import _jsonable_runs
+        from .confirmation import summarise_runs
 
-        Path(args.json).write_text(json.dumps(_jsonable_runs(outcome), indent=2) + "\n", encoding="utf-8")
+        Path(args.json).write_text(json.dumps(summarise_runs(outcome), indent=2) + "\n", encoding="utf-8")
         print(f"runs written to {args.json}")
     ok = all(r["converged"] and r["monotonicity"]["non_increasing"] for r in outcome["runs"])
     return EXIT_OK if ok and not any(e["stays"] for e in outcome["equilibria"]) else EXIT_REFUTED
@@ -246,7 +246,7 @@ def _parse_vars(items):
 
 def cmd_bound(args) -> int:
     from .claims import check_bound, check_matrix
-    from .report import _witness_text
+    from .report import witness_text
     from .results import Verdict
 
     variables = _parse_vars(args.var)
@@ -266,7 +266,7 @@ def cmd_bound(args) -> int:
     print(f"verdict: {result.verdict.value}")
     print(f"claim: {result.message}")
     if result.witness:
-        print(f"witness (re-evaluated at 50 digits): {_witness_text(result.witness)}")
+        print(f"witness (re-evaluated at 50 digits): {witness_text(result.witness)}")
     local = cover.get("local")
     if local:
         print(f"equilibrium: f < 0 certified on 0 < ‖x‖∞ <= {local['radius']:.6g} by the Taylor certificate "

@@ -16,7 +16,7 @@ from .errors import IntegrationError
 from .results import Result, Verdict
 from .simulate import Trajectory, horizon_from_linearisation, monotonicity, simulate
 
-__all__ = ["RunSpec", "SimulationPlan", "run_plan", "simulation_claim"]
+__all__ = ["RunSpec", "SimulationPlan", "run_plan", "simulation_claim", "summarise_runs"]
 
 
 @dataclass
@@ -80,7 +80,7 @@ def run_plan(plan: SimulationPlan, tolerances) -> dict:
     return outcome
 
 
-def _jsonable_runs(outcome):
+def summarise_runs(outcome):
     def fix(value):
         if isinstance(value, complex):
             return [value.real, value.imag]
@@ -101,7 +101,7 @@ def simulation_claim(get_plan, claim: str):
     def check(ctx) -> Result:
         plan = get_plan(ctx)
         outcome = run_plan(plan, ctx.tolerances)
-        details = _jsonable_runs(outcome)
+        details = summarise_runs(outcome)
         confirmed = [e for e in outcome["equilibria"] if e["stays"]]
         unstable_target = max((max(z.real for z in r["linearisation_at_target"]) for r in outcome["runs"]), default=0)
         target_note = (f"; the target itself is unstable (linearisation eigenvalue with Re = {unstable_target:.4g})"

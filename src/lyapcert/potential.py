@@ -32,7 +32,7 @@ def potential_positive(get_potential, get_variables, get_radius, sufficient: str
         radius = float(get_radius(ctx))
         box = region.Box.of({v: (-radius, radius) for v in variables})
         # search for min U over the box away from the origin: maximise -U
-        x, value, _ = region._search_max(-U, variables, box, ctx.tolerances)
+        x, value, _ = region.search_max(-U, variables, box, ctx.tolerances)
         if value > 0 and np.linalg.norm(x) > 1e-6:
             exact = region.high_precision_value(U, variables, x, ctx.tolerances.identity_probe_digits)
             if exact < 0:

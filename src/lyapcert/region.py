@@ -27,6 +27,7 @@ __all__ = [
     "Enclosure",
     "MatrixOutcome",
     "certify_below",
+    "search_max",
     "certify_below_parallel",
     "split_box",
     "enclose_max",
@@ -123,7 +124,7 @@ def _local_max(fn, start, lo, hi):
     return result.x, -result.fun
 
 
-def _search_max(expr, symbols, box, tolerances, seed_offset=0):
+def search_max(expr, symbols, box, tolerances, seed_offset=0):
     """Largest value found by seeded sampling then local optimisation."""
     fn = compile_float(expr, symbols)
     lo, hi = box.float_bounds
@@ -284,7 +285,7 @@ def certify_below(expr, box: Box, threshold, *, strict: bool = True, tolerances:
         if local.witness is not None:
             stats = CoverStats(local=local.to_dict(), stopped_by="local witness")
             return BoundOutcome("refuted", None, local.witness, local.witness_value, stats)
-    x, v, nsamples = _search_max(expr, symbols, box, tolerances)
+    x, v, nsamples = search_max(expr, symbols, box, tolerances)
     if equilibrium or outside_ball:
         # the witness must lie in the claimed region: re-search away from the excluded set
         x, v = _search_outside(expr, symbols, box, tolerances, local_radius, outside_ball, x, v)
@@ -345,7 +346,7 @@ class Enclosure:
 
 def enclose_max(expr, box: Box, *, tolerances: Tolerances = DEFAULT_TOLERANCES, progress=None) -> Enclosure:
     symbols = list(box.symbols)
-    x, v, nsamples = _search_max(expr, symbols, box, tolerances)
+    x, v, nsamples = search_max(expr, symbols, box, tolerances)
     enclose = _enclosure(expr, symbols)
     fn = compile_float(expr, symbols)
     cover = _Cover(box, tolerances)

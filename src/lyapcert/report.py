@@ -10,7 +10,7 @@ from xml.sax.saxutils import escape
 from .obligation import consequence_of
 from .results import Verdict, jsonable
 
-__all__ = ["format_report", "format_margin", "write_json", "junit_xml", "format_check_table"]
+__all__ = ["witness_text", "format_report", "format_margin", "write_json", "junit_xml", "format_check_table"]
 
 
 def format_margin(margin) -> str:
@@ -30,7 +30,7 @@ def _short(text: str, width: int) -> str:
     return text if len(text) <= width else text[: width - 1] + "…"
 
 
-def _witness_text(witness) -> str:
+def witness_text(witness) -> str:
     def fmt(value):
         if isinstance(value, float):
             return f"{value:.6g}"
@@ -69,7 +69,7 @@ def format_report(report, *, exit_code: int | None = None) -> str:
         for obligation, result in witnesses:
             meaning = consequence_of(obligation.kind, result) or ""
             lines.append(f"  {obligation.id} {obligation.label} — {meaning}")
-            lines.append(f"      {_witness_text(result.witness)}")
+            lines.append(f"      {witness_text(result.witness)}")
     summary = report.summary()
     lines += ["", "What the verdicts mean for the theorem:"]
     lines.append("  hypotheses not met:      " + (", ".join(summary["hypotheses_not_met"]) or "none"))
