@@ -102,3 +102,13 @@ def test_proved_sets_are_proved(name):
         expected = Verdict.HOLDS_NUMERICALLY if obligation.id == "R14" else Verdict.PROVED
         assert report.results[obligation.id].verdict is expected, obligation.id
     assert report.expectation_mismatches() == []
+
+
+def test_a_wrong_expectation_is_reported_as_a_mismatch(refuted):
+    saved = dict(refuted.gains.expected)
+    try:
+        refuted.gains.expected["R4"] = Verdict.PROVED
+        assert ("R4", "proved", "refuted") in refuted.expectation_mismatches()
+    finally:
+        refuted.gains.expected.clear()
+        refuted.gains.expected.update(saved)

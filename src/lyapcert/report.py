@@ -99,10 +99,12 @@ def write_json(report, path) -> dict:
 
 def format_check_table(rows) -> str:
     """rows: (proof id, gain set, obligation id, expected, actual, margin, ok)."""
-    header = f"{'proof':<26} {'gain set':<16} {'id':<5} {'expected':<18} {'verdict':<18} {'margin':>10}  ok"
+    wp = max([len("proof")] + [len(r[0]) for r in rows])
+    wg = max([len("gain set")] + [len(r[1]) for r in rows])
+    header = f"{'proof':<{wp}} {'gain set':<{wg}} {'id':<5} {'expected':<18} {'verdict':<18} {'margin':>10}  ok"
     lines = [header, "-" * len(header)]
     for proof_id, gain_set, obligation_id, expected, actual, margin, ok in rows:
-        lines.append(f"{proof_id:<26} {gain_set:<16} {obligation_id:<5} {expected:<18} {actual:<18} "
+        lines.append(f"{proof_id:<{wp}} {gain_set:<{wg}} {obligation_id:<5} {expected:<18} {actual:<18} "
                      f"{format_margin(margin):>10}  {'yes' if ok else 'NO'}")
     return "\n".join(lines)
 
