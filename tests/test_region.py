@@ -80,3 +80,21 @@ def test_parallel_cover_gives_the_serial_result(threshold, expected):
     assert serial.certified_upper == parallel.certified_upper
     assert serial.witness_point == parallel.witness_point
     assert serial.stats.cells == parallel.stats.cells
+
+
+@settings(max_examples=60, deadline=None)
+@given(st.floats(-10, 10), st.floats(-10, 10))
+def test_rigorous_reevaluation_encloses_an_independent_80_digit_value(a, b):
+    from fractions import Fraction
+
+    from lyapcert.region import rigorous_enclosure
+
+    f = sympy.sin(x) * sympy.exp(y / 7) - sympy.cos(x * y) / 3 + sympy.sqrt(x**2 + 1) + sympy.pi * sympy.Abs(x - y)
+    lower, upper = rigorous_enclosure(f, [x, y], [a, b])
+    exact = f.evalf(80, subs={x: sympy.Rational(Fraction(a)), y: sympy.Rational(Fraction(b))})
+    import mpmath
+
+    with mpmath.workdps(80):
+        value = mpmath.mpf(str(exact))
+        assert lower <= value <= upper
+        assert upper - lower < mpmath.mpf(10) ** -40

@@ -252,7 +252,7 @@ def negative_at_witness(get_expr, get_symbols, get_point, premise: str, claim: s
             return None
         expr, symbols = get_expr(ctx), list(get_symbols(ctx))
         value = region.high_precision_value(expr, symbols, point, ctx.tolerances.identity_probe_digits)
-        if value >= 0:
+        if not region.confirms(expr, symbols, point, 0, at_least=False, strict=True):
             return None
         return Result(Verdict.REFUTED, "LOGIC + 50-digit re-evaluation",
                       f"{claim}: value {float(value):.6g} < 0 at a nonzero state (from the witness of {premise})",

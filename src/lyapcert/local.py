@@ -46,15 +46,14 @@ class LocalCertificate:
 
 def _probe(expr, symbols, direction, max_radius):
     """f(t·d) >= 0 for some small t > 0? (then the claim f < 0 near 0 is false)."""
-    from .region import high_precision_value
+    from .region import confirms, high_precision_value
 
     d = np.asarray(direction, dtype=float)
     d = d / np.max(np.abs(d)) * max_radius
     for k in range(60):
         point = d * 2.0**-k
-        value = high_precision_value(expr, symbols, point)
-        if value >= 0:
-            return point.tolist(), value
+        if np.max(np.abs(point)) > 0 and confirms(expr, symbols, point, 0, at_least=True):
+            return point.tolist(), high_precision_value(expr, symbols, point)
     return None, None
 
 

@@ -35,7 +35,7 @@ def potential_positive(get_potential, get_variables, get_radius, sufficient: str
         x, value, _ = region.search_max(-U, variables, box, ctx.tolerances)
         if value > 0 and np.linalg.norm(x) > 1e-6:
             exact = region.high_precision_value(U, variables, x, ctx.tolerances.identity_probe_digits)
-            if exact < 0:
+            if region.confirms(U, variables, x, 0, at_least=False, strict=True):
                 return Result(Verdict.REFUTED, "REGION (witness search, 50-digit re-evaluation)",
                               f"U = {mpmath.nstr(exact, 8)} < 0 at x ≠ 0: V is not positive definite",
                               margin=float(exact), witness={"x": [float(c) for c in x], "U": str(exact)},

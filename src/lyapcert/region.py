@@ -34,6 +34,8 @@ __all__ = [
     "enclose_min",
     "certify_matrix_lower_bound",
     "high_precision_value",
+    "rigorous_enclosure",
+    "confirms",
     "rational_point",
 ]
 
@@ -86,6 +88,77 @@ class CoverStats:
 
 def rational_point(values) -> list[Fraction]:
     return [Fraction(float(v)) for v in values]
+
+
+def rigorous_enclosure(expr, symbols, point, digits: int = 50):
+    """A rigorous enclosure of expr at the exact rational point (mpmath interval arithmetic,
+    ``digits`` decimal digits, outward rounded); returns (lower, upper) as mpf."""
+    iv = mpmath.iv
+    subs = {s: v for s, v in zip(symbols, rational_point(point))}
+    functions = {sympy.sin: iv.sin, sympy.cos: iv.cos, sympy.exp: iv.exp, sympy.log: iv.log, sympy.tan: iv.tan}
+
+    def ev(node):
+        if node in subs:
+            v = subs[node]
+            return iv.mpf(v.numerator) / v.denominator
+        if node.is_Rational:
+            return iv.mpf(int(node.p)) / int(node.q)
+        if node is sympy.pi:
+            return iv.pi
+        if node is sympy.E:
+            return iv.e
+        if node.is_Float:
+            return iv.mpf(Fraction(float(node)).numerator) / Fraction(float(node)).denominator
+        if node.is_Add:
+            total = ev(node.args[0])
+            for a in node.args[1:]:
+                total = total + ev(a)
+            return total
+        if node.is_Mul:
+            total = ev(node.args[0])
+            for a in node.args[1:]:
+                total = total * ev(a)
+            return total
+        if node.is_Pow:
+            base = ev(node.base)
+            if node.exp.is_Integer:
+                return base ** int(node.exp)
+            if node.exp == sympy.Rational(1, 2):
+                return iv.sqrt(base)
+            return iv.exp(ev(node.exp) * iv.log(base))
+        if node.func is sympy.Abs:
+            x = ev(node.args[0])
+            lo, hi = x.a, x.b
+            if lo >= 0:
+                return x
+            if hi <= 0:
+                return -x
+            return iv.mpf([0, max(-lo, hi)])
+        if node.func in functions:
+            return functions[node.func](ev(node.args[0]))
+        raise TypeError(f"rigorous evaluation does not support {node.func.__name__}")
+
+    saved = iv.dps
+    iv.dps = digits
+    try:
+        value = ev(sympy.sympify(expr))
+    finally:
+        iv.dps = saved
+    with mpmath.workdps(digits + 20):  # endpoints converted without rounding (they carry ~digits digits)
+        return mpmath.mpf(value._mpi_[0]), mpmath.mpf(value._mpi_[1])
+
+
+def confirms(expr, symbols, point, threshold, *, at_least: bool = True, strict: bool = False) -> bool:
+    """Does the rigorous enclosure of expr at the point show expr >= threshold (at_least)
+    or expr <= threshold (not at_least)? ``strict`` asks for > / <."""
+    lower, upper = rigorous_enclosure(expr, symbols, point)
+    with mpmath.workdps(60):
+        c = mpmath.mpf(str(sympy.N(threshold, 60)))
+        # the threshold's own 60-digit rounding is far below the 50-digit enclosure's width; widen by it
+        slack = mpmath.mpf(10) ** -55 * max(1, abs(c))
+        if at_least:
+            return lower > c + slack if strict else lower >= c + slack
+        return upper < c - slack if strict else upper <= c - slack
 
 
 def high_precision_value(expr, symbols, point, digits: int = 50) -> mpmath.mpf:
@@ -292,8 +365,7 @@ def certify_below(expr, box: Box, threshold, *, strict: bool = True, tolerances:
     stats = CoverStats(samples=nsamples)
     if v >= float(threshold_iv.lo):
         exact = high_precision_value(expr, symbols, x, tolerances.identity_probe_digits)
-        limit = mpmath.mpf(str(sympy.N(threshold, tolerances.identity_probe_digits)))
-        if (exact >= limit) if strict else (exact > limit):
+        if confirms(expr, symbols, x, threshold, at_least=True, strict=not strict):
             return BoundOutcome("refuted", None, [float(c) for c in x], exact, stats)
     enclose = _enclosure(expr, symbols)
     cover = _Cover(box, tolerances)
@@ -325,7 +397,9 @@ def certify_below(expr, box: Box, threshold, *, strict: bool = True, tolerances:
     if status == "refuted":
         centre = 0.5 * (info[0] + info[1])
         exact = high_precision_value(expr, symbols, centre, tolerances.identity_probe_digits)
-        return BoundOutcome("refuted", None, [float(c) for c in centre], exact, cover.stats)
+        if confirms(expr, symbols, centre, threshold, at_least=True, strict=not strict):
+            return BoundOutcome("refuted", None, [float(c) for c in centre], exact, cover.stats)
+        return BoundOutcome("inconclusive", None, None, None, cover.stats)
     return BoundOutcome(status, best_upper[0] if status == "proved" else None, None, None, cover.stats)
 
 
@@ -453,8 +527,7 @@ def certify_matrix_lower_bound(matrix, box: Box, level, *, tolerances: Tolerance
         xs = sympy.Matrix([sympy.Rational(v.numerator, v.denominator) for v in x])
         rayleigh = (xs.T * matrix * xs)[0, 0] / (xs.T * xs)[0, 0]
         exact = high_precision_value(rayleigh, symbols, point, tolerances.identity_probe_digits)
-        limit = mpmath.mpf(str(sympy.N(level, tolerances.identity_probe_digits)))
-        if exact < limit:
+        if confirms(rayleigh, symbols, point, level, at_least=False, strict=True):
             return MatrixOutcome("refuted", None, [float(c) for c in point], [float(v) for v in x], exact, cover.stats)
         return MatrixOutcome("inconclusive", None, None, None, None, cover.stats)
     return MatrixOutcome(status, best[0] if status == "proved" else None, None, None, None, cover.stats)
