@@ -191,10 +191,6 @@ class Interval:
         out_lo = np.where(has_min | wide, -1.0, np.maximum(out_lo, -1.0))
         return Interval(out_lo, out_hi)
 
-    def hull(self, other):
-        o = self._coerce(other)
-        return Interval(np.minimum(self.lo, o.lo), np.maximum(self.hi, o.hi))
-
     def intersect(self, other):
         """Intersection of two enclosures of the same quantity (both valid)."""
         o = self._coerce(other)

@@ -18,7 +18,6 @@ import sympy
 __all__ = [
     "to_fraction",
     "fraction_matrix",
-    "round_symmetric",
     "ldl",
     "LdlOutcome",
     "positive_definite_certificate",
@@ -55,18 +54,6 @@ def fraction_matrix(matrix) -> list[list[Fraction]]:
     if isinstance(matrix, sympy.MatrixBase):
         return [[to_fraction(matrix[i, j]) for j in range(matrix.cols)] for i in range(matrix.rows)]
     return [[to_fraction(v) for v in row] for row in matrix]
-
-
-def round_symmetric(matrix: np.ndarray, max_denominator: int) -> list[list[Fraction]]:
-    """Round a float matrix entrywise to nearby rationals and symmetrise exactly."""
-    matrix = np.asarray(matrix, dtype=float)
-    n = matrix.shape[0]
-    out = [[Fraction(0)] * n for _ in range(n)]
-    for i in range(n):
-        for j in range(i, n):
-            value = Fraction(float(0.5 * (matrix[i, j] + matrix[j, i]))).limit_denominator(max_denominator)
-            out[i][j] = out[j][i] = value
-    return out
 
 
 @dataclass
