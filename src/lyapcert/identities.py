@@ -1,6 +1,8 @@
 """Exact symbolic identities: decide expr ≡ 0 (or a matrix ≡ 0).
 
 Decision procedure, cheapest first:
+0. probe at two seeded rational points first (cheap): a residual above
+   threshold refutes at once, before any expensive canonicalisation;
 1. bring to one fraction and expand the numerator, trig functions expanded
    into sin/cos of the symbols; substitute sᵢ = sin(qᵢ), cᵢ = cos(qᵢ) and
    reduce modulo sᵢ² + cᵢ² − 1. The remainder is canonical (affine in each
@@ -52,10 +54,10 @@ def canonical_trig_form(expr):
     return sympy.expand(poly.xreplace(back))
 
 
-def _probe(expr, tolerances: Tolerances, seed: int):
+def _probe(expr, tolerances: Tolerances, seed: int, points: int | None = None):
     symbols = sorted(expr.free_symbols, key=sympy.default_sort_key)
     rng = random.Random(seed)
-    for _ in range(tolerances.identity_probe_points):
+    for _ in range(tolerances.identity_probe_points if points is None else points):
         point = {s: sympy.Rational(rng.randint(300, 2700), 1000) for s in symbols}
         value = expr.evalf(tolerances.identity_probe_digits, subs=point)
         if value.is_number and abs(value) > tolerances.identity_probe_threshold:
@@ -72,13 +74,19 @@ def check_zero(expr, *, tolerances: Tolerances = DEFAULT_TOLERANCES) -> Identity
         entry = sympy.sympify(entry)
         if entry == 0:
             continue
+        where = divmod(index, shape[1]) if shape else None
+        point, value = _probe(entry, tolerances, tolerances.seed + index, points=2)
+        if point is not None:
+            return IdentityOutcome(
+                "refuted", "(not canonicalised: refuted by a probe)",
+                {"point": {str(k): str(v) for k, v in point.items()}, "residual": str(value)}, where,
+            )
         canonical = canonical_trig_form(entry)
         if canonical == 0:
             continue
         if sympy.simplify(canonical) == 0:
             continue
         point, value = _probe(entry, tolerances, tolerances.seed + index)
-        where = divmod(index, shape[1]) if shape else None
         if point is not None:
             return IdentityOutcome(
                 "refuted", str(canonical),

@@ -12,7 +12,8 @@ from dataclasses import dataclass, field
 
 import sympy
 
-__all__ = ["Manipulator", "christoffel_coriolis", "planar_two_link", "PLANAR_TWO_LINK_PLANTS"]
+__all__ = ["Manipulator", "christoffel_coriolis", "planar_two_link", "PLANAR_TWO_LINK_PLANTS",
+           "two_link_printed_coriolis", "with_coriolis"]
 
 
 def christoffel_coriolis(D, q, qdot):
@@ -100,3 +101,19 @@ def planar_two_link() -> Manipulator:
     )
     G = (m1 + m2) * g * l1 * sympy.sin(q1) + m2 * g * l2 * sympy.sin(q1 + q2)
     return Manipulator("planar two-link arm", (q1, q2), (v1, v2), D, G, (m1, m2, l1, l2, g))
+
+
+def two_link_printed_coriolis(model: Manipulator) -> sympy.Matrix:
+    """The Coriolis matrix as printed in Sec. 4 of paper 002 (signs restored):
+    C11 = −h q̇2, C12 = −h q̇2, C21 = h q̇1, C22 = 0 with h = m2 l1 l2 sin q2.
+    (The Christoffel matrix has C12 = −h(q̇1 + q̇2).) A claim to check, not a model."""
+    m2, l1, l2 = (next(p for p in model.parameters if str(p) == name) for name in ("m2", "l1", "l2"))
+    q2 = model.q[1]
+    v1, v2 = model.qdot
+    h = m2 * l1 * l2 * sympy.sin(q2)
+    return sympy.Matrix([[-h * v2, -h * v2], [h * v1, 0]])
+
+
+def with_coriolis(model: Manipulator, coriolis: sympy.Matrix, name: str) -> Manipulator:
+    return Manipulator(f"{model.name} ({name} Coriolis)", model.q, model.qdot, model.D, model.potential,
+                       model.parameters, dict(model.values), coriolis)

@@ -47,12 +47,13 @@ def witness_text(witness) -> str:
 
 def format_report(report, *, exit_code: int | None = None) -> str:
     proof, gains = report.proof, report.gains
-    variants = ", ".join(f"{k}={v}" for section in ("model", "simulation") for k, v in gains.values.get(section, {}).items()
+    variants = ", ".join(f"{k}={v}" for section in ("model", "variants", "simulation") for k, v in gains.values.get(section, {}).items()
                          if isinstance(v, str))
     lines = [f"{proof.id} — {proof.title}", f"paper: {proof.paper}",
              f"gain set: {gains.name} ({gains.path})" + (f" — {gains.description}" if gains.description else ""),
              f"variants: {variants or 'defaults'}", ""]
-    header = f"{'id':<5} {'kind':<16} {'method':<9} {'verdict':<18} {'margin':>10}  evidence"
+    width = max([5] + [len(o.id) for o in proof.obligations if o.id in report.results])
+    header = f"{'id':<{width}} {'kind':<16} {'method':<9} {'verdict':<18} {'margin':>10}  evidence"
     lines += [header, "-" * len(header)]
     for obligation in proof.obligations:
         if obligation.id not in report.results:
@@ -60,7 +61,7 @@ def format_report(report, *, exit_code: int | None = None) -> str:
         result = report.results[obligation.id]
         mark = "" if result.verdict.at_least(obligation.required) else " ✗"
         method = obligation.method.split()[0].rstrip(",")
-        lines.append(f"{obligation.id:<5} {obligation.kind.value:<16} {method:<9} {result.verdict.value + mark:<18} "
+        lines.append(f"{obligation.id:<{width}} {obligation.kind.value:<16} {method:<9} {result.verdict.value + mark:<18} "
                      f"{format_margin(result.margin):>10}  {obligation.label}: {_short(result.message, 90)}")
     witnesses = [(o, report.results[o.id]) for o in proof.obligations
                  if o.id in report.results and report.results[o.id].witness]

@@ -28,6 +28,9 @@ class Synthesis:
     search: Callable  # (base document, objective, options, tolerances, progress) -> (document, search evidence)
     default_base: dict = field(default_factory=dict)
     options: dict = field(default_factory=dict)  # option name -> (description, default)
+    #: obligations the synthesized set must meet at their required strength (None: all of them).
+    #: A proof whose steps are invalid can never meet all; its synthesized set records the rest as found.
+    targets: tuple | None = None
 
 
 def synthesize(proof, base_document: dict | None, objective: str | None, options: dict, out: Path | None,
@@ -49,9 +52,9 @@ def synthesize(proof, base_document: dict | None, objective: str | None, options
     document, evidence = spec.search(base, objective, merged, tolerances, progress or (lambda m: None))
     gains = parse_gain_document(document, proof.schema, proof.id, str(out or "<synthesized>"))
     report = verify(proof, gains, tolerances=tolerances, progress=progress)
-    status = exit_status(report)
-    if status != 0:
-        failing = [i for i in report.results if not report.meets_requirement(i)]
+    targets = spec.targets if spec.targets is not None else tuple(report.results)
+    failing = [i for i in targets if not report.meets_requirement(i)]
+    if spec.targets is None and exit_status(report) != 0 or failing:
         raise SynthesisFailed(
             f"the synthesized gains did not re-verify (obligations {', '.join(failing)} below their required "
             "strength); nothing was written"

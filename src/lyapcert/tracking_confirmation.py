@@ -1,0 +1,338 @@
+"""Simulation evidence for observer-based tracking (paper 002, Sec. 4): the runs
+of every plant, update-law reading and initial condition, integrated once per
+verification and shared by the obligations that read them (O30–O32), with a
+Radau cross-check, and the paper-style figures.
+
+Simulation is sample evidence: a claim about the runs holds numerically or is
+refuted along the run (both integrators agreeing); it never proves.
+"""
+
+from __future__ import annotations
+
+import time
+from pathlib import Path
+
+import numpy as np
+import sympy
+
+from .observer_tracking import PDOT_READINGS
+from .results import Result, Verdict
+from .simulate import simulate
+from .tracking_simulation import INITIAL_CONDITIONS, RunCase, envelope_test
+
+__all__ = ["simulation_outcome", "assumption2_along_runs", "initial_state_in_region", "simulation_claims",
+           "known_robot_simulation", "plot_figures", "summarise"]
+
+CROSS_CHECK_KEYS = ("E", "Edot", "qtilde_dot")
+
+
+def _cases(ctx):
+    plants = ctx.plants
+    cases = [RunCase(f"{plant}, {reading}, ic {ic}", plants[plant], reading, ic)
+             for plant in plants for reading in PDOT_READINGS for ic in INITIAL_CONDITIONS]
+    ic = ctx.variants["ic"]
+    controls = [RunCase(f"control: nominal, {r}, ic {ic}, friction off", plants["nominal"], r, ic, friction=False)
+                for r in ("p26", "p45")]
+    controls += [RunCase(f"control: nominal, {r}, ic {ic}, friction off, constant d = (1, −1)", plants["nominal"], r, ic,
+                         friction=False, constant_d=(1, -1)) for r in ("p26", "p45")]
+    return cases, controls
+
+
+def _last_second_max(record, key):
+    t = record.signals["t"]
+    mask = t >= t[-1] - 1.0
+    return float(np.max(np.abs(record.signals[key][mask])))
+
+
+def _summary(record, Vm, tolerance, tolerances) -> dict:
+    s = record.signals
+    t = s["t"]
+    H = s["H"]
+    steps = np.diff(H)
+    allowance = tolerances.sim_v_increase_rel * max(1.0, float(abs(H[0])))
+    increasing = steps > allowance
+    i_up = int(np.argmax(steps)) if steps.size else 0
+    speed_i = int(np.argmax(s["speed"]))
+    rate_norm = np.linalg.norm(s["d_rate"], axis=1)
+    rate_i = int(np.argmax(rate_norm))
+    return {
+        "label": record.case.label, "plant": record.case.plant, "reading": record.case.reading, "ic": record.case.ic,
+        "friction": record.case.friction, "constant_d": list(record.case.constant_d),
+        "envelope": {k: envelope_test(t, s[k], tolerance) for k in ("E", "Edot", "qtilde_dot", "Ed")},
+        "last_second_max": {k: _last_second_max(record, k) for k in ("E", "Edot", "qtilde_dot", "Ed", "qhat_dot", "qdot")},
+        "sup_speed": float(s["speed"][speed_i]), "t_sup_speed": float(t[speed_i]), "Vm": float(Vm),
+        "H": {"H0": float(H[0]), "H_final": float(H[-1]), "max_increase": float(steps[i_up]) if steps.size else 0.0,
+              "t_max_increase": float(t[i_up]), "fraction_of_steps_increasing": float(increasing.mean()),
+              "non_increasing": bool(not increasing.any()), "allowance": allowance},
+        "lumped_d": {"min": s["lumped_d"].min(axis=0).tolist(), "max": s["lumped_d"].max(axis=0).tolist(),
+                     "sup_rate": float(rate_norm[rate_i]), "t_sup_rate": float(t[rate_i])},
+        "y0": float(np.linalg.norm(np.concatenate([s["Edot"][0], s["qtilde_dot"][0], s["E"][0],
+                                                   np.asarray(record.phi @ s["Edot"][0]) - s["Ed"][0]]))),
+        "integrator": {"method": record.method, **record.stats, "seconds": record.seconds},
+    }
+
+
+_ACTIVE = {}  # the simulator of the running verification, inherited by forked workers
+
+
+def _run_group(cases, t_final, method, rtol, atol):
+    return _ACTIVE["simulator"].run(cases, t_final, method=method, rtol=rtol, atol=atol)
+
+
+def _groups(cases, controls, selected_ic):
+    """Integration groups: a reading whose runs diverge forces tiny steps on everything stacked with it,
+    so p26 (unstable for the paper's gains, O33) gets its own group; the Radau cross-check is a group too."""
+    p26 = [c for c in cases if c.reading == "p26"]
+    rest = [c for c in cases if c.reading != "p26"] + controls
+    cross = [c for c in cases if c.reading == "p45" and c.ic == selected_ic]
+    return [(p26, "DOP853"), (rest, "DOP853"), (cross, "Radau")]
+
+
+def simulation_outcome(ctx) -> dict:
+    """All runs, integrated once per context (DOP853, max_step 2e-4) plus a Radau cross-check of the
+    proof's reading (p45) at the selected initial condition; groups run on up to two processes."""
+    import multiprocessing
+    from concurrent.futures import ProcessPoolExecutor
+
+    cache = ctx.objects.setdefault("_simulation_cache", {})
+    if "outcome" in cache:
+        return cache["outcome"]
+    simulator = ctx.simulator.ensure()
+    t_final = float(ctx.gains["simulation.t_final"])
+    cases, controls = _cases(ctx)
+    tol = ctx.tolerances
+    groups = _groups(cases, controls, ctx.variants["ic"])
+    ctx.progress(f"simulating {len(cases) + len(controls)} runs + {len(groups[-1][0])} Radau cross-checks "
+                 f"(stacked, {min(2, len(groups))} processes)")
+    started = time.perf_counter()
+    _ACTIVE["simulator"] = simulator
+    try:
+        with ProcessPoolExecutor(max_workers=2, mp_context=multiprocessing.get_context("fork")) as pool:
+            futures = [pool.submit(_run_group, g, t_final, method, tol.sim_rtol, tol.sim_atol) for g, method in groups]
+            results = []
+            for i, future in enumerate(futures):
+                results.append(future.result())
+                ctx.progress(f"simulation group {i + 1}/{len(futures)} done ({time.perf_counter() - started:.0f} s)")
+    finally:
+        _ACTIVE.clear()
+    records = results[0] + results[1]
+    radau = results[2]
+    by_label = {r.case.label: r for r in records}
+    cross = {}
+    for r in radau:
+        other = by_label[r.case.label]
+        cross[r.case.label] = {k: {"DOP853": _last_second_max(other, k), "Radau": _last_second_max(r, k)}
+                               for k in CROSS_CHECK_KEYS + ("qdot",)}
+    agree = all(abs(v["DOP853"] - v["Radau"]) <= 1e-6 * max(1.0, abs(v["Radau"])) + 1e-9
+                for entry in cross.values() for v in entry.values())
+    phi = np.array(ctx.gains_obj.phi, dtype=float)
+    for r in records:
+        r.phi = phi
+    Vm = float(ctx.gains["constants.Vm"])
+    summaries = [_summary(r, Vm, float(ctx.gains["simulation.error_tolerance"]), tol) for r in records]
+    order = {c.label: i for i, c in enumerate(cases + controls)}
+    summaries.sort(key=lambda s: order[s["label"]])
+    records.sort(key=lambda r: order[r.case.label])
+    outcome = {"records": records, "summaries": summaries, "cross_check": cross, "integrators_agree": agree,
+               "t_final": t_final, "assumptions": ctx.simulation_assumptions,
+               "controls": [c.label for c in controls], "seconds": time.perf_counter() - started}
+    cache["outcome"] = outcome
+    return outcome
+
+
+def _main(summaries):
+    return [s for s in summaries if not s["label"].startswith("control")]
+
+
+def assumption2_along_runs():
+    """O30: ḋ = 0 along the runs? The lumped d(t) = τ − Mn q̈ − Cn q̇ − Gn of each run."""
+
+    def check(ctx) -> Result:
+        outcome = simulation_outcome(ctx)
+        rows = {s["label"]: s["lumped_d"] for s in outcome["summaries"]}
+        main = _main(outcome["summaries"])
+        worst = max(main, key=lambda s: s["lumped_d"]["sup_rate"])
+        controls = {s["label"]: s["lumped_d"]["sup_rate"] for s in outcome["summaries"] if s["label"].startswith("control")}
+        spread = [mx - mn for mn, mx in zip(worst["lumped_d"]["min"], worst["lumped_d"]["max"])]
+        integration_noise = 1e-4 * max(1.0, max(abs(v) for v in worst["lumped_d"]["max"] + worst["lumped_d"]["min"]))
+        if max(spread) > 1e3 * integration_noise and outcome["integrators_agree"]:
+            return Result(Verdict.REFUTED, "SIM (DOP853, Radau cross-check)",
+                          f"Assumption 2 fails along the runs: sup‖ḋ‖ = {worst['lumped_d']['sup_rate']:.4g} at "
+                          f"t = {worst['lumped_d']['t_sup_rate']:.3f} s ({worst['label']}); d ranges over "
+                          f"{[f'[{a:.3g}, {b:.3g}]' for a, b in zip(worst['lumped_d']['min'], worst['lumped_d']['max'])]} "
+                          "(d depends on q̈ and on the friction)",
+                          margin=-worst["lumped_d"]["sup_rate"],
+                          witness={"run": worst["label"], "t": worst["lumped_d"]["t_sup_rate"],
+                                   "sup_rate": worst["lumped_d"]["sup_rate"], "range": [worst["lumped_d"]["min"], worst["lumped_d"]["max"]]},
+                          details={"runs": rows, "controls_sup_rate": controls})
+        return Result(Verdict.HOLDS_NUMERICALLY, "SIM", "the lumped disturbance is constant along every run",
+                      details={"runs": rows, "controls_sup_rate": controls})
+
+    return check
+
+
+def initial_state_in_region(consts_name: str, get_radius):
+    """O31: ‖y(0)‖ < r0 for the selected initial condition, both plants; every ic reported."""
+
+    def check(ctx) -> Result:
+        outcome = simulation_outcome(ctx)
+        rbar, radius0 = get_radius(ctx, consts_name)
+        table = {s["label"]: s["y0"] for s in _main(outcome["summaries"]) if s["reading"] == "p45"}
+        ic = ctx.variants["ic"]
+        selected = {k: v for k, v in table.items() if f"ic {ic}" in k}
+        if radius0 is None:
+            return Result(Verdict.REFUTED, "EXACT arithmetic (r0) + initial states",
+                          f"[{consts_name}] B is empty (r̄ ≤ 0 or κ ≤ 0): no initial state lies in B",
+                          witness={"r0": None}, details={"y0_norms": table})
+        worst_label = max(selected, key=selected.get)
+        worst = selected[worst_label]
+        text = f"[{consts_name}] r0 ∈ {radius0}; max ‖y(0)‖ = {worst:.6g} ({worst_label})"
+        if worst < float(radius0.lo) * (1 - 1e-9):
+            return Result(Verdict.PROVED, "EXACT arithmetic (r0 bracket) vs ‖y(0)‖", text + " < r0",
+                          margin=float(radius0.lo) - worst, details={"y0_norms": table})
+        if worst > float(radius0.hi) * (1 + 1e-9):
+            return Result(Verdict.REFUTED, "EXACT arithmetic (r0 bracket) vs ‖y(0)‖", text + " > r0: y(0) ∉ B",
+                          margin=float(radius0.hi) - worst, witness={"run": worst_label, "y0_norm": worst,
+                                                                     "r0": radius0.to_dict()},
+                          details={"y0_norms": table})
+        return Result(Verdict.INCONCLUSIVE, "EXACT", text, details={"y0_norms": table})
+
+    return check
+
+
+def simulation_claims():
+    """O32 (a)–(e): convergence envelopes, Assumption 1, H non-increasing, Ed → 0, figure scales."""
+
+    def check(ctx) -> Result:
+        outcome = simulation_outcome(ctx)
+        main = _main(outcome["summaries"])
+        failures = {"(a) errors → 0": [], "(b) ‖q̇‖ ≤ Vm": [], "(c) H non-increasing": [], "(d) Ed → 0": []}
+        for s in main:
+            if not all(s["envelope"][k]["passes"] for k in ("E", "Edot", "qtilde_dot")):
+                failures["(a) errors → 0"].append(s["label"])
+            if s["sup_speed"] > s["Vm"]:
+                failures["(b) ‖q̇‖ ≤ Vm"].append(s["label"])
+            if not s["H"]["non_increasing"]:
+                failures["(c) H non-increasing"].append(s["label"])
+            if not s["envelope"]["Ed"]["passes"]:
+                failures["(d) Ed → 0"].append(s["label"])
+        figures = {s["label"]: {"position error (Figs. 4–5, 12–13; axes ±2 rad)": s["last_second_max"]["E"],
+                                "estimated velocity (Figs. 6–7, 14–15; axes ±15 rad/s)": s["last_second_max"]["qhat_dot"],
+                                "velocity error Ė (Figs. 8–9, 16–17; axes ±1e-3 rad/s)": s["last_second_max"]["Edot"],
+                                "velocity error q̃̇": s["last_second_max"]["qtilde_dot"]}
+                   for s in main if s["ic"] == ctx.variants["ic"]}
+        details = {"failures": failures, "figure_scales_last_second": figures, "cross_check": outcome["cross_check"],
+                   "integrators_agree": outcome["integrators_agree"], "assumptions": outcome["assumptions"],
+                   "runs": {s["label"]: {k: s[k] for k in ("last_second_max", "sup_speed", "H", "envelope")} for s in main}}
+        counts = {k: len(v) for k, v in failures.items()}
+        text = "; ".join(f"{k}: fails in {n}/{len(main)} runs" for k, n in counts.items())
+        refutable = failures["(b) ‖q̇‖ ≤ Vm"] or failures["(c) H non-increasing"]
+        if refutable and outcome["integrators_agree"]:
+            candidates = failures["(c) H non-increasing"] or failures["(b) ‖q̇‖ ≤ Vm"]
+            preferred = [c for c in candidates if ", p45," in c and f"ic {ctx.variants['ic']}" in c]
+            label = (preferred or candidates)[0]
+            s = next(x for x in main if x["label"] == label)
+            return Result(Verdict.REFUTED, "SIM (DOP853 max_step 2e-4; Radau cross-check agrees)", text,
+                          witness={"run": label, "H_increase": s["H"]["max_increase"], "t": s["H"]["t_max_increase"],
+                                   "sup_speed": s["sup_speed"], "t_sup_speed": s["t_sup_speed"]},
+                          details=details)
+        if any(counts.values()):
+            return Result(Verdict.INCONCLUSIVE, "SIM", text + " (finite-horizon evidence cannot refute a limit)",
+                          details=details)
+        return Result(Verdict.HOLDS_NUMERICALLY, "SIM", "every run meets (a)–(d)", details=details)
+
+    return check
+
+
+def known_robot_simulation(get_tracking, get_trajectory, ics=("rest", "zero")):
+    """O10 (SIM): the Sec. 3.1 loop, nominal plant, d = 0; E and Ė envelopes."""
+
+    def check(ctx) -> Result:
+        from .dynamics import ClosedLoop
+
+        k, trajectory = get_tracking(ctx), get_trajectory(ctx)
+        n = k.n
+        signals = {**dict(zip(k.qd, trajectory.derivative(0))), **dict(zip(k.vd, trajectory.derivative(1))),
+                   **dict(zip(k.ad, trajectory.derivative(2)))}
+        rhs = sympy.Matrix.vstack(k.qdot, k.acceleration).xreplace(signals)
+        loop = ClosedLoop("Sec. 3.1 closed loop", tuple(k.q) + tuple(k.qdot), rhs, trajectory.time)
+        t_final = float(ctx.gains["simulation.t_final"])
+        qd, vd = trajectory.numeric(0), trajectory.numeric(1)
+        runs, ok = {}, True
+        for ic in ics:
+            x0 = np.concatenate([qd(0.0)[0] if ic == "rest" else np.zeros(n), np.zeros(n)])
+            run = simulate(loop, x0, t_final, tolerances=ctx.tolerances, samples=5001)
+            E = qd(run.t) - run.x[:, :n]
+            Ed = vd(run.t) - run.x[:, n:]
+            tolerance = float(ctx.gains["simulation.error_tolerance"])
+            env = {"E": envelope_test(run.t, E, tolerance), "Edot": envelope_test(run.t, Ed, tolerance)}
+            runs[f"ic {ic}"] = {"envelope": env, "seconds": run.seconds}
+            ok &= env["E"]["passes"] and env["Edot"]["passes"]
+        if ok:
+            return Result(Verdict.HOLDS_NUMERICALLY, "SIM (Radau)",
+                          f"E, Ė envelopes decrease to below tolerance in every run ({', '.join(ics)})", details={"runs": runs})
+        return Result(Verdict.INCONCLUSIVE, "SIM (Radau)",
+                      "not every envelope decreased below the tolerance within the horizon", details={"runs": runs})
+
+    return check
+
+
+def summarise(outcome) -> list[dict]:
+    return outcome["summaries"]
+
+
+def plot_figures(outcome, directory: Path, *, reading: str, ic: str, title: str) -> list[Path]:
+    """One PNG per figure group of the paper: positions, position errors, velocities, velocity errors, H(t)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    directory.mkdir(parents=True, exist_ok=True)
+    chosen = [r for r in outcome["records"] if r.case.reading == reading and r.case.ic == ic and r.case.friction
+              and not r.case.constant_d]
+    groups = {
+        "positions": ("position q and qd [rad] (Figs. 2–3, 10–11)", lambda s, j: [(s["q"][:, j], "q"), (s["qd"][:, j], "qd")]),
+        "position_errors": ("position error E [rad] (Figs. 4–5, 12–13)", lambda s, j: [(s["E"][:, j], "E")]),
+        "velocities": ("velocity q̇ and estimate [rad/s] (Figs. 6–7, 14–15)",
+                       lambda s, j: [(s["qdot"][:, j], "q̇"), (s["qhat_dot"][:, j], "estimated")]),
+        "velocity_errors": ("velocity errors [rad/s] (Figs. 8–9, 16–17)",
+                            lambda s, j: [(s["Edot"][:, j], "Ė"), (s["qtilde_dot"][:, j], "q̃̇")]),
+    }
+    paths = []
+    n = chosen[0].signals["q"].shape[1] if chosen else 0
+    for name, (ylabel, series) in groups.items():
+        fig, axes = plt.subplots(n, len(chosen), figsize=(5 * len(chosen), 2.6 * n), squeeze=False, sharex=True)
+        for c, record in enumerate(chosen):
+            s = record.signals
+            for j in range(n):
+                ax = axes[j][c]
+                for values, label in series(s, j):
+                    ax.plot(s["t"], values, label=label, lw=0.9)
+                ax.set_title(f"{record.case.label} — joint {j + 1}", fontsize=8)
+                ax.set_ylabel(ylabel if c == 0 else "", fontsize=7)
+                ax.legend(fontsize=7)
+                ax.grid(alpha=0.3)
+        for ax in axes[-1]:
+            ax.set_xlabel("t [s]")
+        fig.suptitle(f"{title}: {name.replace('_', ' ')}", fontsize=10)
+        fig.tight_layout()
+        path = directory / f"{name}.png"
+        fig.savefig(path, dpi=110)
+        plt.close(fig)
+        paths.append(path)
+    fig, ax = plt.subplots(figsize=(8, 4))
+    for record in chosen:
+        H = record.signals["H"]
+        (ax.semilogy if np.all(H > 0) else ax.plot)(record.signals["t"], H, label=record.case.label)
+    ax.set_xlabel("t [s]")
+    ax.set_ylabel("H(t) = ½yᵀQy (F = φĖ, Ed = d̂ − d)")
+    ax.set_title(f"{title}: H along the runs")
+    ax.legend(fontsize=7)
+    ax.grid(alpha=0.3)
+    fig.tight_layout()
+    path = directory / "H.png"
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    paths.append(path)
+    return paths
