@@ -25,7 +25,9 @@ from lyapcert.observer_tracking_constants import (
 )
 from lyapcert.observer_tracking_synthesis import VOBCDE_SYNTHESIS
 from lyapcert.results import Verdict
-from lyapcert.tracking_confirmation import assumption2_along_runs, initial_state_in_region, simulation_claims
+from lyapcert.tracking_confirmation import (
+    assumption2_along_runs, initial_state_in_region, simulation_claims, simulation_report,
+)
 from lyapcert.tracking_simulation import INITIAL_CONDITIONS, TrackingSimulator
 from lyapcert.trajectory import paper_two_link_trajectory
 
@@ -372,5 +374,6 @@ PROOF = Proof(
     build=build,
     obligations=OBLIGATIONS,
     synthesis=VOBCDE_SYNTHESIS,
+    simulation_report=simulation_report,
     conclusion="E → 0, Ė → 0, q̃̇ → 0 and Ed → 0 for every y(0) ∈ B (semi-global asymptotic stability)",
 )

@@ -9,6 +9,7 @@ import time
 from pathlib import Path
 
 from .errors import InputError, IntegrationError, LyapcertError, RecheckError
+from .results import jsonable
 
 EXIT_OK, EXIT_REFUTED, EXIT_USAGE, EXIT_INCONCLUSIVE = 0, 1, 2, 3
 
@@ -103,6 +104,8 @@ def cmd_simulate(args) -> int:
     from .runner import build_context, run_obligations
 
     proof, gains = _load(args.proof, args.gains)
+    if proof.simulation_report is not None:
+        return _simulate_report(proof, gains, args)
     if proof.simulation is None:
         raise InputError(f"proof '{proof.id}' declares no simulation")
     if args.plot and Path(args.plot).suffix.lower() != ".png":
@@ -139,6 +142,33 @@ def cmd_simulate(args) -> int:
         print(f"runs written to {args.json}")
     ok = all(r["converged"] and r["monotonicity"]["non_increasing"] for r in outcome["runs"])
     return EXIT_OK if ok and not any(e["stays"] for e in outcome["equilibria"]) else EXIT_REFUTED
+
+
+def _simulate_report(proof, gains, args) -> int:
+    """Proofs with several runs and paper-style figures: --plot names a directory."""
+    from .runner import build_context
+
+    if args.plot and Path(args.plot).suffix.lower() == ".png":
+        raise InputError(f"--plot: proof '{proof.id}' writes one PNG per figure group; expected a directory, "
+                         f"found {args.plot}")
+    if args.plot and Path(args.plot).exists() and not Path(args.plot).is_dir():
+        raise InputError(f"--plot: {args.plot} exists and is not a directory")
+    say = _progress(True)
+    ctx = build_context(proof, gains, progress=say)
+    report = proof.simulation_report(ctx)
+    _clear_progress(say)
+    print(f"{proof.id}: simulation — gain set {gains.name}")
+    for key, value in report["assumptions"].items():
+        print(f"  assumption: {key}: {value}")
+    print()
+    print("\n".join(report["lines"]))
+    if args.plot:
+        paths = report["plot"](Path(args.plot), f"{proof.id} — {gains.name}")
+        print(f"\nfigures written: {', '.join(str(p) for p in paths)}")
+    if args.json:
+        Path(args.json).write_text(json.dumps(jsonable(report["summary"]), indent=2) + "\n", encoding="utf-8")
+        print(f"runs written to {args.json}")
+    return EXIT_OK if report["ok"] else EXIT_REFUTED
 
 
 def _parse_options(items):
@@ -314,7 +344,8 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("simulate", help="simulate the proof's closed loop (same symbolic model as the proof)")
     p.add_argument("proof")
     p.add_argument("--gains", required=True, metavar="FILE")
-    p.add_argument("--plot", metavar="OUT.png", help="save a plot of the errors and V(t)")
+    p.add_argument("--plot", metavar="OUT", help="save plots: a .png file, or a directory for proofs with several "
+                   "figure groups (vobcde: one PNG per group of the paper's figures)")
     p.add_argument("--json", metavar="OUT", help="write the run summary as JSON")
     p.set_defaults(run=cmd_simulate)
     p = sub.add_parser("synthesize", help="search gains meeting every obligation; re-verified before writing")

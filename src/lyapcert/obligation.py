@@ -96,6 +96,9 @@ class Proof:
     synthesis: Any = None  # lyapcert.synthesis.Synthesis or None
     simulation: Callable | None = None  # Context -> lyapcert.confirmation.SimulationPlan
     simulation_needs: tuple = ()  # obligations the simulation plan reads (e.g. equilibria found)
+    #: alternative to ``simulation`` for proofs with their own runs and figures:
+    #: Context -> {"lines", "summary", "assumptions", "plot"(directory, title) -> paths, "ok"}
+    simulation_report: Callable | None = None
     conclusion: str = ""
 
     def obligation(self, obligation_id: str) -> Obligation:

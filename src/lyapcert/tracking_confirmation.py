@@ -21,7 +21,7 @@ from .simulate import simulate
 from .tracking_simulation import INITIAL_CONDITIONS, RunCase, envelope_test
 
 __all__ = ["simulation_outcome", "assumption2_along_runs", "initial_state_in_region", "simulation_claims",
-           "known_robot_simulation", "plot_figures", "summarise"]
+           "known_robot_simulation", "plot_figures", "simulation_report"]
 
 CROSS_CHECK_KEYS = ("E", "Edot", "qtilde_dot")
 
@@ -277,62 +277,93 @@ def known_robot_simulation(get_tracking, get_trajectory, ics=("rest", "zero")):
     return check
 
 
-def summarise(outcome) -> list[dict]:
-    return outcome["summaries"]
-
-
-def plot_figures(outcome, directory: Path, *, reading: str, ic: str, title: str) -> list[Path]:
-    """One PNG per figure group of the paper: positions, position errors, velocities, velocity errors, H(t)."""
+def plot_figures(outcome, directory: Path, *, ic: str, title: str) -> list[Path]:
+    """One PNG per figure group of the paper (positions, position errors, velocities, velocity errors)
+    plus H(t): rows are (plant, joint), columns the ṗ readings, friction on, initial condition ``ic``."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
     directory.mkdir(parents=True, exist_ok=True)
-    chosen = [r for r in outcome["records"] if r.case.reading == reading and r.case.ic == ic and r.case.friction
-              and not r.case.constant_d]
+    chosen = [r for r in outcome["records"] if r.case.ic == ic and r.case.friction and not r.case.constant_d]
+    plants = list(dict.fromkeys(r.case.label.split(",")[0] for r in chosen))
+    readings = list(dict.fromkeys(r.case.reading for r in chosen))
+    grid = {(r.case.label.split(",")[0], r.case.reading): r for r in chosen}
+    n = chosen[0].signals["q"].shape[1]
     groups = {
-        "positions": ("position q and qd [rad] (Figs. 2–3, 10–11)", lambda s, j: [(s["q"][:, j], "q"), (s["qd"][:, j], "qd")]),
-        "position_errors": ("position error E [rad] (Figs. 4–5, 12–13)", lambda s, j: [(s["E"][:, j], "E")]),
-        "velocities": ("velocity q̇ and estimate [rad/s] (Figs. 6–7, 14–15)",
-                       lambda s, j: [(s["qdot"][:, j], "q̇"), (s["qhat_dot"][:, j], "estimated")]),
-        "velocity_errors": ("velocity errors [rad/s] (Figs. 8–9, 16–17)",
+        "positions": ("q, qd [rad]", "Figs. 2–3, 10–11", lambda s, j: [(s["q"][:, j], "q"), (s["qd"][:, j], "qd")]),
+        "position_errors": ("E [rad]", "Figs. 4–5, 12–13", lambda s, j: [(s["E"][:, j], "E")]),
+        "velocities": ("q̇, estimate [rad/s]", "Figs. 6–7, 14–15",
+                       lambda s, j: [(s["qdot"][:, j], "q̇"), (s["qhat_dot"][:, j], "estimate")]),
+        "velocity_errors": ("Ė, q̃̇ [rad/s]", "Figs. 8–9, 16–17",
                             lambda s, j: [(s["Edot"][:, j], "Ė"), (s["qtilde_dot"][:, j], "q̃̇")]),
     }
     paths = []
-    n = chosen[0].signals["q"].shape[1] if chosen else 0
-    for name, (ylabel, series) in groups.items():
-        fig, axes = plt.subplots(n, len(chosen), figsize=(5 * len(chosen), 2.6 * n), squeeze=False, sharex=True)
-        for c, record in enumerate(chosen):
-            s = record.signals
-            for j in range(n):
-                ax = axes[j][c]
-                for values, label in series(s, j):
-                    ax.plot(s["t"], values, label=label, lw=0.9)
-                ax.set_title(f"{record.case.label} — joint {j + 1}", fontsize=8)
-                ax.set_ylabel(ylabel if c == 0 else "", fontsize=7)
-                ax.legend(fontsize=7)
+    rows = [(p, j) for p in plants for j in range(n)]
+    for name, (ylabel, figures, series) in groups.items():
+        fig, axes = plt.subplots(len(rows), len(readings), figsize=(4.2 * len(readings), 2.3 * len(rows)),
+                                 squeeze=False, sharex=True)
+        for r, (plant, j) in enumerate(rows):
+            for c, reading in enumerate(readings):
+                ax, record = axes[r][c], grid[(plant, reading)]
+                for values, label in series(record.signals, j):
+                    ax.plot(record.signals["t"], values, label=label, lw=0.8)
+                ax.set_title(f"{plant}, ṗ {reading}, joint {j + 1}", fontsize=8)
+                if c == 0:
+                    ax.set_ylabel(ylabel, fontsize=8)
+                ax.tick_params(labelsize=7)
                 ax.grid(alpha=0.3)
+                if r == 0 and c == 0:
+                    ax.legend(fontsize=7)
         for ax in axes[-1]:
-            ax.set_xlabel("t [s]")
-        fig.suptitle(f"{title}: {name.replace('_', ' ')}", fontsize=10)
+            ax.set_xlabel("t [s]", fontsize=8)
+        fig.suptitle(f"{title} — {name.replace('_', ' ')} (paper {figures}), ic {ic}", fontsize=10)
         fig.tight_layout()
         path = directory / f"{name}.png"
-        fig.savefig(path, dpi=110)
+        fig.savefig(path, dpi=100)
         plt.close(fig)
         paths.append(path)
-    fig, ax = plt.subplots(figsize=(8, 4))
-    for record in chosen:
-        H = record.signals["H"]
-        (ax.semilogy if np.all(H > 0) else ax.plot)(record.signals["t"], H, label=record.case.label)
-    ax.set_xlabel("t [s]")
-    ax.set_ylabel("H(t) = ½yᵀQy (F = φĖ, Ed = d̂ − d)")
-    ax.set_title(f"{title}: H along the runs")
-    ax.legend(fontsize=7)
-    ax.grid(alpha=0.3)
+    fig, axes = plt.subplots(1, len(plants), figsize=(6 * len(plants), 3.8), squeeze=False)
+    for c, plant in enumerate(plants):
+        ax = axes[0][c]
+        for reading in readings:
+            record = grid[(plant, reading)]
+            ax.semilogy(record.signals["t"], np.maximum(record.signals["H"], 1e-300), label=f"ṗ {reading}", lw=0.8)
+        ax.set_title(f"{plant}: H(t) = ½yᵀQy (F = φĖ, Ed = d̂ − d)", fontsize=9)
+        ax.set_xlabel("t [s]")
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=7)
+    fig.suptitle(f"{title} — H along the runs, ic {ic}", fontsize=10)
     fig.tight_layout()
     path = directory / "H.png"
-    fig.savefig(path, dpi=110)
+    fig.savefig(path, dpi=100)
     plt.close(fig)
     paths.append(path)
     return paths
+
+
+def simulation_report(ctx) -> dict:
+    """For ``lyapcert simulate``: the run table, a JSON summary and the figure writer."""
+    outcome = simulation_outcome(ctx)
+    lines = [f"{'run':<58} {'|E|':>9} {'|Ė|':>9} {'|q̃̇|':>9} {'|Ed|':>9} {'sup‖q̇‖':>8} {'H↑ frac':>8} {'sup‖ḋ‖':>9} {'‖y(0)‖':>8}",
+             "  (last-second maxima; figures: E ±2 rad, estimate ±15 rad/s, velocity error ±1e-3 rad/s)"]
+    for s in outcome["summaries"]:
+        m = s["last_second_max"]
+        lines.append(f"{s['label'][:58]:<58} {m['E']:9.3g} {m['Edot']:9.3g} {m['qtilde_dot']:9.3g} {m['Ed']:9.3g} "
+                     f"{s['sup_speed']:8.3g} {s['H']['fraction_of_steps_increasing']:8.3f} {s['lumped_d']['sup_rate']:9.3g} "
+                     f"{s['y0']:8.3g}")
+    lines.append("")
+    lines.append("Radau cross-check (last-second maxima): "
+                 + ("agree" if outcome["integrators_agree"] else "DISAGREE") + " — "
+                 + "; ".join(f"{label}: |E| {v['E']['DOP853']:.6g} vs {v['E']['Radau']:.6g}"
+                             for label, v in outcome["cross_check"].items()))
+    main = [s for s in outcome["summaries"] if not s["label"].startswith("control")]
+    ok = all(s["envelope"][k]["passes"] for s in main for k in ("E", "Edot", "qtilde_dot")) and all(
+        s["H"]["non_increasing"] for s in main)
+    return {"lines": lines, "summary": {"runs": outcome["summaries"], "cross_check": outcome["cross_check"],
+                                        "integrators_agree": outcome["integrators_agree"],
+                                        "assumptions": outcome["assumptions"], "seconds": outcome["seconds"]},
+            "assumptions": outcome["assumptions"],
+            "plot": lambda directory, title: plot_figures(outcome, Path(directory), ic=ctx.variants["ic"], title=title),
+            "ok": ok}

@@ -1,0 +1,100 @@
+"""Paper 002 (Bouakrif 2016), Sec. 3.1: tracking with measured velocity and a
+known robot, controller (16), Lyapunov function (18).
+
+Spec: shared/spec/vobcde.md §4, obligations O8–O10. This module only declares.
+"""
+
+from functools import lru_cache
+
+import sympy
+
+from lyapcert.checks import identity, implication
+from lyapcert.gainfile import Choice, Matrix, Scalar, Schema
+from lyapcert.mechanics import PLANAR_TWO_LINK_PLANTS, planar_two_link, two_link_printed_coriolis, with_coriolis
+from lyapcert.obligation import Kind, Obligation, Proof
+from lyapcert.observer_tracking import KnownRobotTracking
+from lyapcert.observer_tracking_checks import known_robot_limit_premises
+from lyapcert.results import Verdict
+from lyapcert.tracking_confirmation import known_robot_simulation
+from lyapcert.trajectory import paper_two_link_trajectory
+
+PROOF_ID = "vobcde-known-robot"
+TEMPLATE = planar_two_link()
+
+SCHEMA = Schema(
+    {
+        "gains": {"Kp": Matrix("position gain Kp, diagonal positive definite (2 entries or 2x2)", 2),
+                  "Kv": Matrix("velocity gain Kv, diagonal positive definite (2 entries or 2x2)", 2)},
+        "variants": {
+            "coriolis": Choice("Coriolis matrix of the controller and the proof", ("christoffel", "printed"),
+                               default="christoffel"),
+            "qd1_sign": Choice("sign of the first term of qd1", ("+1", "-1"), default="+1"),
+        },
+        "simulation": {
+            "t_final": Scalar("horizon [s]; the paper does not simulate Sec. 3.1. 15 s lets the slowest mode "
+                              "(Re s ≈ −Kv/(2·λmax(Mn)) ≈ −0.8 for the Sec. 4 gains) decay below the tolerance",
+                              sign="positive", default=15),
+            "error_tolerance": Scalar("envelope tolerance for E and Ė", sign="positive", default="1/1000"),
+        },
+    },
+    obligation_ids=("O8", "O9", "O10", "O10-sim"),
+)
+
+
+@lru_cache(maxsize=None)
+def _model(coriolis):
+    return with_coriolis(TEMPLATE, two_link_printed_coriolis(TEMPLATE), "printed") if coriolis == "printed" else TEMPLATE
+
+
+@lru_cache(maxsize=None)
+def symbolic_tracking(coriolis):
+    """Symbolic masses, lengths, g and diagonal gains (O8, O9)."""
+    kp = sympy.diag(*sympy.symbols("kp1 kp2", positive=True))
+    kv = sympy.diag(*sympy.symbols("kv1 kv2", positive=True))
+    return KnownRobotTracking(_model(coriolis), kp, kv)
+
+
+def build(gains, tolerances):
+    coriolis = gains["variants.coriolis"]
+    model = _model(coriolis).with_values(PLANAR_TWO_LINK_PLANTS["nominal"])
+    return {"tracking": KnownRobotTracking(model, gains["gains.Kp"], gains["gains.Kv"]),
+            "symbolic": symbolic_tracking(coriolis),
+            "trajectory": paper_two_link_trajectory(int(gains["variants.qd1_sign"]))}
+
+
+def _v_dot(k):
+    return k.closed_loop.derivative(k.lyapunov) + (k.Edot.T * k.Kv * k.Edot)[0, 0]
+
+
+OBLIGATIONS = (
+    Obligation("O8", "(17)", "(17) follows from (16) and (2) with d = 0 (symbolic parameters and gains)",
+               "Mn Ë + Cn Ė + Kv Ė + Kp E ≡ 0 along the loop", Kind.PROOF_STEP, "EXACT",
+               identity(lambda ctx: ctx.symbolic.error_equation_residual(), "(17)")),
+    Obligation("O9", "(19)–(20)", "V̇ = −ĖᵀKvĖ along (17) (symbolic parameters, diagonal gains; and the gain-set instance)",
+               "V̇ + ĖᵀKvĖ ≡ 0", Kind.PROOF_STEP, "EXACT",
+               identity(lambda ctx: {"symbolic": _v_dot(ctx.symbolic), "instance": _v_dot(ctx.tracking)},
+                        "V̇ = −ĖᵀKvĖ")),
+    Obligation("O10", "Sec. 3.1 conclusion", "E → 0 and Ė → 0: Barbalat gives Ė → 0; the paper's 'from (17), E → 0' "
+               "needs lim Ë = 0, supplied here by Barbalat on Ė with bounded E⃛", "Ė → 0, Ë → 0 ⇒ E → 0",
+               Kind.CONCLUSION, "LOGIC",
+               implication(("O9",), "O10", "Barbalat twice (Ė, then Ë), then (17) with Kp ≻ 0",
+                           known_robot_limit_premises(lambda ctx: ctx.tracking, lambda ctx: ctx.trajectory)),
+               depends_on=("O9",)),
+    Obligation("O10-sim", "Sec. 3.1 conclusion (simulation)", "with the gain set, the nominal plant and d = 0, E and Ė "
+               "decay (window maxima decrease, last window below tolerance) from rest and from zero",
+               "max_window |E|, |Ė| decreasing, last < tolerance", Kind.SIMULATION_CLAIM, "SIM",
+               known_robot_simulation(lambda ctx: ctx.tracking, lambda ctx: ctx.trajectory),
+               required=Verdict.HOLDS_NUMERICALLY),
+)
+
+PROOF = Proof(
+    id=PROOF_ID,
+    title="Tracking with measured velocity, known robot (Sec. 3.1)",
+    paper="F. Bouakrif, Trajectory tracking control using velocity observer and disturbances observer for uncertain "
+          "robot manipulators without tachometers, Meccanica 2016, Sec. 3.1",
+    spec="shared/spec/vobcde.md §4 (O8–O10)",
+    schema=SCHEMA,
+    build=build,
+    obligations=OBLIGATIONS,
+    conclusion="E → 0 and Ė → 0",
+)
