@@ -59,6 +59,7 @@ def build(gains, tolerances):
     model = _model(coriolis).with_values(PLANAR_TWO_LINK_PLANTS["nominal"])
     return {"tracking": KnownRobotTracking(model, gains["gains.Kp"], gains["gains.Kv"]),
             "symbolic": symbolic_tracking(coriolis),
+            "plant": TEMPLATE.with_values(PLANAR_TWO_LINK_PLANTS["nominal"]),
             "trajectory": paper_two_link_trajectory(int(gains["variants.qd1_sign"]))}
 
 
@@ -80,10 +81,10 @@ OBLIGATIONS = (
                implication(("O9",), "O10", "Barbalat twice (Ė, then Ë), then (17) with Kp ≻ 0",
                            known_robot_limit_premises(lambda ctx: ctx.tracking, lambda ctx: ctx.trajectory)),
                depends_on=("O9",)),
-    Obligation("O10-sim", "Sec. 3.1 conclusion (simulation)", "with the gain set, the nominal plant and d = 0, E and Ė "
+    Obligation("O10-sim", "Sec. 3.1 conclusion (simulation)", "with the gain set, the physical nominal plant and d = 0, E and Ė "
                "decay (window maxima decrease, last window below tolerance) from rest and from zero",
                "max_window |E|, |Ė| decreasing, last < tolerance", Kind.SIMULATION_CLAIM, "SIM",
-               known_robot_simulation(lambda ctx: ctx.tracking, lambda ctx: ctx.trajectory),
+               known_robot_simulation(lambda ctx: ctx.tracking, lambda ctx: ctx.trajectory, lambda ctx: ctx.plant),
                required=Verdict.HOLDS_NUMERICALLY),
 )
 

@@ -202,7 +202,7 @@ def cmd_synthesize(args) -> int:
     report, document, evidence = synthesize(proof, base, args.objective, _parse_options(args.option), out,
                                             force=args.force, progress=say)
     _clear_progress(say)
-    print(format_report(report, exit_code=0))
+    print(format_report(report))
     print(f"\nsynthesized: {document['description']}")
     print(f"gains: {document['gains']}")
     print(f"written to {out}" if out else "(no --out given: nothing written)")

@@ -260,6 +260,12 @@ class KnownRobotTracking:
     def acceleration(self):
         return self.Mn.LUsolve(self.tau - self.model.C * self.qdot - self.Gn).applyfunc(sympy.cancel)
 
+    def plant_acceleration(self, plant: Manipulator) -> sympy.Matrix:
+        """q̈ of a physical plant (its own Coriolis matrix) driven by the controller (16)."""
+        subs = {**dict(zip(plant.q, self.q)), **dict(zip(plant.qdot, self.qdot))}
+        Mp, Cp, Gp = (m.xreplace(subs) for m in (plant.D, plant.C, plant.tau_g))
+        return Mp.LUsolve(self.tau - Cp * self.qdot - Gp)
+
     @cached_property
     def closed_loop(self) -> ClosedLoop:
         states = tuple(self.q) + tuple(self.qdot) + tuple(self.qd) + tuple(self.vd) + tuple(self.ad)

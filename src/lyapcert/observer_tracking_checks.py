@@ -65,10 +65,10 @@ def joint_satisfiability(get_loop):
         F_from_ac = None
         if from_ac != sympy.EmptySet:
             sol = dict(zip(unknowns, next(iter(from_ac))))
-            F_from_ac = [str(sympy.simplify(sol[f])) for f in F]
-        details = {"solution_of_a_and_c": {"F": F_from_ac},
+            F_from_ac = [sympy.simplify(sol[f]) for f in F]
+        details = {"solution_of_a_and_c": {"F": [str(f) for f in F_from_ac] if F_from_ac else None},
                    "F_equals_phi_Edot": F_from_ac is not None and all(
-                       sympy.simplify(sympy.sympify(fa) - fe) == 0 for fa, fe in zip(F_from_ac, g.phi * o.ed))}
+                       sympy.simplify(fa - fe) == 0 for fa, fe in zip(F_from_ac, g.phi * o.ed))}
         if joint != sympy.EmptySet:
             return Result(Verdict.PROVED, "EXACT (linsolve over the field of functions)",
                           f"(43a)–(43c) have the common solution {joint}", details=details)

@@ -87,9 +87,9 @@ def search_vobcde(base, objective, options, tolerances, progress):
     _, kp, mu = best
     chosen = None
     for psi in (kp * mu, mu, Fraction(10) * mu, Fraction(100) * mu):
-        g = ObserverGains(*(sympy.diag(*(2 * [sympy.Rational(v.numerator, v.denominator)]))
-                            for v in (kp, kv, l, phi, mu, psi)))
-        if _hurwitz_p45(g, (Mm, MM)):
+        values = [sympy.Rational(v.numerator, v.denominator) for v in (kp, kv, l, phi, mu, psi)]
+        g = ObserverGains(*(sympy.diag(v, v) for v in values))
+        if _hurwitz_p45(ObserverGains(*(sympy.Matrix([[v]]) for v in values)), (Mm, MM)):
             chosen = (psi, g)
             break
     if chosen is None:

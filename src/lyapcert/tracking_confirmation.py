@@ -244,8 +244,9 @@ def simulation_claims():
     return check
 
 
-def known_robot_simulation(get_tracking, get_trajectory, ics=("rest", "zero")):
-    """O10 (SIM): the Sec. 3.1 loop, nominal plant, d = 0; E and Ė envelopes."""
+def known_robot_simulation(get_tracking, get_trajectory, get_plant, ics=("rest", "zero")):
+    """O10 (SIM): the Sec. 3.1 controller on the physical nominal plant (Christoffel Coriolis), d = 0;
+    E and Ė envelopes."""
 
     def check(ctx) -> Result:
         from .dynamics import ClosedLoop
@@ -254,7 +255,7 @@ def known_robot_simulation(get_tracking, get_trajectory, ics=("rest", "zero")):
         n = k.n
         signals = {**dict(zip(k.qd, trajectory.derivative(0))), **dict(zip(k.vd, trajectory.derivative(1))),
                    **dict(zip(k.ad, trajectory.derivative(2)))}
-        rhs = sympy.Matrix.vstack(k.qdot, k.acceleration).xreplace(signals)
+        rhs = sympy.Matrix.vstack(k.qdot, k.plant_acceleration(get_plant(ctx))).xreplace(signals)
         loop = ClosedLoop("Sec. 3.1 closed loop", tuple(k.q) + tuple(k.qdot), rhs, trajectory.time)
         t_final = float(ctx.gains["simulation.t_final"])
         qd, vd = trajectory.numeric(0), trajectory.numeric(1)
