@@ -133,6 +133,91 @@ def run_z3(claim, timeout):
     return "proved" if answer == z3.unsat else "unknown" if answer == z3.unknown else "sat (relaxation)"
 
 
+def _codac_expression(e, variables):
+    """sympy → codac 2 analytic expression (rational constants as outward-rounded codac Intervals)."""
+    import codac
+
+    e = sympy.sympify(e)
+    if e in variables:
+        return variables[e]
+    if e.is_Rational:
+        return codac.Interval(int(e.p)) / codac.Interval(int(e.q))
+    if e is sympy.pi:
+        return codac.Interval(codac.PI) if hasattr(codac, "PI") else codac.Interval(3.141592653589793)
+    if e.is_Add:
+        out = _codac_expression(e.args[0], variables)
+        for a in e.args[1:]:
+            out = out + _codac_expression(a, variables)
+        return out
+    if e.is_Mul:
+        out = _codac_expression(e.args[0], variables)
+        for a in e.args[1:]:
+            out = out * _codac_expression(a, variables)
+        return out
+    if e.is_Pow and e.exp.is_Integer:
+        base = _codac_expression(e.base, variables)
+        k = int(e.exp)
+        out = base
+        for _ in range(abs(k) - 1):
+            out = out * base
+        return out if k > 0 else 1 / out
+    if e.is_Pow and e.exp == sympy.Rational(1, 2):
+        return codac.sqrt(_codac_expression(e.base, variables))
+    for f, g in ((sympy.sin, codac.sin), (sympy.cos, codac.cos), (sympy.exp, codac.exp)):
+        if e.func is f:
+            return g(_codac_expression(e.args[0], variables))
+    raise TypeError(f"codac: unsupported {e}")
+
+
+def _codac_answer(claim, queue):
+    """Pave the negation: an empty outer approximation proves the claim; a paver never refutes."""
+    import codac
+
+    extra = []
+    if isinstance(claim, MatrixClaim):
+        f, norm, extra = _negated_matrix(claim)
+        target = codac.IntervalVector([[0, codac.oo], [0, 0]])
+    else:
+        f, norm = _negated_scalar(claim)
+        target = codac.IntervalVector([[0, codac.oo], [0, codac.oo]])
+    symbols = list(claim.bounds) + extra
+    x = codac.VectorVar(len(symbols))
+    variables = {s: x[i] for i, s in enumerate(symbols)}
+    function = codac.AnalyticFunction([x], codac.vec(_codac_expression(f, variables), _codac_expression(norm, variables)))
+    box = [[float(sympy.N(lo, 17)) - 1e-15, float(sympy.N(hi, 17)) + 1e-15] for lo, hi in claim.bounds.values()]
+    box += [[-1, 1]] * len(extra)
+    width = max(hi - lo for lo, hi in box)
+    eps = min(width * 1e-3, float(getattr(claim, "inner_radius", 1)) / 4 or width * 1e-3)
+    paving = codac.pave(codac.IntervalVector(box), codac.CtcInverse(function, target), eps)
+    outer = [b for b in paving.boxes(paving.outer) if not b.is_empty()]
+    queue.put("proved" if not outer else "unknown")
+
+
+def run_codac(claim, timeout):
+    """codac's interval paver in a child process, killed at the time limit."""
+    import multiprocessing
+
+    ctx = multiprocessing.get_context("fork")
+    queue = ctx.Queue()
+    child = ctx.Process(target=_codac_answer, args=(claim, queue))
+    child.start()
+    child.join(timeout)
+    if child.is_alive():
+        child.kill()
+        child.join()
+        return "unknown"
+    return queue.get() if not queue.empty() else "unsupported"
+
+
+def run_dreal(claim, timeout):
+    """dReal on the negation: unsat proves; δ-sat decides nothing until lyapcert re-evaluates the model."""
+    from lyapcert.smt import dreal_check_below
+
+    if isinstance(claim, MatrixClaim):
+        return "unsupported"
+    return dreal_check_below(claim.expr, claim.bounds, 0, inner_radius=claim.inner_radius)["status"]
+
+
 def measure(fn, runs, timeout):
     times, answer = [], None
     for _ in range(runs):
@@ -150,18 +235,20 @@ def main():
     parser.add_argument("--timeout", type=float, default=10.0, help="per-query limit of the external solvers [s]")
     args = parser.parse_args()
     solvers = {"lyapcert": lambda c: run_lyapcert(c)}
-    for name, module, fn in (("cvc5", "cvc5", run_cvc5), ("z3 (poly relax.)", "z3", run_z3)):
+    for name, module, fn in (("cvc5", "cvc5", run_cvc5), ("z3 (poly relax.)", "z3", run_z3),
+                             ("codac (paver)", "codac", run_codac)):
         try:
             __import__(module)
             solvers[name] = lambda c, fn=fn: fn(c, args.timeout)
         except ImportError:
             print(f"{name}: not installed, skipped (pip install {module if module != 'z3' else 'z3-solver'})")
-    try:
-        import dreal  # noqa: F401
+    from lyapcert.smt import dreal_available
 
-        print("dreal imports, but its runner is not wired into this benchmark yet")
-    except Exception as exc:  # the PyPI wheel needs a libibex this machine lacks
-        print(f"dreal: skipped ({type(exc).__name__}: {str(exc).splitlines()[0][:80]})")
+    available, reason = dreal_available()
+    if available:
+        solvers["dReal (δ)"] = lambda c: run_dreal(c, args.timeout)
+    else:
+        print(f"dreal: skipped ({reason})")
     header = f"{'claim':<42} {'expected':<9}" + "".join(f" {n:>24}" for n in solvers) + f" {'ratio':>8}"
     print(header)
     print("-" * len(header))

@@ -62,7 +62,8 @@ def _verdict(status: str) -> Verdict:
 
 
 def check_bound(expr, variables: dict, *, below=None, above=None, outside_ball=None, strict: bool = True,
-                tolerances: Tolerances = DEFAULT_TOLERANCES, progress=None, smt: bool = False) -> Result:
+                tolerances: Tolerances = DEFAULT_TOLERANCES, progress=None, smt: bool = False,
+                dreal: bool = False) -> Result:
     if (below is None) == (above is None):
         raise InputError("give exactly one of --below C and --above C")
     symbols, box = _symbols(variables)
@@ -92,11 +93,26 @@ def check_bound(expr, variables: dict, *, below=None, above=None, outside_ball=N
     details = {"cover": outcome.stats.to_dict()}
     if smt:
         details["cross_check"] = _smt_cross_check(g, box, c, strict, outcome, tolerances, ball, equilibrium)
+    if dreal:
+        details["dreal_cross_check"] = _dreal_cross_check(g, box, c, outcome, ball)
     return Result(_verdict(outcome.status), "REGION (interval branch and bound" +
                   (", local Taylor certificate at 0)" if equilibrium else ")"), message,
                   margin=(float(c) - outcome.certified_upper) if outcome.certified_upper is not None else None,
                   value={"certified_bound": bound}, witness=witness, details=details,
                   seconds=time.perf_counter() - started)
+
+
+def _dreal_cross_check(g, box, c, outcome, ball) -> dict:
+    """dReal's answer where it imports; δ-sat counts only once lyapcert re-evaluates the model."""
+    from .smt import dreal_available, dreal_check_below
+
+    available, reason = dreal_available()
+    if not available:
+        return {"solver": "dReal", "answer": f"skipped: dreal does not import here ({reason})", "agrees": None}
+    bounds = {s: (lo, hi) for s, lo, hi in zip(box.symbols, box.lower, box.upper)}
+    answer = dreal_check_below(g, bounds, c, inner_radius=ball or 0)
+    answer["agrees"] = None if answer["status"] == "inconclusive" else answer["status"] == outcome.status
+    return answer
 
 
 def _smt_cross_check(g, box, c, strict, outcome, tolerances, ball, equilibrium) -> dict:

@@ -290,7 +290,7 @@ def cmd_bound(args) -> int:
         if args.expr is None:
             raise InputError("EXPR is required (or --matrix)")
         result = check_bound(args.expr, variables, below=args.below, above=args.above, outside_ball=args.outside_ball,
-                             progress=say, smt=args.smt)
+                             progress=say, smt=args.smt, dreal=args.dreal)
     _clear_progress(say)
     cover = result.details["cover"]
     print(f"verdict: {result.verdict.value}")
@@ -307,11 +307,12 @@ def cmd_bound(args) -> int:
     if cover.get("undecided_cells"):
         print(f"undecided: {cover['undecided_cells']} cells, volume fraction {cover['undecided_volume_fraction']:.3g}, "
               f"worst cell {cover['worst_undecided_cell']}")
-    cross = result.details.get("cross_check")
-    if cross:
-        agrees = {True: "agrees", False: "DISAGREES", None: "no verdict to compare"}[cross.get("agrees")]
-        print(f"cross-check: {cross['solver']} answered {cross['answer']}"
-              + (f" in {cross['seconds']:.2f} s" if "seconds" in cross else "") + f" ({agrees})")
+    for key in ("cross_check", "dreal_cross_check"):
+        cross = result.details.get(key)
+        if cross:
+            agrees = {True: "agrees", False: "DISAGREES", None: "no verdict to compare"}[cross.get("agrees")]
+            print(f"cross-check: {cross['solver']} answered {cross['answer']}"
+                  + (f" in {cross['seconds']:.2f} s" if "seconds" in cross else "") + f" ({agrees})")
     if args.json:
         Path(args.json).write_text(json.dumps({"claim": result.message, **result.to_dict()}, indent=2) + "\n",
                                    encoding="utf-8")
@@ -376,6 +377,8 @@ def build_parser() -> argparse.ArgumentParser:
     kind.add_argument("--nsd", action="store_true", help="claim the matrix ⪯ −margin·I")
     p.add_argument("--margin", metavar="M", help="named margin of --psd/--nsd (default 0)")
     p.add_argument("--smt", action="store_true", help="cross-check a scalar claim with cvc5 (pip install lyapcert[smt])")
+    p.add_argument("--dreal", action="store_true", help="cross-check a scalar claim with dReal where 'import dreal' "
+                   "works (δ-sat counts only after re-evaluation); a one-line skip message elsewhere")
     p.add_argument("--json", metavar="OUT", help="write the result as JSON")
     p.set_defaults(run=cmd_bound)
     p = sub.add_parser("recheck", help="re-verify the exact parts of a saved result without any solver")

@@ -102,10 +102,11 @@ def format_check_table(rows) -> str:
     """rows: (proof id, gain set, obligation id, expected, actual, margin, ok)."""
     wp = max([len("proof")] + [len(r[0]) for r in rows])
     wg = max([len("gain set")] + [len(r[1]) for r in rows])
-    header = f"{'proof':<{wp}} {'gain set':<{wg}} {'id':<5} {'expected':<18} {'verdict':<18} {'margin':>10}  ok"
+    wi = max([len("id")] + [len(r[2]) for r in rows])
+    header = f"{'proof':<{wp}} {'gain set':<{wg}} {'id':<{wi}} {'expected':<18} {'verdict':<18} {'margin':>10}  ok"
     lines = [header, "-" * len(header)]
     for proof_id, gain_set, obligation_id, expected, actual, margin, ok in rows:
-        lines.append(f"{proof_id:<{wp}} {gain_set:<{wg}} {obligation_id:<5} {expected:<18} {actual:<18} "
+        lines.append(f"{proof_id:<{wp}} {gain_set:<{wg}} {obligation_id:<{wi}} {expected:<18} {actual:<18} "
                      f"{format_margin(margin):>10}  {'yes' if ok else 'NO'}")
     return "\n".join(lines)
 

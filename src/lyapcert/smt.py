@@ -14,7 +14,7 @@ from fractions import Fraction
 
 import sympy
 
-__all__ = ["cvc5_available", "cross_check_below"]
+__all__ = ["cvc5_available", "cross_check_below", "dreal_available", "dreal_check_below"]
 
 
 def cvc5_available() -> bool:
@@ -94,3 +94,73 @@ def cross_check_below(expr, box, threshold, *, strict: bool = True, timeout_ms: 
                 model[str(s)] = None
         out["model"] = model
     return out
+
+
+# -- dReal (δ-complete) ---------------------------------------------------------------------------
+def dreal_available() -> tuple[bool, str]:
+    """(True, version) where ``import dreal`` works; (False, one-line reason) elsewhere (the PyPI
+    wheel needs a system libibex that many machines lack)."""
+    try:
+        import dreal  # noqa: F401
+    except Exception as exc:  # ImportError or the loader's OSError for a missing libibex
+        return False, f"{type(exc).__name__}: {str(exc).splitlines()[0][:100]}"
+    return True, getattr(dreal, "__version__", "dreal")
+
+
+def _dreal_term(expr, variables):
+    import dreal
+
+    expr = sympy.sympify(expr)
+    if expr in variables:
+        return variables[expr]
+    if expr.is_Rational:
+        return float(expr.p) / float(expr.q)
+    if expr is sympy.pi:
+        return dreal.pi if hasattr(dreal, "pi") else 3.141592653589793
+    if expr.is_Add:
+        out = _dreal_term(expr.args[0], variables)
+        for a in expr.args[1:]:
+            out = out + _dreal_term(a, variables)
+        return out
+    if expr.is_Mul:
+        out = _dreal_term(expr.args[0], variables)
+        for a in expr.args[1:]:
+            out = out * _dreal_term(a, variables)
+        return out
+    if expr.is_Pow and expr.exp.is_Integer:
+        return _dreal_term(expr.base, variables) ** int(expr.exp)
+    if expr.is_Pow and expr.exp == sympy.Rational(1, 2):
+        return dreal.sqrt(_dreal_term(expr.base, variables))
+    for f, name in ((sympy.sin, "sin"), (sympy.cos, "cos"), (sympy.exp, "exp")):
+        if expr.func is f:
+            return getattr(dreal, name)(_dreal_term(expr.args[0], variables))
+    raise TypeError(f"dReal translation does not support {expr.func.__name__}")
+
+
+def dreal_check_below(expr, bounds: dict, threshold, *, inner_radius=0, delta: float = 1e-3) -> dict:
+    """Ask dReal for x in the box (‖x‖ ≥ inner_radius) with f(x) ≥ C.
+
+    ``unsat`` proves f < C there. ``δ-sat`` only says a δ-weakening is satisfiable: it decides
+    nothing until lyapcert re-evaluates the returned box's midpoint (status 'refuted' only then).
+    """
+    import dreal
+
+    from .region import confirms
+
+    variables = {s: dreal.Variable(str(s)) for s in bounds}
+    constraints = []
+    for s, (lo, hi) in bounds.items():
+        constraints += [variables[s] >= _dreal_term(lo, variables), variables[s] <= _dreal_term(hi, variables)]
+    if inner_radius:
+        constraints.append(sum(variables[s] ** 2 for s in bounds) >= float(inner_radius) ** 2)
+    constraints.append(_dreal_term(expr, variables) >= _dreal_term(threshold, variables))
+    started = time.perf_counter()
+    box = dreal.CheckSatisfiability(dreal.And(*constraints), delta)
+    seconds = time.perf_counter() - started
+    if box is None:
+        return {"solver": "dReal", "answer": "unsat", "status": "proved", "seconds": seconds}
+    point = [box[variables[s]].mid() for s in bounds]
+    counterexample = confirms(expr, list(bounds), point, threshold, at_least=True)
+    return {"solver": "dReal", "answer": "delta-sat", "status": "refuted" if counterexample else "inconclusive",
+            "model": dict(zip(map(str, bounds), point)), "model_is_counterexample": counterexample,
+            "seconds": seconds, "delta": delta}
