@@ -1,7 +1,7 @@
 """lyapcert against the solvers that install here, on the same claims, side by side.
 
 Run: python benchmarks/solvers.py [--runs N] [--timeout S]
-Needs the optional solvers: pip install cvc5 z3-solver (dReal is used where `import dreal` works).
+Needs the optional solvers: pip install -e ".[bench]" (cvc5, z3-solver, codac; dReal is used where `import dreal` works).
 Prints medians over N runs, ratios to the fastest other solver that decided the claim, and peak memory.
 """
 
