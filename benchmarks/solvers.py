@@ -187,7 +187,8 @@ def _codac_answer(claim, queue):
     box = [[float(sympy.N(lo, 17)) - 1e-15, float(sympy.N(hi, 17)) + 1e-15] for lo, hi in claim.bounds.values()]
     box += [[-1, 1]] * len(extra)
     width = max(hi - lo for lo, hi in box)
-    eps = min(width * 1e-3, float(getattr(claim, "inner_radius", 1)) / 4 or width * 1e-3)
+    # boxes must get well below the excluded ball to separate it: r/64 lets codac prove every annulus
+    eps = min(width * 1e-3, float(getattr(claim, "inner_radius", 1)) / 64 or width * 1e-3)
     paving = codac.pave(codac.IntervalVector(box), codac.CtcInverse(function, target), eps)
     outer = [b for b in paving.boxes(paving.outer) if not b.is_empty()]
     queue.put("proved" if not outer else "unknown")

@@ -1,0 +1,251 @@
+"""Paper 003 (Battilotti–Lanari–Ortega), Secs. 4.2–4.3 with Theorem 2: set-point
+control of an elastic-joint robot from motor positions only.
+
+Spec: shared/spec/passivity-output-injection.md §5–§6 and obligations M1–M12.
+The gain sets use the spec's single-link example; the structural identities
+are also checked for a generic link (undefined G) and for the two-link arm.
+This module only declares.
+"""
+
+from functools import lru_cache
+
+import sympy
+
+from lyapcert.checks import all_of, identity, implication, logic, matrix_bound_at_vertices, negative_at_witness
+from lyapcert.confirmation import RunSpec, SimulationPlan, simulation_claim
+from lyapcert.elastic_checks import equilibrium_box_radius, matrix_positive_at, scalar_field_positive, storage_positive
+from lyapcert.elastic_joint import ELASTIC_SINGLE_LINK, ElasticJoint, single_link
+from lyapcert.elastic_output_feedback import generic_single_link, motor_feedback, two_link_elastic
+from lyapcert.elastic_synthesis import MOTOR_SYNTHESIS
+from lyapcert.gainfile import Choice, Scalar, Schema
+from lyapcert.obligation import Kind, Obligation, Proof
+from lyapcert.potential import unique_critical_point
+from lyapcert.results import Verdict
+
+PROOF_ID = "elastic-motor-feedback"
+
+MODEL_FIELDS = {p: Scalar(f"{doc} (single-link example of the spec, an assumption)", sign="positive", default=v)
+                for p, doc, v in (("D1", "link inertia D1 [kg m²]", ELASTIC_SINGLE_LINK["D1"]),
+                                  ("D2", "motor inertia D2 [kg m²]", "1/2"),
+                                  ("K", "joint stiffness K [N m/rad]", ELASTIC_SINGLE_LINK["K"]),
+                                  ("mgl", "gravity constant mgl [N m] (τg = mgl sin q, q from hanging)",
+                                   ELASTIC_SINGLE_LINK["mgl"]))}
+
+SCHEMA = Schema(
+    {
+        "model": MODEL_FIELDS,
+        "target": {"qd": Scalar("desired link angle qd [rad] from hanging (spec §8: pi, upright)", default="pi")},
+        "gains": {"Kp": Scalar("proportional gain Kp > 0", sign="positive"),
+                  "lambda": Scalar("output-injection constant λ > 0 of (3.16)", sign="positive"),
+                  "k": Scalar("filter gain k > 0 of σ̇ = k(x3 − σ)", sign="positive")},
+        "constants": {"epsilon": Scalar("named margin ε of M4: H_SF ⪰ εI", sign="positive", default="1/100")},
+        "variants": {"sigma0": Choice("σ(0): 'output' = x3(0), 'zero' = 0", ("output", "zero"), default="output")},
+        "simulation": {"t_final": Scalar("horizon [s] (default: 10/|Re s_slow|, at least 40 s)", sign="positive",
+                                         required=False)},
+    },
+    obligation_ids=("M1", "M2-global", "M2-at-target", "M3-global", "M3-at-target", "M4", "M5", "M6", "M7", "M8",
+                    "M9", "M10", "M11", "M12"),
+)
+
+
+def instance(gains) -> ElasticJoint:
+    link = single_link(gains["model.D1"], gains["model.mgl"])
+    return ElasticJoint(link, sympy.Matrix([[gains["model.D2"]]]), sympy.Matrix([[gains["model.K"]]]),
+                        sympy.Matrix([gains["target.qd"]]))
+
+
+@lru_cache(maxsize=None)
+def symbolic_instances():
+    kp = sympy.Symbol("kp", positive=True)
+    lam, k = sympy.symbols("lambda k", positive=True)
+    out = {}
+    for name, ej in (("generic link", generic_single_link()), ("two-link", two_link_elastic())):
+        Kp = sympy.eye(ej.n) * kp if ej.n == 1 else sympy.diag(*sympy.symbols("kp1 kp2", positive=True))
+        out[name] = (ej, Kp, motor_feedback(ej, Kp, lam, k))
+    return out
+
+
+def build(gains, tolerances):
+    ej = instance(gains)
+    Kp = sympy.Matrix([[gains["gains.Kp"]]])
+    injection = motor_feedback(ej, Kp, gains["gains.lambda"], gains["gains.k"])
+    q = ej.link.q[0]
+    return {"ej": ej, "Kp": Kp, "injection": injection, "q": q,
+            "describe_equilibrium": lambda ctx, mid: ej.describe_equilibrium(mid[:1], mid[1:], lambda a, b: b)}
+
+
+def _q_box(ctx):
+    from lyapcert.region import Box
+
+    return Box.of({ctx.q: (0, 2 * sympy.pi)})
+
+
+def _at_target(ctx):
+    return {ctx.q: ctx.ej.qd[0]}
+
+
+def _schur(ctx):
+    """Condition (ii) for n = 1: Kp + K − K²/(K + ∂τg/∂q)."""
+    ej, Kp = ctx.ej, ctx.Kp[0, 0]
+    A = ej.K[0, 0] + ej.link.gravity_jacobian[0, 0]
+    return Kp + ej.K[0, 0] - ej.K[0, 0] ** 2 / A
+
+
+def _schur_identity(ctx):
+    """[[I, 0], [K A⁻¹, I]] H [[I, A⁻¹K], [0, I]] = diag(A, K + Kp − K A⁻¹ K): M4 ⇔ (i) ∧ (ii) pointwise."""
+    ej, Kp = ctx.ej, ctx.Kp
+    A = ej.K + ej.link.gravity_jacobian
+    n = ej.n
+    L = sympy.Matrix(sympy.BlockMatrix([[sympy.eye(n), sympy.zeros(n, n)], [ej.K * A.inv(), sympy.eye(n)]]))
+    H = ej.hessian_in_q(Kp)
+    S = ej.K + Kp - ej.K * A.inv() * ej.K
+    return (L * H * L.T).applyfunc(sympy.cancel) - sympy.diag(A, S)
+
+
+def _plan(ctx):
+    import numpy as np
+
+    ej, loop, V = ctx.ej, ctx.injection.closed_loop, ctx.injection.lyapunov
+    qd = float(ej.qd[0])
+    x1, x3 = -qd, -qd - float(ej.motor_offset[0])  # hanging at rest: ql = qm = 0
+    sigma = x3 if ctx.gains["variants.sigma0"] == "output" else 0.0
+    t_final = ctx.gains["simulation.t_final"]
+    t_final = float(t_final) if t_final is not None else None
+    target = np.zeros(5)
+    runs = [RunSpec("hanging at rest (ql = qm = 0)", loop, np.array([x1, 0, x3, 0, sigma]), target, V, t_final),
+            RunSpec("within 1e-3 of the target", loop, np.array([1e-3, 0, 1e-3, 0, 1e-3]), target, V, t_final)]
+    equilibria = []
+    m11 = ctx.results.get("M11")
+    if m11 is not None and m11.verdict is Verdict.REFUTED:
+        for e in m11.witness["equilibria"]:
+            equilibria.append((f"(x1*, x3*) = {np.round(e['x1'] + e['x3'], 6).tolist()}", loop, np.array(e["state"]), V))
+    return SimulationPlan(runs, ["x1 = ql − qd", "x3"], lambda tr: tr.x[:, [0, 2]],
+                          "elastic joint, motor-position feedback (3.16)", "V^σ(t)", equilibria,
+                          assumptions={"start": "spec §8: hanging at rest", "sigma0": ctx.gains["variants.sigma0"],
+                                       "model": "spec §5 single link (D1 = 1, D2 = 0.5, K = 100, mgl = 10 unless set)",
+                                       "integrator": "Radau, rtol 1e-9, atol 1e-11"})
+
+
+def _sym(name):
+    return symbolic_instances()[name]
+
+
+def _storage_rate_claims(ctx):
+    out = {}
+    for name in ("generic link", "two-link"):
+        ej, Kp, inj = _sym(name)
+        u = sympy.Matrix(ej.u)
+        out[name] = inj.storage_rate(u) - (ej.x[3].T * (Kp * ej.x[2] + u))[0, 0]
+    ej, Kp, inj = ctx.ej, ctx.Kp, ctx.injection
+    out["instance"] = inj.storage_rate(sympy.Matrix(ej.u)) - (ej.x[3].T * (Kp * ej.x[2] + sympy.Matrix(ej.u)))[0, 0]
+    return out
+
+
+def _detectability_chain(ctx):
+    """x4 ≡ 0 (so ẋ4 = 0) with u = u_SF gives (4.2b); then x3, x1 constant, x2 = 0, ẋ2 = 0 gives (4.2a)."""
+    ej, Kp = ctx.ej, ctx.Kp
+    x1, x2, x3, x4 = ej.x
+    rhs = ej.plant.rhs(-Kp * x3)
+    n = ej.n
+    at_rest = {**{s: 0 for s in x2}, **{s: 0 for s in x4}}
+    eq = ej.equilibrium_equations(Kp)
+    return {"D2·ẋ4 |x4=0 = −(4.2b)": ej.D2 * rhs[3 * n:, :].subs(at_rest) + eq[n:, :],
+            "D1·ẋ2 |x2=0 = −(4.2a)": (ej.D1 * rhs[n:2 * n, :].subs(at_rest)).applyfunc(sympy.cancel) + eq[:n, :],
+            "(4.2b) fixes x1 = K⁻¹(K + Kp)x3 (K invertible), so x3 constant ⇒ x1 constant":
+                eq[n:, :].subs(dict(zip(x1, ej.K.inv() * (ej.K + Kp) * x3)))}
+
+
+OBLIGATIONS = (
+    Obligation("M1", "Sec. 4.2", "the error model of §5 follows from the physical model with u = τ − τg(qd), and the "
+               "desired state is an equilibrium for τ = τg(qd) (instance, generic link, two-link arm)",
+               "derived f + g u − printed ≡ 0; f(0) = 0", Kind.PROOF_STEP, "EXACT",
+               identity(lambda ctx: {
+                   **{f"{name}: derived = printed": ej.plant.rhs(ej.u) - ej.printed_rhs()
+                      for name, (ej, _, _) in symbolic_instances().items()},
+                   "instance: derived = printed": ctx.ej.plant.rhs(ctx.ej.u) - ctx.ej.printed_rhs(),
+                   "instance: f(0) = 0": ctx.ej.plant.f.subs({s: 0 for s in ctx.ej.states})}, "error model (§5)")),
+    Obligation("M2-global", "Sec. 4.3 (i), reading 'global'", "K + ∂τg/∂q(q) ≻ 0 for every configuration q",
+               "inf_q λmin(K + ∂τg/∂q) > 0", Kind.HYPOTHESIS, "ENCL",
+               scalar_field_positive(lambda ctx: ctx.ej.K[0, 0] + ctx.ej.link.gravity_jacobian[0, 0], _q_box,
+                                     lambda ctx: 0, "K + ∂τg/∂q > 0 ∀q")),
+    Obligation("M2-at-target", "Sec. 4.3 (i), reading 'at-target'", "K + ∂τg/∂q(qd) ≻ 0 at the target",
+               "K + ∂τg/∂q(qd) ≻ 0", Kind.HYPOTHESIS, "EXACT",
+               matrix_positive_at(lambda ctx: ctx.ej.K + ctx.ej.link.gravity_jacobian, _at_target, lambda ctx: 0,
+                                  "K + ∂τg/∂q(qd) ≻ 0")),
+    Obligation("M3-global", "Sec. 4.3 (ii), reading 'global'", "Kp + K − K(K + ∂τg/∂q)⁻¹K ≻ 0 for every q",
+               "inf_q [Kp + K − K²/(K + ∂τg/∂q)] > 0", Kind.HYPOTHESIS, "ENCL",
+               scalar_field_positive(_schur, _q_box, lambda ctx: 0, "Kp + K − K(K + ∂τg/∂q)⁻¹K > 0 ∀q"),
+               depends_on=("M2-global",)),
+    Obligation("M3-at-target", "Sec. 4.3 (ii), reading 'at-target'", "Kp + K − K(K + ∂τg/∂q(qd))⁻¹K ≻ 0",
+               "Kp + K − K(K + ∂τg/∂q(qd))⁻¹K ≻ 0", Kind.HYPOTHESIS, "EXACT",
+               matrix_positive_at(lambda ctx: sympy.Matrix([[_schur(ctx)]]), _at_target, lambda ctx: 0,
+                                  "condition (ii) at qd"), depends_on=("M2-at-target",)),
+    Obligation("M4", "Sec. 4.3, H_SF ⪰ εI", "the potential Hessian H_SF(q) = [[K + ∂τg/∂q, −K], [−K, K + Kp]] ⪰ εI for "
+               "every q; pointwise, H_SF ≻ 0 ⇔ (i) ∧ (ii) (Schur complement, exact). V_SF positive definite and "
+               "proper and a unique root of (4.2) need this 'global' reading; 'at-target' gives only a local minimum",
+               "∀q: H_SF(q) − εI ⪰ 0", Kind.HYPOTHESIS, "LMI (vertices) + REGION, EXACT",
+               all_of(matrix_bound_at_vertices(lambda ctx: ctx.ej.hessian_in_q(ctx.Kp), lambda ctx: [ctx.q],
+                                               lambda ctx: (sympy.cos(ctx.q),), _q_box,
+                                               lambda ctx: ctx.gains["constants.epsilon"], "H_SF ⪰ εI"),
+                      identity(_schur_identity, "block LDLᵀ: H_SF ≅ diag(K + ∂τg/∂q, Schur complement)"))),
+    Obligation("M5", "(4.2)", "∇P_SF equals the left-hand sides of (4.2)", "∇P_SF − (4.2) ≡ 0", Kind.PROOF_STEP,
+               "EXACT", identity(lambda ctx: {
+                   "instance": ctx.ej.potential_gradient(ctx.Kp) - ctx.ej.equilibrium_equations(ctx.Kp),
+                   **{name: ej.potential_gradient(Kp) - ej.equilibrium_equations(Kp)
+                      for name, (ej, Kp, _) in symbolic_instances().items()}}, "∇P_SF = (4.2)")),
+    Obligation("M6", "Sec. 4.3, V̇_SF", "V̇_SF = x4ᵀ(Kp x3 + u) (generic link with undefined τg, two-link arm, instance)",
+               "V̇_SF − x4ᵀ(Kp x3 + u) ≡ 0", Kind.PROOF_STEP, "EXACT", identity(_storage_rate_claims, "V̇_SF = x4ᵀ(Kp x3 + u)")),
+    Obligation("M7", "Thm 2 (H1), L_gV_SF = ẏᵀ", "L_gV_SF = x4ᵀ = ẏᵀ, and ẏ does not depend on u",
+               "L_gV_SF − x4ᵀ ≡ 0; ∂ẏ/∂u ≡ 0", Kind.HYPOTHESIS, "EXACT",
+               identity(lambda ctx: {
+                   "L_gV_SF = x4ᵀ": ctx.injection.lgv() - ctx.ej.x[3].T,
+                   "∂ẏ/∂u = 0": ctx.injection.output_rate(sympy.Matrix(ctx.ej.u)).jacobian(list(ctx.ej.u))},
+                   "L_gV_SF = ẏᵀ")),
+    Obligation("M8", "Thm 2 proof (T2.2)", "V̇^σ = −k‖x3 − σ‖² along the closed loop (3.16) (instance, generic link)",
+               "V̇^σ + k‖x3 − σ‖² ≡ 0", Kind.PROOF_STEP, "EXACT",
+               identity(lambda ctx: {name: inj.closed_loop.derivative(inj.lyapunov)
+                                     + inj.k * (inj.innovation.T * inj.innovation)[0, 0]
+                                     for name, inj in (("instance", ctx.injection),
+                                                       ("generic link", _sym("generic link")[2]))},
+                        "V̇^σ = −k‖x3 − σ‖²")),
+    Obligation("M11", "Sec. 4.3, unique root of (4.2) ([2])", "(4.2) has the unique root (x1, x3) = (0, 0): implied by M4; "
+               "checked independently by a certified Krawczyk enclosure of every root in an a-priori box",
+               "∇P_SF(x1, x3) = 0 ⇒ (x1, x3) = 0", Kind.PROOF_STEP, "REGION",
+               unique_critical_point(lambda ctx: ctx.ej.potential_gradient(ctx.Kp),
+                                     lambda ctx: list(ctx.ej.x[0]) + list(ctx.ej.x[2]),
+                                     lambda ctx: equilibrium_box_radius(ctx.ej, ctx.Kp, ctx.tolerances), "M4",
+                                     lambda ctx, mid: ctx.describe_equilibrium(ctx, mid)),
+               depends_on=("M4",)),
+    Obligation("M9", "Thm 2 proof (T2.1)", "λ > 0, k > 0 and V^σ = λV_SF + ½‖x3 − σ‖² positive definite and proper: "
+               "from M4, or from M11 with the positive definite quadratic part of P_SF",
+               "V^σ ≻ 0, V^σ → ∞", Kind.PROOF_STEP, "LOGIC",
+               storage_positive("M4", "M11",
+                                lambda ctx: sympy.Matrix(sympy.BlockMatrix([[ctx.ej.K, -ctx.ej.K],
+                                                                            [-ctx.ej.K, ctx.ej.K + ctx.Kp]])),
+                                lambda ctx: (ctx.injection.lam > 0 and ctx.injection.k > 0,
+                                             f"λ = {ctx.injection.lam}, k = {ctx.injection.k}"),
+                                "V^σ positive definite and proper"),
+               depends_on=("M4", "M11")),
+    Obligation("M10", "Sec. 4.3, detectability (H2)", "with u = u_SF: x4 ≡ 0 ⇒ (4.2b); x3 and hence x1 constant ⇒ x2 = 0 "
+               "⇒ (4.2a), each step derived from the closed-loop equations", "x4 ≡ 0 ⇒ (x1, x3) solves (4.2)",
+               Kind.PROOF_STEP, "EXACT, LOGIC", identity(_detectability_chain, "detectability chain")),
+    Obligation("M12", "Thm 2 conclusion: (x, σ) = 0 GAS", "in simulation from hanging at rest the loop converges with "
+               "V^σ non-increasing; every M11 root is confirmed as an equilibrium", "x(t), σ(t) → 0; V̇^σ ≤ 0",
+               Kind.SIMULATION_CLAIM, "SIM", simulation_claim(_plan, "GAS of (3.16), motor feedback"),
+               depends_on=("M11",), required=Verdict.HOLDS_NUMERICALLY),
+)
+
+PROOF = Proof(
+    id=PROOF_ID,
+    title="Elastic-joint robot, motor-position feedback: passivity + output injection (Theorem 2, Sec. 4.3)",
+    paper="Battilotti, Lanari, Ortega, On the role of passivity and output injection in the output feedback "
+          "stabilisation problem: application to robot control, Secs. 4.2–4.3 and Theorem 2",
+    spec="shared/spec/passivity-output-injection.md §5–§6 (M1–M12)",
+    schema=SCHEMA,
+    build=build,
+    obligations=OBLIGATIONS,
+    synthesis=MOTOR_SYNTHESIS,
+    simulation=_plan,
+    simulation_needs=("M11",),
+    conclusion="for every λ > 0 and k > 0 the point (x, σ) = 0 is globally asymptotically stable",
+)
