@@ -11,25 +11,19 @@ from functools import lru_cache
 
 import sympy
 
-from lyapcert.checks import all_of, identity, implication, logic, matrix_bound_at_vertices, negative_at_witness
+from lyapcert.checks import identity
 from lyapcert.confirmation import RunSpec, SimulationPlan, simulation_claim
-from lyapcert.elastic_checks import equilibrium_box_radius, matrix_positive_at, scalar_field_positive, storage_positive
-from lyapcert.elastic_joint import ELASTIC_SINGLE_LINK, ElasticJoint, single_link
+from lyapcert.elastic_checks import storage_positive
+from lyapcert.elastic_obligations import (
+    MODEL_FIELDS, elastic_instance, positivity_obligations, potential_quadratic_part, unique_root_obligation,
+)
 from lyapcert.elastic_output_feedback import generic_single_link, motor_feedback, two_link_elastic
 from lyapcert.elastic_synthesis import MOTOR_SYNTHESIS
 from lyapcert.gainfile import Choice, Scalar, Schema
 from lyapcert.obligation import Kind, Obligation, Proof
-from lyapcert.potential import unique_critical_point
 from lyapcert.results import Verdict
 
 PROOF_ID = "elastic-motor-feedback"
-
-MODEL_FIELDS = {p: Scalar(f"{doc} (single-link example of the spec, an assumption)", sign="positive", default=v)
-                for p, doc, v in (("D1", "link inertia D1 [kg m²]", ELASTIC_SINGLE_LINK["D1"]),
-                                  ("D2", "motor inertia D2 [kg m²]", "1/2"),
-                                  ("K", "joint stiffness K [N m/rad]", ELASTIC_SINGLE_LINK["K"]),
-                                  ("mgl", "gravity constant mgl [N m] (τg = mgl sin q, q from hanging)",
-                                   ELASTIC_SINGLE_LINK["mgl"]))}
 
 SCHEMA = Schema(
     {
@@ -48,12 +42,6 @@ SCHEMA = Schema(
 )
 
 
-def instance(gains) -> ElasticJoint:
-    link = single_link(gains["model.D1"], gains["model.mgl"])
-    return ElasticJoint(link, sympy.Matrix([[gains["model.D2"]]]), sympy.Matrix([[gains["model.K"]]]),
-                        sympy.Matrix([gains["target.qd"]]))
-
-
 @lru_cache(maxsize=None)
 def symbolic_instances():
     kp = sympy.Symbol("kp", positive=True)
@@ -66,40 +54,10 @@ def symbolic_instances():
 
 
 def build(gains, tolerances):
-    ej = instance(gains)
+    ej = elastic_instance(gains)
     Kp = sympy.Matrix([[gains["gains.Kp"]]])
     injection = motor_feedback(ej, Kp, gains["gains.lambda"], gains["gains.k"])
-    q = ej.link.q[0]
-    return {"ej": ej, "Kp": Kp, "injection": injection, "q": q,
-            "describe_equilibrium": lambda ctx, mid: ej.describe_equilibrium(mid[:1], mid[1:], lambda a, b: b)}
-
-
-def _q_box(ctx):
-    from lyapcert.region import Box
-
-    return Box.of({ctx.q: (0, 2 * sympy.pi)})
-
-
-def _at_target(ctx):
-    return {ctx.q: ctx.ej.qd[0]}
-
-
-def _schur(ctx):
-    """Condition (ii) for n = 1: Kp + K − K²/(K + ∂τg/∂q)."""
-    ej, Kp = ctx.ej, ctx.Kp[0, 0]
-    A = ej.K[0, 0] + ej.link.gravity_jacobian[0, 0]
-    return Kp + ej.K[0, 0] - ej.K[0, 0] ** 2 / A
-
-
-def _schur_identity(ctx):
-    """[[I, 0], [K A⁻¹, I]] H [[I, A⁻¹K], [0, I]] = diag(A, K + Kp − K A⁻¹ K): M4 ⇔ (i) ∧ (ii) pointwise."""
-    ej, Kp = ctx.ej, ctx.Kp
-    A = ej.K + ej.link.gravity_jacobian
-    n = ej.n
-    L = sympy.Matrix(sympy.BlockMatrix([[sympy.eye(n), sympy.zeros(n, n)], [ej.K * A.inv(), sympy.eye(n)]]))
-    H = ej.hessian_in_q(Kp)
-    S = ej.K + Kp - ej.K * A.inv() * ej.K
-    return (L * H * L.T).applyfunc(sympy.cancel) - sympy.diag(A, S)
+    return {"ej": ej, "Kp": Kp, "injection": injection, "q": ej.link.q[0]}
 
 
 def _plan(ctx):
@@ -164,30 +122,7 @@ OBLIGATIONS = (
                       for name, (ej, _, _) in symbolic_instances().items()},
                    "instance: derived = printed": ctx.ej.plant.rhs(ctx.ej.u) - ctx.ej.printed_rhs(),
                    "instance: f(0) = 0": ctx.ej.plant.f.subs({s: 0 for s in ctx.ej.states})}, "error model (§5)")),
-    Obligation("M2-global", "Sec. 4.3 (i), reading 'global'", "K + ∂τg/∂q(q) ≻ 0 for every configuration q",
-               "inf_q λmin(K + ∂τg/∂q) > 0", Kind.HYPOTHESIS, "ENCL",
-               scalar_field_positive(lambda ctx: ctx.ej.K[0, 0] + ctx.ej.link.gravity_jacobian[0, 0], _q_box,
-                                     lambda ctx: 0, "K + ∂τg/∂q > 0 ∀q")),
-    Obligation("M2-at-target", "Sec. 4.3 (i), reading 'at-target'", "K + ∂τg/∂q(qd) ≻ 0 at the target",
-               "K + ∂τg/∂q(qd) ≻ 0", Kind.HYPOTHESIS, "EXACT",
-               matrix_positive_at(lambda ctx: ctx.ej.K + ctx.ej.link.gravity_jacobian, _at_target, lambda ctx: 0,
-                                  "K + ∂τg/∂q(qd) ≻ 0")),
-    Obligation("M3-global", "Sec. 4.3 (ii), reading 'global'", "Kp + K − K(K + ∂τg/∂q)⁻¹K ≻ 0 for every q",
-               "inf_q [Kp + K − K²/(K + ∂τg/∂q)] > 0", Kind.HYPOTHESIS, "ENCL",
-               scalar_field_positive(_schur, _q_box, lambda ctx: 0, "Kp + K − K(K + ∂τg/∂q)⁻¹K > 0 ∀q"),
-               depends_on=("M2-global",)),
-    Obligation("M3-at-target", "Sec. 4.3 (ii), reading 'at-target'", "Kp + K − K(K + ∂τg/∂q(qd))⁻¹K ≻ 0",
-               "Kp + K − K(K + ∂τg/∂q(qd))⁻¹K ≻ 0", Kind.HYPOTHESIS, "EXACT",
-               matrix_positive_at(lambda ctx: sympy.Matrix([[_schur(ctx)]]), _at_target, lambda ctx: 0,
-                                  "condition (ii) at qd"), depends_on=("M2-at-target",)),
-    Obligation("M4", "Sec. 4.3, H_SF ⪰ εI", "the potential Hessian H_SF(q) = [[K + ∂τg/∂q, −K], [−K, K + Kp]] ⪰ εI for "
-               "every q; pointwise, H_SF ≻ 0 ⇔ (i) ∧ (ii) (Schur complement, exact). V_SF positive definite and "
-               "proper and a unique root of (4.2) need this 'global' reading; 'at-target' gives only a local minimum",
-               "∀q: H_SF(q) − εI ⪰ 0", Kind.HYPOTHESIS, "LMI (vertices) + REGION, EXACT",
-               all_of(matrix_bound_at_vertices(lambda ctx: ctx.ej.hessian_in_q(ctx.Kp), lambda ctx: [ctx.q],
-                                               lambda ctx: (sympy.cos(ctx.q),), _q_box,
-                                               lambda ctx: ctx.gains["constants.epsilon"], "H_SF ⪰ εI"),
-                      identity(_schur_identity, "block LDLᵀ: H_SF ≅ diag(K + ∂τg/∂q, Schur complement)"))),
+    *positivity_obligations(),
     Obligation("M5", "(4.2)", "∇P_SF equals the left-hand sides of (4.2)", "∇P_SF − (4.2) ≡ 0", Kind.PROOF_STEP,
                "EXACT", identity(lambda ctx: {
                    "instance": ctx.ej.potential_gradient(ctx.Kp) - ctx.ej.equilibrium_equations(ctx.Kp),
@@ -208,20 +143,11 @@ OBLIGATIONS = (
                                      for name, inj in (("instance", ctx.injection),
                                                        ("generic link", _sym("generic link")[2]))},
                         "V̇^σ = −k‖x3 − σ‖²")),
-    Obligation("M11", "Sec. 4.3, unique root of (4.2) ([2])", "(4.2) has the unique root (x1, x3) = (0, 0): implied by M4; "
-               "checked independently by a certified Krawczyk enclosure of every root in an a-priori box",
-               "∇P_SF(x1, x3) = 0 ⇒ (x1, x3) = 0", Kind.PROOF_STEP, "REGION",
-               unique_critical_point(lambda ctx: ctx.ej.potential_gradient(ctx.Kp),
-                                     lambda ctx: list(ctx.ej.x[0]) + list(ctx.ej.x[2]),
-                                     lambda ctx: equilibrium_box_radius(ctx.ej, ctx.Kp, ctx.tolerances), "M4",
-                                     lambda ctx, mid: ctx.describe_equilibrium(ctx, mid)),
-               depends_on=("M4",)),
+    unique_root_obligation(lambda ctx, x1, x3: list(x3)),
     Obligation("M9", "Thm 2 proof (T2.1)", "λ > 0, k > 0 and V^σ = λV_SF + ½‖x3 − σ‖² positive definite and proper: "
                "from M4, or from M11 with the positive definite quadratic part of P_SF",
                "V^σ ≻ 0, V^σ → ∞", Kind.PROOF_STEP, "LOGIC",
-               storage_positive("M4", "M11",
-                                lambda ctx: sympy.Matrix(sympy.BlockMatrix([[ctx.ej.K, -ctx.ej.K],
-                                                                            [-ctx.ej.K, ctx.ej.K + ctx.Kp]])),
+               storage_positive("M4", "M11", potential_quadratic_part,
                                 lambda ctx: (ctx.injection.lam > 0 and ctx.injection.k > 0,
                                              f"λ = {ctx.injection.lam}, k = {ctx.injection.k}"),
                                 "V^σ positive definite and proper"),

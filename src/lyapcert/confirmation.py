@@ -94,14 +94,51 @@ def summarise_runs(outcome):
             "assumptions": outcome["assumptions"], "errors": outcome.get("errors", [])}
 
 
+def _exactly_unstable_target(plan) -> Result | None:
+    """An exact Routh–Hurwitz sign change of the linearisation at the target refutes GAS outright."""
+    import sympy
+
+    from .hurwitz import hurwitz_verdict
+
+    if not plan.runs:
+        return None
+    spec = plan.runs[0]
+    at = dict(zip(spec.loop.states, [sympy.nsimplify(v) for v in spec.target]))
+    try:
+        verdict = hurwitz_verdict(spec.loop.jacobian().subs(at).applyfunc(sympy.nsimplify))
+    except (TypeError, ValueError, ZeroDivisionError):
+        return None  # entries not rational: leave it to the simulation
+    if verdict["stable"] is not False:
+        return None
+    return Result(Verdict.REFUTED, "EXACT (Routh–Hurwitz of the linearisation at the target)",
+                  f"the target is an unstable equilibrium: the Routh array of the linearisation changes sign "
+                  f"(max Re λ ≈ {verdict['max_real_part']:.4g}), so the loop is not asymptotically stable",
+                  witness={"eigenvalues": [[e.real, e.imag] for e in verdict["eigenvalues"]],
+                           "charpoly": verdict["charpoly"], "routh_first_column": verdict["first_column"]},
+                  refutes_conclusion=True)
+
+
 def simulation_claim(get_plan, claim: str):
     """GAS in simulation: every run converges with V non-increasing; every
     spurious equilibrium supplied by the plan is confirmed (refutes GAS)."""
 
     def check(ctx) -> Result:
         plan = get_plan(ctx)
-        outcome = run_plan(plan, ctx.tolerances)
+        unstable = _exactly_unstable_target(plan)
+        try:
+            outcome = run_plan(plan, ctx.tolerances)
+        except IntegrationError as exc:
+            if unstable is not None:
+                unstable.details["simulation"] = f"integration failed: {exc}"
+                return unstable
+            return Result(Verdict.INCONCLUSIVE, "SIM", f"{claim}: integration failed ({exc})")
         details = summarise_runs(outcome)
+        if unstable is not None:
+            stays = [e["label"] for e in outcome["equilibria"] if e["stays"]]
+            unstable.details.update(details)
+            if stays:
+                unstable.message += f"; spurious equilibria confirmed in simulation: {', '.join(stays)}"
+            return unstable
         confirmed = [e for e in outcome["equilibria"] if e["stays"]]
         unstable_target = max((max(z.real for z in r["linearisation_at_target"]) for r in outcome["runs"]), default=0)
         target_note = (f"; the target itself is unstable (linearisation eigenvalue with Re = {unstable_target:.4g})"

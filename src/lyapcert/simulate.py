@@ -46,8 +46,9 @@ def simulate(loop: ClosedLoop, x0, t_final: float, *, V=None, method: str = "Rad
         options["jac"] = loop.numeric_jacobian()
     t_eval = np.linspace(0.0, float(t_final), samples)
     started = time.perf_counter()
-    solution = solve_ivp(f, (0.0, float(t_final)), np.asarray(x0, dtype=float), method=method, t_eval=t_eval,
-                         rtol=tolerances.sim_rtol, atol=tolerances.sim_atol, max_step=max_step, **options)
+    with np.errstate(all="ignore"):  # a diverging run overflows; the solver then reports failure, handled below
+        solution = solve_ivp(f, (0.0, float(t_final)), np.asarray(x0, dtype=float), method=method, t_eval=t_eval,
+                             rtol=tolerances.sim_rtol, atol=tolerances.sim_atol, max_step=max_step, **options)
     seconds = time.perf_counter() - started
     if not solution.success:
         raise IntegrationError(f"{loop.name}: solve_ivp ({method}) failed at t={solution.t[-1] if solution.t.size else 0.0}: {solution.message}")

@@ -1,0 +1,333 @@
+"""Paper 003 (Battilotti–Lanari–Ortega), Secs. 4.2 and 4.4 with Theorem 3: set-point
+control of an elastic-joint robot from link positions only, with the observer-like
+controller σ̇ = η(y, σ) (the printed Sec. 4.4 instance, or the (3.17) reconstruction).
+
+Spec: shared/spec/passivity-output-injection.md §3.3, §5–§6 and obligations L1–L14,
+with the shared positivity obligations M2–M4 and M11. This module only declares.
+"""
+
+from functools import lru_cache
+
+import sympy
+
+from lyapcert.checks import all_of, identity, implication, matrix_bound_at_vertices
+from lyapcert.confirmation import RunSpec, SimulationPlan, simulation_claim
+from lyapcert.elastic_checks import matrix_positive_at, storage_positive
+from lyapcert.elastic_obligations import (
+    MODEL_FIELDS, elastic_instance, positivity_obligations, potential_quadratic_part, unique_root_obligation,
+)
+from lyapcert.elastic_output_feedback import ETA_READINGS, LinkFeedback, generic_single_link, two_link_elastic
+from lyapcert.elastic_synthesis import LINK_SYNTHESIS
+from lyapcert.gainfile import Choice, Scalar, Schema
+from lyapcert.obligation import Kind, Obligation, Proof
+from lyapcert.region import Box
+from lyapcert.results import Verdict
+
+PROOF_ID = "elastic-link-feedback"
+
+SCHEMA = Schema(
+    {
+        "model": MODEL_FIELDS,
+        "target": {"qd": Scalar("desired link angle qd [rad] from hanging (spec §8: pi, upright)", default="pi")},
+        "gains": {"Kp": Scalar("gain Kp > 0 of u_SF = −Kp x3 − Kd x4", sign="positive"),
+                  "Kd": Scalar("gain Kd > 0 of u_SF", sign="positive"),
+                  "lambda": Scalar("λ > 0 with P_m = P_OI − λP_SF ≻ 0 (L8)", sign="positive")},
+        "constants": {"epsilon": Scalar("named margin ε of M4, L3, L5, L8", sign="positive", default="1/100")},
+        "variants": {"eta": Choice("reading of η: 'sec44' (printed instance) or 'derived' ((3.17) reconstruction)",
+                                   ETA_READINGS, default="sec44")},
+        "simulation": {"t_final": Scalar("horizon [s] (default: 10/|Re s_slow|, at least 40 s)", sign="positive",
+                                         required=False)},
+    },
+    obligation_ids=("M2-global", "M2-at-target", "M3-global", "M3-at-target", "M4", "M11", "L1", "L2", "L3", "L4",
+                    "L5", "L6", "L7", "L8", "L9-sec44", "L9-derived", "L10", "L11", "L12", "L13", "L14"),
+)
+
+
+def build(gains, tolerances):
+    ej = elastic_instance(gains)
+    Kp, Kd = sympy.Matrix([[gains["gains.Kp"]]]), sympy.Matrix([[gains["gains.Kd"]]])
+    link = {r: LinkFeedback(ej, Kp, Kd, gains["gains.lambda"], r) for r in ETA_READINGS}
+    return {"ej": ej, "Kp": Kp, "Kd": Kd, "q": ej.link.q[0], "links": link, "link": link[gains["variants.eta"]]}
+
+
+@lru_cache(maxsize=None)
+def symbolic(name, eta="sec44"):
+    ej = generic_single_link() if name == "generic link" else two_link_elastic()
+    n = ej.n
+    diag = lambda s: sympy.diag(*sympy.symbols(f"{s}1:{n + 1}", positive=True))  # noqa: E731
+    return LinkFeedback(ej, diag("kp"), diag("kd"), sympy.Symbol("lambda", positive=True), eta)
+
+
+def _theta_equation(lf):
+    """(3.1): ϑ̇ = f21(y)ϑz + f22(y) + g2(y)u with f21 = [[0, I], [−D2⁻¹K, 0]], f22 = (0, D2⁻¹Ky), g2 = (0, D2⁻¹)."""
+    ej, n = lf.ej, lf.ej.n
+    u = sympy.Matrix(ej.u)
+    rhs = ej.plant.rhs(u)
+    f21 = sympy.Matrix(sympy.BlockMatrix([[sympy.zeros(n, n), sympy.eye(n)], [-ej.D2.inv() * ej.K, sympy.zeros(n, n)]]))
+    f22 = sympy.zeros(n, 1).col_join(ej.D2.inv() * ej.K * lf.y)
+    g2 = sympy.zeros(n, n).col_join(ej.D2.inv())
+    return {"ϑ̇ = f21ϑz + f22 + g2u": rhs[2 * n:, :] - (f21 * lf.theta_z + f22 + g2 * u),
+            "g1 = 0": ej.plant.g[:2 * n, :]}
+
+
+def _phi_claims(lf):
+    ej = lf.ej
+    x1, x2, x3, x4 = ej.x
+    n = ej.n
+    phi1 = (x2.T * ej.K).row_join(sympy.zeros(1, n))
+    phi2 = -(x2.T * (ej.K * x1 + ej.tau_g - ej.tau_g_target))[0, 0]
+    rate = lf.rate(lf.V0, lf.u_sf_state)
+    origin = {s: 0 for s in list(x1) + list(x2)}
+    return {"V̇⁰_SF = Φ1ϑz + Φ2": rate - (phi1 * lf.theta_z)[0, 0] - phi2,
+            "Φ1(0,0) = 0": phi1.subs(origin), "Φ2(0,0) = 0": sympy.Matrix([phi2]).subs(origin)}
+
+
+def _oi_claims(lf):
+    ej = lf.ej
+    x1, x2, x3, x4 = ej.x
+    n = ej.n
+    zero_u = sympy.zeros(n, 1)
+    psi1 = (x2.T * ej.K).row_join(sympy.zeros(1, n))
+    psi2 = -(x2.T * ((ej.K + lf.Kp) * x1 + ej.tau_g - ej.tau_g_target))[0, 0]
+    origin = {s: 0 for s in list(x1) + list(x2)}
+    return {"∂V_OI/∂x·[f + v_OI] = 0 (α_OI ≡ 0)": lf.rate(lf.V_OI, zero_u, lf.v_OI),
+            "∂V⁰_OI/∂x·[f + v_OI] = Ψ1ϑz + Ψ2": lf.rate(lf.V0, zero_u, lf.v_OI) - (psi1 * lf.theta_z)[0, 0] - psi2,
+            "Ψ2(0,0) = 0": sympy.Matrix([psi2]).subs(origin), "v_OI(0) = 0": lf.v_OI.subs({x1[i]: 0 for i in range(n)})}
+
+
+def _h3_claims(lf):
+    ej = lf.ej
+    x2 = ej.x[1]
+    grad0 = sympy.Matrix([[sympy.diff(lf.V0, s) for s in ej.plant.states]])
+    Lfh = lf.y.jacobian(ej.plant.states) * ej.plant.f
+    return {"L_gV⁰_SF = 0": (grad0 * ej.plant.g).applyfunc(sympy.cancel), "L_fh = x2 (ϱ1 = 0, ϱ2 = x2)": Lfh - x2,
+            "g1 = 0": ej.plant.g[:2 * ej.n, :]}
+
+
+def _l5_claims(ctx):
+    lf, ej = ctx.link, ctx.ej
+    A = ej.link.gravity_jacobian[0, 0]
+    K, Kp = ej.K[0, 0], ctx.Kp[0, 0]
+    schur_ii = Kp + K - K**2 / (K + A)
+    return {"V_OI = V⁰_OI + ½ϑzᵀP_OIϑz + ϑzᵀζ_OI + ξ_OI": lf.V_OI - lf.V_OI_decomposed,
+            # the Schur complement of the V_OI Hessian is Kp + ∂τg/∂q = (ii) + A²/(K + A): (i) ∧ (ii) ⇒ L5 (n = 1)
+            "Kp + ∂τg/∂q = (ii) + (∂τg/∂q)²/(K + ∂τg/∂q)": (Kp + A) - schur_ii - A**2 / (K + A)}
+
+
+def _lyapunov_rate(lf):
+    return lf.closed_loop.derivative(lf.lyapunov) - lf.claimed_rate
+
+
+def _h4_chain(ctx):
+    """Steps 1–5 of (H4) along σ2 ≡ 0, from the closed-loop equations (instance and generic link)."""
+    out = {}
+    for name, lf in (("instance", ctx.link), ("generic link", symbolic("generic link", ctx.link.eta))):
+        ej, n = lf.ej, lf.ej.n
+        x1, x2, x3, x4 = ej.x
+        s1, s2 = lf.sigma
+        eta = lf.eta_of()
+        rhs = ej.plant.rhs(lf.u_sf_sigma)
+        no_s2 = {s: 0 for s in s2}
+        eq = ej.equilibrium_equations(lf.Kp)
+        out[f"{name}: 1. σ2 ≡ 0 ⇒ σ̇1 = 0"] = eta[:n, :].subs(no_s2)
+        # 2. σ̇2 = 0 reads K(y − σ1) − Kpσ1 = 0, so y (hence x1) is constant and x2 = 0
+        out[f"{name}: 2. D2σ̇2|σ2=0 = K(y − σ1) − Kpσ1"] = (ej.D2 * eta[n:, :].subs(no_s2)) - (ej.K * (x1 - s1) - lf.Kp * s1)
+        # 3. x2 ≡ 0 in the link equation: ẋ2 = 0 ⇔ (4.2a), so x3 is a function of the constant x1, and x4 = 0
+        at_rest = {**{s: 0 for s in x2}, **{s: 0 for s in x4}}
+        out[f"{name}: 3. D1ẋ2|x2=0 = −(4.2a)"] = (ej.D1 * rhs[n:2 * n, :].subs(at_rest)).applyfunc(sympy.cancel) + eq[:n, :]
+        # 4. ẋ4 = 0 with u = −Kpσ1 reads K(x1 − x3) − Kpσ1 = 0; with step 2 this gives x3 = σ1
+        motor = (ej.D2 * rhs[3 * n:, :].subs({**at_rest, **no_s2})).applyfunc(sympy.cancel)
+        out[f"{name}: 4. D2ẋ4 − D2σ̇2 = K(σ1 − x3)"] = motor - ej.D2 * eta[n:, :].subs(no_s2) - ej.K * (s1 - x3)
+        # 5. with x3 = σ1, (4.2b) is step 2
+        out[f"{name}: 5. (4.2b) at x3 = σ1 is −(step 2)"] = eq[n:, :].subs(dict(zip(x3, s1))) + (ej.K * (x1 - s1) - lf.Kp * s1)
+    return out
+
+
+def _h4_second(ctx):
+    """u = 0 and y ≡ 0: x2 = ẏ = 0, then D1ẋ2 = K x3 must vanish, so x3 = 0 and x4 = ẋ3 = 0."""
+    ej, n = ctx.ej, ctx.ej.n
+    x1, x2, x3, x4 = ej.x
+    rhs = ej.plant.rhs(sympy.zeros(n, 1))
+    at = {**{s: 0 for s in x1}, **{s: 0 for s in x2}}
+    return {"D1ẋ2|y=0,x2=0 = K x3": (ej.D1 * rhs[n:2 * n, :].subs(at)).applyfunc(sympy.cancel) - ej.K * x3,
+            "K invertible": sympy.Matrix([0 if ej.K.det() != 0 else 1])}
+
+
+def _pm_check(ctx):
+    """L8: P_m ⪰ εI (exact) and the admissible interval of λ for the gains (per-joint scalars)."""
+    from fractions import Fraction
+
+    from lyapcert.rational import positive_definite_certificate, to_fraction
+    from lyapcert.results import Result
+
+    lf, ej = ctx.link, ctx.ej
+    eps = to_fraction(ctx.gains["constants.epsilon"])
+    K, Kp, D2 = (to_fraction(M[0, 0]) for M in (ej.K, ctx.Kp, ej.D2))
+    lam = to_fraction(lf.lam)
+    upper = min(K / (K + Kp), Fraction(1))
+    margin_upper = min((K - eps) / (K + Kp), 1 - eps / D2)
+    holds, cert = positive_definite_certificate(lf.P_m, eps, label="P_m − εI")
+    value = {"lambda": lam, "admissible_lambda": [0, upper], "admissible_with_margin": [0, margin_upper]}
+    text = f"λ = {lam} ∈ (0, {float(upper):.6g}) is required (K/(K + Kp) and 1); with margin ε: λ < {float(margin_upper):.6g}"
+    if holds:
+        return Result(Verdict.PROVED, "EXACT (LDLᵀ)", f"P_m ⪰ εI: {text}", margin=upper - lam, value=value,
+                      certificates=[cert])
+    return Result(Verdict.REFUTED, "EXACT (direction)", f"P_m is not ⪰ εI: {text}", margin=upper - lam, value=value,
+                  witness={"direction": cert["x"], "value": cert["value"]}, certificates=[cert])
+
+
+def _ve_negative_at_pm_direction(ctx):
+    """L8's direction d with dᵀP_m d ≤ 0 gives the state x = 0, σ = −d where V^e = ½dᵀP_m d (50 digits)."""
+    from lyapcert.checks import negative_at_witness
+
+    def point(ctx, witness):
+        from fractions import Fraction
+
+        d = [Fraction(v) for v in witness.get("direction", [])]
+        if not d:
+            return None
+        return [0.0] * len(ctx.ej.states) + [-float(v) for v in d]
+
+    return negative_at_witness(lambda c: c.link.lyapunov, lambda c: c.link.closed_loop.states, point, "L8",
+                               "V^e positive definite")(ctx)
+
+
+def _ve_positive(ctx):
+    if ctx.results["L8"].verdict is Verdict.REFUTED:
+        direct = _ve_negative_at_pm_direction(ctx)
+        if direct is not None:
+            direct.caused_by = ("L8",)
+            return direct
+    return storage_positive("M4", "M11", potential_quadratic_part,
+                            lambda c: (c.link.lam > 0 and c.results["L8"].verdict is Verdict.PROVED,
+                                       f"λ = {c.link.lam}, L8 {c.results['L8'].verdict.value}"),
+                            "V^e positive definite and proper")(ctx)
+
+
+def _plan(ctx):
+    import numpy as np
+
+    lf, ej = ctx.link, ctx.ej
+    loop, V = lf.closed_loop, lf.lyapunov
+    qd = float(ej.qd[0])
+    x0 = np.array([-qd, 0, -qd - float(ej.motor_offset[0]), 0, 0, 0])  # hanging at rest, σ(0) = 0
+    t_final = ctx.gains["simulation.t_final"]
+    t_final = float(t_final) if t_final is not None else None
+    target = np.zeros(6)
+    runs = [RunSpec("hanging at rest, σ(0) = 0", loop, x0, target, V, t_final),
+            RunSpec("within 1e-3 of the target", loop, np.array([1e-3, 0, 1e-3, 0, 0, 0]), target, V, t_final)]
+    equilibria = []
+    m11 = ctx.results.get("M11")
+    if m11 is not None and m11.verdict is Verdict.REFUTED:
+        for e in m11.witness["equilibria"]:
+            equilibria.append((f"(x1*, x3*) = {np.round(e['x1'] + e['x3'], 6).tolist()}", loop, np.array(e["state"]), V))
+    return SimulationPlan(runs, ["x1 = ql − qd", "x3"], lambda tr: tr.x[:, [0, 2]],
+                          f"elastic joint, link-position feedback (η {lf.eta})", "V^e(t)", equilibria,
+                          assumptions={"start": "spec §8: hanging at rest, σ(0) = 0", "eta": lf.eta,
+                                       "model": "spec §5 single link (D1 = 1, D2 = 0.5, K = 100, mgl = 10 unless set)",
+                                       "integrator": "Radau, rtol 1e-9, atol 1e-11"})
+
+
+def _obligations():
+    out = [
+        *positivity_obligations(),
+        unique_root_obligation(lambda ctx, x1, x3: list(x3) + [0.0] * len(x3)),
+        Obligation("L1", "(3.1), Sec. 4.4", "the structure (3.1): f21, f22, g2 as printed and g1 = 0; the ϑ-equation is "
+                   "affine in ϑz with coefficients depending on y only (instance, generic link, two-link arm)",
+                   "ϑ̇ − (f21(y)ϑz + f22(y) + g2u) ≡ 0; g1 ≡ 0", Kind.HYPOTHESIS, "EXACT",
+                   identity(lambda ctx: {f"{name}: {k}": v for name, lf in (("instance", ctx.link),
+                                                                            ("generic link", symbolic("generic link")),
+                                                                            ("two-link", symbolic("two-link")))
+                                         for k, v in _theta_equation(lf).items()}, "(3.1) structure")),
+        Obligation("L2", "Thm 3 (H1), decomposition", "V_SF = V⁰_SF + ½ϑzᵀP_SFϑz + ϑzᵀζ_SF(y) + ξ_SF(y) and "
+                   "u_SF = q1ϑz + q2 with q1 = −(Kp Kd), q2 = 0", "V_SF − decomposition ≡ 0; q2(0) = 0", Kind.HYPOTHESIS,
+                   "EXACT", identity(lambda ctx: {
+                       "V_SF decomposition": ctx.link.V_SF - ctx.link.V_SF_decomposed,
+                       "u_SF = q1ϑz + q2": ctx.link.u_sf_state - (-ctx.Kp).row_join(-ctx.Kd) * ctx.link.theta_z,
+                       "generic link: V_SF decomposition": symbolic("generic link").V_SF - symbolic("generic link").V_SF_decomposed},
+                       "(H1) decomposition")),
+        Obligation("L3", "Thm 3 (H1), V̇_SF = −α_SF", "V̇_SF = −x4ᵀKd x4 along u_SF, and Kd ⪰ εI", "V̇_SF + x4ᵀKd x4 ≡ 0; "
+                   "Kd − εI ⪰ 0", Kind.HYPOTHESIS, "EXACT",
+                   all_of(identity(lambda ctx: {name: lf.rate(lf.V_SF, lf.u_sf_state) + (lf.ej.x[3].T * lf.Kd * lf.ej.x[3])[0, 0]
+                                                for name, lf in (("instance", ctx.link),
+                                                                 ("generic link", symbolic("generic link")),
+                                                                 ("two-link", symbolic("two-link")))}, "V̇_SF = −x4ᵀKd x4"),
+                          matrix_positive_at(lambda ctx: ctx.Kd, lambda ctx: {}, lambda ctx: ctx.gains["constants.epsilon"],
+                                             "Kd ⪰ εI"))),
+        Obligation("L4", "Thm 3 (H1), V̇⁰_SF", "V̇⁰_SF = Φ1ϑz + Φ2 with Φ1 = (x2ᵀK, 0), Φ2 = −x2ᵀ[Kx1 + τg(x1+qd) − τg(qd)], "
+                   "Φj(0, 0) = 0", "V̇⁰_SF − Φ1ϑz − Φ2 ≡ 0", Kind.HYPOTHESIS, "EXACT",
+                   identity(lambda ctx: {f"{name}: {k}": v for name, lf in (("instance", ctx.link),
+                                                                            ("generic link", symbolic("generic link")))
+                                         for k, v in _phi_claims(lf).items()}, "(H1) Φ decomposition")),
+        Obligation("L5", "Thm 3 (H2), V_OI", "V_OI decomposes with P_OI, ζ_OI, ξ_OI and is positive definite and proper: "
+                   "[[K + Kp + ∂τg/∂q, −K], [−K, K]] ⪰ εI for every q. For n = 1 its Schur complement Kp + ∂τg/∂q "
+                   "equals (ii) + (∂τg/∂q)²/(K + ∂τg/∂q), so the Sec. 4.3 conditions (i) ∧ (ii) imply it, as the paper asserts",
+                   "∀q: Hessian of V_OI − εI ⪰ 0", Kind.HYPOTHESIS, "LMI (vertices) + REGION, EXACT",
+                   all_of(matrix_bound_at_vertices(lambda ctx: ctx.ej.hessian_in_q(ctx.Kp, extra=ctx.Kp), lambda ctx: [ctx.q],
+                                                   lambda ctx: (sympy.cos(ctx.q),),
+                                                   lambda ctx: Box.of({ctx.q: (0, 2 * sympy.pi)}),
+                                                   lambda ctx: ctx.gains["constants.epsilon"], "V_OI Hessian ⪰ εI"),
+                          identity(_l5_claims, "V_OI decomposition and the Schur relation to (ii)"))),
+        Obligation("L6", "Thm 3 (H2), injection", "∂V_OI/∂x·[f + v_OI] = −α_OI with α_OI ≡ 0, and ∂V⁰_OI/∂x·[f + v_OI] = "
+                   "Ψ1ϑz + Ψ2 with Ψj(0, 0) = 0 (instance and generic link)", "∂V_OI/∂x·[f + v_OI] ≡ 0", Kind.HYPOTHESIS,
+                   "EXACT", identity(lambda ctx: {f"{name}: {k}": v for name, lf in (("instance", ctx.link),
+                                                                                     ("generic link", symbolic("generic link")))
+                                                  for k, v in _oi_claims(lf).items()}, "(H2) identities")),
+        Obligation("L7", "Thm 3 (H3)", "g1 = 0, L_gV⁰_SF = 0, L_fh = x2 (ϱ1 = 0, ϱ2 = x2, ϱ2(0, 0) = 0)",
+                   "L_gV⁰_SF ≡ 0; L_fh − x2 ≡ 0", Kind.HYPOTHESIS, "EXACT",
+                   identity(lambda ctx: {f"{name}: {k}": v for name, lf in (("instance", ctx.link),
+                                                                            ("two-link", symbolic("two-link")))
+                                         for k, v in _h3_claims(lf).items()}, "(H3)")),
+        Obligation("L8", "(2.14), Thm 1, P_m ≻ 0", "P_m = P_OI − λP_SF = blockdiag(K − λ(K + Kp), (1 − λ)D2) ⪰ εI; the "
+                   "admissible interval of λ for the gains", "P_m − εI ⪰ 0", Kind.HYPOTHESIS, "EXACT", _pm_check),
+    ]
+    for eta in ETA_READINGS:
+        out.append(Obligation(f"L9-{eta}", "Thm 3 proof, V̇^e", f"V̇^e = −λσ2ᵀKdσ2 along the closed loop with η read as "
+                              f"{eta} (instance, generic link with undefined τg, two-link arm with symbolic gains)",
+                              "V̇^e + λσ2ᵀKdσ2 ≡ 0", Kind.PROOF_STEP, "EXACT",
+                              identity(lambda ctx, eta=eta: {"instance": _lyapunov_rate(ctx.links[eta]),
+                                                             "generic link": _lyapunov_rate(symbolic("generic link", eta)),
+                                                             "two-link": _lyapunov_rate(symbolic("two-link", eta))},
+                                       f"V̇^e = −λσ2ᵀKdσ2 ({eta})"), slow=eta == "derived"))
+    out += [
+        Obligation("L10", "Thm 3, V^e", "V^e = λV_SF + ½(ϑz − σ)ᵀP_m(ϑz − σ) is positive definite and proper: V_SF from "
+                   "M4 (or M11 with a positive definite quadratic part) and P_m ≻ 0 (L8)", "V^e ≻ 0, V^e → ∞",
+                   Kind.PROOF_STEP, "LOGIC",
+                   _ve_positive, depends_on=("M4", "M11", "L8")),
+        Obligation("L11", "Thm 3 (H4), first part", "along σ2 ≡ 0 the closed-loop equations force σ1 constant, y constant "
+                   "and x2 = 0, x3 constant and x4 = 0, x3 = σ1, so (x1, x3) solves (4.2); M11 then gives 0",
+                   "σ2 ≡ 0 ⇒ (x1, x3) ∈ roots of (4.2) ⇒ 0", Kind.PROOF_STEP, "EXACT, LOGIC",
+                   implication(("M11",), "L11", "the (H4) chain ends in the unique root of (4.2)",
+                               identity(_h4_chain, "(H4) chain")), depends_on=("M11",)),
+        Obligation("L12", "Thm 3 (H4), second part", "with u = 0, y ≡ 0 implies x = 0", "y ≡ 0, u = 0 ⇒ x = 0",
+                   Kind.PROOF_STEP, "EXACT, LOGIC", identity(_h4_second, "u = 0, y ≡ 0 ⇒ x = 0")),
+        Obligation("L13", "Sec. 4.4 vs (3.17)", "the sec44 and derived readings of η coincide (instance, generic link, "
+                   "two-link arm)", "η_sec44 − η_derived ≡ 0", Kind.PROOF_STEP, "EXACT",
+                   identity(lambda ctx: {"instance": ctx.links["sec44"].eta_of("sec44") - ctx.links["sec44"].eta_of("derived"),
+                                         "generic link": symbolic("generic link").eta_of("sec44") - symbolic("generic link").eta_of("derived"),
+                                         "two-link": symbolic("two-link").eta_of("sec44") - symbolic("two-link").eta_of("derived")},
+                            "η readings coincide")),
+        Obligation("L14", "Thm 3 conclusion: GAS", "in simulation from hanging at rest (σ(0) = 0) the loop converges with "
+                   "V^e non-increasing; every M11 root is confirmed as an equilibrium", "x(t), σ(t) → 0; V̇^e ≤ 0",
+                   Kind.SIMULATION_CLAIM, "SIM", simulation_claim(_plan, "GAS, link feedback"), depends_on=("M11",),
+                   required=Verdict.HOLDS_NUMERICALLY),
+    ]
+    return tuple(out)
+
+
+OBLIGATIONS = _obligations()
+
+PROOF = Proof(
+    id=PROOF_ID,
+    title="Elastic-joint robot, link-position feedback: passivity + output injection (Theorem 3, Sec. 4.4)",
+    paper="Battilotti, Lanari, Ortega, On the role of passivity and output injection in the output feedback "
+          "stabilisation problem: application to robot control, Secs. 4.2, 4.4 and Theorem 3",
+    spec="shared/spec/passivity-output-injection.md §3.3, §5–§6 (L1–L14, with M2–M4 and M11)",
+    schema=SCHEMA,
+    build=build,
+    obligations=OBLIGATIONS,
+    synthesis=LINK_SYNTHESIS,
+    simulation=_plan,
+    simulation_needs=("M11",),
+    conclusion="with u = u_SF(y, σ) and σ̇ = η(y, σ), the closed loop is globally asymptotically stable",
+)
