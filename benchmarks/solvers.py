@@ -137,36 +137,13 @@ def _codac_expression(e, variables):
     """sympy → codac 2 analytic expression (rational constants as outward-rounded codac Intervals)."""
     import codac
 
-    e = sympy.sympify(e)
-    if e in variables:
-        return variables[e]
-    if e.is_Rational:
-        return codac.Interval(int(e.p)) / codac.Interval(int(e.q))
-    if e is sympy.pi:
-        return codac.Interval(codac.PI) if hasattr(codac, "PI") else codac.Interval(3.141592653589793)
-    if e.is_Add:
-        out = _codac_expression(e.args[0], variables)
-        for a in e.args[1:]:
-            out = out + _codac_expression(a, variables)
-        return out
-    if e.is_Mul:
-        out = _codac_expression(e.args[0], variables)
-        for a in e.args[1:]:
-            out = out * _codac_expression(a, variables)
-        return out
-    if e.is_Pow and e.exp.is_Integer:
-        base = _codac_expression(e.base, variables)
-        k = int(e.exp)
-        out = base
-        for _ in range(abs(k) - 1):
-            out = out * base
-        return out if k > 0 else 1 / out
-    if e.is_Pow and e.exp == sympy.Rational(1, 2):
-        return codac.sqrt(_codac_expression(e.base, variables))
-    for f, g in ((sympy.sin, codac.sin), (sympy.cos, codac.cos), (sympy.exp, codac.exp)):
-        if e.func is f:
-            return g(_codac_expression(e.args[0], variables))
-    raise TypeError(f"codac: unsupported {e}")
+    from lyapcert.smt import translate
+
+    ops = {"rational": lambda p, q: codac.Interval(p) / codac.Interval(q),
+           "pi": lambda: codac.Interval(codac.PI) if hasattr(codac, "PI") else codac.Interval(3.141592653589793),
+           "add": lambda a, b: a + b, "mul": lambda a, b: a * b, "inv": lambda a: 1 / a,
+           "sqrt": codac.sqrt, "sin": codac.sin, "cos": codac.cos, "exp": codac.exp}
+    return translate(e, variables, ops)
 
 
 def _codac_answer(claim, queue):
@@ -262,7 +239,7 @@ def main():
         others = [t for n, (a, t) in results.items() if n != "lyapcert" and a in ("proved", "refuted")]
         ratio = f"{min(others) / results['lyapcert'][1]:7.1f}x" if others else "   only"
         print(f"{claim.name:<42} {claim.expected:<9}" + "".join(f" {c:>24}" for c in cells) + f" {ratio:>8}")
-    print(f"\nratio: fastest other solver that decided the claim / lyapcert ('only': no other solver decided it)")
+    print("\nratio: fastest other solver that decided the claim / lyapcert ('only': no other solver decided it)")
     print(f"peak resident memory of this process: {resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024:.0f} MiB")
 
 

@@ -14,7 +14,7 @@ from lyapcert.checks import all_of, identity, implication, matrix_bound_at_verti
 from lyapcert.confirmation import RunSpec, SimulationPlan, simulation_claim
 from lyapcert.elastic_checks import matrix_positive_at, storage_positive
 from lyapcert.elastic_obligations import (
-    MODEL_FIELDS, elastic_instance, positivity_obligations, potential_quadratic_part, unique_root_obligation,
+    elastic_instance, elastic_schema_sections, positivity_obligations, potential_quadratic_part, unique_root_obligation,
 )
 from lyapcert.elastic_output_feedback import ETA_READINGS, LinkFeedback, generic_single_link, two_link_elastic
 from lyapcert.elastic_synthesis import LINK_SYNTHESIS
@@ -26,18 +26,14 @@ from lyapcert.results import Verdict
 PROOF_ID = "elastic-link-feedback"
 
 SCHEMA = Schema(
-    {
-        "model": MODEL_FIELDS,
-        "target": {"qd": Scalar("desired link angle qd [rad] from hanging (spec §8: pi, upright)", default="pi")},
-        "gains": {"Kp": Scalar("gain Kp > 0 of u_SF = −Kp x3 − Kd x4", sign="positive"),
-                  "Kd": Scalar("gain Kd > 0 of u_SF", sign="positive"),
-                  "lambda": Scalar("λ > 0 with P_m = P_OI − λP_SF ≻ 0 (L8)", sign="positive")},
-        "constants": {"epsilon": Scalar("named margin ε of M4, L3, L5, L8", sign="positive", default="1/100")},
-        "variants": {"eta": Choice("reading of η: 'sec44' (printed instance) or 'derived' ((3.17) reconstruction)",
+    elastic_schema_sections(
+        gains={"Kp": Scalar("gain Kp > 0 of u_SF = −Kp x3 − Kd x4", sign="positive"),
+               "Kd": Scalar("gain Kd > 0 of u_SF", sign="positive"),
+               "lambda": Scalar("λ > 0 with P_m = P_OI − λP_SF ≻ 0 (L8)", sign="positive")},
+        epsilon_doc="named margin ε of M4, L3, L5, L8",
+        variants={"eta": Choice("reading of η: 'sec44' (printed instance) or 'derived' ((3.17) reconstruction)",
                                    ETA_READINGS, default="sec44")},
-        "simulation": {"t_final": Scalar("horizon [s] (default: 10/|Re s_slow|, at least 40 s)", sign="positive",
-                                         required=False)},
-    },
+    ),
     obligation_ids=("M2-global", "M2-at-target", "M3-global", "M3-at-target", "M4", "M11", "L1", "L2", "L3", "L4",
                     "L5", "L6", "L7", "L8", "L9-sec44", "L9-derived", "L10", "L11", "L12", "L13", "L14"),
 )
@@ -221,7 +217,8 @@ def _plan(ctx):
     if m11 is not None and m11.verdict is Verdict.REFUTED:
         for e in m11.witness["equilibria"]:
             equilibria.append((f"(x1*, x3*) = {np.round(e['x1'] + e['x3'], 6).tolist()}", loop, np.array(e["state"]), V))
-    return SimulationPlan(runs, ["x1 = ql − qd", "x3"], lambda tr: tr.x[:, [0, 2]],
+    return SimulationPlan(runs, ["x1 = ql − qd (link)", "x3 (motor)", "σ1 (estimate of x3)", "x4", "σ2 (estimate of x4)"],
+                          lambda tr: tr.x[:, [0, 2, 4, 3, 5]],
                           f"elastic joint, link-position feedback (η {lf.eta})", "V^e(t)", equilibria,
                           assumptions={"start": "spec §8: hanging at rest, σ(0) = 0", "eta": lf.eta,
                                        "model": "spec §5 single link (D1 = 1, D2 = 0.5, K = 100, mgl = 10 unless set)",

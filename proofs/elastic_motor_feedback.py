@@ -15,7 +15,7 @@ from lyapcert.checks import identity
 from lyapcert.confirmation import RunSpec, SimulationPlan, simulation_claim
 from lyapcert.elastic_checks import storage_positive
 from lyapcert.elastic_obligations import (
-    MODEL_FIELDS, elastic_instance, positivity_obligations, potential_quadratic_part, unique_root_obligation,
+    elastic_instance, elastic_schema_sections, positivity_obligations, potential_quadratic_part, unique_root_obligation,
 )
 from lyapcert.elastic_output_feedback import generic_single_link, motor_feedback, two_link_elastic
 from lyapcert.elastic_synthesis import MOTOR_SYNTHESIS
@@ -26,17 +26,13 @@ from lyapcert.results import Verdict
 PROOF_ID = "elastic-motor-feedback"
 
 SCHEMA = Schema(
-    {
-        "model": MODEL_FIELDS,
-        "target": {"qd": Scalar("desired link angle qd [rad] from hanging (spec §8: pi, upright)", default="pi")},
-        "gains": {"Kp": Scalar("proportional gain Kp > 0", sign="positive"),
-                  "lambda": Scalar("output-injection constant λ > 0 of (3.16)", sign="positive"),
-                  "k": Scalar("filter gain k > 0 of σ̇ = k(x3 − σ)", sign="positive")},
-        "constants": {"epsilon": Scalar("named margin ε of M4: H_SF ⪰ εI", sign="positive", default="1/100")},
-        "variants": {"sigma0": Choice("σ(0): 'output' = x3(0), 'zero' = 0", ("output", "zero"), default="output")},
-        "simulation": {"t_final": Scalar("horizon [s] (default: 10/|Re s_slow|, at least 40 s)", sign="positive",
-                                         required=False)},
-    },
+    elastic_schema_sections(
+        gains={"Kp": Scalar("proportional gain Kp > 0", sign="positive"),
+               "lambda": Scalar("output-injection constant λ > 0 of (3.16)", sign="positive"),
+               "k": Scalar("filter gain k > 0 of σ̇ = k(x3 − σ)", sign="positive")},
+        epsilon_doc="named margin ε of M4: H_SF ⪰ εI",
+        variants={"sigma0": Choice("σ(0): 'output' = x3(0), 'zero' = 0", ("output", "zero"), default="output")},
+    ),
     obligation_ids=("M1", "M2-global", "M2-at-target", "M3-global", "M3-at-target", "M4", "M5", "M6", "M7", "M8",
                     "M9", "M10", "M11", "M12"),
 )
@@ -77,7 +73,7 @@ def _plan(ctx):
     if m11 is not None and m11.verdict is Verdict.REFUTED:
         for e in m11.witness["equilibria"]:
             equilibria.append((f"(x1*, x3*) = {np.round(e['x1'] + e['x3'], 6).tolist()}", loop, np.array(e["state"]), V))
-    return SimulationPlan(runs, ["x1 = ql − qd", "x3"], lambda tr: tr.x[:, [0, 2]],
+    return SimulationPlan(runs, ["x1 = ql − qd (link)", "x3 (motor)", "σ (estimate of x3)"], lambda tr: tr.x[:, [0, 2, 4]],
                           "elastic joint, motor-position feedback (3.16)", "V^σ(t)", equilibria,
                           assumptions={"start": "spec §8: hanging at rest", "sigma0": ctx.gains["variants.sigma0"],
                                        "model": "spec §5 single link (D1 = 1, D2 = 0.5, K = 100, mgl = 10 unless set)",
@@ -149,7 +145,8 @@ OBLIGATIONS = (
                "V^σ ≻ 0, V^σ → ∞", Kind.PROOF_STEP, "LOGIC",
                storage_positive("M4", "M11", potential_quadratic_part,
                                 lambda ctx: (ctx.injection.lam > 0 and ctx.injection.k > 0,
-                                             f"λ = {ctx.injection.lam}, k = {ctx.injection.k}"),
+                                             f"λ = {ctx.injection.lam}, k = {ctx.injection.k}; Theorem 2 admits every "
+                                             "λ ∈ (0, ∞) and k ∈ (0, ∞) for these gains"),
                                 "V^σ positive definite and proper"),
                depends_on=("M4", "M11")),
     Obligation("M10", "Sec. 4.3, detectability (H2)", "with u = u_SF: x4 ≡ 0 ⇒ (4.2b); x3 and hence x1 constant ⇒ x2 = 0 "

@@ -154,7 +154,7 @@ def _eq40(o, Fdot, dhat_dot, F, add_subtract=False):
 
 def _hdot_with_free_rates(o):
     """Ḣ along (35)–(36) with F, Ḟ and d̂̇ free (d constant): the setting of (40)."""
-    n, g = o.n, o.gains
+    n = o.n
     F = sympy.Matrix(sympy.symbols(f"F1:{n + 1}", real=True))
     Fdot = sympy.Matrix(sympy.symbols(f"Fdot1:{n + 1}", real=True))
     dhat_dot = sympy.Matrix(sympy.symbols(f"dhatdot1:{n + 1}", real=True))

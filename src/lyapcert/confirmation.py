@@ -14,7 +14,7 @@ import numpy as np
 from .dynamics import ClosedLoop
 from .errors import IntegrationError
 from .results import Result, Verdict
-from .simulate import Trajectory, horizon_from_linearisation, monotonicity, simulate
+from .simulate import horizon_from_linearisation, monotonicity, simulate
 
 __all__ = ["RunSpec", "SimulationPlan", "run_plan", "simulation_claim", "summarise_runs"]
 

@@ -18,7 +18,7 @@ from .obligation import Kind, Obligation
 from .potential import unique_critical_point
 from .region import Box
 
-__all__ = ["MODEL_FIELDS", "elastic_instance", "positivity_obligations", "unique_root_obligation",
+__all__ = ["MODEL_FIELDS", "elastic_schema_sections", "elastic_instance", "positivity_obligations", "unique_root_obligation",
            "potential_quadratic_part", "schur_condition"]
 
 MODEL_FIELDS = {p: Scalar(f"{doc} (single-link example of the spec, an assumption)", sign="positive", default=v)
@@ -28,6 +28,19 @@ MODEL_FIELDS = {p: Scalar(f"{doc} (single-link example of the spec, an assumptio
                                   ("mgl", "gravity constant mgl [N m] (τg = mgl sin q, q from hanging)",
                                    ELASTIC_SINGLE_LINK["mgl"]))}
 
+
+
+def elastic_schema_sections(gains: dict, epsilon_doc: str, variants: dict) -> dict:
+    """Gain-file sections shared by the elastic proofs: model, target, constants, simulation."""
+    return {
+        "model": MODEL_FIELDS,
+        "target": {"qd": Scalar("desired link angle qd [rad] from hanging (spec §8: pi, upright)", default="pi")},
+        "gains": gains,
+        "constants": {"epsilon": Scalar(epsilon_doc, sign="positive", default="1/100")},
+        "variants": variants,
+        "simulation": {"t_final": Scalar("horizon [s] (default: 10/|Re s_slow|, at least 40 s)", sign="positive",
+                                         required=False)},
+    }
 
 
 def elastic_instance(gains) -> ElasticJoint:

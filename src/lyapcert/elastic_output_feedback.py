@@ -14,7 +14,7 @@ from functools import cached_property
 import sympy
 
 from .dynamics import ClosedLoop
-from .elastic_joint import ElasticJoint, single_link
+from .elastic_joint import ElasticJoint
 from .mechanics import Manipulator, planar_two_link
 from .output_feedback import OutputInjection
 

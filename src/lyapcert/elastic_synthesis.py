@@ -57,68 +57,62 @@ def _number(v: Fraction):
     return int(v) if v.denominator == 1 else f"{v.numerator}/{v.denominator}"
 
 
-def search_motor(base, objective, options, tolerances, progress):
+def _prepare(base, options):
+    """The single-link instance of the base document and the Kp meeting M4 with the chosen factor."""
     from .elastic_joint import ElasticJoint, single_link
-    from .elastic_output_feedback import motor_feedback
-
-    m = _model_numbers(base)
-    epsilon = Fraction(str(options["epsilon"]))
-    factor = 1 + Fraction(str(options["kp_factor"]))
-    kp = smallest_kp(m["K"], m["mgl"], epsilon) * factor
-    kp = Fraction(math.ceil(kp * 10), 10)
-    qd = sympy.sympify(base.get("target", {}).get("qd", "pi"))
-    ej = ElasticJoint(single_link(m["D1"], m["mgl"]), sympy.Matrix([[m["D2"]]]), sympy.Matrix([[m["K"]]]), sympy.Matrix([qd]))
-    best = None
-    progress("synthesis: λ, k grid for the fastest linearised decay")
-    for lam in (Fraction(1, 10), Fraction(1, 4), Fraction(1, 2), Fraction(1), Fraction(2)):
-        for k in (Fraction(1), Fraction(5), Fraction(20), Fraction(50)):
-            rate = _decay(motor_feedback(ej, sympy.Matrix([[kp]]), lam, k).closed_loop)
-            if best is None or rate > best[0]:
-                best = (rate, lam, k)
-    rate, lam, k = best
-    document = dict(base)
-    document.setdefault("name", "synthesized")
-    document["description"] = (f"max-decay: Kp = {float(kp):g} ({float(factor):g} × the smallest Kp with H_SF ⪰ εI), "
-                               f"λ = {lam}, k = {k}: slowest linearised decay {rate:.4g} 1/s")
-    document["gains"] = {"Kp": _number(kp), "lambda": _number(lam), "k": _number(k)}
-    document["constants"] = {"epsilon": _number(epsilon)}
-    return document, {"header": f"Synthesized by 'lyapcert synthesize {base['proof']} --objective {objective}'. "
-                                f"Slowest linearised decay {rate:.4g} 1/s.", "decay": rate}
-
-
-def search_link(base, objective, options, tolerances, progress):
-    from .elastic_joint import ElasticJoint, single_link
-    from .elastic_output_feedback import LinkFeedback
 
     m = _model_numbers(base)
     epsilon = Fraction(str(options["epsilon"]))
     factor = 1 + Fraction(str(options["kp_factor"]))
     kp = Fraction(math.ceil(smallest_kp(m["K"], m["mgl"], epsilon) * factor * 10), 10)
-    lam_max = min(m["K"] / (m["K"] + kp), Fraction(1))
     qd = sympy.sympify(base.get("target", {}).get("qd", "pi"))
-    ej = ElasticJoint(single_link(m["D1"], m["mgl"]), sympy.Matrix([[m["D2"]]]), sympy.Matrix([[m["K"]]]), sympy.Matrix([qd]))
-    best = None
-    progress("synthesis: λ, Kd grid for the fastest linearised decay")
-    for share in (Fraction(1, 10), Fraction(1, 4), Fraction(1, 2), Fraction(3, 4)):
-        lam = Fraction(math.floor(lam_max * share * 1000), 1000)
-        if lam <= 0:
-            continue
-        for kd in (Fraction(1), Fraction(5), Fraction(20), Fraction(50)):
-            loop = LinkFeedback(ej, sympy.Matrix([[kp]]), sympy.Matrix([[kd]]), lam).closed_loop
-            rate = _decay(loop)
-            if best is None or rate > best[0]:
-                best = (rate, lam, kd)
-    if best is None:
-        raise SynthesisFailed("no admissible λ (L8) for these gains; nothing was written")
-    rate, lam, kd = best
+    ej = ElasticJoint(single_link(m["D1"], m["mgl"]), sympy.Matrix([[m["D2"]]]), sympy.Matrix([[m["K"]]]),
+                      sympy.Matrix([qd]))
+    return ej, kp, epsilon, factor, m
+
+
+def _fastest(grid, loop_of, progress, what):
+    progress(f"synthesis: {what} grid for the fastest linearised decay")
+    scored = [(_decay(loop_of(*point)), point) for point in grid]
+    if not scored:
+        raise SynthesisFailed(f"the {what} grid is empty (no admissible values); nothing was written")
+    return max(scored, key=lambda item: item[0])
+
+
+def _document(base, objective, gains, epsilon, description, rate):
     document = dict(base)
     document.setdefault("name", "synthesized")
-    document["description"] = (f"max-decay: Kp = {float(kp):g}, Kd = {kd}, λ = {lam} (admissible λ < {float(lam_max):.4g}): "
-                               f"slowest linearised decay {rate:.4g} 1/s")
-    document["gains"] = {"Kp": _number(kp), "Kd": _number(kd), "lambda": _number(lam)}
+    document["description"] = f"max-decay: {description}: slowest linearised decay {rate:.4g} 1/s"
+    document["gains"] = {k: _number(v) for k, v in gains.items()}
     document["constants"] = {"epsilon": _number(epsilon)}
     return document, {"header": f"Synthesized by 'lyapcert synthesize {base['proof']} --objective {objective}'. "
                                 f"Slowest linearised decay {rate:.4g} 1/s.", "decay": rate}
+
+
+def search_motor(base, objective, options, tolerances, progress):
+    from .elastic_output_feedback import motor_feedback
+
+    ej, kp, epsilon, factor, _ = _prepare(base, options)
+    grid = [(lam, k) for lam in (Fraction(1, 10), Fraction(1, 4), Fraction(1, 2), Fraction(1), Fraction(2))
+            for k in (Fraction(1), Fraction(5), Fraction(20), Fraction(50))]
+    rate, (lam, k) = _fastest(grid, lambda lam, k: motor_feedback(ej, sympy.Matrix([[kp]]), lam, k).closed_loop,
+                              progress, "λ, k")
+    return _document(base, objective, {"Kp": kp, "lambda": lam, "k": k}, epsilon,
+                     f"Kp = {float(kp):g} ({float(factor):g} × the smallest Kp with H_SF ⪰ εI), λ = {lam}, k = {k}", rate)
+
+
+def search_link(base, objective, options, tolerances, progress):
+    from .elastic_output_feedback import LinkFeedback
+
+    ej, kp, epsilon, _, m = _prepare(base, options)
+    lam_max = min(m["K"] / (m["K"] + kp), Fraction(1))
+    lams = [Fraction(math.floor(lam_max * share * 1000), 1000) for share in (Fraction(1, 10), Fraction(1, 4),
+                                                                            Fraction(1, 2), Fraction(3, 4))]
+    grid = [(lam, kd) for lam in lams if lam > 0 for kd in (Fraction(1), Fraction(5), Fraction(20), Fraction(50))]
+    rate, (lam, kd) = _fastest(grid, lambda lam, kd: LinkFeedback(ej, sympy.Matrix([[kp]]), sympy.Matrix([[kd]]),
+                                                                  lam).closed_loop, progress, "λ, Kd")
+    return _document(base, objective, {"Kp": kp, "Kd": kd, "lambda": lam}, epsilon,
+                     f"Kp = {float(kp):g}, Kd = {kd}, λ = {lam} (admissible λ < {float(lam_max):.4g})", rate)
 
 
 _OPTIONS = {"epsilon": ("named margin ε of M4 (H_SF ⪰ εI)", "1/100"),

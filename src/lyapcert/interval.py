@@ -85,10 +85,15 @@ class Interval:
     def __mul__(self, other):
         o = self._coerce(other)
         with np.errstate(invalid="ignore", over="ignore"):
-            products = np.stack(np.broadcast_arrays(self.lo * o.lo, self.lo * o.hi, self.hi * o.lo, self.hi * o.hi))
-        # 0 * inf is nan; the true product set is then unbounded on that side.
-        lo = np.where(np.isnan(products).any(axis=0), -_INF, np.nanmin(np.where(np.isnan(products), _INF, products), axis=0))
-        hi = np.where(np.isnan(products).any(axis=0), _INF, np.nanmax(np.where(np.isnan(products), -_INF, products), axis=0))
+            p1, p2, p3, p4 = self.lo * o.lo, self.lo * o.hi, self.hi * o.lo, self.hi * o.hi
+            lo = np.fmin(np.fmin(p1, p2), np.fmin(p3, p4))
+            hi = np.fmax(np.fmax(p1, p2), np.fmax(p3, p4))
+            # 0 * inf is nan (and then so is the sum): the true product set is unbounded there.
+            # The sum is also nan when +inf and -inf both occur, where [-inf, inf] is right too.
+            bad = np.isnan(p1 + p2 + p3 + p4)
+        if bad.any():
+            lo = np.where(bad, -_INF, lo)
+            hi = np.where(bad, _INF, hi)
         return Interval(_down(lo), _up(hi))
 
     __rmul__ = __mul__
@@ -271,36 +276,60 @@ def compile_interval(exprs, symbols):
     exprs = [exprs] if single else list(exprs)
     exprs = [sympy.sympify(e) for e in exprs]
     replacements, reduced = sympy.cse(exprs, optimizations="basic")
-    steps = [(sym, sub) for sym, sub in replacements]
     symbols = list(symbols)
+    program, constants, outputs = _flatten(replacements, reduced, symbols)
 
     def evaluate(*inputs):
-        env = {s: v for s, v in zip(symbols, inputs)}
-        cache = {}
-
-        def ev(node):
-            if node in env:
-                return env[node]
-            if node in cache:
-                return cache[node]
-            if node.is_number:
-                value = interval_constant(node)
-            elif node.is_Symbol:
-                raise KeyError(f"no value for symbol {node}")
-            else:
-                value = _interval_node(node, [ev(a) for a in node.args])
-            cache[node] = value
-            return value
-
-        for sym, sub in steps:
-            env[sym] = ev(sub)
-        out = [ev(e) for e in reduced]
+        slots = list(inputs) + constants + [None] * len(program)
+        base = len(inputs) + len(constants)
+        for i, (node, args) in enumerate(program):
+            slots[base + i] = _interval_node(node, [slots[a] for a in args])
+        out = [slots[k] for k in outputs]
         if inputs:
             shape = np.broadcast(*[np.asarray(i.lo) for i in inputs]).shape
             out = [Interval(np.broadcast_to(o.lo, shape), np.broadcast_to(o.hi, shape)) for o in out]
         return out[0] if single else out
 
     return evaluate
+
+
+def _flatten(replacements, reduced, symbols):
+    """A straight-line program: slots are the inputs, then the constants (enclosed once, at compile
+    time), then one slot per operation in evaluation order; no sympy work is left for evaluation."""
+    index = {s: i for i, s in enumerate(symbols)}
+    constants, program = [], []
+    pending = {}
+
+    def visit(node):
+        if node in index:
+            return index[node]
+        if node in pending:
+            return pending[node]
+        if node.is_number:
+            constants.append((node, interval_constant(node)))
+            slot = ("c", len(constants) - 1)
+        elif node.is_Symbol:
+            raise KeyError(f"no value for symbol {node}")
+        else:
+            args = [visit(a) for a in node.args]
+            program.append((node, args))
+            slot = ("p", len(program) - 1)
+        pending[node] = slot
+        return slot
+
+    for sym, sub in replacements:  # cse symbols name the slot of their subexpression
+        pending[sym] = visit(sub)
+    outputs = [visit(e) for e in reduced]
+    n_in, n_c = len(symbols), len(constants)
+
+    def resolve(slot):
+        if isinstance(slot, int):
+            return slot
+        kind, k = slot
+        return n_in + k if kind == "c" else n_in + n_c + k
+
+    program = [(node, [resolve(a) for a in args]) for node, args in program]
+    return program, [c for _, c in constants], [resolve(o) for o in outputs]
 
 
 def compile_float(exprs, symbols):

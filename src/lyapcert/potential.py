@@ -7,7 +7,6 @@ from __future__ import annotations
 
 import mpmath
 import numpy as np
-import sympy
 
 from . import region
 from .errors import InternalInconsistency

@@ -8,7 +8,6 @@ from pathlib import Path
 from xml.sax.saxutils import escape
 
 from .obligation import consequence_of
-from .results import Verdict, jsonable
 
 __all__ = ["witness_text", "format_report", "format_margin", "write_json", "junit_xml", "format_check_table"]
 

@@ -14,7 +14,7 @@ from fractions import Fraction
 
 import sympy
 
-__all__ = ["cvc5_available", "cross_check_below", "dreal_available", "dreal_check_below"]
+__all__ = ["cvc5_available", "cross_check_below", "dreal_available", "dreal_check_below", "translate"]
 
 
 def cvc5_available() -> bool:
@@ -107,34 +107,46 @@ def dreal_available() -> tuple[bool, str]:
     return True, getattr(dreal, "__version__", "dreal")
 
 
-def _dreal_term(expr, variables):
-    import dreal
-
+def translate(expr, variables: dict, ops: dict):
+    """sympy → another solver's terms, by structural recursion. ``ops`` maps 'rational'(p, q), 'pi',
+    'add'(a, b), 'mul'(a, b), 'inv'(a), 'sqrt', 'sin', 'cos', 'exp' to the target's constructors."""
     expr = sympy.sympify(expr)
     if expr in variables:
         return variables[expr]
     if expr.is_Rational:
-        return float(expr.p) / float(expr.q)
+        return ops["rational"](int(expr.p), int(expr.q))
     if expr is sympy.pi:
-        return dreal.pi if hasattr(dreal, "pi") else 3.141592653589793
-    if expr.is_Add:
-        out = _dreal_term(expr.args[0], variables)
+        return ops["pi"]()
+    if expr.is_Add or expr.is_Mul:
+        combine = ops["add"] if expr.is_Add else ops["mul"]
+        out = translate(expr.args[0], variables, ops)
         for a in expr.args[1:]:
-            out = out + _dreal_term(a, variables)
+            out = combine(out, translate(a, variables, ops))
         return out
-    if expr.is_Mul:
-        out = _dreal_term(expr.args[0], variables)
-        for a in expr.args[1:]:
-            out = out * _dreal_term(a, variables)
-        return out
-    if expr.is_Pow and expr.exp.is_Integer:
-        return _dreal_term(expr.base, variables) ** int(expr.exp)
+    if expr.is_Pow and expr.exp.is_Integer and expr.exp != 0:
+        base = translate(expr.base, variables, ops)
+        out = base
+        for _ in range(abs(int(expr.exp)) - 1):
+            out = ops["mul"](out, base)
+        return out if expr.exp > 0 else ops["inv"](out)
     if expr.is_Pow and expr.exp == sympy.Rational(1, 2):
-        return dreal.sqrt(_dreal_term(expr.base, variables))
+        return ops["sqrt"](translate(expr.base, variables, ops))
     for f, name in ((sympy.sin, "sin"), (sympy.cos, "cos"), (sympy.exp, "exp")):
         if expr.func is f:
-            return getattr(dreal, name)(_dreal_term(expr.args[0], variables))
-    raise TypeError(f"dReal translation does not support {expr.func.__name__}")
+            return ops[name](translate(expr.args[0], variables, ops))
+    raise TypeError(f"translation does not support {expr.func.__name__}")
+
+
+def _dreal_ops():
+    import dreal
+
+    return {"rational": lambda p, q: p / q, "pi": lambda: 3.141592653589793,
+            "add": lambda a, b: a + b, "mul": lambda a, b: a * b, "inv": lambda a: 1 / a,
+            "sqrt": dreal.sqrt, "sin": dreal.sin, "cos": dreal.cos, "exp": dreal.exp}
+
+
+def _dreal_term(expr, variables):
+    return translate(expr, variables, _dreal_ops())
 
 
 def dreal_check_below(expr, bounds: dict, threshold, *, inner_radius=0, delta: float = 1e-3) -> dict:
