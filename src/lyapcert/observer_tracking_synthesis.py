@@ -10,7 +10,7 @@ diagonal gains the optimum is explicit and is used directly:
 * r0 = √(qm/qM)·r̄ with qm/qM ≤ Mm/MM, attained when both eigenvalues of
   [[kp, μ], [μ, μ]] lie in [Mm, MM]: a small grid finds such (kp, μ);
 * ψ from a grid, keeping the 1-DOF linearised loop of the proof's reading (p45)
-  Hurwitz at m = Mm and m = MM.
+  Hurwitz at m = Mm and m = MM, and as many of the other readings as the grid allows.
 
 Conditions 1–2 are checked with margin in exact interval arithmetic before
 the set is re-verified through every obligation.
@@ -54,8 +54,8 @@ def _constants(base, tolerances, progress):
     return ctx.result("O7").value, ctx.result("O1").value
 
 
-def _hurwitz_p45(g: ObserverGains, m_values) -> bool:
-    reduced = ObserverTracking(one_dof_model(), g, "p45")
+def _hurwitz(g: ObserverGains, m_values, reading: str) -> bool:
+    reduced = ObserverTracking(one_dof_model(), g, reading)
     zeta = list(reduced.error_vector)
     A = reduced.error_rates().jacobian(zeta)
     m = reduced.Mn[0, 0]
@@ -86,15 +86,19 @@ def search_vobcde(base, objective, options, tolerances, progress):
                 best = (score, kp, mu)
     _, kp, mu = best
     chosen = None
-    for psi in (kp * mu, mu, Fraction(10) * mu, Fraction(100) * mu):
+    # ψ is free in the conditions: keep the proof's reading (p45) Hurwitz in the 1-DOF reduction, and
+    # among those prefer the ψ that keeps the most other readings Hurwitz too.
+    for psi in (Fraction(1, 100), Fraction(1, 10), kp * mu, mu, Fraction(10) * mu, Fraction(100) * mu):
         values = [sympy.Rational(v.numerator, v.denominator) for v in (kp, kv, l, phi, mu, psi)]
-        g = ObserverGains(*(sympy.diag(v, v) for v in values))
-        if _hurwitz_p45(ObserverGains(*(sympy.Matrix([[v]]) for v in values)), (Mm, MM)):
-            chosen = (psi, g)
-            break
+        scalar = ObserverGains(*(sympy.Matrix([[v]]) for v in values))
+        if not _hurwitz(scalar, (Mm, MM), "p45"):
+            continue
+        stable = sum(_hurwitz(scalar, (Mm, MM), r) for r in ("p26", "p26-Minv", "p45-paren"))
+        if chosen is None or stable > chosen[0]:
+            chosen = (stable, psi, ObserverGains(*(sympy.diag(v, v) for v in values)))
     if chosen is None:
         raise SynthesisFailed("no ψ on the grid keeps the 1-DOF linearised loop (p45) Hurwitz; nothing was written")
-    psi, g = chosen
+    _, psi, g = chosen
     margins = conditions(computed, gain_scalars(g))
     for name in ("condition 1", "condition 2"):
         need = margin * margins[f"rhs {name[-1]}"].hi
