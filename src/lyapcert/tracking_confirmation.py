@@ -17,7 +17,7 @@ import sympy
 
 from .observer_tracking import PDOT_READINGS
 from .results import Result, Verdict
-from .simulate import simulate
+from .simulate import monotonicity, simulate
 from .tracking_simulation import INITIAL_CONDITIONS, RunCase, envelope_test
 
 __all__ = ["simulation_outcome", "assumption2_along_runs", "initial_state_in_region", "simulation_claims",
@@ -44,14 +44,11 @@ def _last_second_max(record, key):
     return float(np.max(np.abs(record.signals[key][mask])))
 
 
-def _summary(record, Vm, tolerance, tolerances) -> dict:
+def _summary(record, phi, Vm, tolerance, tolerances) -> dict:
     s = record.signals
     t = s["t"]
     H = s["H"]
-    steps = np.diff(H)
-    allowance = tolerances.sim_v_increase_rel * max(1.0, float(abs(H[0])))
-    increasing = steps > allowance
-    i_up = int(np.argmax(steps)) if steps.size else 0
+    i_up = int(np.argmax(np.diff(H))) if H.size > 1 else 0
     speed_i = int(np.argmax(s["speed"]))
     rate_norm = np.linalg.norm(s["d_rate"], axis=1)
     rate_i = int(np.argmax(rate_norm))
@@ -61,13 +58,12 @@ def _summary(record, Vm, tolerance, tolerances) -> dict:
         "envelope": {k: envelope_test(t, s[k], tolerance) for k in ("E", "Edot", "qtilde_dot", "Ed")},
         "last_second_max": {k: _last_second_max(record, k) for k in ("E", "Edot", "qtilde_dot", "Ed", "qhat_dot", "qdot")},
         "sup_speed": float(s["speed"][speed_i]), "t_sup_speed": float(t[speed_i]), "Vm": float(Vm),
-        "H": {"H0": float(H[0]), "H_final": float(H[-1]), "max_increase": float(steps[i_up]) if steps.size else 0.0,
-              "t_max_increase": float(t[i_up]), "fraction_of_steps_increasing": float(increasing.mean()),
-              "non_increasing": bool(not increasing.any()), "allowance": allowance},
+        "H": {"H0": float(H[0]), "H_final": float(H[-1]), "t_max_increase": float(t[i_up]),
+              **monotonicity(H, tolerances)},
         "lumped_d": {"min": s["lumped_d"].min(axis=0).tolist(), "max": s["lumped_d"].max(axis=0).tolist(),
                      "sup_rate": float(rate_norm[rate_i]), "t_sup_rate": float(t[rate_i])},
         "y0": float(np.linalg.norm(np.concatenate([s["Edot"][0], s["qtilde_dot"][0], s["E"][0],
-                                                   np.asarray(record.phi @ s["Edot"][0]) - s["Ed"][0]]))),
+                                                   phi @ s["Edot"][0] - s["Ed"][0]]))),
         "integrator": {"method": record.method, **record.stats, "seconds": record.seconds},
     }
 
@@ -116,24 +112,24 @@ def simulation_outcome(ctx) -> dict:
     finally:
         _ACTIVE.clear()
     records = results[0] + results[1]
-    radau = results[2]
+    phi = np.array(ctx.gains_obj.phi, dtype=float)
+    Vm = float(ctx.gains["constants.Vm"])
+
+    def summarise(record):
+        return _summary(record, phi, Vm, float(ctx.gains["simulation.error_tolerance"]), tol)
+
+    summaries = [summarise(r) for r in records]
+    radau = {r.case.label: summarise(r) for r in results[2]}
     by_label = {r.case.label: r for r in records}
-    cross = {}
-    for r in radau:
-        other = by_label[r.case.label]
-        cross[r.case.label] = {k: {"DOP853": _last_second_max(other, k), "Radau": _last_second_max(r, k)}
-                               for k in CROSS_CHECK_KEYS + ("qdot",)}
+    cross = {label: {k: {"DOP853": _last_second_max(by_label[label], k), "Radau": s["last_second_max"][k]}
+                     for k in CROSS_CHECK_KEYS + ("qdot",)} for label, s in radau.items()}
     agree = all(abs(v["DOP853"] - v["Radau"]) <= 1e-6 * max(1.0, abs(v["Radau"])) + 1e-9
                 for entry in cross.values() for v in entry.values())
-    phi = np.array(ctx.gains_obj.phi, dtype=float)
-    for r in records:
-        r.phi = phi
-    Vm = float(ctx.gains["constants.Vm"])
-    summaries = [_summary(r, Vm, float(ctx.gains["simulation.error_tolerance"]), tol) for r in records]
     order = {c.label: i for i, c in enumerate(cases + controls)}
     summaries.sort(key=lambda s: order[s["label"]])
     records.sort(key=lambda r: order[r.case.label])
-    outcome = {"records": records, "summaries": summaries, "cross_check": cross, "integrators_agree": agree,
+    outcome = {"records": records, "summaries": summaries, "radau_summaries": radau, "cross_check": cross,
+               "integrators_agree": agree,
                "t_final": t_final, "assumptions": ctx.simulation_assumptions,
                "controls": [c.label for c in controls], "seconds": time.perf_counter() - started}
     cache["outcome"] = outcome
@@ -144,58 +140,80 @@ def _main(summaries):
     return [s for s in summaries if not s["label"].startswith("control")]
 
 
+def _d_spread(summary):
+    return max(mx - mn for mn, mx in zip(summary["lumped_d"]["min"], summary["lumped_d"]["max"]))
+
+
 def assumption2_along_runs():
-    """O30: ḋ = 0 along the runs? The lumped d(t) = τ − Mn q̈ − Cn q̇ − Gn of each run."""
+    """O30: ḋ = 0 along the runs? The lumped d(t) = τ − Mn q̈ − Cn q̇ − Gn of each run. A refutation
+    needs a run on which both integrators (DOP853 and the Radau cross-check) show d varying."""
 
     def check(ctx) -> Result:
         outcome = simulation_outcome(ctx)
         rows = {s["label"]: s["lumped_d"] for s in outcome["summaries"]}
-        main = _main(outcome["summaries"])
-        worst = max(main, key=lambda s: s["lumped_d"]["sup_rate"])
         controls = {s["label"]: s["lumped_d"]["sup_rate"] for s in outcome["summaries"] if s["label"].startswith("control")}
-        spread = [mx - mn for mn, mx in zip(worst["lumped_d"]["min"], worst["lumped_d"]["max"])]
-        integration_noise = 1e-4 * max(1.0, max(abs(v) for v in worst["lumped_d"]["max"] + worst["lumped_d"]["min"]))
-        if max(spread) > 1e3 * integration_noise and outcome["integrators_agree"]:
-            return Result(Verdict.REFUTED, "SIM (DOP853, Radau cross-check)",
-                          f"Assumption 2 fails along the runs: sup‖ḋ‖ = {worst['lumped_d']['sup_rate']:.4g} at "
-                          f"t = {worst['lumped_d']['t_sup_rate']:.3f} s ({worst['label']}); d ranges over "
-                          f"{[f'[{a:.3g}, {b:.3g}]' for a, b in zip(worst['lumped_d']['min'], worst['lumped_d']['max'])]} "
-                          "(d depends on q̈ and on the friction)",
-                          margin=-worst["lumped_d"]["sup_rate"],
-                          witness={"run": worst["label"], "t": worst["lumped_d"]["t_sup_rate"],
-                                   "sup_rate": worst["lumped_d"]["sup_rate"], "range": [worst["lumped_d"]["min"], worst["lumped_d"]["max"]]},
-                          details={"runs": rows, "controls_sup_rate": controls})
-        return Result(Verdict.HOLDS_NUMERICALLY, "SIM", "the lumped disturbance is constant along every run",
-                      details={"runs": rows, "controls_sup_rate": controls})
+        details = {"runs": rows, "controls_sup_rate": controls}
+        main = _main(outcome["summaries"])
+        radau = outcome["radau_summaries"]
+        checked = [s for s in main if s["label"] in radau]
+
+        def varies(summary):
+            scale = max(1.0, max(abs(v) for v in summary["lumped_d"]["max"] + summary["lumped_d"]["min"]))
+            return _d_spread(summary) > 1e-1 * scale  # far above any integration error (cross-check: 1e-6)
+
+        witnesses = [s for s in checked if varies(s) and varies(radau[s["label"]])]
+        if witnesses:
+            w = max(witnesses, key=_d_spread)
+            r = radau[w["label"]]
+            return Result(Verdict.REFUTED, "SIM (DOP853 and Radau agree on the run)",
+                          f"Assumption 2 fails along the run {w['label']}: the lumped d ranges over "
+                          f"{[f'[{a:.3g}, {b:.3g}]' for a, b in zip(w['lumped_d']['min'], w['lumped_d']['max'])]} "
+                          f"(Radau: spread {_d_spread(r):.4g}), sup‖ḋ‖ ≈ {w['lumped_d']['sup_rate']:.4g}; "
+                          "d depends on q̈ and on the friction",
+                          margin=-_d_spread(w),
+                          witness={"run": w["label"], "range_DOP853": [w["lumped_d"]["min"], w["lumped_d"]["max"]],
+                                   "range_Radau": [r["lumped_d"]["min"], r["lumped_d"]["max"]],
+                                   "t_sup_rate": w["lumped_d"]["t_sup_rate"]}, details=details)
+        if not any(varies(s) for s in main):
+            return Result(Verdict.HOLDS_NUMERICALLY, "SIM", "the lumped disturbance is constant along every run",
+                          details=details)
+        return Result(Verdict.INCONCLUSIVE, "SIM", "d varies only on runs without an integrator cross-check",
+                      details=details)
 
     return check
 
 
 def initial_state_in_region(consts_name: str, get_radius):
-    """O31: ‖y(0)‖ < r0 for the selected initial condition, both plants; every ic reported."""
+    """O31: ‖y(0)‖ < r0 for the selected initial condition, both plants. ‖y(0)‖ is evaluated to 50 digits
+    from the sympy model at the exact initial state; the simulation's float values of every ic are reported."""
 
     def check(ctx) -> Result:
         outcome = simulation_outcome(ctx)
         rbar, radius0 = get_radius(ctx, consts_name)
         table = {s["label"]: s["y0"] for s in _main(outcome["summaries"]) if s["reading"] == "p45"}
-        ic = ctx.variants["ic"]
-        selected = {k: v for k, v in table.items() if f"ic {ic}" in k}
         if radius0 is None:
             return Result(Verdict.REFUTED, "EXACT arithmetic (r0) + initial states",
                           f"[{consts_name}] B is empty (r̄ ≤ 0 or κ ≤ 0): no initial state lies in B",
-                          witness={"r0": None}, details={"y0_norms": table})
-        worst_label = max(selected, key=selected.get)
-        worst = selected[worst_label]
-        text = f"[{consts_name}] r0 ∈ {radius0}; max ‖y(0)‖ = {worst:.6g} ({worst_label})"
-        if worst < float(radius0.lo) * (1 - 1e-9):
-            return Result(Verdict.PROVED, "EXACT arithmetic (r0 bracket) vs ‖y(0)‖", text + " < r0",
-                          margin=float(radius0.lo) - worst, details={"y0_norms": table})
-        if worst > float(radius0.hi) * (1 + 1e-9):
-            return Result(Verdict.REFUTED, "EXACT arithmetic (r0 bracket) vs ‖y(0)‖", text + " > r0: y(0) ∉ B",
-                          margin=float(radius0.hi) - worst, witness={"run": worst_label, "y0_norm": worst,
-                                                                     "r0": radius0.to_dict()},
-                          details={"y0_norms": table})
-        return Result(Verdict.INCONCLUSIVE, "EXACT", text, details={"y0_norms": table})
+                          witness={"r0": None}, details={"y0_norms_float": table})
+        ic = ctx.variants["ic"]
+        simulator = ctx.simulator.ensure()
+        exact = {f"{plant}, ic {ic}": simulator.initial_error_norm(RunCase(plant, ctx.plants[plant], "p45", ic))
+                 for plant in ctx.plants}
+        worst_label = max(exact, key=exact.get)
+        worst = exact[worst_label]
+        slack = sympy.Rational(1, 10**30) * (1 + worst)
+        lo, hi = (sympy.Rational(radius0.lo.numerator, radius0.lo.denominator),
+                  sympy.Rational(radius0.hi.numerator, radius0.hi.denominator))
+        text = f"[{consts_name}] r0 ∈ {radius0}; max ‖y(0)‖ = {float(worst):.6g} ({worst_label}, 50 digits)"
+        details = {"y0_norms_50_digits": {k: str(v) for k, v in exact.items()}, "y0_norms_float": table}
+        if worst + slack < lo:
+            return Result(Verdict.PROVED, "EXACT arithmetic (r0 bracket) vs 50-digit ‖y(0)‖", text + " < r0",
+                          margin=float(lo - worst), details=details)
+        if worst - slack > hi:
+            return Result(Verdict.REFUTED, "EXACT arithmetic (r0 bracket) vs 50-digit ‖y(0)‖", text + " > r0: y(0) ∉ B",
+                          margin=float(hi - worst), witness={"run": worst_label, "y0_norm": str(worst),
+                                                             "r0": radius0.to_dict()}, details=details)
+        return Result(Verdict.INCONCLUSIVE, "EXACT", text, details=details)
 
     return check
 
@@ -226,15 +244,18 @@ def simulation_claims():
                    "runs": {s["label"]: {k: s[k] for k in ("last_second_max", "sup_speed", "H", "envelope")} for s in main}}
         counts = {k: len(v) for k, v in failures.items()}
         text = "; ".join(f"{k}: fails in {n}/{len(main)} runs" for k, n in counts.items())
-        refutable = failures["(b) ‖q̇‖ ≤ Vm"] or failures["(c) H non-increasing"]
-        if refutable and outcome["integrators_agree"]:
-            candidates = failures["(c) H non-increasing"] or failures["(b) ‖q̇‖ ≤ Vm"]
-            preferred = [c for c in candidates if ", p45," in c and f"ic {ctx.variants['ic']}" in c]
-            label = (preferred or candidates)[0]
-            s = next(x for x in main if x["label"] == label)
-            return Result(Verdict.REFUTED, "SIM (DOP853 max_step 2e-4; Radau cross-check agrees)", text,
-                          witness={"run": label, "H_increase": s["H"]["max_increase"], "t": s["H"]["t_max_increase"],
-                                   "sup_speed": s["sup_speed"], "t_sup_speed": s["t_sup_speed"]},
+        # (b) and (c) are claims at finite times: refuted by a run on which both integrators show the failure
+        radau = outcome["radau_summaries"]
+        confirmed = [(s, radau[s["label"]]) for s in main if s["label"] in radau
+                     and (not s["H"]["non_increasing"] and not radau[s["label"]]["H"]["non_increasing"]
+                          or s["sup_speed"] > s["Vm"] and radau[s["label"]]["sup_speed"] > s["Vm"])]
+        if confirmed:
+            s, r = confirmed[0]
+            return Result(Verdict.REFUTED, "SIM (DOP853 max_step 2e-4 and Radau agree on the run)", text,
+                          witness={"run": s["label"], "H_increase": s["H"]["max_increase"],
+                                   "H_increase_Radau": r["H"]["max_increase"], "t": s["H"]["t_max_increase"],
+                                   "sup_speed": s["sup_speed"], "sup_speed_Radau": r["sup_speed"],
+                                   "t_sup_speed": s["t_sup_speed"]},
                           details=details)
         if any(counts.values()):
             return Result(Verdict.INCONCLUSIVE, "SIM", text + " (finite-horizon evidence cannot refute a limit)",

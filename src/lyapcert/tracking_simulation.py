@@ -97,27 +97,55 @@ class TrackingSimulator:
         self._rhs = sympy.lambdify(args, list(rhs), modules="numpy", cse=True)
         outputs = {"tau": tau, "qddot": qddot, "qhat_dot": c.qhat_dot, "dhat": c.dhat,
                    "lumped_d": tau - c.Mn * qddot - c.model.C * c.qdot - c.Gn}
-        self._outputs = {k: sympy.lambdify(args, list(v.xreplace(signals)), modules="numpy", cse=True)
-                         for k, v in outputs.items()}
+        self._output_exprs = {k: v.xreplace(signals) for k, v in outputs.items()}
+        self._args = args
+        self._lumped_mp = None
+        self._outputs = {k: sympy.lambdify(args, list(v), modules="numpy", cse=True)
+                         for k, v in self._output_exprs.items()}
         self._H = sympy.lambdify([*c.q, *c.e, *c.ed, *c.w, *c.eps], c.H, modules="numpy", cse=True)
         self.qd_fn = [trajectory.numeric(k) for k in range(3)]
 
-    def parameter_values(self, case: RunCase) -> list:
+    def exact_parameters(self, case: RunCase) -> list:
         bc, s = pdot_parameters(case.reading, self.controller.gains)
         d = list(case.constant_d) or [0] * self.n
         plant = [sympy.sympify(case.plant[str(p)]) for p in self.plant_symbols]
-        return [float(v) for v in list(bc) + [s, 1 if case.friction else 0] + d + plant]
+        return [sympy.sympify(v) for v in list(bc) + [s, 1 if case.friction else 0] + d + plant]
 
-    def initial_state(self, case: RunCase) -> np.ndarray:
-        g = self.controller.gains
-        L, phi = np.array(g.L, dtype=float), np.array(g.phi, dtype=float)
-        q0 = self.qd_fn[0](0.0)[0] if case.ic in ("matched", "rest") else np.zeros(self.n)
+    def parameter_values(self, case: RunCase) -> list:
+        return [float(v) for v in self.exact_parameters(case)]
+
+    def exact_initial_state(self, case: RunCase) -> list:
+        """(q, q̇, z, p) at t = 0 as exact sympy numbers (spec §8): q̂̇(0) = q̇(0), d̂(0) = 0."""
         if case.ic not in INITIAL_CONDITIONS:
             raise ValueError(f"ic: expected one of {', '.join(INITIAL_CONDITIONS)}, found {case.ic!r}")
-        v0 = self.qd_fn[1](0.0)[0] if case.ic == "matched" else np.zeros(self.n)
-        z0 = v0 - L @ q0  # q̂̇(0) = q̇(0)
-        p0 = phi @ v0  # d̂(0) = 0
-        return np.concatenate([q0, v0, z0, p0])
+        g, t = self.controller.gains, self.trajectory.time
+        zero = sympy.zeros(self.n, 1)
+        q0 = self.trajectory.derivative(0).subs(t, 0) if case.ic in ("matched", "rest") else zero
+        v0 = self.trajectory.derivative(1).subs(t, 0) if case.ic == "matched" else zero
+        z0 = v0 - g.L * q0
+        p0 = g.phi * v0
+        return list(q0) + list(v0) + list(z0) + list(p0)
+
+    def initial_state(self, case: RunCase) -> np.ndarray:
+        return np.array([float(v) for v in self.exact_initial_state(case)])
+
+    def initial_error_norm(self, case: RunCase, digits: int = 50):
+        """‖y(0)‖ = ‖(Ė, q̃̇, E, φĖ − Ed)(0)‖ from the sympy model at the exact initial state, to ``digits``
+        digits (Ed(0) = d̂(0) − d(0), with the lumped d(0) of the run's plant and friction)."""
+        import mpmath
+
+        n, g, t = self.n, self.controller.gains, self.trajectory.time
+        x0 = self.exact_initial_state(case)
+        if self._lumped_mp is None:  # the same sympy expression as the simulation, evaluated by mpmath
+            self._lumped_mp = sympy.lambdify(self._args, list(self._output_exprs["lumped_d"]), modules="mpmath")
+        with mpmath.workdps(digits + 10):
+            values = [mpmath.mpf(sympy.N(v, digits + 10)) for v in [0] + x0 + self.exact_parameters(case)]
+            d0 = sympy.Matrix([sympy.Float(str(v), digits + 10) for v in self._lumped_mp(*values)])
+        q0, v0 = sympy.Matrix(x0[:n]), sympy.Matrix(x0[n:2 * n])
+        E0 = self.trajectory.derivative(0).subs(t, 0) - q0
+        Edot0 = self.trajectory.derivative(1).subs(t, 0) - v0
+        y0 = list(Edot0) + [0] * n + list(E0) + list(g.phi * Edot0 + d0)  # q̃̇(0) = 0, d̂(0) = 0
+        return sympy.sqrt(sum(sympy.sympify(v) ** 2 for v in y0)).evalf(digits)
 
     def run(self, cases, t_final: float, *, method: str = "DOP853", rtol=1e-9, atol=1e-11, max_step=2e-4,
             samples_per_second: int = 1000, progress=None) -> list[RunRecord]:
