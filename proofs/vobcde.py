@@ -129,10 +129,6 @@ def loop(reading="p45"):
     return lambda ctx: ctx.loops[reading]
 
 
-def _radius(ctx, consts):
-    return region_radius(ctx, consts)
-
-
 def _rbar_paper(ctx):
     rbar, _ = region_radius(ctx, "paper")
     return rbar.mid if rbar is not None else None
@@ -343,7 +339,7 @@ def _obligations():
     for c in CONSTANT_SETS:
         out.append(Obligation(f"O31-{c}", "y(0) ∈ B (29)", f"‖y(0)‖ < r0 for the selected initial condition, both plants "
                               f"({c} constants)", "‖y(0)‖ < r0", Kind.HYPOTHESIS, "EXACT arithmetic",
-                              initial_state_in_region(c, _radius), depends_on=("O7", "O15"), slow=True))
+                              initial_state_in_region(c, region_radius), depends_on=("O7", "O15"), slow=True))
     out.append(Obligation("O32", "Sec. 4, Figs. 2–17", "the simulation claims (a)–(e) for each plant, ṗ reading and "
                           "initial condition, friction on", "E, Ė, q̃̇, Ed → 0; ‖q̇‖ ≤ Vm; H non-increasing",
                           Kind.SIMULATION_CLAIM, "SIM", simulation_claims(), required=Verdict.HOLDS_NUMERICALLY, slow=True))

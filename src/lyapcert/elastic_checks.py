@@ -98,15 +98,13 @@ def storage_positive(uniform_id: str, unique_root_id: str, get_quadratic_part, g
 def equilibrium_box_radius(ej, Kp, tolerances) -> float:
     """Every root of (4.2) lies in |x1|, |x3| ≤ R: (4.2b) gives x1 = K⁻¹(K + Kp)x3, then (4.2a) gives
     Kp x3 = −(τg(x1+qd) − τg(qd)), so ‖x3‖ ≤ 2 sup‖τg‖/λmin(Kp) and ‖x1‖ ≤ ‖K⁻¹(K+Kp)‖‖x3‖."""
-    import math
-
     import numpy as np
 
     from .eigen import lambda_min_bracket
 
-    q = list(ej.link.q)
-    box = region.Box.of({qi: (0, 2 * sympy.pi) for qi in q})
-    sup_tau = math.sqrt(region.enclose_max(sum(t**2 for t in ej.link.tau_g), box, tolerances=tolerances).upper)
+    from .output_injection_setpoint import configuration_sup_norm
+
+    sup_tau = configuration_sup_norm(ej.link.tau_g, ej.link.q, tolerances)
     lam = float(lambda_min_bracket(Kp).lower)
     if lam <= 0:
         raise ValueError("Kp must be positive definite for the a-priori root box")

@@ -83,9 +83,9 @@ class ElasticJoint:
     def physical_rhs(self, tau) -> sympy.Matrix:
         """(q̈l, q̈m) of the physical model for motor torque τ."""
         link, (qm, _) = self.link, self.qm
-        ql, qldot = sympy.Matrix(link.q), sympy.Matrix(link.qdot)
+        ql = sympy.Matrix(link.q)
         spring = self.K * (ql - qm)
-        qldd = link.D.LUsolve(-link.C * qldot - spring - link.tau_g)
+        qldd = link.forward_dynamics(-spring)
         qmdd = self.D2.LUsolve(spring + sympy.Matrix(tau))
         return qldd.col_join(qmdd)
 

@@ -222,7 +222,11 @@ class ObserverTracking:
                 + form(Ed, g.phi, w))
 
     def Hdot_along_loop(self):
-        """Ḣ derived from the closed-loop vector field (states q, q̇, z, p; constant d)."""
+        """Ḣ derived from the closed-loop vector field (states q, q̇, z, p; constant d); derived once."""
+        return self._hdot
+
+    @cached_property
+    def _hdot(self):
         return self.rate(self.H)
 
     def error_rates(self) -> sympy.Matrix:
@@ -258,13 +262,13 @@ class KnownRobotTracking:
 
     @cached_property
     def acceleration(self):
-        return self.Mn.LUsolve(self.tau - self.model.C * self.qdot - self.Gn).applyfunc(sympy.cancel)
+        return self.model.forward_dynamics(self.tau)
 
     def plant_acceleration(self, plant: Manipulator) -> sympy.Matrix:
         """q̈ of a physical plant (its own Coriolis matrix) driven by the controller (16)."""
-        subs = {**dict(zip(plant.q, self.q)), **dict(zip(plant.qdot, self.qdot))}
-        Mp, Cp, Gp = (m.xreplace(subs) for m in (plant.D, plant.C, plant.tau_g))
-        return Mp.LUsolve(self.tau - Cp * self.qdot - Gp)
+        to_plant = {**dict(zip(self.q, plant.q)), **dict(zip(self.qdot, plant.qdot))}
+        back = {v: k for k, v in to_plant.items()}
+        return plant.forward_dynamics(self.tau.xreplace(to_plant)).xreplace(back)
 
     @cached_property
     def closed_loop(self) -> ClosedLoop:

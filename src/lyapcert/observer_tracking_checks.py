@@ -8,6 +8,7 @@ the results of the constant obligations (O1, O5, O6, O7, O15).
 
 from __future__ import annotations
 
+import functools
 from fractions import Fraction
 
 import mpmath
@@ -19,7 +20,7 @@ from .eigen import lambda_min_bracket
 from .hurwitz import hurwitz_verdict
 from .identities import check_zero
 from .observer_tracking_conditions import conditions, q_bounds, r0, radius, sign_text
-from .observer_tracking_constants import _vertex_extremes, _features_of
+from .observer_tracking_constants import vertex_extremes, trig_features
 from .rational import positive_definite_certificate, to_fraction
 from .rational_interval import RationalInterval
 from .results import Result, Verdict
@@ -108,8 +109,9 @@ def realises_43b(get_loop):
 
 
 # -- O20 ------------------------------------------------------------------------------------
+@functools.lru_cache(maxsize=None)
 def _one_dof_quadratic(o):
-    """Ḣ = ζᵀSζ and ζ̇ = Aζ for a 1-DOF reduction, ζ = (E, Ė, q̃̇, Ed)."""
+    """Ḣ = ζᵀSζ and ζ̇ = Aζ for a 1-DOF reduction, ζ = (E, Ė, q̃̇, Ed) (O20 and O33 share it)."""
     zeta = list(o.error_vector)
     Hdot = sympy.expand(o.Hdot_along_loop())
     S = (sympy.hessian(Hdot, zeta) / 2).applyfunc(sympy.cancel)
@@ -214,7 +216,7 @@ def inertia_term_bound(get_loop, consts_name: str):
         s = ctx.gain_scalars
         target = constants["Mm"] * s["Lm"] - s["KvM"]
         A = ((o.Mn * g.L + (o.Mn * g.L).T) / 2 - g.Kv).applyfunc(sympy.expand)
-        ext = _vertex_extremes(A, list(o.q), _features_of(o.model))
+        ext = vertex_extremes(A, list(o.q), trig_features(o.model))
         inf = ext["lambda_min"]
         C, v = o.coriolis, o.qdot_in_errors
         c_terms = ((o.ed.T * C(o.vd) * o.w) + (o.w.T * C(v) * o.ed) - (o.w.T * C(o.w) * o.ed))[0, 0]

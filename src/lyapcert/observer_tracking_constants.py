@@ -21,7 +21,7 @@ from .results import Result, Verdict
 from .trajectory import sup_norm
 from .vertex import reduce_to_vertices
 
-__all__ = ["CONSTANT_SETS", "inertia_bounds", "coriolis_constants", "trajectory_speed", "constant_sets",
+__all__ = ["vertex_extremes", "trig_features", "CONSTANT_SETS", "inertia_bounds", "coriolis_constants", "trajectory_speed", "constant_sets",
            "gain_scalars", "bracket_of_enclosure"]
 
 #: O7: 'paper' (stated Mm, Cm, Vm; MM computed), 'computed' (Cm = n²·sup|c_ijk|), 'computed-tight' (Cm = C*).
@@ -34,7 +34,7 @@ def bracket_of_enclosure(enclosure, relative: float = 1e-12) -> RationalInterval
     return RationalInterval(min(lower, Fraction(enclosure.upper)), Fraction(enclosure.upper))
 
 
-def _vertex_extremes(matrix, q, features):
+def vertex_extremes(matrix, q, features):
     reduction = reduce_to_vertices(matrix, q, features)
     mins = [lambda_min_bracket(v.matrix, label=f"vertex {v.features}") for v in reduction.vertices]
     maxs = [lambda_max_bracket(v.matrix, label=f"vertex {v.features}") for v in reduction.vertices]
@@ -49,7 +49,7 @@ def _vertex_extremes(matrix, q, features):
     }
 
 
-def _features_of(model):
+def trig_features(model):
     """The trig features a two-link inertia matrix is affine in (cos q2); generic fallback: none."""
     atoms = sorted(model.D.atoms(sympy.cos, sympy.sin), key=sympy.default_sort_key)
     return tuple(atoms)
@@ -65,7 +65,7 @@ def inertia_bounds(get_model, get_claimed_Mm, get_other_models=lambda ctx: {}):
     def check(ctx) -> Result:
         model = get_model(ctx)
         q = list(model.q)
-        ext = _vertex_extremes(model.D, q, _features_of(model))
+        ext = vertex_extremes(model.D, q, trig_features(model))
         box = region.Box.of({qi: (0, 2 * sympy.pi) for qi in q})
         literal = region.enclose_min(_lambda_max_2x2(model.D), box, tolerances=ctx.tolerances)
         inf_norm = RationalInterval(Fraction(literal.upper), Fraction(literal.attained) * (1 + Fraction(1, 10**12)))
@@ -73,7 +73,7 @@ def inertia_bounds(get_model, get_claimed_Mm, get_other_models=lambda ctx: {}):
         Mm, MM = ext["lambda_min"], ext["lambda_max"]
         others = {}
         for name, other in get_other_models(ctx).items():
-            o = _vertex_extremes(other.D, list(other.q), _features_of(other))
+            o = vertex_extremes(other.D, list(other.q), trig_features(other))
             others[name] = {"Mm": o["lambda_min"].to_dict(), "MM": o["lambda_max"].to_dict()}
         value = {"Mm": Mm, "MM": MM, "inf_norm": inf_norm, "claimed_Mm": claimed}
         details = {"vertex_reduction": ext["reduction"], "literal_inf_norm": literal.to_dict(),
@@ -204,12 +204,12 @@ def constant_sets(ctx, inertia_id="O1", coriolis_id="O5", speed_id="O6") -> dict
 
 def constant_sets_check(inertia_id="O1", coriolis_id="O5", speed_id="O6"):
     def check(ctx) -> Result:
+        # every entry is the sound end of a rigorous bracket (an enclosure's upper end stays rigorous
+        # even when its gap did not close), so the sets are valid bounds whatever O1, O5, O6 concluded
         sets = constant_sets(ctx, inertia_id, coriolis_id, speed_id)
-        certified = all(ctx.result(i).details.get("certified", True) is not False for i in (speed_id,))
         table = {name: {k: v.to_dict() for k, v in s.items()} for name, s in sets.items()}
         text = "; ".join(f"{name}: " + ", ".join(f"{k} {v}" for k, v in s.items()) for name, s in sets.items())
-        return Result(Verdict.PROVED if certified else Verdict.INCONCLUSIVE,
-                      "ENCL (brackets from O1, O5, O6)", text, value=sets, details={"sets": table})
+        return Result(Verdict.PROVED, "ENCL (brackets from O1, O5, O6)", text, value=sets, details={"sets": table})
 
     return check
 

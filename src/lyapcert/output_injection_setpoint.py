@@ -14,7 +14,7 @@ from .eigen import lambda_min_bracket
 from .output_feedback import OutputInjection
 from .setpoint import RigidSetpoint
 
-__all__ = ["setpoint_objects", "configuration_box", "gravity_bound_radius", "potential_search_radius"]
+__all__ = ["setpoint_objects", "configuration_box", "configuration_sup_norm", "gravity_bound_radius", "potential_search_radius"]
 
 
 def setpoint_objects(model, parameters: dict, qd, Kp, lam, k) -> dict:
@@ -37,9 +37,10 @@ def configuration_box(q) -> region.Box:
     return region.Box.of({qi: (0, 2 * sympy.pi) for qi in q})
 
 
-def _sup_norm(ctx, vector):
+def configuration_sup_norm(vector, q, tolerances) -> float:
+    """A rigorous upper bound on sup_q ‖vector(q)‖₂ over the configuration torus."""
     expr = sum(e**2 for e in vector)
-    enclosure = region.enclose_max(expr, configuration_box(ctx.model.q), tolerances=ctx.tolerances)
+    enclosure = region.enclose_max(expr, configuration_box(q), tolerances=tolerances)
     return math.sqrt(enclosure.upper) * (1 + 1e-12)
 
 
@@ -48,7 +49,7 @@ def gravity_bound_radius(ctx) -> float:
     lower = lambda_min_bracket(ctx.setpoint.Kp).lower
     if lower <= 0:
         raise ValueError("Kp must be positive definite")
-    return 2 * _sup_norm(ctx, ctx.model.tau_g) / float(lower) * (1 + 1e-9)
+    return 2 * configuration_sup_norm(ctx.model.tau_g, ctx.model.q, ctx.tolerances) / float(lower) * (1 + 1e-9)
 
 
 def potential_search_radius(ctx) -> float:
