@@ -1,0 +1,282 @@
+"""Simulation of paper 000's closed loop (Sec. IV), in reduced coordinates and
+as the constrained DAE in q, with λ and λ̂ as algebraic quantities.
+
+Both plants share one controller, lambdified from the sympy observer (49)–(50),
+the loop (48)+(51) and (52): it reads only (x̂2, v̂), the measured innovation
+s = ȳ/2 − x̂2 − v̂ and the reference. The loop a·u1 − β|u1| = r is solved on its
+sign branches at every evaluation; a run stops being trusted (event) where
+|κ| = |β/a| ≥ 1 − 1e-3. The DAE is index 1 with Baumgarte stabilisation:
+[[M, −Jᵀ],[J, 0]][q̈; λ] = [u − F; −J̇q̇ − 2αφ̇ − α²φ].
+
+Runs are vectorised: N initial states integrate as one system (shared steps),
+so the basin scan costs about as much as one run. A member whose error leaves
+1e4 is frozen and flagged.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+import sympy
+from scipy.integrate import solve_ivp
+
+from .ecf_example import S, EcfGains, ObserverReading, printed_controller, printed_observer, printed_reduced
+from .ecf_observer import loop_coefficients
+
+__all__ = ["REFERENCES", "SIM_DEFAULTS", "EcfController", "EcfRun", "simulate_reduced", "simulate_dae",
+           "initial_algebraic_values"]
+
+SIM_DEFAULTS = {"method": "DOP853", "rtol": 1e-10, "atol": 1e-12, "max_step": 5e-3, "t_final": 20.0, "samples": 4001,
+                "loop_margin": 1e-3, "divergence": 1e4, "baumgarte_alpha": 20.0}
+
+
+def _ramp(t):
+    t = np.asarray(t, float)
+    return t, np.ones_like(t), np.zeros_like(t)
+
+
+def _const(t):
+    t = np.asarray(t, float)
+    return np.ones_like(t), np.zeros_like(t), np.zeros_like(t)
+
+
+def _sin(t):
+    t = np.asarray(t, float)
+    return 1 + 0.5 * np.sin(t), 0.5 * np.cos(t), -0.5 * np.sin(t)
+
+
+#: reference name -> (numeric (x2d, ẋ2d, ẍ2d)(t), sympy x2d(t))
+_t = sympy.Symbol("t", real=True)
+REFERENCES = {"ramp": (_ramp, _t), "const": (_const, sympy.Integer(1)),
+              "sin": (_sin, 1 + sympy.sin(_t) / 2)}
+SIGMA = sympy.Symbol("s_meas", real=True)
+
+
+def reference_range(name: str, horizon) -> dict:
+    """Exact ranges of (x2d, ẋ2d, ẍ2d) over t ∈ [0, horizon] (the sine's full range, a sound cover for any horizon),
+    and whether the reference is bounded on [0, ∞)."""
+    half = sympy.Rational(1, 2)
+    if name == "ramp":
+        return {"x2d": (0, horizon), "v2d": (1, 1), "a2d": (0, 0), "bounded": False}
+    if name == "const":
+        return {"x2d": (1, 1), "v2d": (0, 0), "a2d": (0, 0), "bounded": True}
+    if name == "sin":
+        return {"x2d": (half, 3 * half), "v2d": (-half, half), "a2d": (-half, half), "bounded": True}
+    raise KeyError(name)
+
+
+def _measured(expr):
+    """Rewrite a controller expression in the measured innovation: x2 = s + x̂2 + v̂ − ẋ2 (ẋ2 must cancel)."""
+    out = sympy.expand(sympy.sympify(expr).subs(S.x2, SIGMA + S.xh + S.vh - S.v))
+    if S.v in out.free_symbols or S.x2 in out.free_symbols:
+        raise ValueError("the controller reads the state beyond the innovation s")
+    return out
+
+
+class EcfController:
+    """(49)–(52) with the loop solved; numeric, vectorised over members."""
+
+    def __init__(self, g: EcfGains, reading: ObserverReading = ObserverReading(), lag: float | None = None):
+        self.g, self.reading, self.lag = g, reading, lag
+        obs, ctl = printed_observer(g, reading), printed_controller(g, reading)
+        loop = loop_coefficients(g, reading)
+        args = [S.xh, S.vh, SIGMA, S.x2d, S.v2d, S.a2d, S.lamd, S.u1, S.abs_u, S.lamhat]
+        lam = lambda e: sympy.lambdify(args, _measured(e), modules="numpy")  # noqa: E731
+        self._a, self._beta, self._r = lam(loop.a), lam(loop.beta), lam(loop.r)
+        self._lamhat = lam(loop.lamhat_of_u1)
+        self._vh_dot = lam(obs["vhat_dot"].subs(S.u2, ctl["u2"]))
+        self._xh_dot = lam(obs["xhat2_dot"])
+        self._u1_given_lamhat = lam(ctl["u1"])
+        self._u2 = lam(ctl["u2"])
+        self.kappa_expr = loop.kappa
+
+    def evaluate(self, xh, vh, s, ref, lamd, lamhat_filtered=None):
+        """Returns dict of u1, u2, λ̂, d/dt x̂2, d/dt v̂, κ, unique (bool array)."""
+        x2d, v2d, a2d = ref
+        base = (xh, vh, s, x2d, v2d, a2d, lamd)
+        zero = np.zeros_like(np.asarray(xh, float))
+        if self.lag is None:
+            a = self._a(*base, zero, zero, zero) + zero
+            beta = self._beta(*base, zero, zero, zero) + zero
+            r = self._r(*base, zero, zero, zero) + zero
+            with np.errstate(all="ignore"):
+                kappa = np.where(a != 0, beta / a, np.inf)
+                u1 = np.where(r >= 0, r / (a - beta), r / (a + beta))
+            unique = np.abs(kappa) < 1 - SIM_DEFAULTS["loop_margin"]
+        else:
+            u1 = self._u1_given_lamhat(*base, zero, zero, lamhat_filtered) + zero
+            kappa, unique = zero, np.ones_like(zero, bool)
+        absu = np.abs(u1)
+        lamhat = self._lamhat(*base, u1, absu, zero) + zero
+        return {"u1": u1, "u2": self._u2(*base, u1, absu, zero) + zero, "lamhat": lamhat,
+                "xh_dot": self._xh_dot(*base, u1, absu, zero) + zero, "vh_dot": self._vh_dot(*base, u1, absu, zero) + zero,
+                "kappa": kappa, "unique": unique}
+
+
+@dataclass
+class EcfRun:
+    label: str
+    t: np.ndarray
+    states: dict  # name -> array (len(t), N)
+    signals: dict  # x2d, v2d, lamd, u1, u2, lamhat, lam, kappa ...
+    events: list  # per member: None or {"kind", "t"}
+    settings: dict
+    seconds: float
+    extras: dict = field(default_factory=dict)
+
+
+def _reference(name):
+    return REFERENCES[name][0]
+
+
+def _plant_reduced():
+    pr = printed_reduced()
+    args = [S.x2, S.v, S.u1, S.u2]
+    return (sympy.lambdify(args, pr["x2ddot"][0], modules="numpy"),
+            sympy.lambdify(args + [S.a], sympy.solve(pr["(43)"], S.lam)[0], modules="numpy"))
+
+
+def _integrate(rhs, y0, t_final, settings):
+    t_eval = np.linspace(0.0, t_final, int(settings["samples"]))
+    with np.errstate(all="ignore"):
+        sol = solve_ivp(rhs, (0.0, t_final), y0, method=settings["method"], t_eval=t_eval, rtol=settings["rtol"],
+                        atol=settings["atol"], max_step=settings["max_step"])
+    if not sol.success:
+        from .errors import IntegrationError
+        raise IntegrationError(f"solve_ivp ({settings['method']}) failed at t = {sol.t[-1]:.4g}: {sol.message}")
+    return sol
+
+
+def simulate_reduced(controller: EcfController, x0, *, reference="ramp", lamd=10.0, label="run", settings=None,
+                     lamhat0=None) -> EcfRun:
+    """x0: array (4,) or (N, 4) of (x2, ẋ2, x̂2, v̂); with a lag, lamhat0 is the filter's initial state."""
+    settings = {**SIM_DEFAULTS, **(settings or {})}
+    x0 = np.atleast_2d(np.asarray(x0, float))
+    N = x0.shape[0]
+    ref_of = _reference(reference)
+    acc, lam_of = _plant_reduced()
+    lag = controller.lag
+    width = 5 if lag is not None else 4
+    frozen = np.zeros(N, bool)
+
+    def rhs(t, y):
+        Y = y.reshape(width, N)
+        x2, v, xh, vh = Y[:4]
+        ref = ref_of(t)
+        s = x2 + v - xh - vh
+        out = controller.evaluate(xh, vh, s, ref, lamd, Y[4] if lag is not None else None)
+        a = acc(x2, v, out["u1"], out["u2"])
+        d = [v, a, out["xh_dot"], out["vh_dot"]]
+        if lag is not None:
+            d.append((out["lamhat"] - Y[4]) / lag)
+        D = np.vstack(d)
+        far = (np.abs(x2 - ref[0]) > settings["divergence"]) | ~np.isfinite(D).all(axis=0)
+        frozen[far] = True
+        D[:, frozen] = 0.0
+        return D.ravel()
+
+    y0 = np.hstack([x0.T] + ([np.full((1, N), 3.0 if lamhat0 is None else lamhat0)] if lag is not None else [])).ravel()
+    started = time.perf_counter()
+    sol = _integrate(rhs, y0, float(settings["t_final"]), settings)
+    Y = sol.y.reshape(width, N, -1).transpose(0, 2, 1)  # (width, T, N)
+    t = sol.t
+    x2, v, xh, vh = Y[:4]
+    ref = [np.broadcast_to(np.asarray(r, float)[:, None] if np.ndim(r) else r, x2.shape) for r in ref_of(t)]
+    s = x2 + v - xh - vh
+    out = controller.evaluate(xh, vh, s, ref, lamd, Y[4] if lag is not None else None)
+    a = acc(x2, v, out["u1"], out["u2"])
+    lam = lam_of(x2, v, out["u1"], out["u2"], a)
+    events = _events(t, out["unique"], np.abs(x2 - ref[0]) > settings["divergence"])
+    signals = {"x2d": ref[0], "v2d": ref[1], "lamd": np.full_like(x2, lamd), "u1": out["u1"], "u2": out["u2"],
+               "lamhat": out["lamhat"], "lam": lam, "kappa": out["kappa"]}
+    if lag is not None:
+        signals["lamhat_filtered"] = Y[4]
+    return EcfRun(label, t, {"x2": x2, "x2dot": v, "xhat2": xh, "vhat": vh}, signals, events,
+                  {**settings, "reference": reference, "lambda_d": lamd, "lag": lag, "plant": "reduced (43)–(44)"},
+                  time.perf_counter() - started)
+
+
+def _events(t, unique, diverged):
+    events = []
+    for k in range(unique.shape[1]):
+        bad = np.flatnonzero(~unique[:, k])
+        far = np.flatnonzero(diverged[:, k])
+        if bad.size:
+            events.append({"kind": "loop not uniquely solvable (|κ| ≥ 1 − 1e-3)", "t": float(t[bad[0]])})
+        elif far.size:
+            events.append({"kind": "error above 1e4", "t": float(t[far[0]])})
+        else:
+            events.append(None)
+    return events
+
+
+def simulate_dae(controller: EcfController, reduction, x0, *, reference="ramp", lamd=10.0, label="DAE",
+                 settings=None) -> EcfRun:
+    """The constrained robot in q with the same controller; q(0) = Q(0, x2(0)), q̇(0) = Tẋ(0)."""
+    settings = {**SIM_DEFAULTS, **(settings or {})}
+    robot = reduction.robot
+    alpha = settings["baumgarte_alpha"]
+    qs, qds, us = list(robot.q), list(robot.qdot), list(robot.u)
+    A_fn = sympy.lambdify(qs + qds, robot.dae_matrix(), modules="numpy")
+    b_fn = sympy.lambdify(qs + qds + us, robot.dae_rhs(alpha), modules="numpy")
+    ybar = (sympy.Matrix([[0, 2]]) * robot.output)[0, 0] / 2  # ȳ/2 = x2 + ẋ2 on the manifold
+    y_fn = sympy.lambdify(qs + qds, ybar, modules="numpy")
+    phi_fn = sympy.lambdify(qs, robot.phi[0], modules="numpy")
+    x2_of_q = sympy.lambdify(qs, robot.q[reduction.free[0]], modules="numpy")
+    Q0 = sympy.lambdify(list(reduction.x2), reduction.Q.subs({x: 0 for x in reduction.x1}), modules="numpy")
+    T0 = sympy.lambdify(list(reduction.x2), reduction.T, modules="numpy")
+    ref_of = _reference(reference)
+    x2_0, v_0, xh0, vh0 = (float(c) for c in x0)
+    q0 = np.asarray(Q0(x2_0), float).ravel()
+    qd0 = (np.asarray(T0(x2_0), float) @ np.array([0.0, v_0])).ravel()
+
+    def algebra(t, y):
+        q, qd, xh, vh = y[:2], y[2:4], y[4], y[5]
+        s = y_fn(*q, *qd) - xh - vh
+        out = controller.evaluate(np.array([xh]), np.array([vh]), np.array([s]), [np.array([r]) for r in ref_of(t)],
+                                  lamd)
+        u = (float(out["u1"][0]), float(out["u2"][0]))
+        sol = np.linalg.solve(np.asarray(A_fn(*q, *qd), float), np.asarray(b_fn(*q, *qd, *u), float).ravel())
+        return sol, out
+
+    def rhs(t, y):
+        sol, out = algebra(t, y)
+        return np.concatenate([y[2:4], sol[:2], out["xh_dot"], out["vh_dot"]])
+
+    started = time.perf_counter()
+    sol = _integrate(rhs, np.concatenate([q0, qd0, [xh0, vh0]]), float(settings["t_final"]), settings)
+    lam, drift, lamhat, unique = [], [], [], []
+    for k in range(sol.t.size):
+        algebraic, out = algebra(sol.t[k], sol.y[:, k])
+        lam.append(algebraic[2])
+        lamhat.append(out["lamhat"][0])
+        unique.append(out["unique"][0])
+        drift.append(phi_fn(*sol.y[:2, k]))
+    x2 = x2_of_q(*sol.y[:2])
+    return EcfRun(label, sol.t, {"q1": sol.y[0], "q2": sol.y[1], "x2": np.asarray(x2, float) + 0 * sol.t,
+                                 "xhat2": sol.y[4], "vhat": sol.y[5]},
+                  {"lam": np.array(lam), "lamhat": np.array(lamhat), "constraint": np.array(drift)},
+                  _events(sol.t, np.array(unique)[:, None], np.zeros((sol.t.size, 1), bool)),
+                  {**settings, "reference": reference, "lambda_d": lamd, "plant": f"DAE in q ({robot.name})"},
+                  time.perf_counter() - started)
+
+
+def initial_algebraic_values(controller: EcfController, x0, *, reference="ramp", lamd=10.0) -> dict:
+    """λ(0), λ̂(0), u1(0) from the differential state alone, with every loop root (not only a unique one)."""
+    from .ecf_observer import solve_loop
+
+    x2, v, xh, vh = (float(c) for c in x0)
+    ref = [float(np.asarray(r)) for r in _reference(reference)(0.0)]
+    s = x2 + v - xh - vh
+    one = lambda f, *extra: float(np.asarray(f(xh, vh, s, *ref, lamd, *extra)))  # noqa: E731
+    acc, lam_of = _plant_reduced()
+    roots = solve_loop(one(controller._a, 0, 0, 0), one(controller._beta, 0, 0, 0), one(controller._r, 0, 0, 0))
+    out = []
+    for u1 in roots:
+        u2 = one(controller._u2, u1, abs(u1), 0)
+        a = float(acc(x2, v, u1, u2))
+        out.append({"u1": u1, "u2": u2, "lambdahat": one(controller._lamhat, u1, abs(u1), 0),
+                    "lambda": float(lam_of(x2, v, u1, u2, a))})
+    return {"roots": out, "s": s}
