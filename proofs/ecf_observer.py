@@ -12,6 +12,7 @@ from lyapcert.ecf_observer_checks import (
     u1_cancellation,
 )
 from lyapcert.ecf_schema import ecf_build, ecf_schema
+from lyapcert.ecf_synthesis import ECF_OBSERVER_SYNTHESIS
 from lyapcert.ecf_sim_checks import a_posteriori, ecf_simulation_report, loop_along_runs
 from lyapcert.ecf_transform_checks import reductions_match
 from lyapcert.obligation import Kind, Obligation, Proof
@@ -73,6 +74,7 @@ PROOF = Proof(
     schema=SCHEMA,
     build=ecf_build,
     obligations=OBLIGATIONS,
+    synthesis=ECF_OBSERVER_SYNTHESIS,
     simulation_report=ecf_simulation_report,
     conclusion="the observer (48)–(50) is an asymptotic observer: (13) and λ̂ → λ",
 )

@@ -8,8 +8,9 @@ O28 and O31 carry the printed step and its repair as separate obligations.
 
 from lyapcert.ecf_observer_checks import loop_condition
 from lyapcert.ecf_schema import ecf_build, ecf_schema
+from lyapcert.ecf_synthesis import ECF_SEPARATION_SYNTHESIS
 from lyapcert.ecf_separation_checks import (
-    annulus, assumption2, cascade, condition1, delta_chain, force_limit, gradient_bounds, input_ball,
+    annulus, assumption2, cascade, condition1, delta_chain, force_limit, gradient_bounds, input_ball, input_bound,
     input_ball_repair, invariance, lyapunov_v1, nominal_loop, observer_v2, reference_model, uniformity, v1_identity,
 )
 from lyapcert.ecf_sim_checks import (
@@ -50,13 +51,16 @@ OBLIGATIONS = (
     Obligation("O29", "(31)–(32)", "the δ chain in exact arithmetic (every eps1 × theta reading reported)",
                "δ ≤ δ3/2 < δ2 < ε2 < ε1 ≤ δ1/2", Kind.PROOF_STEP, "EXACT", delta_chain,
                depends_on=("O24", "O25", "O27", "O28-repair")),
+    Obligation("O26-U", "O26, O10", "a certified bound on |u1| over the Theorem-3 region, at most the U of the "
+               "observer certificate", "sup|r|/(a − sup|β|) ≤ U", Kind.HYPOTHESIS, "REGION + ENCL", input_bound,
+               depends_on=("O29",)),
     Obligation("O30", "(33)–(34)", "V̇1 along the loop is ∇V1[f̄(X, h(X̂, Xd)) − g(Xd)] (f23 = plant; printed reported)",
                "f̄(X, u) − plant ≡ 0", Kind.PROOF_STEP, "EXACT", v1_identity),
     Obligation("O31", "(34)–(36)", "V̇1 < 0 for every ‖e1‖ < δ, as printed", "V̇1 < 0 on ‖e1‖ < δ", Kind.PROOF_STEP,
                "EXACT", annulus, depends_on=("O29",)),
     Obligation("O32", "Thm 3 region", "trajectories from ‖e1‖, ‖e‖ < δ stay in the certified region",
                "sublevel-set bounds ≤ region", Kind.PROOF_STEP, "LOGIC + REGION", invariance,
-               depends_on=("O10", "O24", "O27", "O29")),
+               depends_on=("O10", "O24", "O26-U", "O27", "O29")),
     Obligation("O31-cascade", "(34)–(36) repaired", "e → 0 exponentially and A_c Hurwitz give e1 → 0",
                "cascade", Kind.CONCLUSION, "LOGIC", cascade, depends_on=("O20", "O27", "O29", "O32")),
     Obligation("O33", "(37)–(38)", "(I + Gf)E1TᵀJᵀ(λ − λd) → 0, so λ → λd", "(1 + Gf)(λ − λd) = 2x2(ẍ2 − b)",
@@ -86,6 +90,7 @@ PROOF = Proof(
     schema=SCHEMA,
     build=ecf_build,
     obligations=OBLIGATIONS,
+    synthesis=ECF_SEPARATION_SYNTHESIS,
     simulation_report=ecf_simulation_report,
     conclusion="for ‖X(t0) − Xd(t0)‖ < δ, x2 → x2d, ẋ2 → ẋ2d and λ → λd",
 )

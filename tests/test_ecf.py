@@ -118,3 +118,28 @@ def test_every_shipped_ecf_set_matches_its_expected_verdicts():
             proof = get_proof(proof_id)
             report = verify(proof, load_gain_file(path, proof.schema, proof.id))
             assert not report.expectation_mismatches(), (path.name, report.expectation_mismatches())
+
+
+def test_observer_synthesis_writes_a_reverified_set(tmp_path):
+    from lyapcert.synthesis import synthesize
+
+    out = tmp_path / "ecf-observer.synth.toml"
+    report, document, evidence = synthesize(get_proof("ecf-observer"), None, None, {"budget": 2}, out)
+    assert out.exists() and evidence["alpha"] > 0
+    for oid in ("O14-free", "O15", "O16", "O17"):
+        assert report.results[oid].verdict is Verdict.PROVED, oid
+    assert document["expected"]["O12"] == "refuted"  # Assumption 1(2) fails for every gain
+
+
+def test_simulate_writes_the_paper_figures(tmp_path):
+    import subprocess
+    import sys
+
+    completed = subprocess.run([sys.executable, "-c", "import sys; from lyapcert.cli import main; sys.exit(main())", "simulate", "ecf-separation", "--gains",
+                                str(gains_dir() / "ecf-separation.suggested-b.toml"), "--plot", str(tmp_path)],
+                               capture_output=True, text=True, timeout=600)
+    assert completed.returncode == 0, completed.stderr
+    names = {p.name for p in tmp_path.iterdir()}
+    assert {"fig1_displacement.png", "fig2_velocity.png", "fig3_contact_force.png",
+            "observer_error_and_V.png"} <= names
+    assert "DAE swap/pos" in completed.stdout

@@ -50,8 +50,9 @@ def ecf_schema(obligation_ids) -> Schema:
         },
         "simulation": {
             "t_final": Scalar("horizon of the Sec. IV run [s]", sign="positive", default=20),
-            "scope": Choice("'full': paper run, sensitivity runs (O38) and basin scan (O34); 'paper-run': the "
-                            "paper run and its DAE cross-check only", ("full", "paper-run"), default="full"),
+            "scope": Choice("'full': paper run, sensitivity runs (O38) and basin scan (O34); 'basin': paper run and "
+                            "basin scan; 'paper-run': the paper run and its DAE cross-check only",
+                            ("full", "basin", "paper-run"), default="full"),
         },
     }, obligation_ids=tuple(obligation_ids))
 

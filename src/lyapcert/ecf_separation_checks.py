@@ -17,7 +17,7 @@ from .rational import to_fraction
 from .results import Result, Verdict, weakest
 
 __all__ = ["condition1", "assumption2", "nominal_loop", "reference_model", "lyapunov_v1", "gradient_bounds",
-           "uniformity", "observer_v2", "input_ball", "input_ball_repair", "delta_chain", "v1_identity",
+           "uniformity", "input_bound", "observer_v2", "input_ball", "input_ball_repair", "delta_chain", "v1_identity",
            "annulus", "cascade", "invariance", "force_limit"]
 
 _t = sympy.Symbol("t", real=True)
@@ -183,6 +183,50 @@ def gradient_bounds(ctx) -> Result:
                   f"θ1 ∈ [{th['theta1_attained']:.6g}, {th['theta1']:.6g}] (‖∂h/∂X̂‖_F), θ2 = {th['theta2']:.6g} "
                   f"(‖∂f̄/∂u‖ at |x2| ≤ {th['x2_max']:.4g}); θ1θ2 ≤ {composite:.6g}",
                   value={"theta1": th["theta1"], "theta2": th["theta2"], "theta_composite": composite}, details=th)
+
+
+def input_bound(ctx) -> Result:
+    """O26-U: a certified bound U on |u1| over the region the δ chain keeps trajectories in (O29, O32:
+    ‖e2‖ ≤ ε1 + δ2, ‖e‖ ≤ δ2), from the loop (O10): a·u1 − β|u1| = r gives |u1| ≤ sup|r| / (a − sup|β|)."""
+    from .ecf_observer import loop_coefficients
+    from .ecf_simulation import SIGMA, _measured
+
+    o29 = ctx.result("O29")
+    if o29.verdict is not Verdict.PROVED:
+        return Result(Verdict.INCONCLUSIVE, "REGION", "no certified δ chain (O29): the region is not fixed")
+    loop = loop_coefficients(ctx.g, ctx.reading)
+    ranges, _ = _region(ctx)
+    eps1, delta2 = to_fraction(o29.value["eps1"]), to_fraction(o29.value["delta2"])
+    off = sympy.Rational((eps1 + delta2).numerator, (eps1 + delta2).denominator)
+    ov, ox = sympy.symbols("o_v o_x", real=True)
+    s_max = sympy.Rational(3, 2) * sympy.Rational(delta2.numerator, delta2.denominator)  # |s| ≤ √2‖e‖ ≤ 1.5δ2
+    fixed = {k: v[0] for k, v in ranges.items() if v[0] == v[1]}
+    bounds = {ov: (-off, off), ox: (-off, off), SIGMA: (-s_max, s_max),
+              **{k: v for k, v in ranges.items() if v[0] != v[1]}}
+    sub = {S.vh: S.v2d + ov, S.xh: S.x2d + ox}
+    out = {}
+    for name, expr in (("r", loop.r), ("beta", loop.beta)):
+        e = sympy.expand(_measured(expr).subs(sub).subs({**fixed, S.lamd: ctx.lamd}))
+        box = region.Box.of({k: v for k, v in bounds.items() if k in e.free_symbols})
+        hi = region.enclose_max(e, box, tolerances=ctx.tolerances)
+        lo = region.enclose_min(e, box, tolerances=ctx.tolerances)
+        out[name] = {"sup_abs": max(abs(hi.upper), abs(lo.upper)), "attained": max(abs(hi.attained), abs(lo.attained)),
+                     "status": "proved" if hi.status == lo.status == "proved" else "inconclusive"}
+    a = float(loop.a)
+    beta_sup = out["beta"]["sup_abs"] * (1 + 1e-12)
+    if out["r"]["status"] != "proved" or out["beta"]["status"] != "proved":
+        return Result(Verdict.INCONCLUSIVE, "REGION", "the enclosures of r or β did not close", details=out)
+    if beta_sup >= a:
+        return Result(Verdict.INCONCLUSIVE, "REGION", f"sup|β| ≤ {beta_sup:.4g} ≥ a = {a:g}: no bound from the loop",
+                      details=out)
+    U = out["r"]["sup_abs"] * (1 + 1e-12) / (a - beta_sup)
+    needed = float(ctx.gains["region.u1_bound"])
+    ok = U <= needed
+    # an upper bound above U does not refute: the chain would need a certificate with a larger U
+    return Result(Verdict.PROVED if ok else Verdict.INCONCLUSIVE, "REGION + ENCL",
+                  f"|u1| ≤ sup|r|/(a − sup|β|) = {U:.5g} on the region " + ("≤" if ok else ">")
+                  + f" the certificate's U = {needed:g}", value={"U": U}, margin=needed - U,
+                  details={**out, "a": a, "box": {str(k): [str(x), str(y)] for k, (x, y) in bounds.items()}})
 
 
 def uniformity(ctx) -> Result:
@@ -378,11 +422,12 @@ def invariance(ctx) -> Result:
               "ε1 ≤ ρ": eps1 <= rho, "‖e2‖ ≤ ε1 + δ2 ≤ 2ρ (θ box)": eps1 + delta2 <= 2 * rho,
               "|v̂| ≤ sup|ẋ2d| + ε1 + δ2 ≤ W (O27)": v2d_max + eps1 + delta2 <= to_fraction(v2["W"])}
     o10 = ctx.result("O10").verdict if "O10" in ctx.results else Verdict.INCONCLUSIVE
+    o26u = ctx.result("O26-U").verdict if "O26-U" in ctx.results else Verdict.INCONCLUSIVE
     ok = all(checks.values())
-    verdict = weakest([Verdict.PROVED if ok else Verdict.REFUTED, o10])
+    verdict = weakest([Verdict.PROVED if ok else Verdict.REFUTED, o10, o26u])
     return Result(verdict, "LOGIC + REGION (exact)", ("region invariant" if ok else "region not invariant")
-                  + f"; loop uniqueness on the region (O10): {o10.value}; |u1| ≤ U on the region is assumed from "
-                  "O26's box", details={"checks": checks})
+                  + f"; loop uniqueness on the region (O10): {o10.value}; |u1| ≤ U on the region (O26-U): "
+                  f"{o26u.value}", details={"checks": checks, "O10": o10.value, "O26-U": o26u.value})
 
 
 def force_limit(ctx) -> Result:

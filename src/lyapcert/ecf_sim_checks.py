@@ -229,6 +229,7 @@ def _sensitivity_runs(ctx):
              ("lag(0.01)", key, {"lag": 0.01})]
     out = []
     for label, k, options in cases:
+        ctx.progress(f"sensitivity run: {label}")
         try:
             run = _run(k, **options)
             errs = _errors(run)
@@ -253,7 +254,7 @@ def sensitivity(ctx) -> Result:
 
 def basin(ctx) -> Result:
     """O34: 24 seeded directions per radius, ‖e1(0)‖ = ‖e(0)‖ = r, r ∈ {δ/2 (certified), 0.25, 0.5, 1, 2, 4}."""
-    if ctx.gains["simulation.scope"] != "full":
+    if ctx.gains["simulation.scope"] == "paper-run":
         return Result(Verdict.INCONCLUSIVE, "SIM", "not run: the gain set asks for simulation.scope = paper-run")
     o29 = ctx.results.get("O29")
     delta = float(o29.value["delta"]) if o29 is not None and o29.value and o29.value.get("delta") else None
@@ -288,7 +289,8 @@ def basin(ctx) -> Result:
                      "r / δ": r / delta if delta else None})
         if delta and r == delta / 2 and converged < len(idx):
             certified_ok = False
-    verdict = Verdict.HOLDS_NUMERICALLY if certified_ok else Verdict.REFUTED
+    # without a certified δ there is no claim to test; the scan is then a report
+    verdict = Verdict.INCONCLUSIVE if not delta else Verdict.HOLDS_NUMERICALLY if certified_ok else Verdict.REFUTED
     return Result(verdict, "SIM (vectorised, seed 20261212)",
                   "; ".join(f"r = {row['r']:.3g}: {row['converged']}/{row['runs']} converge" for row in rows),
                   details={"radii": rows, "certified delta": delta},

@@ -20,7 +20,6 @@ from dataclasses import dataclass, field
 
 import numpy as np
 import sympy
-from scipy.integrate import solve_ivp
 
 from .ecf_example import S, EcfGains, ObserverReading, printed_controller, printed_observer, printed_reduced
 from .ecf_observer import loop_coefficients
@@ -29,7 +28,7 @@ __all__ = ["REFERENCES", "SIM_DEFAULTS", "EcfController", "EcfRun", "simulate_re
            "initial_algebraic_values"]
 
 SIM_DEFAULTS = {"method": "DOP853", "rtol": 1e-10, "atol": 1e-12, "max_step": 5e-3, "t_final": 20.0, "samples": 4001,
-                "loop_margin": 1e-3, "divergence": 1e4, "baumgarte_alpha": 20.0}
+                "loop_margin": 1e-3, "divergence": 1e4, "baumgarte_alpha": 20.0, "max_steps": 30000}
 
 
 def _ramp(t):
@@ -138,15 +137,46 @@ def _plant_reduced():
             sympy.lambdify(args + [S.a], sympy.solve(pr["(43)"], S.lam)[0], modules="numpy"))
 
 
+@dataclass
+class _Solution:
+    t: np.ndarray
+    y: np.ndarray
+    stopped: str | None  # why the run ended before t_final, or None
+
+
 def _integrate(rhs, y0, t_final, settings):
+    """Step a scipy solver, sampling the dense output on the t_eval grid, within a wall-clock budget.
+
+    A run that turns stiff (explicit steps collapse, e.g. a diverging observer's cubic) is stopped at the budget
+    and returned up to that time with the reason; the budget counts steps, so the cut is reproducible.
+    Solver failure raises IntegrationError."""
+    from scipy.integrate import DOP853, RK45, Radau
+
+    from .errors import IntegrationError
+
     t_eval = np.linspace(0.0, t_final, int(settings["samples"]))
+    solver_class = {"DOP853": DOP853, "RK45": RK45, "Radau": Radau}[settings["method"]]
     with np.errstate(all="ignore"):
-        sol = solve_ivp(rhs, (0.0, t_final), y0, method=settings["method"], t_eval=t_eval, rtol=settings["rtol"],
-                        atol=settings["atol"], max_step=settings["max_step"])
-    if not sol.success:
-        from .errors import IntegrationError
-        raise IntegrationError(f"solve_ivp ({settings['method']}) failed at t = {sol.t[-1]:.4g}: {sol.message}")
-    return sol
+        solver = solver_class(rhs, 0.0, np.asarray(y0, float), t_final, rtol=settings["rtol"], atol=settings["atol"],
+                              max_step=settings["max_step"])
+        ts, ys, k, stopped, steps = [], [], 0, None, 0
+        while solver.status == "running":
+            t_old = solver.t
+            message = solver.step()
+            if solver.status == "failed":
+                raise IntegrationError(f"{settings['method']} failed at t = {solver.t:.4g}: {message}")
+            dense = solver.dense_output()
+            while k < t_eval.size and t_eval[k] <= solver.t + 1e-12:
+                if t_eval[k] >= t_old - 1e-12:
+                    ts.append(t_eval[k])
+                    ys.append(dense(t_eval[k]))
+                k += 1
+            steps += 1
+            if steps >= settings["max_steps"]:
+                stopped = (f"step budget of {settings['max_steps']} steps exhausted at t = {solver.t:.4g} "
+                           "(the run turned stiff)")
+                break
+    return _Solution(np.array(ts), np.array(ys).T, stopped)
 
 
 def simulate_reduced(controller: EcfController, x0, *, reference="ramp", lamd=10.0, label="run", settings=None,
@@ -172,13 +202,14 @@ def simulate_reduced(controller: EcfController, x0, *, reference="ramp", lamd=10
         if lag is not None:
             d.append((out["lamhat"] - Y[4]) / lag)
         D = np.vstack(d)
-        far = (np.abs(x2 - ref[0]) > settings["divergence"]) | ~np.isfinite(D).all(axis=0)
+        # a member stops at its event: loop not uniquely solvable (u1 would jump), or an error above the threshold
+        far = (_spread(x2, v, xh, vh, ref) > settings["divergence"]) | ~np.isfinite(D).all(axis=0) | ~out["unique"]
         frozen[far] = True
         D[:, frozen] = 0.0
         return D.ravel()
 
-    y0 = np.hstack([x0.T] + ([np.full((1, N), 3.0 if lamhat0 is None else lamhat0)] if lag is not None else [])).ravel()
     started = time.perf_counter()
+    y0 = np.vstack([x0.T] + ([np.full((1, N), 3.0 if lamhat0 is None else lamhat0)] if lag is not None else [])).ravel()
     sol = _integrate(rhs, y0, float(settings["t_final"]), settings)
     Y = sol.y.reshape(width, N, -1).transpose(0, 2, 1)  # (width, T, N)
     t = sol.t
@@ -188,7 +219,7 @@ def simulate_reduced(controller: EcfController, x0, *, reference="ramp", lamd=10
     out = controller.evaluate(xh, vh, s, ref, lamd, Y[4] if lag is not None else None)
     a = acc(x2, v, out["u1"], out["u2"])
     lam = lam_of(x2, v, out["u1"], out["u2"], a)
-    events = _events(t, out["unique"], np.abs(x2 - ref[0]) > settings["divergence"])
+    events = _events(t, out["unique"], _spread(x2, v, xh, vh, ref) > settings["divergence"], sol.stopped)
     signals = {"x2d": ref[0], "v2d": ref[1], "lamd": np.full_like(x2, lamd), "u1": out["u1"], "u2": out["u2"],
                "lamhat": out["lamhat"], "lam": lam, "kappa": out["kappa"]}
     if lag is not None:
@@ -198,7 +229,12 @@ def simulate_reduced(controller: EcfController, x0, *, reference="ramp", lamd=10
                   time.perf_counter() - started)
 
 
-def _events(t, unique, diverged):
+def _spread(x2, v, xh, vh, ref):
+    """Largest tracking or observer error; a member above SIM_DEFAULTS['divergence'] is frozen and flagged."""
+    return np.maximum.reduce([np.abs(x2 - ref[0]), np.abs(v - ref[1]), np.abs(xh - x2), np.abs(vh - v)])
+
+
+def _events(t, unique, diverged, stopped=None):
     events = []
     for k in range(unique.shape[1]):
         bad = np.flatnonzero(~unique[:, k])
@@ -206,7 +242,9 @@ def _events(t, unique, diverged):
         if bad.size:
             events.append({"kind": "loop not uniquely solvable (|κ| ≥ 1 − 1e-3)", "t": float(t[bad[0]])})
         elif far.size:
-            events.append({"kind": "error above 1e4", "t": float(t[far[0]])})
+            events.append({"kind": "tracking or observer error above 1e4", "t": float(t[far[0]])})
+        elif stopped:
+            events.append({"kind": stopped, "t": float(t[-1])})
         else:
             events.append(None)
     return events
@@ -258,7 +296,7 @@ def simulate_dae(controller: EcfController, reduction, x0, *, reference="ramp", 
     return EcfRun(label, sol.t, {"q1": sol.y[0], "q2": sol.y[1], "x2": np.asarray(x2, float) + 0 * sol.t,
                                  "xhat2": sol.y[4], "vhat": sol.y[5]},
                   {"lam": np.array(lam), "lamhat": np.array(lamhat), "constraint": np.array(drift)},
-                  _events(sol.t, np.array(unique)[:, None], np.zeros((sol.t.size, 1), bool)),
+                  _events(sol.t, np.array(unique)[:, None], np.zeros((sol.t.size, 1), bool), sol.stopped),
                   {**settings, "reference": reference, "lambda_d": lamd, "plant": f"DAE in q ({robot.name})"},
                   time.perf_counter() - started)
 
