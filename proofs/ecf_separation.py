@@ -55,7 +55,7 @@ OBLIGATIONS = (
                "observer certificate", "sup|r|/(a − sup|β|) ≤ U", Kind.HYPOTHESIS, "REGION + ENCL", input_bound,
                depends_on=("O29",)),
     Obligation("O30", "(33)–(34)", "V̇1 along the loop is ∇V1[f̄(X, h(X̂, Xd)) − g(Xd)] (f23 = plant; printed reported)",
-               "f̄(X, u) − plant ≡ 0", Kind.PROOF_STEP, "EXACT", v1_identity),
+               "f̄(X, u) − plant ≡ 0", Kind.PROOF_STEP, "EXACT + SIM", v1_identity, depends_on=("O24", "O25")),
     Obligation("O31", "(34)–(36)", "V̇1 < 0 for every ‖e1‖ < δ, as printed", "V̇1 < 0 on ‖e1‖ < δ", Kind.PROOF_STEP,
                "EXACT", annulus, depends_on=("O29",)),
     Obligation("O32", "Thm 3 region", "trajectories from ‖e1‖, ‖e‖ < δ stay in the certified region",

@@ -9,7 +9,8 @@ import numpy as np
 __all__ = ["paper_figures"]
 
 
-def paper_figures(run, daes, directory, title):
+def paper_figures(run, daes, directory, title, P1=None):
+    """P1: the V1 = e1ᵀP1e1 matrix of (24) (when A_c is Hurwitz); otherwise ‖e1‖² is drawn."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -52,7 +53,12 @@ def paper_figures(run, daes, directory, title):
     a1.set_ylabel("observer error")
     a1.legend()
     a1.grid(True, which="both", alpha=0.3)
-    a2.semilogy(t, e1v ** 2 + e1x ** 2 + floor, label="‖e1‖² (tracking)")
+    if P1 is not None:
+        P1 = np.asarray(P1, float)
+        V1 = P1[0, 0] * e1v ** 2 + 2 * P1[0, 1] * e1v * e1x + P1[1, 1] * e1x ** 2
+        a2.semilogy(t, V1 + floor, label="V1 = e1ᵀP1e1 (tracking, (24))")
+    else:
+        a2.semilogy(t, e1v ** 2 + e1x ** 2 + floor, label="‖e1‖² (tracking; A_c not Hurwitz, no V1)")
     a2.semilogy(t, ev ** 2 + ex ** 2 + floor, label="‖e‖² (observer)")
     a2.semilogy(t, np.abs(sg["kappa"][:, 0]) + floor, label="|κ| (loop parameter)")
     a2.set_xlabel("t [s]")

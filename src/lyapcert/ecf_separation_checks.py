@@ -170,18 +170,28 @@ def _theta(ctx, horizon=None):
     theta1 = math.sqrt(enc.upper) * (1 + 1e-12)
     x2_max = max(abs(float(ranges[S.x2d][0])), abs(float(ranges[S.x2d][1]))) + float(ctx.gains["region.rho"])
     theta2 = math.sqrt((0.02 * x2_max) ** 2 + 0.01 ** 2) * (1 + 1e-12)  # ‖[0.02x2, 0.01]‖, f̄ affine in u
+    # composite: X̂ ↦ f̄(X, h(X̂, Xd)) has Jacobian B(x2)·∂h/∂X̂, first row [0.02x2, 0.01]·∂h/∂X̂ (second row 0)
+    o1 = sympy.Symbol("o_1x", real=True)
+    row = (sympy.Rational(2, 100) * (S.x2d + o1) * D[0, :] + sympy.Rational(1, 100) * D[1, :])
+    comp2 = sympy.expand(sum(e ** 2 for e in row)).subs({**fixed, S.lamd: ctx.lamd})
+    comp_bounds = {**bounds, o1: (-ctx.gains["region.rho"], ctx.gains["region.rho"])}
+    comp_bounds = {k: v for k, v in comp_bounds.items() if k in comp2.free_symbols}
+    comp = region.enclose_max(comp2, region.Box.of(comp_bounds), tolerances=ctx.tolerances)
     return {"theta1": theta1, "theta1_attained": math.sqrt(max(enc.attained, 0)), "theta2": theta2,
-            "theta1_status": enc.status, "x2_max": x2_max, "box": {str(k): [str(a), str(b)] for k, (a, b) in bounds.items()}}
+            "theta1_status": enc.status, "x2_max": x2_max, "box": {str(k): [str(a), str(b)] for k, (a, b) in bounds.items()},
+            "theta_composite": math.sqrt(comp.upper) * (1 + 1e-12), "theta_composite_attained":
+            math.sqrt(max(comp.attained, 0)), "theta_composite_status": comp.status}
 
 
 def gradient_bounds(ctx) -> Result:
     """O25: θ2 exactly (f̄ affine in u), θ1 as a certified interval bound with a sampled lower bound."""
     th = _theta(ctx)
-    composite = th["theta1"] * th["theta2"]
-    ok = th["theta1_status"] == "proved"
+    composite = th["theta_composite"]
+    ok = th["theta1_status"] == "proved" and th["theta_composite_status"] == "proved"
     return Result(Verdict.PROVED if ok else Verdict.INCONCLUSIVE, "REGION + ENCL",
                   f"θ1 ∈ [{th['theta1_attained']:.6g}, {th['theta1']:.6g}] (‖∂h/∂X̂‖_F), θ2 = {th['theta2']:.6g} "
-                  f"(‖∂f̄/∂u‖ at |x2| ≤ {th['x2_max']:.4g}); θ1θ2 ≤ {composite:.6g}",
+                  f"(‖∂f̄/∂u‖ at |x2| ≤ {th['x2_max']:.4g}): θ1θ2 ≤ {th['theta1'] * th['theta2']:.6g}; composite "
+                  f"sup‖∂f̄(X, h(X̂, Xd))/∂X̂‖ ∈ [{th['theta_composite_attained']:.6g}, {composite:.6g}]",
                   value={"theta1": th["theta1"], "theta2": th["theta2"], "theta_composite": composite}, details=th)
 
 
@@ -350,10 +360,49 @@ def v1_identity(ctx) -> Result:
     parts = {"plant": (drift + B * u - plant).applyfunc(sympy.expand),
              "printed": (drift.subs({S.v: S.vh, S.x2: S.xh}, simultaneous=True) + B * u - plant).applyfunc(sympy.expand)}
     ok = parts["plant"] == sympy.zeros(2, 1)
-    return Result(Verdict.PROVED if ok else Verdict.REFUTED, "EXACT (sympy)",
+    along = _perturbation_along_run(ctx, B)
+    if along.get("violations"):
+        return Result(Verdict.REFUTED, "SIM", f"the perturbation bound Lθ1θ2‖e‖ is exceeded along the paper run at "
+                      f"{along['violations']} samples", witness=along, details={"along the run": along})
+    return Result(Verdict.PROVED if ok else Verdict.REFUTED, "EXACT (sympy) + SIM",
                   "f̄ = F̃(X) + [(E2M̄E2ᵀ)⁻¹E2Tᵀu; 0] is the plant, so (33)–(34) hold under f23 = plant; under the "
                   f"printed (23) (F̃ at X̂) the difference is {parts['printed'].T.tolist()}",
-                  details={k: str(v.T.tolist()) for k, v in parts.items()})
+                  details={**{k: str(v.T.tolist()) for k, v in parts.items()}, "along the run": along})
+
+
+def _perturbation_along_run(ctx, B):
+    """|∇V1·[f̄(X, h(X̂)) − f̄(X, h(X))]| ≤ Lθ1θ2‖e‖ at the paper run's samples inside the region ‖e1‖ < ρ, ‖e2‖ ≤ 2ρ."""
+    import numpy as np
+
+    from .ecf_sim_checks import paper_run
+
+    if ctx.results.get("O24") is None or ctx.results["O24"].verdict is not Verdict.PROVED or \
+            ctx.results.get("O25") is None or ctx.results["O25"].verdict is not Verdict.PROVED:
+        return {"checked": 0, "reason": "P1 or θ not certified (O24, O25)"}
+    run = paper_run(ctx)
+    st, sg = run.states, run.signals
+    P1 = np.array(_p1(ctx.g).evalf(), dtype=float)
+    L, th = float(ctx.result("O24").value["L"]), ctx.result("O25").value
+    u1h, u2h = _h_nominal(ctx.g)
+    args = [S.xh, S.vh, S.x2d, S.v2d, S.a2d, S.lamd]
+    h = sympy.lambdify(args, [u1h, u2h], modules="numpy")
+    x2, v, xh, vh = (st[k][:, 0] for k in ("x2", "x2dot", "xhat2", "vhat"))
+    x2d, v2d = sg["x2d"][:, 0], sg["v2d"][:, 0]
+    a2d = np.gradient(v2d, run.t)
+    rho = float(ctx.gains["region.rho"])
+    e1 = np.stack([v - v2d, x2 - x2d], axis=1)
+    e = np.stack([v - vh, x2 - xh], axis=1)
+    e2 = e1 - e
+    inside = (np.linalg.norm(e1, axis=1) < rho) & (np.linalg.norm(e2, axis=1) <= 2 * rho)
+    hx = np.array(h(xh, vh, x2d, v2d, a2d, float(ctx.lamd)), dtype=float) * np.ones((2, run.t.size))
+    ht = np.array(h(x2, v, x2d, v2d, a2d, float(ctx.lamd)), dtype=float) * np.ones((2, run.t.size))
+    B_fn = sympy.lambdify([S.x2], B, modules="numpy")
+    delta_f = np.array([np.asarray(B_fn(x), float) @ (hx[:, k] - ht[:, k]) for k, x in enumerate(x2)])
+    lhs = np.abs(np.einsum("ti,ij,tj->t", 2 * e1, P1, delta_f))
+    rhs = L * th["theta1"] * th["theta2"] * np.linalg.norm(e, axis=1)
+    bad = inside & (lhs > rhs * (1 + 1e-9) + 1e-12)
+    return {"checked": int(inside.sum()), "violations": int(bad.sum()),
+            "max ratio": float(np.max(lhs[inside] / np.maximum(rhs[inside], 1e-300))) if inside.any() else None}
 
 
 def annulus(ctx) -> Result:

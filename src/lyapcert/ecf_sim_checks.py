@@ -153,6 +153,7 @@ def initial_values(ctx) -> Result:
             tried.append({"lamhat0": "lag(0.01)", "u2_cubic": cubic, "Habs": "abs-u1", "G3o factor": g3, "u1": u1,
                           "u2": u2, "lambdahat": target[1], "lambdahat (48)": float(out["lamhat"][0]),
                           "lambda": float(lam_of(x0[0], x0[1], u1, u2, a)), "note": "λ̂(0) = 3 imposed by the filter"})
+    tried.extend(_norm_u_roots(key, x0, ctx))
     match = [r for r in tried if abs(r["lambda"] - target[0]) < 1e-6 and abs(r["lambdahat"] - target[1]) < 1e-6]
     consistent = next(r for r in tried if r["lamhat0"] == "algebraic" and r["u2_cubic"] == "matched"
                       and r["G3o factor"] == 1)
@@ -163,7 +164,36 @@ def initial_values(ctx) -> Result:
                   f"no reading reproduces λ(0) = {target[0]:g}, λ̂(0) = {target[1]:g}; the consistent values (default "
                   f"reading) are λ(0) = {consistent['lambda']:.6g}, λ̂(0) = {consistent['lambdahat']:.6g}, "
                   f"u1(0) = {consistent['u1']:.6g}", witness={"consistent": consistent},
-                  details={"tried": tried, "note": "Habs = norm-u is not tried: ‖u‖ makes the loop nonlinear"})
+                  details={"tried": tried})
+
+
+def _norm_u_roots(key, x0, ctx):
+    """Habs = norm-u at t = 0: a·u1 − β‖u‖ = r with ‖u‖ = √(u1² + u2(u1)²) is nonlinear in u1; every sign change
+    on a grid over [−1e4, 1e4] is refined by brentq and each root reported."""
+    from scipy.optimize import brentq
+
+    from .ecf_simulation import REFERENCES, _plant_reduced
+
+    c = _controller(key[0])
+    xh, vh, s = x0[2], x0[3], x0[0] + x0[1] - x0[2] - x0[3]
+    ref = [float(np.asarray(r)) for r in REFERENCES[ctx.reference][0](0.0)]
+    base = (xh, vh, s, *ref, float(ctx.lamd))
+    a, beta, r = (float(np.asarray(f(*base, 0, 0, 0))) for f in (c._a, c._beta, c._r))
+    norm = lambda u: float(np.hypot(u, float(np.asarray(c._u2(*base, u, 0, 0)))))  # noqa: E731  (u2 has no |u1|)
+    g = lambda u: a * u - beta * norm(u) - r  # noqa: E731
+    grid = np.concatenate([-np.logspace(4, -4, 400), [0.0], np.logspace(-4, 4, 400)])
+    values = [g(u) for u in grid]
+    acc, lam_of = _plant_reduced()
+    out = []
+    for u_lo, u_hi, g_lo, g_hi in zip(grid[:-1], grid[1:], values[:-1], values[1:]):
+        if g_lo == 0 or g_lo * g_hi < 0:
+            u1 = brentq(g, u_lo, u_hi, xtol=1e-14) if g_lo != 0 else u_lo
+            u2 = float(np.asarray(c._u2(*base, u1, 0, 0)))
+            acc_value = float(acc(x0[0], x0[1], u1, u2))
+            out.append({"lamhat0": "algebraic", "u2_cubic": "matched", "Habs": "norm-u", "G3o factor": 1, "u1": u1,
+                        "u2": u2, "lambdahat": float(np.asarray(c._lamhat(*base, u1, norm(u1), 0))),
+                        "lambda": float(lam_of(x0[0], x0[1], u1, u2, acc_value))})
+    return out
 
 
 def _errors(run, k=0):
@@ -192,12 +222,32 @@ def figures_claim(ctx) -> Result:
                        "settling time (2 %)": float(t[big[-1]]) if big.size else 0.0}
         ok = ok and env["passes"]
     ranges = {k: [float(np.min(run.signals[k])), float(np.max(run.signals[k]))] for k in ("lam", "lamhat", "u1", "kappa")}
+    decay = _observer_decay(ctx, run)
     verdict = Verdict.HOLDS_NUMERICALLY if ok else Verdict.REFUTED
     failing = [k for k, v in parts.items() if not v["passes"]]
     return Result(verdict, "SIM", "every error's per-second maximum decreases and ends below 1e-3" if ok else
-                  f"envelope fails for {failing}", details={"errors": parts, "ranges": ranges,
+                  f"envelope fails for {failing}", details={"errors": parts, "ranges": ranges, "observer decay": decay,
                                                            "integrator": _settings_text()},
                   witness=None if ok else {"errors": failing, "event": run.events[0]})
+
+
+def _observer_decay(ctx, run):
+    """Observed decay rate of ‖e‖ (log-linear fit where 1e-9 < ‖e‖, after 2 s) against the linearised prediction:
+    −max Re λ of M(w̄, u1, |u1|) at the run's final state."""
+    from .ecf_example import S
+    from .ecf_observer import error_dynamics
+
+    st = run.states
+    ev, ex = st["x2dot"][:, 0] - st["vhat"][:, 0], st["x2"][:, 0] - st["xhat2"][:, 0]
+    norm = np.hypot(ev, ex)
+    window = (run.t > 2.0) & (norm > 1e-9)
+    observed = float(-np.polyfit(run.t[window], np.log(norm[window]), 1)[0]) if window.sum() > 20 else None
+    M = error_dynamics(ctx.g, ctx.reading)["M"]
+    v, vh, u1 = st["x2dot"][-1, 0], st["vhat"][-1, 0], run.signals["u1"][-1, 0]
+    at = {S.w: (v * v + v * vh + vh * vh) / 3, S.u1: u1, S.abs_u: abs(u1)}
+    eig = np.linalg.eigvals(np.array(M.subs(at).evalf(), dtype=float))
+    return {"observed rate of ‖e‖ [1/s]": observed, "linearised prediction −max Re λ(M) at the final state":
+            float(-max(e.real for e in eig)), "final u1": float(u1)}
 
 
 def dae_cross_check(ctx) -> Result:
@@ -322,7 +372,11 @@ def ecf_simulation_report(ctx) -> dict:
 
     def plot(directory, title):
         from .ecf_plots import paper_figures
-        return paper_figures(run, daes, directory, title)
+        from .ecf_separation_checks import _Ac, _p1
+        from .hurwitz import hurwitz_verdict
+
+        P1 = _p1(ctx.g).evalf() if hurwitz_verdict(_Ac(ctx.g))["stable"] else None
+        return paper_figures(run, daes, directory, title, P1=None if P1 is None else P1.tolist())
 
     return {"lines": lines, "summary": {"paper_run": {"events": run.events, "settings": run.settings},
                                          "sensitivity": sens},
