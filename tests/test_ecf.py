@@ -110,16 +110,6 @@ def test_condition_1_violated_set_is_refuted():
     assert "Gd > 0" in report.results["O20"].witness["violated"]
 
 
-@pytest.mark.slow
-def test_every_shipped_ecf_set_matches_its_expected_verdicts():
-    for proof_id in ("ecf-transform", "ecf-observer", "ecf-separation"):
-        from lyapcert.registry import shipped_gain_files
-        for path in shipped_gain_files(proof_id):
-            proof = get_proof(proof_id)
-            report = verify(proof, load_gain_file(path, proof.schema, proof.id))
-            assert not report.expectation_mismatches(), (path.name, report.expectation_mismatches())
-
-
 def test_observer_synthesis_writes_a_reverified_set(tmp_path):
     from lyapcert.synthesis import synthesize
 

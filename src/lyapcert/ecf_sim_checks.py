@@ -277,6 +277,8 @@ def _sensitivity_runs(ctx):
              ("ramp, T = 60", key, {"reference": "ramp", "t_final": 60.0}),
              ("u2_cubic = printed", key, {"reading": ObserverReading(u2_cubic="printed")}),
              ("lag(0.01)", key, {"lag": 0.01})]
+    for g1, g2 in (("-1", "9/2"), ("1", "4"), ("2", "6"), ("1/2", "3"), ("5", "5")):  # spec §8 observer gains
+        cases.append((f"observer ({g1}, {g2})", ((g1, g2, *gk[2:]), *key[1:]), {}))
     out = []
     for label, k, options in cases:
         ctx.progress(f"sensitivity run: {label}")
