@@ -10,6 +10,7 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import lru_cache
 
 import sympy
 
@@ -42,7 +43,7 @@ def theorem1_observer(red, g: EcfGains, inj12: str, P1Cbar_t) -> dict:
     injection = P1Cbar_t * Ce * (g.H * S.abs_u if inj12 == "with-H" else 1)
     row12 = (E2 * Mb * E2.T)[0, 0] * (S.vh_dot - g.G2o * Ce - injection) + (E2 * Fb)[0, 0] - (E2 * T.T * u)[0, 0]
     vh_dot = sympy.solve(row12, S.vh_dot)[0]
-    lamhat = sympy.solve(row11.subs(S.vh_dot, S.vh_dot), S.lamhat)[0]
+    lamhat = sympy.solve(row11, S.lamhat)[0]
     return {"xhat2_dot": sympy.expand(xh_dot), "vhat_dot": sympy.expand(vh_dot), "lambdahat": sympy.expand(lamhat)}
 
 
@@ -51,6 +52,7 @@ def _plant_acceleration():
     return -R(1, 100) * S.v ** 3 - S.x2 + R(2, 100) * S.x2 * S.u1 + R(1, 100) * S.u2
 
 
+@lru_cache(maxsize=64)  # bisections and synthesis ask for the same gains' M many times
 def error_dynamics(g: EcfGains, reading: ObserverReading = ObserverReading()) -> dict:
     """ė for e = [ẋ2 − v̂; x2 − x̂2] with u free, and its factorisation ė = M(w̄, u1, |u1|)e.
 
@@ -129,6 +131,7 @@ class LoopCoefficients:
         return sympy.cancel(self.beta / self.a)
 
 
+@lru_cache(maxsize=64)
 def loop_coefficients(g: EcfGains, reading: ObserverReading = ObserverReading()) -> LoopCoefficients:
     obs = printed_observer(g, reading)
     ctl = printed_controller(g, reading)
