@@ -1,0 +1,64 @@
+"""Paper 001, the spec's candidate variant of Theorem 1 (§5): P_c with separate Δ, Λ and Γ < 0, checked on M.
+
+Spec: shared/spec/parallel-force-position.md §5, §6 (pfp-candidate, O23–O24), with O9 (M), the regional
+check O22 and the runs O25 for the candidate's certificate.
+"""
+
+from lyapcert.obligation import Kind, Obligation, Proof
+from lyapcert.pfp_candidate import best_candidate, candidate_logic, candidate_params, candidate_region, candidate_sdp
+from lyapcert.pfp_model_checks import consistent_set
+from lyapcert.pfp_negativity import gains_meet_counterparts
+from lyapcert.pfp_setting import pfp_build, pfp_schema
+from lyapcert.pfp_sim_checks import certificate_along_runs, convergence, pfp_simulation_report
+from lyapcert.pfp_synthesis import PFP_CANDIDATE_SYNTHESIS
+from lyapcert.results import Verdict
+
+PROOF_ID = "pfp-candidate"
+SIM = Verdict.HOLDS_NUMERICALLY
+
+
+def _certificate(ctx):
+    point, solution, _ = best_candidate(ctx.loop, int(ctx.gains["candidate.grid"]), ctx.tolerances)
+    return None if solution is None else candidate_params(point, solution)
+
+
+def _report(ctx):
+    params = _certificate(ctx)
+    return pfp_simulation_report(ctx, None if params is None else ("V_c (O23 certificate)", params))
+
+
+OBLIGATIONS = (
+    Obligation("O9", "§3.6", "M is invariant, F0B0 = B0A_r and 0 is isolated in M (as in pfp-model)",
+               "F0B0 = B0A_r", Kind.PROOF_STEP, "EXACT", consistent_set),
+    Obligation("O19-gains", "A_r", "A_r is Hurwitz (exact Routh; as in pfp-theorem)", "Routh array",
+               Kind.HYPOTHESIS, "EXACT", gains_meet_counterparts),
+    Obligation("O23", "§5", "the candidate SDP on M has a certificate on the (γ_R, γ_P) grid",
+               "B0ᵀP_cB0 ⪰ 1e-3I, B0ᵀSym(P_cF0)B0 ⪯ −tI, t > 0", Kind.HYPOTHESIS, "LMI", candidate_sdp),
+    Obligation("O24", "§5", "O9, O23 and the η̂ term give local asymptotic stability of T∞ relative to M",
+               "certificate ⇒ LAS on M, consistent with A_r", Kind.CONCLUSION, "LOGIC", candidate_logic,
+               depends_on=("O9", "O23")),
+    Obligation("O22", "§5 on box ∩ M", "V_c > 0 and V̇_c < 0 on the gain set's box ∩ M (the O23 certificate)",
+               "V̇_c < 0 at every sampled state", Kind.PROOF_STEP, "REGION", candidate_region,
+               required=Verdict.INCONCLUSIVE),
+    Obligation("O25", "pfp-sim", "6-DOF runs converge (as in pfp-theorem)", "|z(T)| ≤ 1e-3|z(0)|",
+               Kind.SIMULATION_CLAIM, "SIM", convergence, required=SIM),
+    Obligation("O25-certificate", "pfp-sim", "V̇_c < 0 along the main and small runs", "V̇_c(t) < 0",
+               Kind.SIMULATION_CLAIM, "SIM", certificate_along_runs(_certificate, "the O23 certificate"),
+               required=Verdict.INCONCLUSIVE),
+)
+
+SCHEMA = pfp_schema(tuple(o.id for o in OBLIGATIONS))
+
+PROOF = Proof(
+    id=PROOF_ID,
+    title="6-DOF parallel force/position control: the candidate variant on M",
+    paper="Stability analysis of 6-DOF force/position control for robot manipulators (paper 001); candidate variant "
+          "of Theorem 1 (spec §5, not in the paper)",
+    spec="shared/spec/parallel-force-position.md §5, O23–O24",
+    schema=SCHEMA,
+    build=pfp_build,
+    obligations=OBLIGATIONS,
+    synthesis=PFP_CANDIDATE_SYNTHESIS,
+    simulation_report=_report,
+    conclusion="T∞ is locally asymptotically stable relative to M, with V_c as certificate",
+)
