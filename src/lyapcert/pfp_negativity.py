@@ -82,7 +82,7 @@ def local_R24(ctx) -> Result:
     P = sym_P(loop, printed_params(BETA, sympy.Symbol("gamma"), DELTA, RHO))
     F0 = cached_exact(loop)["F0"]
     value = sympy.expand((z0.T * (P * F0 + F0.T * P) * z0)[0])
-    points = int(ctx.gains["scan.points"]) // 4 + 1
+    points = int(ctx.gains["scan.gamma_points"])
     table = {}
     for sign in (1, -1):
         for Lambda in ("printed", "swap"):
@@ -125,7 +125,7 @@ def _translational_block(loop):
 @_timed
 def local_M(ctx, sign: int = 1) -> Result:
     loop = ctx.loop
-    points = int(ctx.gains["scan.points"]) // 4 + 1
+    points = int(ctx.gains["scan.gamma_points"])
     table, best = {}, None
     for Lambda in ("printed", "swap"):
         for positivity in ("R24", "M"):
@@ -357,7 +357,8 @@ def tilt_scan(ctx) -> Result:
     hurwitz_all = all(r["max Re eig A_r"] < 0 for r in rows)
     table = [{k: v for k, v in r.items() if k != "loop"} for r in rows]
     msg = (f"tilt of R_d scanned on [0, 3.3] rad: under `shortest`, η̃∞ = |cos(ϑ/2)| ≥ {closest['η̃∞ (shortest)']:.3g} "
-           f"(it touches 0 only at ϑ = π). max Re eig(A_r) at the smallest η̃∞ is {closest['max Re eig A_r']:.4g}; "
+           f"(it touches 0 only at ϑ = π). max Re eig(A_r) goes from {rows[0]['max Re eig A_r']:.4g} at ϑ = 0 to "
+           f"{closest['max Re eig A_r']:.4g} at the smallest η̃∞, approaching the imaginary axis; "
            + ("A_r is Hurwitz at every scan point, so on E2 (tilt spring) stability on M does not hinge on η̃∞ > 0"
               if hurwitz_all else "A_r loses Hurwitz stability in the scan, see the table"))
     return Result(Verdict.HOLDS_NUMERICALLY if hurwitz_all else Verdict.REFUTED, "EXACT A_r + float eigenvalues + LMI",

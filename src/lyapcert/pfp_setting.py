@@ -75,8 +75,12 @@ def pfp_schema(obligation_ids) -> Schema:
             "samples": Scalar("O22 interior and boundary samples (each)", sign="positive", default=20000),
         },
         "scan": {
-            "points": Scalar("points per O19(b)/O26 gain scan (spec: 25)", sign="positive", default=25),
-            "tilt_points": Scalar("points of the O20 tilt scan on [0, 3.3] rad", sign="positive", default=23),
+            "points": Scalar("points per O19(b)/O26 gain scan (spec: 25; 0 skips the scans)", sign="nonnegative",
+                             default=25),
+            "tilt_points": Scalar("points of the O20 tilt scan on [0, 3.3] rad (0 skips it)", sign="nonnegative",
+                                  default=23),
+            "gamma_points": Scalar("γ values of the O16/O17 LMI grids (log-spaced on [1e-3, 10^1.5])", sign="positive",
+                                   default=7),
         },
         "simulation": {
             "t_final": Scalar("main run horizon [s] (spec: 15)", sign="positive", default=15),

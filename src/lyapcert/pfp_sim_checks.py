@@ -73,10 +73,13 @@ def run_summary(run, A_r_rate=None) -> dict:
     half = len(run.t) // 2
     tail = norm[half:] > 1e-11
     rate = float(np.polyfit(run.t[half:][tail], np.log(norm[half:][tail]), 1)[0]) if tail.sum() > 10 else None
-    envelope = np.maximum.accumulate(norm[::-1])[::-1]
-    converged = bool(norm[-1] <= 1e-3 * max(norm[0], 1e-12) and envelope[-1] <= envelope[0])
+    envelope = np.maximum.accumulate(norm[::-1])[::-1]  # sup of |z| over [t, T]
+    # decay demanded: 1e-3 of |z(0)|, or half the linear prediction's decade count on slow loops
+    target = max(1e-3, float(np.exp(0.5 * A_r_rate * run.t[-1]))) if A_r_rate is not None and A_r_rate < 0 else 1e-3
+    converged = bool(norm[-1] <= target * max(norm[0], 1e-12) and envelope[-1] <= envelope[0]
+                     and (rate < 0 if rate is not None else norm[-1] < 1e-9) and run.status == "ok")
     return {"run": run.label, "status": run.status, "horizon": float(run.t[-1]), "|z(0)|": float(norm[0]),
-            "|z(T)|": float(norm[-1]), "converged": converged,
+            "|z(T)|": float(norm[-1]), "converged": converged, "required |z(T)|/|z(0)|": target,
             "final errors": {"|p̂|": float(np.abs(e["position"][-1]).max()), "angle(R̂)": float(e["angle"][-1]),
                              "|w − w_d|": float(np.abs(e["wrench"][-1]).max())},
             "fitted decay rate of |z| (second half)": rate, "max Re eig A_r": A_r_rate,
@@ -129,16 +132,19 @@ def scan_convergence(ctx) -> Result:
     for (label, entry), run in zip(entries, runs):
         z, _, _ = run.loop.z_of(run.X)
         norm = np.linalg.norm(z, axis=-1)
-        converging = bool(norm[-1] < norm[0])
-        predicted = entry["max Re eig A_r"] < 0
-        table.append({"case": label, "max Re eig A_r": entry["max Re eig A_r"], "|z(0)|": float(norm[0]),
-                      "|z(8 s)|": float(norm[-1]), "decaying": converging, "linear prediction": predicted})
-        margin = abs(entry["max Re eig A_r"]) * 8
-        if converging != predicted and margin > 0.5:
+        half = len(run.t) // 2
+        rate = float(np.polyfit(run.t[half:], np.log(np.maximum(norm[half:], 1e-300)), 1)[0])
+        predicted = entry["max Re eig A_r"]
+        table.append({"case": label, "max Re eig A_r": predicted, "|z(0)|": float(norm[0]), "|z(8 s)|": float(norm[-1]),
+                      "fitted rate of |z| on [4, 8] s": rate, "status": run.status})
+        if run.status.startswith("diverged"):
+            rate = float("inf")
+            table[-1]["fitted rate of |z| on [4, 8] s"] = "diverged"
+        if abs(predicted) > 0.05 and (rate < 0) != (predicted < 0):
             disagree.append(label)
     return Result(Verdict.HOLDS_NUMERICALLY if not disagree else Verdict.REFUTED, "SIM",
-                  f"{len(table)} scan runs from the small initial condition (8 s): decay matches the sign of max Re "
-                  f"eig(A_r) wherever |Re|·T > 0.5" if not disagree else f"runs disagree with A_r: {disagree[:5]}",
+                  f"{len(table)} scan runs from the small initial condition (8 s): the sign of the fitted rate of |z| on "
+                  f"[4, 8] s matches the sign of max Re eig(A_r) wherever |max Re eig| > 0.05" if not disagree else f"runs disagree with A_r: {disagree[:5]}",
                   details={"runs": table, "integrator": settings_text(), "seconds": runs[0].seconds})
 
 

@@ -19,7 +19,8 @@ from .quaternion import from_axis_angle, qconj, qmul, rotation
 __all__ = ["SIM_DEFAULTS", "Run", "simulate_batch", "main_runs", "e3_runs", "scan_runs", "settings_text",
            "MAIN_AXIS"]
 
-SIM_DEFAULTS = {"method": "DOP853", "rtol": 1e-10, "atol": 1e-12, "max_step": 2e-3, "samples": 2001}
+SIM_DEFAULTS = {"method": "DOP853", "rtol": 1e-10, "atol": 1e-12, "max_step": 2e-3, "samples": 2001,
+                "divergence": 50.0}
 MAIN_AXIS = (0.3, 1.0, 0.2)
 E3_OMEGAS = ((0.0, 0.0, 0.0), (0.0, 0.0, 2.0), (1.5, -1.0, 0.0))
 
@@ -61,10 +62,18 @@ def simulate_batch(loops, X0, t_final: float, labels, *, qsign=None) -> list:
     X0 = np.atleast_2d(np.asarray(X0, float))
     N, n = X0.shape
 
-    def rhs(t, y):
-        return physical_rhs(body, env, arrays, y.reshape(N, n), qsign).ravel()
-
     d = SIM_DEFAULTS
+    limit = d["divergence"]
+
+    def rhs(t, y):
+        X = y.reshape(N, n)
+        dX = physical_rhs(body, env, arrays, X, qsign)
+        # a member whose twist or integrator leaves the divergence bound is frozen, so it cannot force tiny steps
+        # on the others; it is reported as diverged
+        frozen = np.abs(X[:, 7:19]).max(axis=1) > limit
+        dX[frozen] = 0.0
+        return dX.ravel()
+
     t_eval = np.linspace(0.0, float(t_final), d["samples"])
     started = time.perf_counter()
     sol = solve_ivp(rhs, (0.0, float(t_final)), X0.ravel(), method=d["method"], rtol=d["rtol"], atol=d["atol"],
@@ -72,7 +81,13 @@ def simulate_batch(loops, X0, t_final: float, labels, *, qsign=None) -> list:
     seconds = time.perf_counter() - started
     Y = sol.y.T.reshape(len(sol.t), N, n)
     status = "ok" if sol.status == 0 else f"integration stopped: {sol.message}"
-    return [Run(label, lp, sol.t, Y[:, k, :], status, seconds) for k, (label, lp) in enumerate(zip(labels, loops))]
+    runs = []
+    for k, (label, lp) in enumerate(zip(labels, loops)):
+        diverged = np.abs(Y[:, k, 7:19]).max(axis=1) > limit
+        member = f"diverged (|ν| or |I_w| > {limit:g}) at t = {sol.t[np.argmax(diverged)]:.3g} s" if diverged.any() \
+            else status
+        runs.append(Run(label, lp, sol.t, Y[:, k, :], member, seconds))
+    return runs
 
 
 def initial_state(loop: PfpLoop, angle: float, offset, axis=MAIN_AXIS):

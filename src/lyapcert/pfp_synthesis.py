@@ -57,23 +57,22 @@ def search_theorem(base, objective, options, tolerances, progress):
 
     loop, _ = _loop("pfp-theorem", _document(base), tolerances)
     g, lam = loop.gains, loop.body.lambda_max
-    changes = {}
-    for _ in range(12):
-        out = satisfiability(lam, g)
-        if out["satisfiable"] and exact_hurwitz(loop)["stable"]:
-            break
-        if not out["satisfiable"]:
-            rho_lo, beta_lo = out["ρ interval"][0], out["β interval"][0]
-            if out["ρ interval"][0] >= out["ρ interval"][1]:
-                changes["k_DP"] = 2 * rho_lo * lam
-            if out["β interval"][0] >= out["β interval"][1]:
-                changes["k_DR"] = 4 * beta_lo * lam
-        else:
-            changes["k_IP"], changes["k_IR"] = g.k_IP / 2, g.k_IR / 2
-        g = g.replace(**changes)
-        loop = replace(loop, gains=g)
-    else:
-        raise SynthesisFailed("no gains met (11) and A_r Hurwitz within 12 adjustments; nothing was written")
+    options_tried, scored = [], []
+    for scale in (Fraction(1), Fraction(1, 2), Fraction(1, 4), Fraction(1, 8)):
+        k_IR, k_IP = g.k_IR * scale, g.k_IP * scale
+        k_I = max(k_IR, k_IP)
+        # (11) needs k_DR > 2λ_M·k_I/k_FP and k_DP > λ_M·k_I/k_FR; keep a factor 3/2 of room
+        changes = {"k_IR": k_IR, "k_IP": k_IP, "k_DR": max(g.k_DR, 3 * lam * k_I / g.k_FP),
+                   "k_DP": max(g.k_DP, Fraction(3, 2) * lam * k_I / g.k_FR)}
+        lp = replace(loop, gains=g.replace(**changes))
+        hv = exact_hurwitz(lp)
+        options_tried.append({"K_I scale": str(scale), "max Re eig A_r": hv["max_real_part"]})
+        if satisfiability(lam, lp.gains)["satisfiable"] and hv["stable"]:
+            scored.append((hv["max_real_part"], scale, changes, lp))
+    if not scored:
+        raise SynthesisFailed("no K_I scaling gave (11) satisfiable and A_r Hurwitz; nothing was written")
+    _, _, changes, loop = min(scored, key=lambda c: c[0])
+    changes = {k: v for k, v in changes.items() if getattr(g, k) != v}
     progress(f"synthesis: gains {({k: str(v) for k, v in changes.items()}) or 'unchanged'}; searching Π")
     best = None
     for gamma in gamma_grid(int(options["gamma_points"])):
@@ -94,7 +93,7 @@ def search_theorem(base, objective, options, tolerances, progress):
     document["name"] = "synthesized"
     document["description"] = (f"max-P-margin: common margin t = {float(solution.margin):.4g} of P − tI ⪰ 0 and (11) "
                                f"at γ = {float(gamma):.4g}")
-    return document, {"header": f"# Synthesized by 'lyapcert synthesize pfp-theorem' (objective {objective}): "
+    return document, {"header": f"Synthesized by 'lyapcert synthesize pfp-theorem' (objective {objective}): "
                                 f"t = {float(solution.margin):.6g}, gains changed: "
                                 f"{({k: str(v) for k, v in changes.items()}) or 'none'}",
                       "margin": solution.margin}
@@ -122,11 +121,12 @@ def search_candidate(base, objective, options, tolerances, progress):
     document = _document(base, gains)
     document["name"] = "synthesized"
     document["description"] = f"max-candidate-margin: certified t = {t:.4g} on the coarse (γ_R, γ_P) grid"
-    return document, {"header": f"# Synthesized by 'lyapcert synthesize pfp-candidate' (objective {objective}): "
+    return document, {"header": f"Synthesized by 'lyapcert synthesize pfp-candidate' (objective {objective}): "
                                 f"coarse-grid t = {t:.6g}, gains {({k: str(v) for k, v in gains.items()})}"}
 
 
-_BASE = {"name": "synthesized", "description": "", "environment": {"name": "E2"}, "gains": _GB}
+_BASE = {"name": "synthesized", "description": "", "environment": {"name": "E2"}, "gains": _GB,
+         "scan": {"points": 0, "tilt_points": 0}}
 
 PFP_THEOREM_SYNTHESIS = Synthesis(
     objectives={"max-P-margin": "largest common margin t of P − tI ⪰ 0 and (11) over Π (γ on a log grid), after "
