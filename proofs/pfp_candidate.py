@@ -7,7 +7,7 @@ check O22 and the runs O25 for the candidate's certificate.
 from lyapcert.obligation import Kind, Obligation, Proof
 from lyapcert.pfp_candidate import best_candidate, candidate_logic, candidate_params, candidate_region, candidate_sdp
 from lyapcert.pfp_model_checks import consistent_set
-from lyapcert.pfp_negativity import gains_meet_counterparts
+from lyapcert.pfp_negativity import exact_hurwitz, gains_meet_counterparts
 from lyapcert.pfp_setting import pfp_build, pfp_schema
 from lyapcert.pfp_sim_checks import certificate_along_runs, convergence, pfp_simulation_report
 from lyapcert.pfp_synthesis import PFP_CANDIDATE_SYNTHESIS
@@ -18,6 +18,8 @@ SIM = Verdict.HOLDS_NUMERICALLY
 
 
 def _certificate(ctx):
+    if exact_hurwitz(ctx.loop)["stable"] is False:
+        return None
     point, solution, _ = best_candidate(ctx.loop, int(ctx.gains["candidate.grid"]), ctx.tolerances)
     return None if solution is None else candidate_params(point, solution)
 

@@ -12,7 +12,6 @@ from lyapcert.pfp_model_checks import (
 )
 from lyapcert.pfp_setting import pfp_build, pfp_schema
 from lyapcert.pfp_sim_checks import e3_equilibria, pfp_simulation_report
-from lyapcert.results import Verdict
 
 PROOF_ID = "pfp-model"
 

@@ -45,6 +45,11 @@ def candidate_params(point, solution) -> PParams:
 def candidate_sdp(ctx) -> Result:
     loop = ctx.loop
     points = int(ctx.gains["candidate.grid"])
+    hv = exact_hurwitz(loop)
+    if hv["stable"] is False:
+        return Result(Verdict.REFUTED, "EXACT (Routh)", "no candidate certificate can exist: A_r is not Hurwitz "
+                      "(exact Routh), and B0ᵀP_cB0 ≻ 0 with Sym(P_rA_r) ≺ 0 would make it Hurwitz; the grid is not "
+                      "searched", witness={"charpoly of A_r": hv["charpoly"], "max Re eig (float)": hv["max_real_part"]})
     point, solution, out = best_candidate(loop, points, ctx.tolerances)
     details = {"grid": f"{points}×{points} (γ_R, γ_P), log-spaced, negative", "variables": [str(v) for v in
                CANDIDATE_VARIABLES], "lower bound": "1e-6", "constraints": "B0ᵀP_cB0 − 1e-3·I ⪰ tI, "
@@ -63,12 +68,6 @@ def candidate_sdp(ctx) -> Result:
                       f"candidate certificate on M: B0ᵀP_cB0 ≻ 1e-3·I and B0ᵀSym(P_cF0)B0 ≺ 0 with common margin "
                       f"t = {float(solution.margin):.4g} at (γ_R, γ_P) = ({float(point[0]):.4g}, {float(point[1]):.4g})",
                       margin=solution.margin, certificates=solution.certificates, solver=solution.solver,
-                      details=details)
-    hv = exact_hurwitz(loop)
-    if hv["stable"] is False:
-        return Result(Verdict.REFUTED, "EXACT (Routh) + LMI", "no candidate certificate can exist: A_r is not Hurwitz "
-                      "(exact Routh), and B0ᵀP_cB0 ≻ 0 with Sym(P_rA_r) ≺ 0 would make it Hurwitz",
-                      witness={"charpoly of A_r": hv["charpoly"], "max Re eig (float)": hv["max_real_part"]},
                       details=details)
     return Result(Verdict.INCONCLUSIVE, "LMI", "no exact certificate on the grid (A_r is Hurwitz, so a quadratic "
                   "certificate exists, but not necessarily with the candidate's pattern)", details=details)
@@ -96,6 +95,8 @@ def candidate_logic(ctx) -> Result:
 @_timed
 def candidate_region(ctx) -> Result:
     loop = ctx.loop
+    if exact_hurwitz(loop)["stable"] is False:
+        return Result(Verdict.INCONCLUSIVE, "REGION", "no candidate certificate (O23: A_r is not Hurwitz)")
     point, solution, _ = best_candidate(loop, int(ctx.gains["candidate.grid"]), ctx.tolerances)
     if solution is None:
         return Result(Verdict.INCONCLUSIVE, "REGION", "no candidate certificate (O23) to check on the box")

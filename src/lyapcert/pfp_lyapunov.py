@@ -16,8 +16,6 @@ V = ½zᵀPz + c(η̂ − 1)², c = 2k_PR + βk_DR.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from fractions import Fraction
-
 import numpy as np
 import sympy
 

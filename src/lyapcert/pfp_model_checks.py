@@ -11,11 +11,11 @@ from fractions import Fraction
 import numpy as np
 import sympy
 
-from .contact_env import ENVIRONMENTS, make_environment
-from .pfp_loop import PfpLoop, Readings
+from .contact_env import ENVIRONMENTS
+from .pfp_loop import PfpLoop
 from .pfp_setting import cached_exact, equilibrium_configuration
 from .pfp_symbols import IW, NU, PH, QH, WT, is_zero_vector, rat, unit_reduce, z_symbols
-from .quaternion import from_axis_angle, qconj, qmul, sym_qmul, sym_rotation, sym_skew
+from .quaternion import from_axis_angle, qmul, sym_qmul, sym_rotation, sym_skew
 from .results import Result, Verdict
 
 __all__ = ["quaternion_identities", "wrench_order", "closed_loop_form", "plant_structure", "environment_model",
@@ -519,7 +519,6 @@ def consistent_set(ctx) -> Result:
         solutions, isolated = None, False
     else:
         solutions = sympy.solve([sympy.expand(e) for e in eqs], qh + list(PH), dict=True)
-        near = [s for s in solutions if all(v.is_number for v in s.values()) and s.get(qh[0], 1) > 0]
         isolated = len(solutions) > 0 and all(all(v.is_number for v in s.values()) for s in solutions)
     invariant = True  # ℓᵀİ_w = ℓᵀw̃ ≡ 0 is part of _conserved_directions; w̃ = w_d − w(T) holds by definition
     ok = residual_zero and isolated and invariant

@@ -13,7 +13,7 @@ import numpy as np
 import sympy
 
 from .hurwitz import hurwitz_verdict
-from .pfp_lmi import BETA, DELTA, RHO, candidate_grid, candidate_problem, gamma_grid, grid_search, printed_problem
+from .pfp_lmi import BETA, DELTA, RHO, candidate_problem, gamma_grid, grid_search, printed_problem
 from .pfp_lyapunov import lyapunov_rate, lyapunov_value, printed_params, sym_P
 from .pfp_reductions import SYM, obstruction_identity, principal_minors, routh_hurwitz, tilt, translational
 from .pfp_setting import cached_exact, equilibrium_configuration

@@ -106,7 +106,7 @@ def rotation_angle(q):
     return 2 * np.arctan2(np.linalg.norm(q[..., 1:], axis=-1), np.abs(q[..., 0]))
 
 
-def rational_axis_rotation(axis_index: int, angle: float, max_denominator: int = 10**6) -> tuple:
+def rational_axis_rotation(axis_index: int, angle: float, max_denominator: int = 10**9) -> tuple:
     """An exactly unit rational quaternion for a rotation about a coordinate axis by (nearly) ``angle``.
 
     With t = tan(angle/4) rounded to a rational, ((1 − t²)/(1 + t²), 2t/(1 + t²)·e_i) is exactly
