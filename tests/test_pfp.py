@@ -36,7 +36,7 @@ def _context(proof_id="pfp-theorem", **sections):
 def test_rational_axis_rotation_is_exactly_unit_and_close_to_the_angle(axis, angle):
     q, error = rational_axis_rotation(axis, angle)
     assert sum(v * v for v in q) == 1
-    assert error < 1e-12
+    assert error < 4e-9  # |t − p/q| < 1/max_denominator, and the angle is 4·atan(t)
     R = rotation(np.array([float(v) for v in q]))
     assert abs(np.arccos(np.clip((np.trace(R) - 1) / 2, -1, 1)) - abs(angle)) < 1e-9
 
