@@ -14,6 +14,7 @@ from lyapcert.pfp_negativity import (
 )
 from lyapcert.pfp_positivity import (
     condition11_implies_P, condition11_satisfiable, direct_positivity, eta_sign, eta_term_identity,
+    positivity_all_orientations,
 )
 from lyapcert.pfp_region import region_check
 from lyapcert.pfp_setting import pfp_build, pfp_schema
@@ -45,6 +46,9 @@ OBLIGATIONS = (
                "∃Π > 0: (11)", Kind.HYPOTHESIS, "EXACT", condition11_satisfiable),
     Obligation("O14", "(9)–(10)", "P ≻ 0 in R²⁴ for the gain set's Π", "P ≻ 0", Kind.HYPOTHESIS, "EXACT",
                direct_positivity("R24")),
+    Obligation("O14-SO3", "(9)–(10), C1", "P(D(R)) ≻ 0 for every orientation R (V positive definite in z wherever "
+               "the end effector points)", "P(D(R)) ≻ 0 ∀R ∈ SO(3)", Kind.HYPOTHESIS, "LOGIC / REGION",
+               positivity_all_orientations, depends_on=("O12-printed",)),
     Obligation("O14-M", "(9)–(10)", "B0ᵀPB0 ≻ 0 on M for the gain set's Π", "B0ᵀPB0 ≻ 0", Kind.HYPOTHESIS, "EXACT",
                direct_positivity("M")),
     Obligation("O15", "V̇, [5]", "V̇ = zᵀPż + ½zᵀṖz + 2c(η̂ − 1)η̂̇ along the physical loop matches finite differences",

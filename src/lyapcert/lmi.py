@@ -11,6 +11,7 @@ that fails the exact re-check is at best ``holds-numerically``.
 from __future__ import annotations
 
 import time
+import warnings
 from dataclasses import dataclass, field
 from fractions import Fraction
 
@@ -214,7 +215,10 @@ def solve_lmi(problem: LmiProblem, tolerances: Tolerances = DEFAULT_TOLERANCES) 
     cvx_problem = cp.Problem(objective, constraints)
     started = time.perf_counter()
     try:
-        cvx_problem.solve(solver=cp.CLARABEL)
+        with warnings.catch_warnings():
+            # "solution may be inaccurate" is reported through the status (optimal_inaccurate), never success
+            warnings.simplefilter("ignore", UserWarning)
+            cvx_problem.solve(solver=cp.CLARABEL)
         status = cvx_problem.status
     except cp.error.SolverError as exc:
         status = f"solver error: {exc}"

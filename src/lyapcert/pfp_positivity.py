@@ -325,3 +325,70 @@ def direct_positivity(space: str):
                       f"{float(Fraction(cert['value'])):.4g} ≤ 0", margin=lmin,
                       witness={"x": cert["x"], "xᵀPx": cert["value"]}, details=details)
     return check
+
+
+# ------------------------------------------------------------------------------------------------ O14-SO3
+
+
+def orientation_cover(loop, params, *, on_M: bool, tolerances, progress=None):
+    """Certify λmin(P(D(R))) ≥ level for every orientation R: the rotational block J_s = RJ_bRᵀ of D is the only
+    configuration dependence of P, and ZYX Euler angles (ψ, θ, φ) ∈ [−π, π] × [−π/2, π/2] × [−π, π] reach every R,
+    so a matrix cover of that 3-box (region engine: eigenvalues at cell centres plus Weyl's bound) covers SO(3)."""
+    from .region import Box, certify_matrix_lower_bound
+
+    phi, theta, psi = sympy.symbols("phi theta psi", real=True)
+    c, s = sympy.cos, sympy.sin
+    Rz = sympy.Matrix([[c(psi), -s(psi), 0], [s(psi), c(psi), 0], [0, 0, 1]])
+    Ry = sympy.Matrix([[c(theta), 0, s(theta)], [0, 1, 0], [-s(theta), 0, c(theta)]])
+    Rx = sympy.Matrix([[1, 0, 0], [0, c(phi), -s(phi)], [0, s(phi), c(phi)]])
+    D = loop.body.sym_inertia(Rz * Ry * Rx)
+    P = sym_P(loop, params, D)
+    P0 = sym_P(loop, params)
+    if on_M:
+        B0 = cached_exact(loop)["B0"]
+        P, P0 = B0.T * P * B0, B0.T * P0 * B0
+    centre = float(np.linalg.eigvalsh(np.array(P0.tolist(), float)).min())
+    level = sympy.Rational(Fraction(max(centre, 0) / 4).limit_denominator(10**6)) if centre > 0 else sympy.Rational(1, 10**6)
+    box = Box.of({psi: (-sympy.pi, sympy.pi), theta: (-sympy.pi / 2, sympy.pi / 2), phi: (-sympy.pi, sympy.pi)})
+    return certify_matrix_lower_bound(P, box, level, tolerances=tolerances, progress=progress), level, centre
+
+
+def positivity_all_orientations(ctx) -> Result:
+    """P(D(R)) ≻ 0 for every R: by LOGIC from O12-printed when the gain set's Π meets (11) exactly (the Schur chain
+    holds for every D ⪯ λ_MI, and every D(R) is one); otherwise by a budgeted orientation cover."""
+    started = time.perf_counter()
+    loop, setting = ctx.loop, ctx.setting
+    c = setting.constants
+    margins = condition11(loop.body.lambda_max, loop.gains, c["beta"], c["delta"], c["rho"])
+    o12 = ctx.results.get("O12-printed")
+    if setting.Lambda == "printed" and all(v > 0 for v in margins.values()) and o12 is not None \
+            and o12.verdict is Verdict.PROVED:
+        result = Result(Verdict.PROVED, "LOGIC + EXACT", "P(D(R)) ≻ 0 for every orientation R: the gain set's Π meets "
+                        f"(11) exactly (smallest margin {float(min(margins.values())):.4g}) and O12-printed proves "
+                        "(11) ⇒ P ≻ 0 for every D ⪯ λ_MI, which every D(R) is",
+                        margin=min(margins.values()), caused_by=(), details={"(11) margins": margins,
+                                                                              "rests on": ["O12-printed"]})
+        result.seconds = time.perf_counter() - started
+        return result
+    outcome, level, centre = orientation_cover(loop, setting.params, on_M=False,
+                                               tolerances=ctx.tolerances.with_(region_max_cells=20000),
+                                               progress=ctx.progress)
+    details = {"cover": outcome.stats.to_dict() if hasattr(outcome.stats, "to_dict") else str(outcome.stats),
+               "level": str(level), "λmin(P) at R∞ (float)": centre,
+               "region": "all of SO(3): ZYX Euler angles (ψ, θ, φ) ∈ [−π, π] × [−π/2, π/2] × [−π, π]"}
+    if outcome.status == "proved":
+        result = Result(Verdict.PROVED, "REGION (matrix cover, Weyl)", f"P(D(R)) ⪰ {float(level):.4g}·I for every "
+                        f"orientation R (certified cover of SO(3) by Euler-angle cells; inf λmin ≥ "
+                        f"{outcome.certified_lower:.4g})", margin=outcome.certified_lower, details=details)
+    elif outcome.status == "refuted":
+        result = Result(Verdict.REFUTED, "REGION (matrix cover) + high-precision re-evaluation",
+                        f"P(D(R)) is not ⪰ {float(level):.3g}·I at some orientation (Rayleigh quotient "
+                        f"{float(outcome.witness_value):.4g} at the witness, 50 digits)",
+                        witness={"(ψ, θ, φ)": outcome.witness_point, "x": outcome.witness_vector,
+                                 "xᵀPx/xᵀx": float(outcome.witness_value)}, details=details)
+    else:
+        result = Result(Verdict.INCONCLUSIVE, "REGION", "(11) does not hold at the gain set's Π, and the orientation "
+                        "cover (Weyl bound with the Frobenius norm of the 24×24 radius) stayed undecided within "
+                        "20 000 cells", details=details)
+    result.seconds = time.perf_counter() - started
+    return result

@@ -193,5 +193,5 @@ def pfp_simulation_report(ctx, certificate=None) -> dict:
         return run_figures(main, curves, directory, title)
 
     return {"lines": lines, "summary": {"runs": rows}, "assumptions": {
-        "integrator": settings_text(), "readings": loop.readings.describe(), "setting": ctx.setting.describe()},
+        "integrator": settings_text(), "readings": loop.readings.describe(), "setting": "; ".join(ctx.setting.describe())},
         "plot": plot, "ok": ok}
