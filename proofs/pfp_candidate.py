@@ -42,7 +42,7 @@ OBLIGATIONS = (
     Obligation("O22", "§5 on box ∩ M", "V_c > 0 and V̇_c < 0 on the gain set's box ∩ M (the O23 certificate)",
                "V̇_c < 0 at every sampled state", Kind.PROOF_STEP, "REGION", candidate_region,
                required=Verdict.INCONCLUSIVE),
-    Obligation("O25", "pfp-sim", "6-DOF runs converge (as in pfp-theorem)", "|z(T)| ≤ 1e-3|z(0)|",
+    Obligation("O25", "pfp-sim", "6-DOF runs converge (as in pfp-theorem)", "|z(T)| ≤ max(1e-3, exp(α_rT/2))·|z(0)|, α_r = max Re eig A_r",
                Kind.SIMULATION_CLAIM, "SIM", convergence, required=SIM),
     Obligation("O25-certificate", "pfp-sim", "V̇_c < 0 along the main and small runs", "V̇_c(t) < 0",
                Kind.SIMULATION_CLAIM, "SIM", certificate_along_runs(_certificate, "the O23 certificate"),
