@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import time
 from functools import lru_cache
 
 import numpy as np
@@ -12,18 +11,9 @@ from .pfp_lyapunov import PParams
 from .pfp_negativity import exact_hurwitz
 from .pfp_region import region_check
 from .results import Result, Verdict
+from .timing import timed
 
 __all__ = ["candidate_sdp", "candidate_logic", "candidate_region", "best_candidate"]
-
-
-def _timed(fn):
-    def wrapper(*args, **kwargs):
-        started = time.perf_counter()
-        result = fn(*args, **kwargs)
-        result.seconds = time.perf_counter() - started
-        return result
-    wrapper.__name__ = fn.__name__
-    return wrapper
 
 
 @lru_cache(maxsize=16)
@@ -41,7 +31,7 @@ def candidate_params(point, solution) -> PParams:
     return PParams(v["beta"], v["rho"], v["delta_R"], v["delta_P"], v["lam_R"], v["lam_P"], point[0], point[1])
 
 
-@_timed
+@timed
 def candidate_sdp(ctx) -> Result:
     loop = ctx.loop
     points = int(ctx.gains["candidate.grid"])
@@ -73,7 +63,7 @@ def candidate_sdp(ctx) -> Result:
                   "certificate exists, but not necessarily with the candidate's pattern)", details=details)
 
 
-@_timed
+@timed
 def candidate_logic(ctx) -> Result:
     loop = ctx.loop
     hv = exact_hurwitz(loop)
@@ -92,7 +82,7 @@ def candidate_logic(ctx) -> Result:
     return Result(Verdict.INCONCLUSIVE, "LOGIC", "the candidate's premises are not both proved", details=rests)
 
 
-@_timed
+@timed
 def candidate_region(ctx) -> Result:
     loop = ctx.loop
     if exact_hurwitz(loop)["stable"] is False:

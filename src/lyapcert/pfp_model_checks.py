@@ -4,7 +4,6 @@ the equilibria (O6–O7), F0 and its conserved quantities (O8) and the physicall
 from __future__ import annotations
 
 import itertools
-import time
 from dataclasses import replace
 from fractions import Fraction
 
@@ -17,6 +16,7 @@ from .pfp_setting import cached_exact, equilibrium_configuration
 from .pfp_symbols import IW, NU, PH, QH, WT, is_zero_vector, rat, unit_reduce, z_symbols
 from .quaternion import from_axis_angle, qmul, sym_qmul, sym_rotation, sym_skew
 from .results import Result, Verdict
+from .timing import timed
 
 __all__ = ["quaternion_identities", "wrench_order", "closed_loop_form", "plant_structure", "environment_model",
            "equilibrium_configuration_check", "equilibrium_uniqueness", "equilibrium_set", "linearisation",
@@ -25,20 +25,10 @@ __all__ = ["quaternion_identities", "wrench_order", "closed_loop_form", "plant_s
 O3_COMBINATIONS = tuple(itertools.product(("eta_hat", "one", "ocr"), ("eps_hat", "printed"), ("product", "shortest")))
 
 
-def _timed(fn):
-    def wrapper(*args, **kwargs):
-        started = time.perf_counter()
-        result = fn(*args, **kwargs)
-        result.seconds = time.perf_counter() - started
-        return result
-    wrapper.__name__ = fn.__name__
-    return wrapper
-
-
 # ------------------------------------------------------------------------------------------------ O1
 
 
-@_timed
+@timed
 def quaternion_identities(ctx) -> Result:
     eta, e = sympy.Symbol("eta_inf", real=True), sympy.symbols("e1:4", real=True)
     q_inf = (eta, *e)
@@ -112,7 +102,7 @@ def _control_terms(order: str):
 
 
 def wrench_order(order: str):
-    @_timed
+    @timed
     def check(ctx) -> Result:
         residual, cross = _control_terms(order)
         ok = residual == sympy.zeros(6, 1) and not cross
@@ -181,7 +171,7 @@ def _random_states(loop: PfpLoop, n: int, rng):
 
 
 def closed_loop_form(s_eta: str, H_form: str, qsign: str, samples: int = 400):
-    @_timed
+    @timed
     def check(ctx) -> Result:
         loop = ctx.loop
         r_nu, r_s = _symbolic_residual(loop, s_eta, H_form)
@@ -243,7 +233,7 @@ def _quaternion_time_derivative(expr, q, omega, extra=()):
     return total
 
 
-@_timed
+@timed
 def plant_structure(ctx) -> Result:
     body = ctx.loop.body
     q, omega = list(QH), NU[0:3]
@@ -263,7 +253,7 @@ def plant_structure(ctx) -> Result:
 
 
 def environment_model(name: str):
-    @_timed
+    @timed
     def check(ctx) -> Result:
         lp = loop_for_environment(ctx.loop, name)
         env = lp.env
@@ -334,7 +324,7 @@ def _physical_equilibrium(loop: PfpLoop, q_inf, p_inf):
             "reachable from I_w(0) = 0": all(c == 0 for c in conserved)}
 
 
-@_timed
+@timed
 def equilibrium_configuration_check(ctx) -> Result:
     setting, loop = ctx.setting, ctx.loop
     balance = _physical_equilibrium(loop, loop.q_inf, loop.p_inf)
@@ -373,7 +363,7 @@ def _other_equilibria(loop: PfpLoop):
     return [(loop.q_inf, p, "T∞ translated by 0.1 m along x (δ = K⁻¹w_d, I_w = −K_I⁻¹K_Pd_T)")]
 
 
-@_timed
+@timed
 def equilibrium_uniqueness(ctx) -> Result:
     loop = ctx.loop
     others = []
@@ -397,7 +387,7 @@ def equilibrium_uniqueness(ctx) -> Result:
 # ------------------------------------------------------------------------------------------------ O7
 
 
-@_timed
+@timed
 def equilibrium_set(ctx) -> Result:
     loop = ctx.loop
     g = loop.gains
@@ -441,7 +431,7 @@ def _nullity_of_zero(F0):
     return F0.rows - ranks[-1], ranks
 
 
-@_timed
+@timed
 def linearisation(ctx) -> Result:
     loop = ctx.loop
     exact = cached_exact(loop)
@@ -489,7 +479,7 @@ def linearisation(ctx) -> Result:
 # ------------------------------------------------------------------------------------------------ O9
 
 
-@_timed
+@timed
 def consistent_set(ctx) -> Result:
     loop = ctx.loop
     exact = cached_exact(loop)

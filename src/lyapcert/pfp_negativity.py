@@ -4,7 +4,6 @@ conclusion (O21)."""
 
 from __future__ import annotations
 
-import time
 from dataclasses import replace
 from fractions import Fraction
 from functools import lru_cache
@@ -21,25 +20,16 @@ from .pfp_simulation import main_runs
 from .pfp_symbols import rat
 from .quaternion import rational_axis_rotation
 from .results import Result, Verdict
+from .timing import timed
 
 __all__ = ["rate_along_loop", "local_R24", "local_M", "obstruction", "printed_dependence", "gains_meet_counterparts",
            "gain_scans", "tilt_scan", "conclusion_R24", "conclusion_M", "reduction_values", "exact_hurwitz"]
 
 
-def _timed(fn):
-    def wrapper(*args, **kwargs):
-        started = time.perf_counter()
-        result = fn(*args, **kwargs)
-        result.seconds = time.perf_counter() - started
-        return result
-    wrapper.__name__ = fn.__name__
-    return wrapper
-
-
 # ------------------------------------------------------------------------------------------------ O15
 
 
-@_timed
+@timed
 def rate_along_loop(ctx) -> Result:
     loop, setting = ctx.loop, ctx.setting
     main, _ = main_runs(loop, float(ctx.gains["simulation.t_final"]))
@@ -75,7 +65,7 @@ def _kernel_witness(loop):
     return z0
 
 
-@_timed
+@timed
 def local_R24(ctx) -> Result:
     loop = ctx.loop
     z0 = _kernel_witness(loop)
@@ -122,7 +112,7 @@ def _translational_block(loop):
     return block, reduced, (block - reduced).applyfunc(sympy.expand) == sympy.zeros(3, 3)
 
 
-@_timed
+@timed
 def local_M(ctx, sign: int = 1) -> Result:
     loop = ctx.loop
     points = int(ctx.gains["scan.gamma_points"])
@@ -164,7 +154,7 @@ def local_M(ctx, sign: int = 1) -> Result:
 # ------------------------------------------------------------------------------------------------ O18
 
 
-@_timed
+@timed
 def obstruction(ctx) -> Result:
     details = {}
     for red in (translational(), tilt()):
@@ -188,7 +178,7 @@ def obstruction(ctx) -> Result:
 # ------------------------------------------------------------------------------------------------ O19
 
 
-@_timed
+@timed
 def printed_dependence(ctx) -> Result:
     out = {}
     for red in (translational(), tilt()):
@@ -230,7 +220,7 @@ def exact_hurwitz(loop) -> dict:
     return hurwitz_verdict(cached_exact(loop)["A_r"])
 
 
-@_timed
+@timed
 def gains_meet_counterparts(ctx) -> Result:
     loop = ctx.loop
     values = reduction_values(loop)
@@ -290,7 +280,7 @@ def _boundary(entries):
     return None
 
 
-@_timed
+@timed
 def gain_scans(ctx) -> Result:
     loop = ctx.loop
     points = int(ctx.gains["scan.points"])
@@ -347,7 +337,7 @@ def tilt_table(loop, points: int, tolerances):
     return rows
 
 
-@_timed
+@timed
 def tilt_scan(ctx) -> Result:
     points = int(ctx.gains["scan.tilt_points"])
     if points < 2:
@@ -369,7 +359,7 @@ def tilt_scan(ctx) -> Result:
 # ------------------------------------------------------------------------------------------------ O21
 
 
-@_timed
+@timed
 def conclusion_R24(ctx) -> Result:
     return Result(Verdict.REFUTED, "LOGIC", "the origin of ż = F(z)z is not asymptotically stable in R²⁴: it lies in a "
                   "6-dimensional set of equilibria (O7) and 6 linear combinations of z are conserved by ż = F0z (O8); "
@@ -377,7 +367,7 @@ def conclusion_R24(ctx) -> Result:
                   caused_by=("O7", "O8"), details={"rests on": ["O7", "O8", "O16"]})
 
 
-@_timed
+@timed
 def conclusion_M(ctx) -> Result:
     loop = ctx.loop
     hv = exact_hurwitz(loop)

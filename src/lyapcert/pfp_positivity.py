@@ -15,19 +15,10 @@ from .pfp_symbols import QH, rat, unit_reduce
 from .quaternion import from_axis_angle, rotation, skew
 from .rational import positive_definite_certificate
 from .results import Result, Verdict
+from .timing import timed
 
 __all__ = ["eta_term_identity", "eta_sign", "condition11_implies_P", "condition11_satisfiable", "direct_positivity",
            "condition11", "satisfiability"]
-
-
-def _timed(fn):
-    def wrapper(*args, **kwargs):
-        started = time.perf_counter()
-        result = fn(*args, **kwargs)
-        result.seconds = time.perf_counter() - started
-        return result
-    wrapper.__name__ = fn.__name__
-    return wrapper
 
 
 def condition11(lam_M, gains, beta, delta, rho) -> dict:
@@ -60,7 +51,7 @@ def satisfiability(lam_M, gains) -> dict:
 # ------------------------------------------------------------------------------------------------ O11
 
 
-@_timed
+@timed
 def eta_term_identity(ctx) -> Result:
     c = sympy.Symbol("c", positive=True)
     eta, e = QH[0], QH[1:]
@@ -71,7 +62,7 @@ def eta_term_identity(ctx) -> Result:
                   "together are 2c(1 − η̂)" if ok else "the identity fails")
 
 
-@_timed
+@timed
 def eta_sign(ctx) -> Result:
     loop, setting = ctx.loop, ctx.setting
     g = loop.gains
@@ -231,7 +222,7 @@ def _exact_witness(s, k, Lambda):
 
 
 def condition11_implies_P(Lambda: str, samples: int = 20000):
-    @_timed
+    @timed
     def check(ctx) -> Result:
         proved, chain = _schur_chain(Lambda)
         rng = np.random.default_rng(ctx.tolerances.seed)
@@ -271,7 +262,7 @@ def condition11_implies_P(Lambda: str, samples: int = 20000):
 # ------------------------------------------------------------------------------------------------ O13
 
 
-@_timed
+@timed
 def condition11_satisfiable(ctx) -> Result:
     loop = ctx.loop
     lam = loop.body.lambda_max
@@ -296,7 +287,7 @@ def condition11_satisfiable(ctx) -> Result:
 
 
 def direct_positivity(space: str):
-    @_timed
+    @timed
     def check(ctx) -> Result:
         loop, setting = ctx.loop, ctx.setting
         c = setting.constants

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import time
 
 import numpy as np
 
@@ -12,26 +11,17 @@ from .pfp_negativity import exact_hurwitz, scan_table, tilt_table
 from .pfp_simulation import e3_runs, errors, main_runs, scan_runs, settings_text
 from .quaternion import qconj, qmul
 from .results import Result, Verdict
+from .timing import timed
 from .simulate import monotonicity
 
 __all__ = ["e3_equilibria", "convergence", "scan_convergence", "certificate_along_runs", "pfp_simulation_report",
            "run_summary"]
 
 
-def _timed(fn):
-    def wrapper(*args, **kwargs):
-        started = time.perf_counter()
-        result = fn(*args, **kwargs)
-        result.seconds = time.perf_counter() - started
-        return result
-    wrapper.__name__ = fn.__name__
-    return wrapper
-
-
 # ------------------------------------------------------------------------------------------------ O10
 
 
-@_timed
+@timed
 def e3_equilibria(ctx) -> Result:
     loop = loop_for_environment(ctx.loop, "E3")
     runs = e3_runs(loop)
@@ -99,7 +89,7 @@ def _along(run, params):
                    "first time V̇ > 0": float(run.t[np.argmax(positive)]) if positive.any() else None}
 
 
-@_timed
+@timed
 def convergence(ctx) -> Result:
     loop = ctx.loop
     main, small = main_runs(loop, float(ctx.gains["simulation.t_final"]))
@@ -118,7 +108,7 @@ def convergence(ctx) -> Result:
                   ("q → q∞, p → p∞, w → w_d: " if ok else "a run does not converge: ") + msg, details=details)
 
 
-@_timed
+@timed
 def scan_convergence(ctx) -> Result:
     if ctx.gains["simulation.scope"] != "full":
         return Result(Verdict.INCONCLUSIVE, "SIM", "not run: simulation.scope = main (set 'full' for the O26 scan runs)")
@@ -150,7 +140,7 @@ def scan_convergence(ctx) -> Result:
 
 def certificate_along_runs(params_of, label: str):
     """V and V̇ of a certificate along the main and small runs (O25 for a certificate)."""
-    @_timed
+    @timed
     def check(ctx) -> Result:
         params = params_of(ctx)
         if params is None:
