@@ -15,7 +15,7 @@ from lyapcert.pfp_model_checks import closed_loop_form, equilibrium_set, equilib
 from lyapcert.pfp_negativity import gains_meet_counterparts
 from lyapcert.pfp_positivity import condition11, condition11_implies_P, condition11_satisfiable
 from lyapcert.pfp_reductions import SYM, obstruction_identity, tilt, translational
-from lyapcert.quaternion import qmul, rational_axis_rotation, rotation, sym_qmul, sym_rotation
+from lyapcert.quaternion import from_axis_angle, qmul, rational_axis_rotation, rotation, sym_qmul, sym_rotation
 from lyapcert.rational import verify_psd_certificate
 from lyapcert.registry import gains_dir, get_proof
 from lyapcert.results import Verdict
@@ -38,7 +38,8 @@ def test_rational_axis_rotation_is_exactly_unit_and_close_to_the_angle(axis, ang
     assert sum(v * v for v in q) == 1
     assert error < 4e-9  # |t − p/q| < 1/max_denominator, and the angle is 4·atan(t)
     R = rotation(np.array([float(v) for v in q]))
-    assert abs(np.arccos(np.clip((np.trace(R) - 1) / 2, -1, 1)) - abs(angle)) < 1e-9
+    expected = rotation(from_axis_angle(np.eye(3)[axis], angle))
+    assert np.abs(R - expected).max() <= 2 * error + 1e-12
 
 
 def test_rotation_of_a_product_is_the_product_of_rotations_numerically():
