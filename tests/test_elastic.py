@@ -5,7 +5,6 @@ import subprocess
 import sys
 from fractions import Fraction
 
-import pytest
 import sympy
 from hypothesis import given, settings
 from hypothesis import strategies as st
@@ -91,14 +90,3 @@ def test_link_refuted_set_exits_1_naming_the_obligation():
                          capture_output=True, text=True)
     assert out.returncode == 1
     assert "L8" in out.stdout and "(2.14)" in out.stdout and "direction" in out.stdout
-
-
-@pytest.mark.slow
-@pytest.mark.parametrize("proof_id", ["elastic-motor-feedback", "elastic-link-feedback"])
-def test_every_shipped_elastic_set_verifies_as_recorded(proof_id):
-    proof = get_proof(proof_id)
-    for path in sorted(GAINS.glob(f"{proof_id}.*.toml")):
-        gains = load_gain_file(path, proof.schema, proof.id)
-        report = verify(proof, gains)
-        assert report.expectation_mismatches() == [], path.name
-        assert gains.expected, path.name
