@@ -142,3 +142,11 @@ def test_shipped_pfp_sets_cover_proved_and_refuted_for_the_gain_dependent_obliga
     for key in [("pfp-theorem", "O13"), ("pfp-theorem", "O14"), ("pfp-theorem", "O19-gains"),
                 ("pfp-candidate", "O23"), ("pfp-theorem", "O21-M")]:
         assert {Verdict.PROVED, Verdict.REFUTED} <= expected[key], key
+
+
+def test_positivity_for_all_orientations_needs_gamma_nonzero():
+    from lyapcert.pfp_positivity import condition11_implies_P, positivity_all_orientations
+
+    ctx = _context(gains=G_B, constants={"beta": 2, "gamma": 0, "delta": "1/2", "rho": "21/2"})
+    ctx.results["O12-printed"] = condition11_implies_P("printed", samples=200)(ctx)
+    assert positivity_all_orientations(ctx).verdict is Verdict.REFUTED  # the w̃ block of P is zero

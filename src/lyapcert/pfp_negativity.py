@@ -135,6 +135,10 @@ def local_M(ctx, sign: int = 1) -> Result:
         ident = obstruction_identity(translational())
         details["principal block (v_z, p̂_z, s_z) = translational reduction (exact)"] = equal
         details["obstruction"] = ident["identity"]
+        if best is not None:
+            return Result(Verdict.INCONCLUSIVE, "EXACT + LMI", "inconsistent: an exactly re-checked grid certificate "
+                          "with γ > 0 contradicts the exact obstruction identity; this signals an error",
+                          details=details)
         if equal and ident["remainder has only positive terms"]:
             return Result(Verdict.REFUTED, "EXACT + LMI",
                           "no printed P with γ > 0 gives B0ᵀSym(PF0)B0 ≺ 0 on M, for any β, δ, ρ, Λ: the (v_z, s_z) "

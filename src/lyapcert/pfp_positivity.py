@@ -352,7 +352,8 @@ def positivity_all_orientations(ctx) -> Result:
     c = setting.constants
     margins = condition11(loop.body.lambda_max, loop.gains, c["beta"], c["delta"], c["rho"])
     o12 = ctx.results.get("O12-printed")
-    if setting.Lambda == "printed" and all(v > 0 for v in margins.values()) and o12 is not None \
+    # the chain eliminates w̃ through γ²K_F, so it needs γ ≠ 0 (with γ = 0 the w̃ block of P is zero)
+    if setting.Lambda == "printed" and c["gamma"] != 0 and all(v > 0 for v in margins.values()) and o12 is not None \
             and o12.verdict is Verdict.PROVED:
         result = Result(Verdict.PROVED, "LOGIC + EXACT", "P(D(R)) ≻ 0 for every orientation R: the gain set's Π meets "
                         f"(11) exactly (smallest margin {float(min(margins.values())):.4g}) and O12-printed proves "
