@@ -30,7 +30,7 @@ def _six_dof_cases():
     from lyapcert.lmi import solve_lmi
     from lyapcert.pfp_lmi import candidate_problem, printed_problem
     from lyapcert.pfp_lyapunov import reduced_matrix, tangent_basis
-    from lyapcert.pfp_model_checks import _random_states
+    from lyapcert.pfp_model_checks import random_states
     from lyapcert.pfp_negativity import scan_table, tilt_table
     from lyapcert.pfp_simulation import scan_runs
     from lyapcert.registry import get_proof
@@ -39,7 +39,7 @@ def _six_dof_cases():
 
     proof = get_proof("pfp-theorem")
     loop = proof.build(parse_gain_document({"proof": proof.id, "name": "bench"}, proof.schema, proof.id), None)["loop"]
-    states = _random_states(loop, 400, np.random.default_rng(0))
+    states = random_states(loop, 400, np.random.default_rng(0))
 
     def reconstruction():
         z, eta, R = loop.z_of(states)

@@ -19,7 +19,7 @@ from .pfp_lyapunov import PParams, printed_params, sym_P
 from .pfp_setting import cached_exact
 from .pfp_symbols import rat
 
-__all__ = ["gamma_grid", "printed_problem", "candidate_problem", "grid_search", "BETA", "RHO", "DELTA",
+__all__ = ["condition11_blocks", "gamma_grid", "printed_problem", "candidate_problem", "grid_search", "BETA", "RHO", "DELTA",
            "CANDIDATE_VARIABLES", "candidate_grid"]
 
 BETA, RHO, DELTA = sympy.symbols("beta rho delta", positive=True)
@@ -52,7 +52,7 @@ def _problem(loop, P, variables, space: str, positivity: str, extra=()):
     return LmiProblem(tuple(names), tuple(blocks), None, bounds={n: (LOWER, None) for n in names})
 
 
-def _condition11_blocks(loop):
+def condition11_blocks(loop):
     g = loop.gains
     lam = rat(loop.body.lambda_max)
     kI = rat(max(g.k_IP, g.k_IR))
@@ -65,7 +65,7 @@ def _condition11_blocks(loop):
 
 def printed_problem(loop, gamma, *, Lambda="printed", space="M", positivity="R24", with11=False) -> LmiProblem:
     P = sym_P(loop, printed_params(BETA, rat(gamma), DELTA, RHO, Lambda))
-    return _problem(loop, P, (BETA, DELTA, RHO), space, positivity, _condition11_blocks(loop) if with11 else ())
+    return _problem(loop, P, (BETA, DELTA, RHO), space, positivity, condition11_blocks(loop) if with11 else ())
 
 
 def candidate_problem(loop, gamma_R, gamma_P) -> LmiProblem:

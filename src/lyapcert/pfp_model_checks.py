@@ -18,7 +18,7 @@ from .quaternion import from_axis_angle, qmul, sym_qmul, sym_rotation, sym_skew
 from .results import Result, Verdict
 from .timing import timed
 
-__all__ = ["quaternion_identities", "wrench_order", "closed_loop_form", "plant_structure", "environment_model",
+__all__ = ["random_states", "physical_equilibrium", "quaternion_identities", "wrench_order", "closed_loop_form", "plant_structure", "environment_model",
            "equilibrium_configuration_check", "equilibrium_uniqueness", "equilibrium_set", "linearisation",
            "consistent_set", "loop_for_environment", "O3_COMBINATIONS"]
 
@@ -156,7 +156,7 @@ def _symbolic_residual(loop: PfpLoop, s_eta: str, H_form: str):
     return (u_minus_w - F_force).applyfunc(sympy.expand), (s_dot_physical - s_dot_F).applyfunc(sympy.expand)
 
 
-def _random_states(loop: PfpLoop, n: int, rng):
+def random_states(loop: PfpLoop, n: int, rng):
     axis = rng.normal(size=(n, 3))
     angle = rng.uniform(0, np.pi, n)
     q_hat = from_axis_angle(axis, angle)
@@ -180,7 +180,7 @@ def closed_loop_form(s_eta: str, H_form: str, qsign: str, samples: int = 400):
         per_env, witness = {}, None
         for name in ENVIRONMENTS:
             lp = loop_for_environment(loop, name)
-            X = _random_states(lp, samples, rng)
+            X = random_states(lp, samples, rng)
             z, eta_hat, R = lp.z_of(X, reading=s_eta)
             zdot, _ = lp.physical_zdot(X, reading=s_eta, qsign=qsign)
             Fz = lp.F_times_z(z, eta_hat, R, H_form=H_form)
@@ -304,7 +304,7 @@ def _conserved_directions(loop: PfpLoop):
     return out
 
 
-def _physical_equilibrium(loop: PfpLoop, q_inf, p_inf):
+def physical_equilibrium(loop: PfpLoop, q_inf, p_inf):
     """Exact balance at (q∞, p∞, ν = 0): w(T∞) = w_d and I_w∞ = −K_I⁻¹K_Pd_T∞ with zero conserved components."""
     g = loop.gains
     q_inf = [rat(v) for v in q_inf]
@@ -327,7 +327,7 @@ def _physical_equilibrium(loop: PfpLoop, q_inf, p_inf):
 @timed
 def equilibrium_configuration_check(ctx) -> Result:
     setting, loop = ctx.setting, ctx.loop
-    balance = _physical_equilibrium(loop, loop.q_inf, loop.p_inf)
+    balance = physical_equilibrium(loop, loop.q_inf, loop.p_inf)
     eta = Fraction(loop.q_tilde_inf[0])
     q_t_product = sym_qmul([rat(v) for v in loop.q_inf], [rat(loop.q_d[0])] + [-rat(v) for v in loop.q_d[1:]])
     ok = balance["w(T) = w_d"] and balance["reachable from I_w(0) = 0"] and eta > 0
@@ -368,7 +368,7 @@ def equilibrium_uniqueness(ctx) -> Result:
     loop = ctx.loop
     others = []
     for q, p, label in _other_equilibria(loop):
-        balance = _physical_equilibrium(loop, q, p)
+        balance = physical_equilibrium(loop, q, p)
         if balance["w(T) = w_d"] and balance["reachable from I_w(0) = 0"]:
             others.append({"q": [str(v) for v in q], "p": [str(v) for v in p], "what": label, **balance})
     sets = {"E1": "unique on M: R∞ = R_d, p∞ = (p_d,x, p_d,y, z_e + f_d/k_n)",

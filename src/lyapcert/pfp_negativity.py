@@ -22,7 +22,7 @@ from .quaternion import rational_axis_rotation
 from .results import Result, Verdict
 from .timing import timed
 
-__all__ = ["rate_along_loop", "local_R24", "local_M", "obstruction", "printed_dependence", "gains_meet_counterparts",
+__all__ = ["candidate_quick", "rate_along_loop", "local_R24", "local_M", "obstruction", "printed_dependence", "gains_meet_counterparts",
            "gain_scans", "tilt_scan", "conclusion_R24", "conclusion_M", "reduction_values", "exact_hurwitz"]
 
 
@@ -250,7 +250,7 @@ _HINTS = ((Fraction(-316228, 10**6), Fraction(-1, 100)), (Fraction(-1, 10), Frac
           (Fraction(-1), Fraction(-1, 10)))
 
 
-def _candidate_quick(loop, tolerances):
+def candidate_quick(loop, tolerances):
     """Is the candidate SDP (O23) feasible for this loop? Three (γ_R, γ_P) points, stopping at the first exact
     certificate (a scan statistic, not O23's full grid)."""
     out = grid_search(lambda pt: candidate_problem(loop, *pt), _HINTS, tolerances, stop_at_first=True)
@@ -272,7 +272,7 @@ def scan_table(loop, points: int, tolerances):
             hurwitz = bool(eig.real.max() < 0)
             entries.append({"value": float(value), "max Re eig A_r": float(eig.real.max()),
                             "O16/O17 (γ > 0)": "infeasible (O18, every gain)",
-                            "O23 t": _candidate_quick(lp, tolerances) if hurwitz else None, "loop": lp})
+                            "O23 t": candidate_quick(lp, tolerances) if hurwitz else None, "loop": lp})
         rows[name] = entries
     return rows, bounds
 
@@ -337,7 +337,7 @@ def tilt_table(loop, points: int, tolerances):
         eig = np.linalg.eigvals(np.array(cached_exact(lp)["A_r"].tolist(), float))
         rows.append({"tilt": float(angle), "η̃∞ (shortest)": float(lp.q_tilde_inf[0]),
                      "max Re eig A_r": float(eig.real.max()),
-                     "O23 t": _candidate_quick(lp, tolerances) if eig.real.max() < 0 else None, "loop": lp})
+                     "O23 t": candidate_quick(lp, tolerances) if eig.real.max() < 0 else None, "loop": lp})
     return rows
 
 

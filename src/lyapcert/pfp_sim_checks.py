@@ -6,7 +6,7 @@ from __future__ import annotations
 import numpy as np
 
 from .pfp_lyapunov import lyapunov_rate, lyapunov_value
-from .pfp_model_checks import _physical_equilibrium, loop_for_environment
+from .pfp_model_checks import physical_equilibrium, loop_for_environment
 from .pfp_negativity import exact_hurwitz, scan_table, tilt_table
 from .pfp_simulation import e3_runs, errors, main_runs, scan_runs, settings_text
 from .quaternion import qconj, qmul
@@ -37,8 +37,8 @@ def e3_equilibria(ctx) -> Result:
     settled = all(f["|ν(T)|"] < 1e-6 and f["|w(T) − w_d|"] < 1e-6 for f in finals)
     # the family is exact: any configuration with δ = K⁻¹w_d and I_w = −K_I⁻¹K_Pd_T is an equilibrium
     p_shift = tuple(v + (1 if i == 0 else 0) * type(v)(1, 10) for i, v in enumerate(loop.p_inf))
-    exact_a = _physical_equilibrium(loop, loop.q_inf, loop.p_inf)
-    exact_b = _physical_equilibrium(loop, loop.q_inf, p_shift)
+    exact_a = physical_equilibrium(loop, loop.q_inf, loop.p_inf)
+    exact_b = physical_equilibrium(loop, loop.q_inf, p_shift)
     details = {"runs": finals, "largest angle between final orientations [rad]": float(spread),
                "integrator": settings_text(), "exact equilibria (T_d and T_d + 0.1 m e1)": [exact_a, exact_b]}
     if exact_a["w(T) = w_d"] and exact_b["w(T) = w_d"] and settled:

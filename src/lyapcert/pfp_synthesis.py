@@ -50,7 +50,7 @@ def search_theorem(base, objective, options, tolerances, progress):
     import sympy
 
     from .lmi import AffineMatrix, LmiProblem, solve_lmi
-    from .pfp_lmi import BETA, DELTA, RHO, _condition11_blocks, gamma_grid
+    from .pfp_lmi import BETA, DELTA, RHO, condition11_blocks, gamma_grid
     from .pfp_lyapunov import printed_params, sym_P
     from .pfp_negativity import exact_hurwitz
     from .pfp_positivity import satisfiability
@@ -78,7 +78,7 @@ def search_theorem(base, objective, options, tolerances, progress):
     for gamma in gamma_grid(int(options["gamma_points"])):
         P = sym_P(loop, printed_params(BETA, sympy.Rational(gamma.numerator, gamma.denominator), DELTA, RHO))
         blocks = (AffineMatrix.from_sympy("P", P, (BETA, DELTA, RHO)),) + tuple(
-            AffineMatrix.from_sympy(label, M, (BETA, DELTA, RHO)) for label, M in _condition11_blocks(loop))
+            AffineMatrix.from_sympy(label, M, (BETA, DELTA, RHO)) for label, M in condition11_blocks(loop))
         problem = LmiProblem(("beta", "delta", "rho"), blocks, None,
                              bounds={n: (Fraction(1, 10**6), None) for n in ("beta", "delta", "rho")})
         solution = solve_lmi(problem, tolerances)
@@ -100,7 +100,7 @@ def search_theorem(base, objective, options, tolerances, progress):
 
 
 def search_candidate(base, objective, options, tolerances, progress):
-    from .pfp_negativity import _candidate_quick, exact_hurwitz
+    from .pfp_negativity import candidate_quick, exact_hurwitz
 
     loop, _ = _loop("pfp-candidate", _document(base), tolerances)
     g = loop.gains
@@ -112,7 +112,7 @@ def search_candidate(base, objective, options, tolerances, progress):
         lp = replace(loop, gains=g.replace(**gains))
         if not exact_hurwitz(lp)["stable"]:
             continue
-        t = _candidate_quick(lp, tolerances)
+        t = candidate_quick(lp, tolerances)
         if t is not None:
             scored.append((t, gains))
     if not scored:
