@@ -14,6 +14,7 @@ from .ecf_example import S, ObserverReading, printed_controller, printed_reduced
 from .ecf_simulation import REFERENCES, reference_range
 from .hurwitz import hurwitz_verdict
 from .rational import to_fraction
+from .rational_interval import RationalInterval
 from .results import Result, Verdict, weakest
 
 __all__ = ["condition1", "assumption2", "nominal_loop", "reference_model", "lyapunov_v1", "gradient_bounds",
@@ -33,8 +34,8 @@ def _bracket(expr, digits=40):
 
 
 def _sqrt_lower(q: Fraction) -> Fraction:
-    scale = 10 ** 12
-    return Fraction(math.isqrt(int(q * scale * scale)), scale)
+    """A rational lower bound on √q, 12 digits (the outward square root of lyapcert.rational_interval)."""
+    return RationalInterval(q, q).sqrt(12).lo
 
 
 def _closed_loop_true(g):

@@ -38,6 +38,14 @@ def _with_gains(base, **gains):
     return document
 
 
+def _finished(base, description, **gains):
+    """The synthesized document: the base with the chosen gains, named and described."""
+    document = _with_gains(base, **gains)
+    document.setdefault("name", "synthesized")
+    document["description"] = description
+    return document
+
+
 def search_observer(base, objective, options, tolerances, progress):
     from .ecf_observer_checks import refined_vertices
     from .hurwitz import hurwitz_verdict
@@ -69,9 +77,8 @@ def search_observer(base, objective, options, tolerances, progress):
     if not scored:
         raise SynthesisFailed("no observer gains in the budget admit a certificate on the base's box; nothing was written")
     alpha, (g1, g2, h) = max(scored, key=lambda item: item[0])
-    document = _with_gains(base, G1o=g1, G2o=g2, H=h)
-    document.setdefault("name", "synthesized")
-    document["description"] = f"max-decay: G1o = {g1}, G2o = {g2}, H = {h}: certified decay α* ≥ {float(alpha):.4g}"
+    document = _finished(base, f"max-decay: G1o = {g1}, G2o = {g2}, H = {h}: certified decay α* ≥ {float(alpha):.4g}",
+                         G1o=g1, G2o=g2, H=h)
     return document, {"header": f"Synthesized by 'lyapcert synthesize ecf-observer --objective {objective}' with "
                                 f"budget {budget}: {len(scored)} of {len(grid)} candidates certified; best α* ≥ "
                                 f"{float(alpha):.4g} (refined certificate, O16).", "alpha": alpha}
@@ -93,9 +100,8 @@ def search_separation(base, objective, options, tolerances, progress):
     if not scored:
         raise SynthesisFailed("no controller gains on the grid give a certified δ chain; nothing was written")
     delta, (gv, gd, gf) = max(scored, key=lambda item: item[0])
-    document = _with_gains(base, Gv=gv, Gd=gd, Gf=gf)
-    document.setdefault("name", "synthesized")
-    document["description"] = f"max-delta: Gv = {gv}, Gd = {gd}, Gf = {gf}: certified δ = {float(delta):.4g}"
+    document = _finished(base, f"max-delta: Gv = {gv}, Gd = {gd}, Gf = {gf}: certified δ = {float(delta):.4g}",
+                         Gv=gv, Gd=gd, Gf=gf)
     return document, {"header": f"Synthesized by 'lyapcert synthesize ecf-separation --objective {objective}': "
                                 f"{len(scored)} of {len(grid)} candidates certified; best δ = {float(delta):.4g}.",
                       "delta": delta}

@@ -510,8 +510,8 @@ def consistent_set(ctx) -> Result:
     else:
         solutions = sympy.solve([sympy.expand(e) for e in eqs], qh + list(PH), dict=True)
         isolated = len(solutions) > 0 and all(all(v.is_number for v in s.values()) for s in solutions)
-    invariant = True  # ℓᵀİ_w = ℓᵀw̃ ≡ 0 is part of _conserved_directions; w̃ = w_d − w(T) holds by definition
-    ok = residual_zero and isolated and invariant
+    # invariance: ℓᵀİ_w = ℓᵀw̃ ≡ 0 is checked by _conserved_directions; w̃ = w_d − w(T) holds by definition
+    ok = residual_zero and isolated
     details = {"conserved integrator directions": [[str(v) for v in ell] for ell in L],
                "M": "{z : w̃ = w_d − w(T(ε̂, η̂, p̂)), ℓᵀ(s − K_I⁻¹off(η̂)) = 0 for each conserved ℓ}"
                     if not loop.env.has_state else "R²⁴ (δ and I_w are free states: z ↦ physical state is onto)",

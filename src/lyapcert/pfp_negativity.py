@@ -105,8 +105,7 @@ def _translational_block(loop):
     block = Q.extract(idx, idx).applyfunc(sympy.expand)
     g = loop.gains
     red = translational()
-    values = {SYM["m"]: rat(loop.body.m), SYM["k"]: rat(loop.env.k_n) if not loop.env.has_state else
-              rat(loop.env.K_diag[5]), SYM["k_D"]: rat(g.k_DP), SYM["k_P"]: rat(g.k_PP), SYM["k_F"]: rat(g.k_FP),
+    values = {SYM["m"]: rat(loop.body.m), SYM["k"]: rat(normal_stiffness(loop)), SYM["k_D"]: rat(g.k_DP), SYM["k_P"]: rat(g.k_PP), SYM["k_F"]: rat(g.k_FP),
               SYM["k_I"]: rat(g.k_IP), SYM["rho"]: RHO, SYM["delta"]: DELTA, SYM["lam"]: lam, SYM["gamma"]: gamma}
     reduced = red.Q.subs(values).applyfunc(sympy.expand)
     return block, reduced, (block - reduced).applyfunc(sympy.expand) == sympy.zeros(3, 3)
@@ -197,11 +196,16 @@ def printed_dependence(ctx) -> Result:
                   details={"reductions": out, "printed": "c1; c̲2(K_P, K_F) < K_I < c̄2(K_P, K_F); K_D > c3(K_P, K_F, K_I, K)"})
 
 
+def normal_stiffness(loop):
+    """The stiffness along the contact normal: k_n for E1/E2, K's translational z entry for E3."""
+    return loop.env.K_diag[5] if loop.env.has_state else loop.env.k_n
+
+
 def reduction_values(loop) -> dict:
     """The two Routh–Hurwitz margins a2a1 − a0 for this loop (exact), with the K_I bound each implies."""
     g = loop.gains
     eta = rat(loop.q_tilde_inf[0])
-    k_n = rat(loop.env.k_n) if not loop.env.has_state else rat(loop.env.K_diag[5])
+    k_n = rat(normal_stiffness(loop))
     k_t = rat(loop.env.k_t) if loop.env.name == "E2" else (rat(loop.env.K_diag[0]) if loop.env.has_state else None)
     out = {}
     trans = routh_hurwitz(translational().A)["a2·a1 − a0"]
@@ -291,11 +295,9 @@ def gain_scans(ctx) -> Result:
     if points < 2:
         return Result(Verdict.INCONCLUSIVE, "SIM", "not run: scan.points < 2 in this gain set")
     rows, bounds = scan_table(loop, points, ctx.tolerances)
+    g, k = loop.gains, normal_stiffness(loop)
     predicted = {"k_IP": ("above", float(bounds["k_IP bound"])),
-                 "k_DP": ("below", float(loop.body.m * loop.gains.k_IP * (loop.env.k_n if not loop.env.has_state else
-                                                                         loop.env.K_diag[5])
-                                     / (loop.gains.k_PP + (loop.gains.k_FP + 1) * (loop.env.k_n if not loop.env.has_state
-                                                                                  else loop.env.K_diag[5]))))}
+                 "k_DP": ("below", float(loop.body.m * g.k_IP * k / (g.k_PP + (g.k_FP + 1) * k)))}
     if "k_IR bound" in bounds:
         predicted["k_IR"] = ("above", float(bounds["k_IR bound"]))
     agree, summary = True, {}
@@ -323,8 +325,7 @@ def gain_scans(ctx) -> Result:
 
 
 def tilt_loop(loop, angle: float):
-    axis = 0
-    q_d, err = rational_axis_rotation(axis, angle)
+    q_d, _ = rational_axis_rotation(0, angle)
     q_inf, p_inf, _ = equilibrium_configuration(loop.env, q_d, loop.p_d, loop.w_d)
     return replace(loop, q_d=q_d, q_inf=q_inf, p_inf=p_inf)
 
