@@ -222,7 +222,7 @@ def _plan(ctx):
                           f"elastic joint, link-position feedback (η {lf.eta})", "V^e(t)", equilibria,
                           assumptions={"start": "spec §8: hanging at rest, σ(0) = 0", "eta": lf.eta,
                                        "model": "spec §5 single link (D1 = 1, D2 = 0.5, K = 100, mgl = 10 unless set)",
-                                       "integrator": "Radau, rtol 1e-9, atol 1e-11"})
+                                       "integrator": f"{ctx.tolerances.sim_method}, rtol/atol from tolerances (spec: 1e-9, 1e-11)"})
 
 
 def _obligations():

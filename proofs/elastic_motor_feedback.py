@@ -77,7 +77,7 @@ def _plan(ctx):
                           "elastic joint, motor-position feedback (3.16)", "V^σ(t)", equilibria,
                           assumptions={"start": "spec §8: hanging at rest", "sigma0": ctx.gains["variants.sigma0"],
                                        "model": "spec §5 single link (D1 = 1, D2 = 0.5, K = 100, mgl = 10 unless set)",
-                                       "integrator": "Radau, rtol 1e-9, atol 1e-11"})
+                                       "integrator": f"{ctx.tolerances.sim_method}, rtol/atol from tolerances (spec: 1e-9, 1e-11)"})
 
 
 def _sym(name):

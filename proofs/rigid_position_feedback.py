@@ -98,7 +98,7 @@ def _plan(ctx):
         runs, [f"q{i + 1} − qd{i + 1}" for i in range(n)], lambda tr: tr.x[:, :n],
         "rigid arm, position feedback (3.16)", "V^σ(t)", equilibria,
         assumptions={"targets/ICs": "spec §8: start at rest", "sigma0": ctx.gains["simulation.sigma0"],
-                     "integrator": "Radau, rtol/atol from tolerances (spec: 1e-9, 1e-11)"},
+                     "integrator": f"{ctx.tolerances.sim_method}, rtol/atol from tolerances (spec: 1e-9, 1e-11)"},
     )
 
 

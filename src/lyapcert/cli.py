@@ -4,10 +4,12 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import sys
 import time
 from pathlib import Path
 
+from . import __version__
 from .errors import InputError, IntegrationError, LyapcertError, RecheckError
 from .results import jsonable
 
@@ -41,15 +43,15 @@ def _load(proof_id: str, gains_path: str):
 
 
 def cmd_list(args) -> int:
-    from .registry import all_proofs, shipped_gain_files
+    from .registry import proof_listing, shipped_gain_files
 
-    for proof in all_proofs().values():
-        files = shipped_gain_files(proof.id)
-        print(f"{proof.id}: {proof.title}")
-        print(f"    {len(proof.obligations)} obligations ({', '.join(o.id for o in proof.obligations)})")
+    for proof in proof_listing():
+        files = shipped_gain_files(proof["id"])
+        print(f"{proof['id']}: {proof['title']}")
+        print(f"    {len(proof['obligations'])} obligations ({', '.join(proof['obligations'])})")
         print(f"    gain sets: {', '.join(f.name for f in files) or 'none'}")
-        if proof.synthesis:
-            print(f"    synthesis objectives: {', '.join(proof.synthesis.objectives)}")
+        if proof["objectives"]:
+            print(f"    synthesis objectives: {', '.join(proof['objectives'])}")
     return EXIT_OK
 
 
@@ -209,46 +211,60 @@ def cmd_synthesize(args) -> int:
     return EXIT_OK
 
 
-def cmd_check(args) -> int:
-    from .gainfile import load_gain_file
-    from .registry import all_proofs, shipped_gain_files
-    from .report import format_check_table, junit_xml, write_json
-    from .runner import verify
+def _configure_cache(args) -> bool:
+    from . import cache
 
-    proofs = all_proofs()
+    enabled = not getattr(args, "no_cache", False)
+    cache.configure(enabled)
+    return enabled
+
+
+def cmd_check(args) -> int:
+    from .execution import executor
+    from .gainset_check import check_gain_set, cost_hints, record_costs
+    from .outputs import check_output_directory, check_output_file, write_atomic
+    from .progress import CheckProgress
+    from .registry import get_proof, proof_ids, shipped_gain_files
+    from .report import format_check_table, junit_xml, write_json
+
+    junit_path = check_output_file(args.junit, "--junit")
+    json_dir = check_output_directory(args.json, "--json")
     if args.proof:
-        if args.proof not in proofs:
-            raise InputError(f"--proof: unknown proof '{args.proof}'; known: {', '.join(proofs)}")
-        proofs = {args.proof: proofs[args.proof]}
-    rows, cases, failures, sets = [], [], 0, 0
-    say = _progress(True)
-    for proof in proofs.values():
-        for path in shipped_gain_files(proof.id):
-            gains = load_gain_file(path, proof.schema, proof.id)
-            sets += 1
-            report = verify(proof, gains, progress=say)
-            mismatches = {m[0]: m for m in report.expectation_mismatches()}
-            for obligation in proof.obligations:
-                result = report.results[obligation.id]
-                expected = gains.expected.get(obligation.id)
-                expected_text = expected.value if expected else f">= {obligation.required.value}"
-                ok = obligation.id not in mismatches
-                failures += not ok
-                rows.append((proof.id, gains.name, obligation.id, expected_text, result.verdict.value, result.margin, ok))
-                cases.append((f"{proof.id}.{gains.name}", obligation.id, ok,
-                              f"expected {expected_text}, got {result.verdict.value}: {result.message}", result.seconds))
-            if args.json:
-                write_json(report, Path(args.json) / f"{proof.id}.{gains.name}.json")
-    _clear_progress(say)
-    print(format_check_table(rows))
-    print(f"\n{sets} gain set(s), {len(rows)} obligation checks, {failures} not as expected")
-    if args.junit:
-        Path(args.junit).parent.mkdir(parents=True, exist_ok=True)
-        Path(args.junit).write_text(junit_xml(cases), encoding="utf-8")
-        print(f"JUnit report written to {args.junit}")
-    if sets == 0:
+        if args.proof not in proof_ids():
+            get_proof(args.proof, option="--proof")  # raises, naming the known proofs
+        selected = [args.proof]
+    else:
+        selected = proof_ids()
+    units = [(proof_id, str(path)) for proof_id in selected for path in shipped_gain_files(proof_id)]
+    if not units:
         print("no shipped gain sets found: nothing was checked", file=sys.stderr)
         return EXIT_REFUTED
+    cache_enabled = _configure_cache(args)
+    hints = cost_hints()
+    names = [f"{proof_id}.{Path(path).stem.split('.', 1)[1]}" for proof_id, path in units]
+    priorities = [hints.get(name, 1e9) for name in names]  # unknown cost first, then longest first
+    with executor(args.workers, args.scheduler) as pool:
+        progress = CheckProgress(len(units), where=pool.where)
+        try:
+            outcomes = pool.map(check_gain_set, [(p, path, cache_enabled) for p, path in units], names=names,
+                                on_event=progress.event, on_result=lambda i, outcome: progress.finished(outcome),
+                                priorities=priorities)
+        finally:
+            progress.close()
+    record_costs(outcomes)
+    rows = [row for outcome in outcomes for row in outcome["rows"]]
+    cases = [case for outcome in outcomes for case in outcome["cases"]]
+    failures = sum(outcome["failures"] for outcome in outcomes)
+    print(format_check_table(rows))
+    print(f"\n{len(units)} gain set(s), {len(rows)} obligation checks, {failures} not as expected "
+          f"({time.perf_counter() - progress.started:.1f} s on {pool.where})")
+    if json_dir is not None:
+        for outcome in outcomes:
+            write_json(outcome["body"], json_dir / f"{outcome['unit']}.json")
+        print(f"results written to {json_dir}/")
+    if junit_path is not None:
+        write_atomic(junit_path, junit_xml(cases))
+        print(f"JUnit report written to {junit_path}")
     return EXIT_OK if failures == 0 else EXIT_REFUTED
 
 
@@ -320,6 +336,15 @@ def cmd_bound(args) -> int:
     return {Verdict.PROVED: EXIT_OK, Verdict.REFUTED: EXIT_REFUTED}.get(result.verdict, EXIT_INCONCLUSIVE)
 
 
+def _execution_options(p) -> None:
+    p.add_argument("--workers", type=int, metavar="N", help="local worker processes (default: one per core; "
+                   "1 runs everything in this process)")
+    p.add_argument("--scheduler", metavar="tcp://HOST:PORT", help="run on this Dask cluster instead "
+                   "(default: $LYAPCERT_SCHEDULER if set)")
+    p.add_argument("--no-cache", action="store_true", help="bypass the on-disk cache of gain-independent work "
+                   "(nothing read, nothing written)")
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="lyapcert",
@@ -327,6 +352,7 @@ def build_parser() -> argparse.ArgumentParser:
                     "obligation at its required strength, 1 refuted (or check/recheck failed), 2 usage or input "
                     "error, 3 inconclusive.",
     )
+    parser.add_argument("--version", action="version", version=f"lyapcert {__version__}")
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
     p = sub.add_parser("list", help="list the shipped proofs and gain sets")
     p.set_defaults(run=cmd_list)
@@ -361,6 +387,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--proof", help="only this proof")
     p.add_argument("--junit", metavar="FILE", help="write a JUnit XML report")
     p.add_argument("--json", metavar="DIR", help="write each result as DIR/<proof>.<gain set>.json")
+    _execution_options(p)
     p.set_defaults(run=cmd_check)
     p = sub.add_parser("bound", help="decide a claim of your own over a box: f < C, f > C, or a matrix ⪰ / ⪯ 0",
                        description="Examples: lyapcert bound 'x**2 + y**2 - 3' --var x=-1:1 --var y=-1:1 --below 0 ; "
@@ -399,8 +426,11 @@ def main(argv=None) -> int:
         print(f"lyapcert: error: {exc}", file=sys.stderr)
         return EXIT_USAGE if isinstance(exc, InputError) else EXIT_REFUTED
     except KeyboardInterrupt:
-        print("lyapcert: interrupted", file=sys.stderr)
+        print("lyapcert: interrupted; workers shut down, no output file written", file=sys.stderr)
         return 130
+    except BrokenPipeError:  # e.g. `lyapcert list | head`: the reader left, which is not an error
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return EXIT_OK
 
 
 if __name__ == "__main__":

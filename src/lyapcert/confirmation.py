@@ -146,7 +146,7 @@ def simulation_claim(get_plan, claim: str):
         details["target_linearisation_max_real_part"] = unstable_target
         if confirmed:
             e = confirmed[0]
-            return Result(Verdict.REFUTED, "SIM (scipy Radau)",
+            return Result(Verdict.REFUTED, f"SIM (scipy {ctx.tolerances.sim_method})",
                           f"{claim}: refuted; the loop started at the spurious equilibrium {e['label']} stays there "
                           f"(drift {e['drift_over_horizon']:.2e} over {e['horizon']} s){target_note}",
                           witness={"initial_state": e["state"], "drift": e["drift_over_horizon"],
@@ -164,7 +164,7 @@ def simulation_claim(get_plan, claim: str):
                               witness={"initial_state": run["x0"], "final_error": run["final_error"]},
                               refutes_conclusion=True, details=details)
         worst = max(r["final_error"] for r in outcome["runs"])
-        return Result(Verdict.HOLDS_NUMERICALLY, "SIM (scipy Radau, rtol/atol from tolerances)",
+        return Result(Verdict.HOLDS_NUMERICALLY, f"SIM (scipy {ctx.tolerances.sim_method}, rtol/atol from tolerances)",
                       f"{claim}: {len(outcome['runs'])} run(s) converge (max final error {worst:.2e}), V non-increasing",
                       margin=ctx.tolerances.sim_converged_error - worst, details=details)
 

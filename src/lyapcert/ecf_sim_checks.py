@@ -22,6 +22,10 @@ __all__ = ["paper_run", "dae_run", "loop_along_runs", "a_posteriori", "initial_v
 
 TOLERANCE = 1e-3  # O36: last-window error
 FLOOR = 1e-7  # window maxima below this are at integration accuracy; no further decrease is asked of them
+#: O38's runs record what happens and claim nothing: a run whose tracking or observer error passes this bound
+#: has diverged, and stops there with that event (a diverging loop turns stiff long before 1e4, the bound
+#: of the runs that claim convergence, and would otherwise spend the whole step budget)
+SENSITIVITY_DIVERGENCE = 1e3
 
 
 def _key(ctx):
@@ -37,11 +41,11 @@ def _controller(gains_key, reading=ObserverReading(), lag=None):
 
 
 @lru_cache(maxsize=16)
-def _run(key, reading=ObserverReading(), lag=None, reference=None, lamd=None, t_final=None):
+def _run(key, reading=ObserverReading(), lag=None, reference=None, lamd=None, t_final=None, divergence=None):
     gains_key, ref, lamd0, t0, x0 = key
+    settings = {"t_final": t_final or t0} | ({"divergence": divergence} if divergence is not None else {})
     return simulate_reduced(_controller(gains_key, reading, lag), np.array(x0), reference=reference or ref,
-                            lamd=float(lamd0 if lamd is None else lamd), settings={"t_final": t_final or t0},
-                            label="paper run")
+                            lamd=float(lamd0 if lamd is None else lamd), settings=settings, label="paper run")
 
 
 @lru_cache(maxsize=4)
@@ -283,7 +287,7 @@ def _sensitivity_runs(ctx):
     for label, k, options in cases:
         ctx.progress(f"sensitivity run: {label}")
         try:
-            run = _run(k, **options)
+            run = _run(k, **options, divergence=SENSITIVITY_DIVERGENCE)
             errs = _errors(run)
             final = {name: float(abs(v[-1])) for name, v in errs.items()}
             out.append({"case": label, "event": run.events[0], "final |errors|": final,

@@ -15,8 +15,10 @@ so the basin scan costs about as much as one run. A member whose error leaves
 
 from __future__ import annotations
 
+import math
 import time
 from dataclasses import dataclass, field
+from functools import lru_cache
 
 import numpy as np
 import sympy
@@ -90,6 +92,20 @@ class EcfController:
         self._u1_given_lamhat = lam(ctl["u1"])
         self._u2 = lam(ctl["u2"])
         self.kappa_expr = loop.kappa
+        # the simulator's right-hand side: the same expressions, lambdified together so that their common
+        # subexpressions are computed once per evaluation (two calls instead of seven)
+        self._loop_terms = sympy.lambdify(args, [_measured(e) for e in (loop.a, loop.beta, loop.r)],
+                                          modules="numpy", cse=True)
+        outputs = [_measured(e) for e in (
+            loop.lamhat_of_u1, ctl["u2"], obs["xhat2_dot"], obs["vhat_dot"].subs(S.u2, ctl["u2"]))]
+        # one-member runs: the same expressions on Python floats (numpy's per-call overhead dominates there)
+        self._loop_terms_float = sympy.lambdify(args, [_measured(e) for e in (loop.a, loop.beta, loop.r)],
+                                                modules="math", cse=True)
+        self._outputs_float = sympy.lambdify(args, outputs, modules="math", cse=True)
+        self._u1_given_lamhat_float = sympy.lambdify(args, _measured(ctl["u1"]), modules="math", cse=True)
+        self._outputs = sympy.lambdify(args, [_measured(e) for e in (
+            loop.lamhat_of_u1, ctl["u2"], obs["xhat2_dot"], obs["vhat_dot"].subs(S.u2, ctl["u2"]))],
+            modules="numpy", cse=True)
 
     def evaluate(self, xh, vh, s, ref, lamd, lamhat_filtered=None):
         """Returns dict of u1, u2, λ̂, d/dt x̂2, d/dt v̂, κ, unique (bool array)."""
@@ -97,9 +113,7 @@ class EcfController:
         base = (xh, vh, s, x2d, v2d, a2d, lamd)
         zero = np.zeros_like(np.asarray(xh, float))
         if self.lag is None:
-            a = self._a(*base, zero, zero, zero) + zero
-            beta = self._beta(*base, zero, zero, zero) + zero
-            r = self._r(*base, zero, zero, zero) + zero
+            a, beta, r = (np.asarray(v) + zero for v in self._loop_terms(*base, zero, zero, zero))
             with np.errstate(all="ignore"):
                 kappa = np.where(a != 0, beta / a, np.inf)
                 u1 = np.where(r >= 0, r / (a - beta), r / (a + beta))
@@ -108,10 +122,27 @@ class EcfController:
             u1 = self._u1_given_lamhat(*base, zero, zero, lamhat_filtered) + zero
             kappa, unique = zero, np.ones_like(zero, bool)
         absu = np.abs(u1)
-        lamhat = self._lamhat(*base, u1, absu, zero) + zero
-        return {"u1": u1, "u2": self._u2(*base, u1, absu, zero) + zero, "lamhat": lamhat,
-                "xh_dot": self._xh_dot(*base, u1, absu, zero) + zero, "vh_dot": self._vh_dot(*base, u1, absu, zero) + zero,
-                "kappa": kappa, "unique": unique}
+        lamhat, u2, xh_dot, vh_dot = (np.asarray(v) + zero for v in self._outputs(*base, u1, absu, zero))
+        return {"u1": u1, "u2": u2, "lamhat": lamhat, "xh_dot": xh_dot, "vh_dot": vh_dot, "kappa": kappa,
+                "unique": unique}
+
+
+    def evaluate_float(self, xh, vh, s, ref, lamd, lamhat_filtered=None):
+        """evaluate() for one member on Python floats: (u1, u2, λ̂, d/dt x̂2, d/dt v̂, unique).
+
+        Arithmetic that overflows or divides by zero raises here where numpy returns inf or nan; the caller
+        treats both alike (a non-finite derivative is an event)."""
+        base = (xh, vh, s, *ref, lamd)
+        if self.lag is None:
+            a, beta, r = self._loop_terms_float(*base, 0.0, 0.0, 0.0)
+            kappa = beta / a if a != 0 else math.inf
+            u1 = r / (a - beta) if r >= 0 else r / (a + beta)
+            unique = abs(kappa) < 1 - SIM_DEFAULTS["loop_margin"]
+        else:
+            u1 = self._u1_given_lamhat_float(*base, 0.0, 0.0, lamhat_filtered)
+            unique = True
+        lamhat, u2, xh_dot, vh_dot = self._outputs_float(*base, u1, abs(u1), 0.0)
+        return u1, u2, lamhat, xh_dot, vh_dot, unique
 
 
 @dataclass
@@ -126,15 +157,27 @@ class EcfRun:
     extras: dict = field(default_factory=dict)
 
 
+#: the references on Python floats, for one-member runs
+_REFERENCES_FLOAT = {"ramp": lambda t: (t, 1.0, 0.0), "const": lambda t: (1.0, 0.0, 0.0),
+                     "sin": lambda t: (1 + 0.5 * math.sin(t), 0.5 * math.cos(t), -0.5 * math.sin(t))}
+
+
 def _reference(name):
     return REFERENCES[name][0]
 
 
+@lru_cache(maxsize=1)
 def _plant_reduced():
     pr = printed_reduced()
     args = [S.x2, S.v, S.u1, S.u2]
     return (sympy.lambdify(args, pr["x2ddot"][0], modules="numpy"),
             sympy.lambdify(args + [S.a], sympy.solve(pr["(43)"], S.lam)[0], modules="numpy"))
+
+
+@lru_cache(maxsize=1)
+def _acceleration_float():
+    """ẍ2 of the reduced plant (44) on Python floats (one-member runs)."""
+    return sympy.lambdify([S.x2, S.v, S.u1, S.u2], printed_reduced()["x2ddot"][0], modules="math")
 
 
 @dataclass
@@ -144,11 +187,12 @@ class _Solution:
     stopped: str | None  # why the run ended before t_final, or None
 
 
-def _integrate(rhs, y0, t_final, settings):
+def _integrate(rhs, y0, t_final, settings, finished=None):
     """Step a scipy solver, sampling the dense output on the t_eval grid, within a wall-clock budget.
 
     A run that turns stiff (explicit steps collapse, e.g. a diverging observer's cubic) is stopped at the budget
-    and returned up to that time with the reason; the budget counts steps, so the cut is reproducible.
+    and returned up to that time with the reason; the budget counts steps, so the cut is reproducible. A run
+    whose ``finished()`` turns true (every member frozen at its event) ends there, with that reason.
     Solver failure raises IntegrationError."""
     from scipy.integrate import DOP853, RK45, Radau
 
@@ -165,13 +209,17 @@ def _integrate(rhs, y0, t_final, settings):
             message = solver.step()
             if solver.status == "failed":
                 raise IntegrationError(f"{settings['method']} failed at t = {solver.t:.4g}: {message}")
-            dense = solver.dense_output()
+            dense = None  # built only for a step that holds output samples: it costs extra evaluations
             while k < t_eval.size and t_eval[k] <= solver.t + 1e-12:
                 if t_eval[k] >= t_old - 1e-12:
+                    dense = dense or solver.dense_output()
                     ts.append(t_eval[k])
                     ys.append(dense(t_eval[k]))
                 k += 1
             steps += 1
+            if finished is not None and finished():
+                stopped = f"every member stopped at its event by t = {solver.t:.4g}"
+                break
             if steps >= settings["max_steps"]:
                 stopped = (f"step budget of {settings['max_steps']} steps exhausted at t = {solver.t:.4g} "
                            "(the run turned stiff)")
@@ -187,9 +235,33 @@ def simulate_reduced(controller: EcfController, x0, *, reference="ramp", lamd=10
     N = x0.shape[0]
     ref_of = _reference(reference)
     acc, lam_of = _plant_reduced()
+    acc_float = _acceleration_float()
     lag = controller.lag
     width = 5 if lag is not None else 4
     frozen = np.zeros(N, bool)
+    frozen_at = [None] * N  # why and when a member was frozen inside the integrator (it may fall between samples)
+    ref_float = _REFERENCES_FLOAT[reference]
+    divergence = settings["divergence"]
+
+    def rhs_one(t, y):
+        """rhs for N = 1 on floats: the same model, controller and events as rhs."""
+        if frozen[0]:
+            return np.zeros(width)
+        x2, v, xh, vh = (float(c) for c in y[:4])
+        ref = ref_float(t)
+        try:
+            u1, u2, lamhat, xh_dot, vh_dot, unique = controller.evaluate_float(
+                xh, vh, x2 + v - xh - vh, ref, lamd, float(y[4]) if lag is not None else None)
+            d = [v, acc_float(x2, v, u1, u2), xh_dot, vh_dot] + ([(lamhat - float(y[4])) / lag] if lag is not None else [])
+            finite = all(math.isfinite(c) for c in d)
+        except (OverflowError, ZeroDivisionError, ValueError):
+            unique, finite = True, False
+        spread = max(abs(x2 - ref[0]), abs(v - ref[1]), abs(xh - x2), abs(vh - v))
+        if spread > divergence or not finite or not unique:
+            frozen[0] = True
+            frozen_at[0] = {"kind": _freeze_kind(not unique, spread > divergence, divergence), "t": float(t)}
+            return np.zeros(width)
+        return np.array(d)
 
     def rhs(t, y):
         Y = y.reshape(width, N)
@@ -203,14 +275,17 @@ def simulate_reduced(controller: EcfController, x0, *, reference="ramp", lamd=10
             d.append((out["lamhat"] - Y[4]) / lag)
         D = np.vstack(d)
         # a member stops at its event: loop not uniquely solvable (u1 would jump), or an error above the threshold
-        far = (_spread(x2, v, xh, vh, ref) > settings["divergence"]) | ~np.isfinite(D).all(axis=0) | ~out["unique"]
+        spread = _spread(x2, v, xh, vh, ref)
+        far = (spread > settings["divergence"]) | ~np.isfinite(D).all(axis=0) | ~out["unique"]
+        for k in np.flatnonzero(far & ~frozen):
+            frozen_at[k] = {"kind": _freeze_kind(not out["unique"][k], spread[k] > divergence, divergence), "t": float(t)}
         frozen[far] = True
         D[:, frozen] = 0.0
         return D.ravel()
 
     started = time.perf_counter()
     y0 = np.vstack([x0.T] + ([np.full((1, N), 3.0 if lamhat0 is None else lamhat0)] if lag is not None else [])).ravel()
-    sol = _integrate(rhs, y0, float(settings["t_final"]), settings)
+    sol = _integrate(rhs_one if N == 1 else rhs, y0, float(settings["t_final"]), settings, finished=frozen.all)
     Y = sol.y.reshape(width, N, -1).transpose(0, 2, 1)  # (width, T, N)
     t = sol.t
     x2, v, xh, vh = Y[:4]
@@ -219,7 +294,8 @@ def simulate_reduced(controller: EcfController, x0, *, reference="ramp", lamd=10
     out = controller.evaluate(xh, vh, s, ref, lamd, Y[4] if lag is not None else None)
     a = acc(x2, v, out["u1"], out["u2"])
     lam = lam_of(x2, v, out["u1"], out["u2"], a)
-    events = _events(t, out["unique"], _spread(x2, v, xh, vh, ref) > settings["divergence"], sol.stopped)
+    events = _events(t, out["unique"], _spread(x2, v, xh, vh, ref) > settings["divergence"], sol.stopped,
+                     settings["divergence"], frozen_at)
     signals = {"x2d": ref[0], "v2d": ref[1], "lamd": np.full_like(x2, lamd), "u1": out["u1"], "u2": out["u2"],
                "lamhat": out["lamhat"], "lam": lam, "kappa": out["kappa"]}
     if lag is not None:
@@ -234,15 +310,26 @@ def _spread(x2, v, xh, vh, ref):
     return np.maximum.reduce([np.abs(x2 - ref[0]), np.abs(v - ref[1]), np.abs(xh - x2), np.abs(vh - v)])
 
 
-def _events(t, unique, diverged, stopped=None):
+def _freeze_kind(not_unique: bool, far: bool, bound: float) -> str:
+    if not_unique:
+        return "loop not uniquely solvable (|κ| ≥ 1 − 1e-3)"
+    if far:
+        return f"tracking or observer error above {bound:.0e}".replace("e+0", "e")
+    return "non-finite derivative"
+
+
+def _events(t, unique, diverged, stopped=None, bound=SIM_DEFAULTS["divergence"], frozen_at=None):
+    """Per member: the first sampled event, else the integrator's freeze (between samples), else the stop."""
     events = []
     for k in range(unique.shape[1]):
         bad = np.flatnonzero(~unique[:, k])
         far = np.flatnonzero(diverged[:, k])
         if bad.size:
-            events.append({"kind": "loop not uniquely solvable (|κ| ≥ 1 − 1e-3)", "t": float(t[bad[0]])})
+            events.append({"kind": _freeze_kind(True, False, bound), "t": float(t[bad[0]])})
         elif far.size:
-            events.append({"kind": "tracking or observer error above 1e4", "t": float(t[far[0]])})
+            events.append({"kind": _freeze_kind(False, True, bound), "t": float(t[far[0]])})
+        elif frozen_at is not None and frozen_at[k] is not None:
+            events.append(frozen_at[k])
         elif stopped:
             events.append({"kind": stopped, "t": float(t[-1])})
         else:
@@ -279,9 +366,18 @@ def simulate_dae(controller: EcfController, reduction, x0, *, reference="ramp", 
         sol = np.linalg.solve(np.asarray(A_fn(*q, *qd), float), np.asarray(b_fn(*q, *qd, *u), float).ravel())
         return sol, out
 
+    ref_float = _REFERENCES_FLOAT[reference]
+
     def rhs(t, y):
-        sol, out = algebra(t, y)
-        return np.concatenate([y[2:4], sol[:2], out["xh_dot"], out["vh_dot"]])
+        q, qd, xh, vh = y[:2], y[2:4], float(y[4]), float(y[5])
+        try:
+            u1, u2, _, xh_dot, vh_dot, _ = controller.evaluate_float(
+                xh, vh, float(y_fn(*q, *qd)) - xh - vh, ref_float(t), lamd)
+        except (OverflowError, ZeroDivisionError, ValueError):  # numpy's inf/nan, as the solver would see them
+            sol, out = algebra(t, y)
+            return np.concatenate([y[2:4], sol[:2], out["xh_dot"], out["vh_dot"]])
+        sol = np.linalg.solve(np.asarray(A_fn(*q, *qd), float), np.asarray(b_fn(*q, *qd, u1, u2), float).ravel())
+        return np.array([y[2], y[3], sol[0], sol[1], xh_dot, vh_dot])
 
     started = time.perf_counter()
     sol = _integrate(rhs, np.concatenate([q0, qd0, [xh0, vh0]]), float(settings["t_final"]), settings)

@@ -19,6 +19,7 @@ from dataclasses import dataclass
 
 import sympy
 
+from .cache import cached
 from .tolerances import DEFAULT_TOLERANCES, Tolerances
 
 __all__ = ["IdentityOutcome", "check_zero", "canonical_trig_form"]
@@ -66,7 +67,18 @@ def _probe(expr, tolerances: Tolerances, seed: int, points: int | None = None):
 
 
 def check_zero(expr, *, tolerances: Tolerances = DEFAULT_TOLERANCES) -> IdentityOutcome:
-    """Decide whether a sympy expression or matrix is identically zero."""
+    """Decide whether a sympy expression or matrix is identically zero.
+
+    The decision is a pure function of the expression's structure and the probe settings, so it is kept in
+    the on-disk cache (lyapcert.cache) under the expression's ``srepr``: gain-independent identities are
+    decided once per model and code version."""
+    settings = (tolerances.seed, tolerances.identity_probe_points, tolerances.identity_probe_digits,
+                tolerances.identity_probe_threshold)
+    key = (repr(settings) + "\0" + sympy.srepr(expr)).encode()
+    return cached("identity", key, lambda: _decide_zero(expr, tolerances))
+
+
+def _decide_zero(expr, tolerances: Tolerances) -> IdentityOutcome:
     entries = list(expr) if isinstance(expr, sympy.MatrixBase) else [expr]
     shape = expr.shape if isinstance(expr, sympy.MatrixBase) else None
     undecided = []

@@ -4,10 +4,10 @@ from __future__ import annotations
 
 import json
 from fractions import Fraction
-from pathlib import Path
 from xml.sax.saxutils import escape
 
 from .obligation import consequence_of
+from .outputs import write_atomic
 
 __all__ = ["witness_text", "format_report", "format_margin", "write_json", "junit_xml", "format_check_table"]
 
@@ -90,10 +90,9 @@ def format_report(report, *, exit_code: int | None = None) -> str:
 
 
 def write_json(report, path) -> dict:
-    body = report.to_dict()
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    path.write_text(json.dumps(body, indent=2, ensure_ascii=False) + "\n", encoding="utf-8")
+    """Write a report (a ProofReport, or the dict of one) as JSON, atomically."""
+    body = report if isinstance(report, dict) else report.to_dict()
+    write_atomic(path, json.dumps(body, indent=2, ensure_ascii=False) + "\n")
     return body
 
 

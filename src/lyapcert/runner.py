@@ -155,8 +155,10 @@ def build_context(proof: Proof, gains: GainSet, *, tolerances: Tolerances = DEFA
     return Context(proof, gains, proof.build(gains, tolerances), tolerances, {}, say)
 
 
-def run_obligations(ctx: Context, only: set | None = None) -> None:
-    """Check obligations in order (``only``: these and their dependencies)."""
+def run_obligations(ctx: Context, only: set | None = None, on_result=None) -> None:
+    """Check obligations in order (``only``: these and their dependencies).
+
+    ``on_result(obligation, result)`` is called after each check (progress reporting)."""
     proof = ctx.proof
     total = len(proof.obligations)
     for index, obligation in enumerate(proof.obligations, 1):
@@ -176,13 +178,16 @@ def run_obligations(ctx: Context, only: set | None = None) -> None:
                             details={"traceback": traceback.format_exc(limit=4)})
         result.seconds = time.perf_counter() - t0
         ctx.results[obligation.id] = result
+        if on_result is not None:
+            on_result(obligation, result)
 
 
 def verify(proof: Proof, gains: GainSet, *, tolerances: Tolerances = DEFAULT_TOLERANCES, progress=None,
-           only: set | None = None) -> ProofReport:
+           only: set | None = None, on_result=None) -> ProofReport:
+    """Check every obligation of ``proof`` (or ``only`` these and their dependencies) against ``gains``."""
     started = time.perf_counter()
     ctx = build_context(proof, gains, tolerances=tolerances, progress=progress)
-    run_obligations(ctx, only)
+    run_obligations(ctx, only, on_result)
     return ProofReport(proof, gains, ctx.results, tolerances, time.perf_counter() - started)
 
 

@@ -38,8 +38,10 @@ class Trajectory:
         return self.x[-1]
 
 
-def simulate(loop: ClosedLoop, x0, t_final: float, *, V=None, method: str = "Radau",
+def simulate(loop: ClosedLoop, x0, t_final: float, *, V=None, method: str | None = None,
              tolerances: Tolerances = DEFAULT_TOLERANCES, samples: int = 2001, max_step: float = np.inf) -> Trajectory:
+    """Integrate the loop from x0 over [0, t_final] (``method``: tolerances.sim_method unless given)."""
+    method = method or tolerances.sim_method
     f = loop.numeric_rhs()
     options = {}
     if method in ("Radau", "BDF", "LSODA"):
@@ -53,10 +55,15 @@ def simulate(loop: ClosedLoop, x0, t_final: float, *, V=None, method: str = "Rad
     if not solution.success:
         raise IntegrationError(f"{loop.name}: solve_ivp ({method}) failed at t={solution.t[-1] if solution.t.size else 0.0}: {solution.message}")
     x = solution.y.T
+    finite = np.isfinite(x).all(axis=1)
+    if not finite.all():  # some solvers step on through an overflow: a non-finite state is a failed run
+        raise IntegrationError(f"{loop.name}: solve_ivp ({method}) failed at t={solution.t[np.argmin(finite)]:.6g}: "
+                               "the state is no longer finite (the run diverged)")
     values = None
     if V is not None:
         V_fn = sympy.lambdify(list(loop.states), V, modules="numpy", cse=True)
-        values = np.asarray(V_fn(*x.T), dtype=float) * np.ones(x.shape[0])
+        with np.errstate(all="ignore"):  # a diverging run may overflow V; monotonicity reads the values as they are
+            values = np.asarray(V_fn(*x.T), dtype=float) * np.ones(x.shape[0])
     return Trajectory(loop.name, loop.states, solution.t, x, values, method, tolerances.sim_rtol, tolerances.sim_atol,
                       int(solution.nfev), seconds)
 

@@ -36,6 +36,9 @@ class Tolerances:
     identity_probe_digits: int = 50
     #: Symbolic checks: a probe residual above this (relative) refutes the identity.
     identity_probe_threshold: float = 1e-30
+    #: Simulation: the integrator of the closed-loop runs (scipy's solve_ivp method). LSODA switches between
+    #: Adams and BDF steps as the loop turns stiff or not, in compiled code.
+    sim_method: str = "LSODA"
     #: Simulation: relative and absolute integration tolerances (spec: 1e-9, 1e-11).
     sim_rtol: float = 1e-9
     sim_atol: float = 1e-11

@@ -1,0 +1,190 @@
+"""The on-disk cache of gain-independent work (symbolic identities and other pure derivations).
+
+An entry is found by the SHA-256 of its namespace and key *together with* the fingerprint of the code
+(every source file of lyapcert and its proofs) and the versions of the packages that compute it, so an
+edit of lyapcert or an upgrade of sympy makes every old entry unreachable (stale entries are never read).
+Each entry file carries an HMAC-SHA256 of its bytes under a secret key kept in the cache directory
+(mode 0600): a truncated, edited or foreign file fails the check, is counted, removed and recomputed,
+never trusted. The key guards against corruption and against files planted by other users, not against
+someone who can already write the user's own files.
+
+The cache changes how long a run takes, never what it returns: a hit returns exactly the value that the
+computation returned when the entry was written (the tests compare cold, warm and bypassed runs).
+Location: ``$LYAPCERT_CACHE_DIR``, else the user's cache directory (platformdirs), ``lyapcert``.
+``LYAPCERT_NO_CACHE=1`` (the CLI's ``--no-cache``) bypasses it: nothing read, nothing written.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import hmac
+import os
+import pickle
+import secrets
+import tempfile
+from dataclasses import dataclass, field
+from functools import lru_cache
+from pathlib import Path
+from typing import Any, Callable
+
+__all__ = ["DiskCache", "active_cache", "configure", "cached", "code_fingerprint", "CACHE_DIR_ENV", "NO_CACHE_ENV"]
+
+CACHE_DIR_ENV = "LYAPCERT_CACHE_DIR"
+NO_CACHE_ENV = "LYAPCERT_NO_CACHE"
+_MAGIC = b"lyapcert-cache/1\n"
+_PACKAGES = ("sympy", "numpy", "scipy", "mpmath", "cvxpy", "clarabel")
+
+
+@lru_cache(maxsize=1)
+def code_fingerprint() -> str:
+    """SHA-256 over the bytes of every .py file of lyapcert (library and proofs), and the package versions."""
+    from importlib import metadata
+
+    import lyapcert
+
+    digest = hashlib.sha256()
+    roots = [Path(lyapcert.__file__).parent]
+    try:
+        import lyapcert.proofs
+
+        roots += [Path(p) for p in lyapcert.proofs.__path__]
+    except ImportError:
+        pass
+    for root in roots:
+        for path in sorted(root.rglob("*.py")):
+            digest.update(str(path.relative_to(root)).encode() + b"\0" + path.read_bytes() + b"\0")
+    for name in _PACKAGES:
+        try:
+            version = metadata.version(name)
+        except metadata.PackageNotFoundError:
+            version = "absent"
+        digest.update(f"{name}={version}\0".encode())
+    return digest.hexdigest()
+
+
+def default_directory() -> Path:
+    if os.environ.get(CACHE_DIR_ENV):
+        return Path(os.environ[CACHE_DIR_ENV])
+    import platformdirs
+
+    return Path(platformdirs.user_cache_dir("lyapcert", appauthor=False))
+
+
+@dataclass
+class CacheStats:
+    hits: int = 0
+    misses: int = 0
+    written: int = 0
+    rejected: int = 0  # corrupted or foreign entries, removed and recomputed
+
+    def to_dict(self) -> dict:
+        return dict(self.__dict__)
+
+
+@dataclass
+class DiskCache:
+    directory: Path
+    stats: CacheStats = field(default_factory=CacheStats)
+
+    def _key(self) -> bytes:
+        self.directory.mkdir(parents=True, exist_ok=True)
+        path = self.directory / "key"
+        try:
+            key = path.read_bytes()
+            if len(key) == 32:
+                return key
+        except FileNotFoundError:
+            pass
+        key = secrets.token_bytes(32)
+        fd, tmp = tempfile.mkstemp(dir=self.directory, prefix=".key-")
+        with os.fdopen(fd, "wb") as handle:
+            handle.write(key)
+        os.chmod(tmp, 0o600)
+        try:
+            os.link(tmp, path)  # first writer wins; everyone then reads the same key
+        except FileExistsError:
+            pass
+        finally:
+            os.unlink(tmp)
+        return path.read_bytes()
+
+    def _entry(self, namespace: str, key: bytes) -> Path:
+        name = hashlib.sha256(namespace.encode() + b"\0" + key + b"\0" + code_fingerprint().encode()).hexdigest()
+        return self.directory / "entries" / name[:2] / name
+
+    def get(self, namespace: str, key: bytes) -> tuple[bool, Any]:
+        path = self._entry(namespace, key)
+        try:
+            data = path.read_bytes()
+        except (FileNotFoundError, NotADirectoryError):
+            self.stats.misses += 1
+            return False, None
+        except OSError:
+            self.stats.misses += 1
+            return False, None
+        tag, payload = data[len(_MAGIC):len(_MAGIC) + 32], data[len(_MAGIC) + 32:]
+        expected = hmac.new(self._key(), namespace.encode() + b"\0" + key + b"\0" + payload, "sha256").digest()
+        if not data.startswith(_MAGIC) or not hmac.compare_digest(tag, expected):
+            self._reject(path)
+            return False, None
+        try:
+            value = pickle.loads(payload)  # authenticated above: only bytes this cache's key signed are loaded
+        except Exception:  # noqa: BLE001 - an entry that does not load is recomputed, whatever the reason
+            self._reject(path)
+            return False, None
+        self.stats.hits += 1
+        return True, value
+
+    def _reject(self, path: Path) -> None:
+        self.stats.rejected += 1
+        self.stats.misses += 1
+        try:
+            path.unlink()
+        except OSError:
+            pass
+
+    def put(self, namespace: str, key: bytes, value: Any) -> None:
+        try:
+            payload = pickle.dumps(value, protocol=pickle.HIGHEST_PROTOCOL)
+        except (pickle.PicklingError, TypeError, AttributeError):
+            return  # not storable: computed again next time
+        try:
+            tag = hmac.new(self._key(), namespace.encode() + b"\0" + key + b"\0" + payload, "sha256").digest()
+            path = self._entry(namespace, key)
+            path.parent.mkdir(parents=True, exist_ok=True)
+            fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=".tmp-")
+            with os.fdopen(fd, "wb") as handle:
+                handle.write(_MAGIC + tag + payload)
+            os.replace(tmp, path)  # readers see the old entry or the whole new one, never a part
+            self.stats.written += 1
+        except OSError:
+            pass  # a read-only or full cache directory slows the run down, nothing more
+
+
+_ACTIVE: DiskCache | None | bool = True  # True: not configured yet, use the environment
+
+
+def configure(enabled: bool = True, directory: Path | str | None = None) -> DiskCache | None:
+    """Set this process's cache (``enabled=False``: bypass). Returns it."""
+    global _ACTIVE
+    _ACTIVE = DiskCache(Path(directory) if directory else default_directory()) if enabled else None
+    return _ACTIVE
+
+
+def active_cache() -> DiskCache | None:
+    if _ACTIVE is True:
+        return configure(os.environ.get(NO_CACHE_ENV, "") in ("", "0"))
+    return _ACTIVE
+
+
+def cached(namespace: str, key: bytes, compute: Callable[[], Any]) -> Any:
+    """compute(), or the value an earlier compute() with the same namespace, key and code stored."""
+    cache = active_cache()
+    if cache is None:
+        return compute()
+    found, value = cache.get(namespace, key)
+    if found:
+        return value
+    value = compute()
+    cache.put(namespace, key, value)
+    return value

@@ -1,0 +1,87 @@
+"""One unit of ``lyapcert check``: verify one gain file against the verdicts it records.
+
+The unit takes and returns plain data, so it runs the same in this process or on a Dask worker; the
+caller assembles the table, the JSON files and the JUnit report from what it returns.
+"""
+
+from __future__ import annotations
+
+import time
+
+from .execution import emit
+
+__all__ = ["check_gain_set", "SLOW_OBLIGATION_SECONDS"]
+
+#: obligations that take longer than this are announced in the progress log
+SLOW_OBLIGATION_SECONDS = 5.0
+
+
+def check_gain_set(proof_id: str, path: str, cache_enabled: bool = True) -> dict:
+    """Verify the gain file ``path`` of ``proof_id``; returns the result document and the table rows."""
+    from . import cache
+    from .gainfile import load_gain_file
+    from .registry import get_proof
+    from .runner import verify
+
+    cache.configure(cache_enabled)
+    started = time.perf_counter()
+    proof = get_proof(proof_id)
+    gains = load_gain_file(path, proof.schema, proof.id)
+    unit = f"{proof.id}.{gains.name}"
+    emit({"event": "start", "unit": unit})
+
+    def announce(obligation, result):
+        if result.seconds >= SLOW_OBLIGATION_SECONDS:
+            emit({"event": "obligation", "unit": unit, "id": obligation.id, "seconds": result.seconds,
+                  "verdict": result.verdict.value})
+
+    report = verify(proof, gains, on_result=announce)
+    mismatches = {m[0] for m in report.expectation_mismatches()}
+    rows, cases = [], []
+    for obligation in proof.obligations:
+        result = report.results[obligation.id]
+        expected = gains.expected.get(obligation.id)
+        expected_text = expected.value if expected else f">= {obligation.required.value}"
+        ok = obligation.id not in mismatches
+        rows.append((proof.id, gains.name, obligation.id, expected_text, result.verdict.value, result.margin, ok))
+        cases.append((unit, obligation.id, ok, f"expected {expected_text}, got {result.verdict.value}: {result.message}",
+                      result.seconds))
+    active = cache.active_cache()
+    return {"unit": unit, "proof": proof.id, "gain_set": gains.name, "body": report.to_dict(), "rows": rows,
+            "cases": cases, "failures": len(mismatches), "verdict": report.verdict.value,
+            "seconds": time.perf_counter() - started, "cache": active.stats.to_dict() if active else None}
+
+
+def _hints_path():
+    from .cache import active_cache
+
+    cache = active_cache()
+    return None if cache is None else cache.directory / "set-seconds.json"
+
+
+def cost_hints() -> dict:
+    """Seconds each gain set took last time (unit -> seconds): the order in which sets are handed to the
+    workers (longest first). A scheduling hint only: it never changes a result."""
+    import json
+
+    path = _hints_path()
+    try:
+        hints = json.loads(path.read_text(encoding="utf-8")) if path else {}
+    except (OSError, ValueError):
+        return {}
+    return {k: float(v) for k, v in hints.items() if isinstance(v, (int, float))} if isinstance(hints, dict) else {}
+
+
+def record_costs(outcomes: list[dict]) -> None:
+    import json
+
+    from .outputs import write_atomic
+
+    path = _hints_path()
+    if path is None:
+        return
+    hints = cost_hints() | {o["unit"]: round(o["seconds"], 2) for o in outcomes}
+    try:
+        write_atomic(path, json.dumps(hints, indent=1, sort_keys=True) + "\n")
+    except OSError:
+        pass

@@ -1,0 +1,101 @@
+"""The on-disk cache changes how long a run takes, never what it returns."""
+
+import pickle
+
+import pytest
+import sympy
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from lyapcert import cache
+from lyapcert.gainfile import load_gain_file
+from lyapcert.identities import check_zero
+from lyapcert.registry import get_proof, shipped_gain_files
+from lyapcert.runner import verify
+
+
+@pytest.fixture
+def fresh_cache(tmp_path):
+    yield cache.configure(True, tmp_path / "cache")
+    cache.configure(True)  # back to the session's directory (from the environment)
+
+
+def _verdicts(proof_id, name):
+    proof = get_proof(proof_id)
+    path = next(p for p in shipped_gain_files(proof_id) if p.stem.endswith("." + name))
+    body = verify(proof, load_gain_file(path, proof.schema, proof.id)).to_dict()
+    return [(o["id"], o["verdict"], o["margin"], o["message"], o["witness"], o["certificates"])
+            for o in body["obligations"]]
+
+
+def test_verdicts_and_margins_identical_cold_warm_and_bypassed(fresh_cache, tmp_path):
+    cold = _verdicts("ecf-transform", "bounded-reference")
+    assert fresh_cache.stats.written > 0 and fresh_cache.stats.rejected == 0
+    warm_cache = cache.configure(True, tmp_path / "cache")
+    warm = _verdicts("ecf-transform", "bounded-reference")
+    assert warm_cache.stats.hits > 0 and warm_cache.stats.written == 0
+    cache.configure(False)
+    bypassed = _verdicts("ecf-transform", "bounded-reference")
+    assert cold == warm == bypassed
+
+
+def test_corrupted_entries_are_detected_and_recomputed(fresh_cache, tmp_path):
+    cold = _verdicts("ecf-transform", "paper")
+    entries = [p for p in (tmp_path / "cache" / "entries").rglob("*") if p.is_file()]
+    assert entries
+    for i, path in enumerate(entries):
+        data = bytearray(path.read_bytes())
+        if i % 2:
+            data[-1] ^= 0xFF  # one flipped bit of the payload
+        else:
+            data = data[: len(data) // 2]  # truncated
+        path.write_bytes(bytes(data))
+    again = cache.configure(True, tmp_path / "cache")
+    assert _verdicts("ecf-transform", "paper") == cold
+    assert again.stats.rejected == len(entries)  # every damaged entry was refused, then rewritten
+
+
+def test_a_forged_entry_with_a_valid_layout_is_not_trusted(fresh_cache):
+    expr = sympy.sin(sympy.Symbol("x")) ** 2 + sympy.cos(sympy.Symbol("x")) ** 2 - 1
+    assert check_zero(expr).status == "proved"
+    (path,) = [p for p in fresh_cache.directory.rglob("*") if p.is_file() and p.parent.parent.name == "entries"]
+    data = path.read_bytes()
+    forged = pickle.loads(data[len(b"lyapcert-cache/1\n") + 32:])
+    forged.status = "refuted"
+    path.write_bytes(data[: len(b"lyapcert-cache/1\n") + 32] + pickle.dumps(forged))  # old tag, new payload
+    assert check_zero(expr).status == "proved"
+    assert fresh_cache.stats.rejected == 1
+
+
+def test_stale_code_makes_entries_unreachable(fresh_cache, monkeypatch):
+    fresh_cache.put("ns", b"k", 1)
+    assert fresh_cache.get("ns", b"k") == (True, 1)
+    monkeypatch.setattr(cache, "code_fingerprint", lambda: "another version of lyapcert")
+    assert fresh_cache.get("ns", b"k") == (False, None)
+
+
+@settings(max_examples=60, deadline=None)
+@given(key=st.binary(max_size=64), value=st.recursive(
+    st.none() | st.booleans() | st.integers() | st.text(max_size=20) | st.floats(allow_nan=False),
+    lambda inner: st.lists(inner, max_size=4) | st.dictionaries(st.text(max_size=5), inner, max_size=4), max_leaves=12),
+    flip=st.integers(min_value=0))
+def test_round_trip_and_any_damaged_byte_is_rejected(tmp_path_factory, key, value, flip):
+    store = cache.DiskCache(tmp_path_factory.mktemp("c"))
+    store.put("prop", key, value)
+    assert store.get("prop", key) == (True, value)
+    path = store._entry("prop", key)
+    data = bytearray(path.read_bytes())
+    data[flip % len(data)] ^= 1 << (flip % 8)
+    path.write_bytes(bytes(data))
+    assert store.get("prop", key) == (False, None)
+    assert store.stats.rejected == 1
+
+
+def test_bypass_reads_and_writes_nothing(tmp_path, monkeypatch):
+    monkeypatch.setenv("LYAPCERT_CACHE_DIR", str(tmp_path / "never"))
+    cache.configure(False)
+    try:
+        assert cache.cached("ns", b"k", lambda: 7) == 7
+        assert not (tmp_path / "never").exists()
+    finally:
+        cache.configure(True)

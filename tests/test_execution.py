@@ -1,0 +1,129 @@
+"""Where the work runs never changes what it returns: in process, on local workers, on a running cluster."""
+
+import json
+import os
+import shutil
+import signal
+import socket
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+from lyapcert.execution import ExecutionError, executor
+
+BIN = Path(sys.executable).parent
+
+
+def lyapcert(*args, env=None, **kwargs):
+    return subprocess.run([sys.executable, "-m", "lyapcert.cli", *args], capture_output=True, text=True,
+                          env={**os.environ, **(env or {})}, **kwargs)
+
+
+def _verdicts(directory: Path) -> dict:
+    out = {}
+    for path in sorted(directory.glob("*.json")):
+        body = json.loads(path.read_text())
+        out[path.name] = [(o["id"], o["verdict"], o["margin"], o["message"], o["witness"]) for o in body["obligations"]]
+    return out
+
+
+@pytest.fixture(scope="module")
+def in_process(tmp_path_factory):
+    out = tmp_path_factory.mktemp("one")
+    result = lyapcert("check", "--proof", "ecf-transform", "--workers", "1", "--json", str(out))
+    assert result.returncode == 0, result.stderr
+    return _verdicts(out)
+
+
+def test_two_local_workers_give_the_in_process_verdicts(in_process, tmp_path):
+    result = lyapcert("check", "--proof", "ecf-transform", "--workers", "2", "--json", str(tmp_path))
+    assert result.returncode == 0, result.stderr
+    assert "2 local worker processes" in result.stdout
+    assert _verdicts(tmp_path) == in_process and len(in_process) == 2
+
+
+def _free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+def test_check_on_a_running_dask_cluster_matches_in_process(in_process, tmp_path):
+    dask = shutil.which("dask", path=str(BIN)) or shutil.which("dask")
+    assert dask, "the dask command comes with lyapcert's dependency 'distributed'"
+    port = _free_port()
+    address = f"tcp://127.0.0.1:{port}"
+    processes = [subprocess.Popen([dask, "scheduler", "--host", "127.0.0.1", "--port", str(port),
+                                   "--no-dashboard"], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)]
+    try:
+        for _ in range(2):
+            processes.append(subprocess.Popen([dask, "worker", address, "--nthreads", "1", "--no-dashboard",
+                                               "--no-nanny"], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL))
+        # waited for in a process of its own, so that no Dask client lives in the test process
+        waited = subprocess.run([sys.executable, "-c", "from distributed import Client; "
+                                 f"c = Client('{address}', timeout='60s'); c.wait_for_workers(2, timeout=120); c.close()"],
+                                capture_output=True, text=True, timeout=300)
+        assert waited.returncode == 0, waited.stderr[-2000:]
+        result = lyapcert("check", "--proof", "ecf-transform", "--scheduler", address, "--json", str(tmp_path),
+                          timeout=600)
+        assert result.returncode == 0, result.stderr
+        assert f"cluster at {address} (2 workers)" in result.stdout
+        assert _verdicts(tmp_path) == in_process
+        env_run = lyapcert("check", "--proof", "ecf-transform", env={"LYAPCERT_SCHEDULER": address}, timeout=600)
+        assert env_run.returncode == 0 and f"cluster at {address}" in env_run.stdout
+    finally:
+        for process in reversed(processes):
+            process.terminate()
+        for process in processes:
+            try:
+                process.wait(timeout=30)
+            except subprocess.TimeoutExpired:
+                process.kill()
+
+
+def test_a_worker_that_dies_gives_a_clear_error_not_a_missing_result():
+    with executor(workers=2) as pool:
+        with pytest.raises(ExecutionError, match="the-dying-unit: its worker process died"):
+            pool.map(os._exit, [(3,)], names=["the-dying-unit"])
+        # the pool still serves, and results come back in submission order
+        assert pool.map(pow, [(2, 10), (3, 2), (5, 1)], names=["a", "b", "c"]) == [1024, 9, 5]
+
+
+def test_unreachable_scheduler_and_bad_worker_count_are_input_errors():
+    result = lyapcert("check", "--proof", "ecf-transform", "--scheduler", f"tcp://127.0.0.1:{_free_port()}")
+    assert result.returncode == 1 and "cannot reach" in result.stderr and "Traceback" not in result.stderr
+    for bad in (("--workers", "0"), ("--scheduler", "localhost")):
+        result = lyapcert("check", "--proof", "ecf-transform", *bad)
+        assert result.returncode == 2 and "Traceback" not in result.stderr and bad[0] in result.stderr
+
+
+def test_progress_lines_in_a_log_and_no_output_after_ctrl_c(tmp_path):
+    log = lyapcert("check", "--proof", "ecf-transform", "--workers", "1")
+    assert log.returncode == 0
+    lines = log.stderr.splitlines()
+    assert any("start ecf-transform.paper" in line for line in lines)
+    assert any("done  ecf-transform.paper" in line and "as expected" in line for line in lines)
+    out = tmp_path / "json"
+    process = subprocess.Popen([sys.executable, "-m", "lyapcert.cli", "check", "--proof", "ecf-separation",
+                                "--json", str(out), "--junit", str(tmp_path / "junit.xml")],
+                               stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    time.sleep(15)
+    process.send_signal(signal.SIGINT)
+    stdout, stderr = process.communicate(timeout=120)
+    assert process.returncode == 130, stderr[-2000:]
+    assert "interrupted" in stderr and "Traceback" not in stderr
+    assert not out.exists() or not any(out.iterdir())
+    assert not (tmp_path / "junit.xml").exists()
+
+
+def test_list_version_and_help_import_no_proof_machinery():
+    code = ("import sys; from lyapcert.cli import main; main(['list']); main(['list']); "
+            "print('sympy' in sys.modules, 'cvxpy' in sys.modules)")
+    first = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    assert first.returncode == 0, first.stderr
+    second = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    assert second.stdout.strip().endswith("False False")  # the listing came from the cache: nothing heavy imported
+    assert lyapcert("--version").stdout.startswith("lyapcert ")
