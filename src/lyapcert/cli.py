@@ -239,7 +239,7 @@ def cmd_check(args) -> int:
     if not units:
         print("no shipped gain sets found: nothing was checked", file=sys.stderr)
         return EXIT_REFUTED
-    cache_enabled = _configure_cache(args)
+    cache_enabled = not args.no_cache
     hints = cost_hints()
     names = [f"{proof_id}.{Path(path).stem.split('.', 1)[1]}" for proof_id, path in units]
     priorities = [hints.get(name, 1e9) for name in names]  # unknown cost first, then longest first
@@ -336,13 +336,17 @@ def cmd_bound(args) -> int:
     return {Verdict.PROVED: EXIT_OK, Verdict.REFUTED: EXIT_REFUTED}.get(result.verdict, EXIT_INCONCLUSIVE)
 
 
+def _cache_option(p) -> None:
+    p.add_argument("--no-cache", action="store_true", help="bypass the on-disk cache of gain-independent work "
+                   "(nothing read, nothing written)")
+
+
 def _execution_options(p) -> None:
     p.add_argument("--workers", type=int, metavar="N", help="local worker processes (default: one per core; "
                    "1 runs everything in this process)")
     p.add_argument("--scheduler", metavar="tcp://HOST:PORT", help="run on this Dask cluster instead "
                    "(default: $LYAPCERT_SCHEDULER if set)")
-    p.add_argument("--no-cache", action="store_true", help="bypass the on-disk cache of gain-independent work "
-                   "(nothing read, nothing written)")
+    _cache_option(p)
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -367,6 +371,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--quiet", action="store_true", help="no progress display")
     p.add_argument("--print-expected", action="store_true",
                    help="print the verdicts as an [expected] table to record in the gain file")
+    _cache_option(p)
     p.set_defaults(run=cmd_verify)
     p = sub.add_parser("simulate", help="simulate the proof's closed loop (same symbolic model as the proof)")
     p.add_argument("proof")
@@ -374,6 +379,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--plot", metavar="OUT", help="save plots: a .png file, or a directory for proofs with several "
                    "figure groups (vobcde: one PNG per group of the paper's figures)")
     p.add_argument("--json", metavar="OUT", help="write the run summary as JSON")
+    _cache_option(p)
     p.set_defaults(run=cmd_simulate)
     p = sub.add_parser("synthesize", help="search gains meeting every obligation; re-verified before writing")
     p.add_argument("proof")
@@ -382,6 +388,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--option", action="append", metavar="NAME=VALUE", help="synthesis option (repeatable)")
     p.add_argument("--out", metavar="FILE", help="where to write the synthesized gain file")
     p.add_argument("--force", action="store_true", help="overwrite --out if it exists")
+    _cache_option(p)
     p.set_defaults(run=cmd_synthesize)
     p = sub.add_parser("check", help="verify every shipped gain set of every proof against its expected verdicts")
     p.add_argument("--proof", help="only this proof")
@@ -418,6 +425,8 @@ def main(argv=None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
     try:
+        if hasattr(args, "no_cache"):
+            _configure_cache(args)
         return args.run(args)
     except RecheckError as exc:
         print(f"lyapcert: recheck failed: {exc}", file=sys.stderr)

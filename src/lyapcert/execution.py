@@ -19,7 +19,7 @@ from typing import Any, Callable, Iterable
 
 from .errors import InputError, LyapcertError
 
-__all__ = ["ExecutionError", "Executor", "executor", "default_workers", "emit", "SCHEDULER_ENV"]
+__all__ = ["ExecutionError", "Executor", "executor", "default_workers", "emit", "in_worker_process", "SCHEDULER_ENV"]
 
 SCHEDULER_ENV = "LYAPCERT_SCHEDULER"
 #: a worker whose process dies while running a unit: Dask re-runs the unit this many times on another worker,
@@ -40,6 +40,12 @@ def default_workers() -> int:
 
 
 _EMITTER: Callable[[dict], None] | None = None
+_IN_WORKER = False
+
+
+def in_worker_process() -> bool:
+    """Is this a worker of a multi-process run? (A unit then leaves the other cores to the other workers.)"""
+    return _IN_WORKER
 
 
 def emit(event: dict) -> None:
@@ -50,8 +56,8 @@ def emit(event: dict) -> None:
 
 def _run_unit(topic: str | None, function: Callable, args: tuple) -> Any:
     """Runs on a worker: route emit() to the client's subscription, then call the unit."""
-    global _EMITTER
-    previous = _EMITTER
+    global _EMITTER, _IN_WORKER
+    previous, _IN_WORKER = _EMITTER, True
     if topic is not None:
         from distributed import get_worker
 

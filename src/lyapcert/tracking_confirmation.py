@@ -15,6 +15,7 @@ from pathlib import Path
 import numpy as np
 import sympy
 
+from .execution import in_worker_process
 from .observer_tracking import PDOT_READINGS
 from .results import Result, Verdict
 from .simulate import monotonicity, simulate
@@ -103,12 +104,19 @@ def simulation_outcome(ctx) -> dict:
     started = time.perf_counter()
     _ACTIVE["simulator"] = simulator
     try:
-        with ProcessPoolExecutor(max_workers=2, mp_context=multiprocessing.get_context("fork")) as pool:
-            futures = [pool.submit(_run_group, g, t_final, method, tol.sim_rtol, tol.sim_atol) for g, method in groups]
+        if in_worker_process():  # the cores are busy with other units already, and a worker must not fork
             results = []
-            for i, future in enumerate(futures):
-                results.append(future.result())
-                ctx.progress(f"simulation group {i + 1}/{len(futures)} done ({time.perf_counter() - started:.0f} s)")
+            for i, (g, method) in enumerate(groups):
+                results.append(_run_group(g, t_final, method, tol.sim_rtol, tol.sim_atol))
+                ctx.progress(f"simulation group {i + 1}/{len(groups)} done ({time.perf_counter() - started:.0f} s)")
+        else:
+            with ProcessPoolExecutor(max_workers=2, mp_context=multiprocessing.get_context("fork")) as pool:
+                futures = [pool.submit(_run_group, g, t_final, method, tol.sim_rtol, tol.sim_atol)
+                           for g, method in groups]
+                results = []
+                for i, future in enumerate(futures):
+                    results.append(future.result())
+                    ctx.progress(f"simulation group {i + 1}/{len(futures)} done ({time.perf_counter() - started:.0f} s)")
     finally:
         _ACTIVE.clear()
     records = results[0] + results[1]
