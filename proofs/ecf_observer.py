@@ -68,6 +68,7 @@ SCHEMA = ecf_schema(tuple(o.id for o in OBLIGATIONS))
 
 PROOF = Proof(
     id=PROOF_ID,
+    share_group="paper-000",  # the runs and exact derivations of one loop are shared
     title="Constrained-robot observer (Theorem 1) for the Sec. IV example",
     paper="Robotic force control by using estimated contact force (paper 000), Sec. II Theorem 1 and Sec. IV (47)–(52)",
     spec="shared/spec/estimated-contact-force.md §4, O6–O19",

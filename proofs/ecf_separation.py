@@ -84,6 +84,7 @@ SCHEMA = ecf_schema(tuple(o.id for o in OBLIGATIONS))
 
 PROOF = Proof(
     id=PROOF_ID,
+    share_group="paper-000",  # the runs and exact derivations of one loop are shared
     title="Separation of observer and computed torque (Theorem 3) with the δ chain made quantitative",
     paper="Robotic force control by using estimated contact force (paper 000), Sec. III Theorem 3, Sec. IV",
     spec="shared/spec/estimated-contact-force.md §4–§7, O20–O38",

@@ -50,6 +50,7 @@ SCHEMA = ecf_schema(tuple(o.id for o in OBLIGATIONS))
 
 PROOF = Proof(
     id=PROOF_ID,
+    share_group="paper-000",  # the runs and exact derivations of one loop are shared
     title="Constrained-robot example: McClamroch–Wang reduction against the printed (43)–(46)",
     paper="Robotic force control by using estimated contact force (paper 000), Sec. IV, (39)–(46)",
     spec="shared/spec/estimated-contact-force.md §3, O1–O5",

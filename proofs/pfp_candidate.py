@@ -53,6 +53,7 @@ SCHEMA = pfp_schema(tuple(o.id for o in OBLIGATIONS))
 
 PROOF = Proof(
     id=PROOF_ID,
+    share_group="paper-001",  # the runs and exact derivations of one loop are shared
     title="6-DOF parallel force/position control: the candidate variant on M",
     paper="Stability analysis of 6-DOF force/position control for robot manipulators (paper 001); candidate variant "
           "of Theorem 1 (spec §5, not in the paper)",

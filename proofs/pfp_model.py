@@ -48,6 +48,7 @@ SCHEMA = pfp_schema(tuple(o.id for o in OBLIGATIONS))
 
 PROOF = Proof(
     id=PROOF_ID,
+    share_group="paper-001",  # the runs and exact derivations of one loop are shared
     title="6-DOF parallel force/position control: model, conventions and equilibria",
     paper="Stability analysis of 6-DOF force/position control for robot manipulators (paper 001), Sec. 2–4, (1)–(8)",
     spec="shared/spec/parallel-force-position.md §2–§3, O1–O10",

@@ -219,9 +219,31 @@ def _configure_cache(args) -> bool:
     return enabled
 
 
+def _unit_name(proof_id: str, path: str) -> str:
+    return f"{proof_id}.{Path(path).stem.split('.', 1)[1]}"
+
+
+def _share_groups(units: list) -> list[list]:
+    """Units of work for check: the sets of proofs in one share group together (in order), others alone."""
+    from .registry import proof_listing
+
+    group_of = {p["id"]: p.get("share_group") for p in proof_listing()}
+    groups, index = [], {}
+    for unit in units:
+        key = group_of.get(unit[0])
+        if key is None:
+            groups.append([unit])
+        elif key in index:
+            groups[index[key]].append(unit)
+        else:
+            index[key] = len(groups)
+            groups.append([unit])
+    return groups
+
+
 def cmd_check(args) -> int:
     from .execution import executor
-    from .gainset_check import check_gain_set, cost_hints, record_costs
+    from .gainset_check import check_gain_sets, cost_hints, record_costs
     from .outputs import check_output_directory, check_output_file, write_atomic
     from .progress import CheckProgress
     from .registry import get_proof, proof_ids, shipped_gain_files
@@ -241,16 +263,19 @@ def cmd_check(args) -> int:
         return EXIT_REFUTED
     cache_enabled = not args.no_cache
     hints = cost_hints()
-    names = [f"{proof_id}.{Path(path).stem.split('.', 1)[1]}" for proof_id, path in units]
-    priorities = [hints.get(name, 1e9) for name in names]  # unknown cost first, then longest first
+    groups = _share_groups(units)
+    names = [", ".join(_unit_name(*u) for u in group) for group in groups]
+    # unknown cost first, then longest first: a hint for the queue, never for the results
+    priorities = [sum(hints.get(_unit_name(*u), 1e9) for u in group) for group in groups]
     with executor(args.workers, args.scheduler) as pool:
         progress = CheckProgress(len(units), where=pool.where)
         try:
-            outcomes = pool.map(check_gain_set, [(p, path, cache_enabled) for p, path in units], names=names,
-                                on_event=progress.event, on_result=lambda i, outcome: progress.finished(outcome),
-                                priorities=priorities)
+            done = pool.map(check_gain_sets, [(group, cache_enabled) for group in groups], names=names,
+                            on_event=progress.event, priorities=priorities)
         finally:
             progress.close()
+    by_unit = {unit: outcome for group, outcomes in zip(groups, done) for unit, outcome in zip(group, outcomes)}
+    outcomes = [by_unit[u] for u in units]  # the table in proof and gain-set order
     record_costs(outcomes)
     rows = [row for outcome in outcomes for row in outcome["rows"]]
     cases = [case for outcome in outcomes for case in outcome["cases"]]

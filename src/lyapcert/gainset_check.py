@@ -10,7 +10,7 @@ import time
 
 from .execution import emit
 
-__all__ = ["check_gain_set", "SLOW_OBLIGATION_SECONDS"]
+__all__ = ["check_gain_set", "check_gain_sets", "SLOW_OBLIGATION_SECONDS"]
 
 #: obligations that take longer than this are announced in the progress log
 SLOW_OBLIGATION_SECONDS = 5.0
@@ -47,9 +47,17 @@ def check_gain_set(proof_id: str, path: str, cache_enabled: bool = True) -> dict
         cases.append((unit, obligation.id, ok, f"expected {expected_text}, got {result.verdict.value}: {result.message}",
                       result.seconds))
     active = cache.active_cache()
-    return {"unit": unit, "proof": proof.id, "gain_set": gains.name, "body": report.to_dict(), "rows": rows,
-            "cases": cases, "failures": len(mismatches), "verdict": report.verdict.value,
-            "seconds": time.perf_counter() - started, "cache": active.stats.to_dict() if active else None}
+    outcome = {"unit": unit, "proof": proof.id, "gain_set": gains.name, "body": report.to_dict(), "rows": rows,
+               "cases": cases, "failures": len(mismatches), "verdict": report.verdict.value,
+               "seconds": time.perf_counter() - started, "cache": active.stats.to_dict() if active else None}
+    emit({"event": "done", "unit": unit, "seconds": outcome["seconds"], "verdict": outcome["verdict"],
+          "failures": outcome["failures"]})
+    return outcome
+
+
+def check_gain_sets(sets: list, cache_enabled: bool = True) -> list[dict]:
+    """check_gain_set for each (proof id, path), in order, in one process (their proofs share results)."""
+    return [check_gain_set(proof_id, path, cache_enabled) for proof_id, path in sets]
 
 
 def _hints_path():
@@ -59,17 +67,23 @@ def _hints_path():
     return None if cache is None else cache.directory / "set-seconds.json"
 
 
-def cost_hints() -> dict:
-    """Seconds each gain set took last time (unit -> seconds): the order in which sets are handed to the
-    workers (longest first). A scheduling hint only: it never changes a result."""
+def _read_hints(path) -> dict:
     import json
 
-    path = _hints_path()
     try:
         hints = json.loads(path.read_text(encoding="utf-8")) if path else {}
     except (OSError, ValueError):
         return {}
     return {k: float(v) for k, v in hints.items() if isinstance(v, (int, float))} if isinstance(hints, dict) else {}
+
+
+def cost_hints() -> dict:
+    """Seconds each gain set took last time (unit -> seconds): the order in which sets are handed to the
+    workers (longest first). This machine's last run (in the cache directory) over the times shipped with the
+    gain sets. A scheduling hint only: it never changes a result."""
+    from .registry import gains_dir
+
+    return _read_hints(gains_dir() / "set-seconds.json") | _read_hints(_hints_path())
 
 
 def record_costs(outcomes: list[dict]) -> None:

@@ -100,6 +100,9 @@ class Proof:
     #: Context -> {"lines", "summary", "assumptions", "plot"(directory, title) -> paths, "ok"}
     simulation_report: Callable | None = None
     conclusion: str = ""
+    #: proofs that name the same group reuse each other's in-process results (a shared run, an exact
+    #: derivation of the same loop), so ``lyapcert check`` runs their gain sets one after another on one worker
+    share_group: str | None = None
 
     def obligation(self, obligation_id: str) -> Obligation:
         for obligation in self.obligations:

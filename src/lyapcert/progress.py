@@ -59,9 +59,13 @@ class CheckProgress:
             self._line(f"start {unit}")
         elif kind == "obligation":
             self._line(f"      {unit} {event['id']}: {event['verdict']} after {event['seconds']:.1f} s")
+        elif kind == "done":
+            self.finished(event)
+            return
         self._refresh()
 
     def finished(self, outcome: dict) -> None:
+        """A set has ended (its outcome, or the 'done' event carrying unit, seconds, verdict, failures)."""
         unit = outcome["unit"]
         self.running.pop(unit, None)
         self.done += 1

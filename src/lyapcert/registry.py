@@ -64,7 +64,8 @@ def proof_listing() -> list[dict]:
 
     def compute():
         return [{"id": proof.id, "title": proof.title, "obligations": [o.id for o in proof.obligations],
-                 "objectives": list(proof.synthesis.objectives) if proof.synthesis else []}
+                 "objectives": list(proof.synthesis.objectives) if proof.synthesis else [],
+                 "share_group": proof.share_group}
                 for proof in all_proofs().values()]
 
     return cached("proof-listing", b"", compute)
