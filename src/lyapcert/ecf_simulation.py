@@ -187,12 +187,11 @@ class _Solution:
     stopped: str | None  # why the run ended before t_final, or None
 
 
-def _integrate(rhs, y0, t_final, settings, finished=None):
+def _integrate(rhs, y0, t_final, settings):
     """Step a scipy solver, sampling the dense output on the t_eval grid, within a wall-clock budget.
 
     A run that turns stiff (explicit steps collapse, e.g. a diverging observer's cubic) is stopped at the budget
-    and returned up to that time with the reason; the budget counts steps, so the cut is reproducible. A run
-    whose ``finished()`` turns true (every member frozen at its event) ends there, with that reason.
+    and returned up to that time with the reason; the budget counts steps, so the cut is reproducible.
     Solver failure raises IntegrationError."""
     from scipy.integrate import DOP853, RK45, Radau
 
@@ -217,9 +216,6 @@ def _integrate(rhs, y0, t_final, settings, finished=None):
                     ys.append(dense(t_eval[k]))
                 k += 1
             steps += 1
-            if finished is not None and finished():
-                stopped = f"every member stopped at its event by t = {solver.t:.4g}"
-                break
             if steps >= settings["max_steps"]:
                 stopped = (f"step budget of {settings['max_steps']} steps exhausted at t = {solver.t:.4g} "
                            "(the run turned stiff)")
@@ -285,7 +281,8 @@ def simulate_reduced(controller: EcfController, x0, *, reference="ramp", lamd=10
 
     started = time.perf_counter()
     y0 = np.vstack([x0.T] + ([np.full((1, N), 3.0 if lamhat0 is None else lamhat0)] if lag is not None else [])).ravel()
-    sol = _integrate(rhs_one if N == 1 else rhs, y0, float(settings["t_final"]), settings, finished=frozen.all)
+    # a frozen member integrates on at zero derivative to t_final, so every run of a horizon has the same samples
+    sol = _integrate(rhs_one if N == 1 else rhs, y0, float(settings["t_final"]), settings)
     Y = sol.y.reshape(width, N, -1).transpose(0, 2, 1)  # (width, T, N)
     t = sol.t
     x2, v, xh, vh = Y[:4]

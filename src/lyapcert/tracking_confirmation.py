@@ -291,7 +291,9 @@ def known_robot_simulation(get_tracking, get_trajectory, get_plant, ics=("rest",
         runs, ok = {}, True
         for ic in ics:
             x0 = np.concatenate([qd(0.0)[0] if ic == "rest" else np.zeros(n), np.zeros(n)])
-            run = simulate(loop, x0, t_final, tolerances=ctx.tolerances, samples=5001)
+            # Radau, not tolerances.sim_method: the envelope test reads window maxima down to 1e-10, where
+            # LSODA's error floor makes the last windows stop decreasing
+            run = simulate(loop, x0, t_final, method="Radau", tolerances=ctx.tolerances, samples=5001)
             E = qd(run.t) - run.x[:, :n]
             Ed = vd(run.t) - run.x[:, n:]
             tolerance = float(ctx.gains["simulation.error_tolerance"])
