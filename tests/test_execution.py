@@ -75,13 +75,13 @@ def test_check_on_a_running_dask_cluster_matches_in_process(in_process, tmp_path
         env_run = lyapcert("check", "--proof", "ecf-transform", env={"LYAPCERT_SCHEDULER": address}, timeout=600)
         assert env_run.returncode == 0 and f"cluster at {address}" in env_run.stdout
     finally:
-        for process in reversed(processes):
+        for process in reversed(processes):  # the workers first, then the scheduler
             process.terminate()
-        for process in processes:
             try:
-                process.wait(timeout=30)
+                process.wait(timeout=20)
             except subprocess.TimeoutExpired:
                 process.kill()
+                process.wait(timeout=20)
 
 
 def test_a_worker_that_dies_gives_a_clear_error_not_a_missing_result():
