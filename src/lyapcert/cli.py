@@ -267,7 +267,9 @@ def cmd_check(args) -> int:
     names = [", ".join(_unit_name(*u) for u in group) for group in groups]
     # unknown cost first, then longest first: a hint for the queue, never for the results
     priorities = [sum(hints.get(_unit_name(*u), 1e9) for u in group) for group in groups]
-    with executor(args.workers, args.scheduler) as pool:
+    # one process by default: there the sets share their derivations and runs, which measured faster on two
+    # cores than two workers each deriving everything again (see the README)
+    with executor(args.workers or 1, args.scheduler) as pool:
         progress = CheckProgress(len(units), where=pool.where)
         try:
             done = pool.map(check_gain_sets, [(group, cache_enabled) for group in groups], names=names,
@@ -367,8 +369,8 @@ def _cache_option(p) -> None:
 
 
 def _execution_options(p) -> None:
-    p.add_argument("--workers", type=int, metavar="N", help="local worker processes (default: one per core; "
-                   "1 runs everything in this process)")
+    p.add_argument("--workers", type=int, metavar="N", help="run the gain sets on N local Dask worker processes "
+                   "(default 1: everything in this process, where the sets share derivations and runs)")
     p.add_argument("--scheduler", metavar="tcp://HOST:PORT", help="run on this Dask cluster instead "
                    "(default: $LYAPCERT_SCHEDULER if set)")
     _cache_option(p)
