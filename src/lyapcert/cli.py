@@ -284,7 +284,7 @@ def cmd_check(args) -> int:
     failures = sum(outcome["failures"] for outcome in outcomes)
     print(format_check_table(rows))
     print(f"\n{len(units)} gain set(s), {len(rows)} obligation checks, {failures} not as expected "
-          f"({time.perf_counter() - progress.started:.1f} s on {pool.where})")
+          f"({time.perf_counter() - progress.started:.1f} s; {pool.where})")
     if json_dir is not None:
         for outcome in outcomes:
             write_json(outcome["body"], json_dir / f"{outcome['unit']}.json")

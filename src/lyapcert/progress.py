@@ -33,7 +33,7 @@ class CheckProgress:
                                   transient=True)
             self._task = self._rich.add_task("", total=total)
             self._rich.start()
-        self._line(f"checking {total} gain set(s) on {where}" if where else f"checking {total} gain set(s)")
+        self._line(f"checking {total} gain set(s) ({where})" if where else f"checking {total} gain set(s)")
 
     def _stamp(self) -> str:
         return f"[{time.perf_counter() - self.started:7.1f} s]"
