@@ -269,7 +269,7 @@ def cmd_check(args) -> int:
     priorities = [sum(hints.get(_unit_name(*u), 1e9) for u in group) for group in groups]
     # one process by default: there the sets share their derivations and runs, which measured faster on two
     # cores than two workers each deriving everything again (see the README)
-    with executor(args.workers or 1, args.scheduler) as pool:
+    with executor(1 if args.workers is None else args.workers, args.scheduler) as pool:
         progress = CheckProgress(len(units), where=pool.where)
         try:
             done = pool.map(check_gain_sets, [(group, cache_enabled) for group in groups], names=names,

@@ -3,8 +3,9 @@ controller and observers of ``ObserverTracking`` on a plant with its own
 parameters, smoothed friction and an optional constant disturbance.
 
 Runs of every plant, update-law reading and initial condition are stacked into
-one ODE and integrated together: the vector field is one lambdified sympy
-expression evaluated on arrays, so k runs cost about as much as one. The
+one ODE and integrated together: the vector field is the sympy expression
+compiled into one loop over the runs (``compiled``), so k runs cost little
+more than one. The
 tolerances are divided by √k so that each run keeps at least the requested
 accuracy under the solver's RMS error norm.
 """
@@ -18,6 +19,7 @@ import numpy as np
 import sympy
 from scipy.integrate import solve_ivp
 
+from .compiled import compile_batch
 from .errors import IntegrationError
 from .friction import joint_friction
 from .mechanics import Manipulator
@@ -94,7 +96,7 @@ class TrackingSimulator:
         rhs = sympy.Matrix.vstack(c.qdot, qddot, c.zdot, c.pdot_with(beta)).xreplace(signals)
         self.states = tuple(c.q) + tuple(c.qdot) + tuple(c.z) + tuple(c.p)
         args = [t, *self.states, *self.parameters]
-        self._rhs = sympy.lambdify(args, list(rhs), modules="numpy", cse=True)
+        self._rhs = compile_batch(t, self.states, self.parameters, list(rhs))
         outputs = {"tau": tau, "qddot": qddot, "qhat_dot": c.qhat_dot, "dhat": c.dhat,
                    "lumped_d": tau - c.Mn * qddot - c.model.C * c.qdot - c.Gn}
         self._output_exprs = {k: v.xreplace(signals) for k, v in outputs.items()}
@@ -151,6 +153,7 @@ class TrackingSimulator:
             samples_per_second: int = 1000, progress=None) -> list[RunRecord]:
         k, m = len(cases), 4 * self.n
         params = np.array([self.parameter_values(c) for c in cases]).T  # (P, k)
+        rows = np.ascontiguousarray(params.T)  # (k, P): one run per row, as the compiled field reads them
         x0 = np.concatenate([self.initial_state(c) for c in cases])
         shrink = np.sqrt(k)  # per-run accuracy under the RMS norm of the stacked system
         calls = [0]
@@ -161,9 +164,7 @@ class TrackingSimulator:
             if progress and t >= next_report[0]:
                 progress(f"integrating {k} runs with {method}: t = {t:.2f} / {t_final:g} s")
                 next_report[0] = t + 0.25
-            X = x.reshape(k, m).T
-            out = self._rhs(t, *X, *params)
-            return np.stack([np.broadcast_to(np.asarray(v, dtype=float), (k,)) for v in out], axis=1).ravel()
+            return self._rhs(t, x.reshape(k, m), rows).ravel()
 
         t_eval = np.linspace(0.0, t_final, int(round(t_final * samples_per_second)) + 1)
         options = {"rtol": rtol / shrink, "atol": atol / shrink, "t_eval": t_eval, "dense_output": False}

@@ -1,0 +1,34 @@
+import numpy as np
+import pytest
+import sympy
+
+from lyapcert.compiled import compile_batch
+
+t, x, y, a = sympy.symbols("t x y a", real=True)
+EXPRESSIONS = [a * sympy.sin(x) * sympy.exp(-t) + sympy.Rational(20601, 2000) * y ** 2,
+               sympy.Max(sympy.Rational(-27, 50), sympy.Min(sympy.Rational(27, 50), x - a * y)),
+               sympy.sign(y) + sympy.cos(x + y) ** 2 / (1 + x ** 2),
+               sympy.pi * sympy.sqrt(1 + y ** 2) - sympy.atan2(y, x + 3)]
+
+
+def test_every_row_matches_the_sympy_expression_evaluated_exactly():
+    f = compile_batch(t, (x, y), (a,), EXPRESSIONS)
+    rng = np.random.default_rng(7)
+    X = np.vstack([rng.normal(size=(40, 2)), [[0.3, 0.0], [0.0, 0.0]]])  # sign(0) = 0 included
+    P = rng.uniform(-2, 2, size=(42, 1))
+    out = f(0.25, X, P)
+    assert out.shape == (42, 4)
+    for row, (xv, yv), (av,) in zip(out, X, P):
+        subs = {t: sympy.Rational(1, 4), x: sympy.Float(xv, 30), y: sympy.Float(yv, 30), a: sympy.Float(av, 30)}
+        exact = [float(e.xreplace(subs).evalf(30)) for e in EXPRESSIONS]
+        assert np.allclose(row, exact, rtol=1e-13, atol=1e-14)
+
+
+def test_a_symbol_outside_the_argument_lists_is_named():
+    with pytest.raises(ValueError, match="b"):
+        compile_batch(t, (x,), (), [x + sympy.Symbol("b")])
+
+
+def test_division_by_zero_gives_inf_as_numpy_would_not_an_exception():
+    f = compile_batch(t, (x,), (), [1 / x])
+    assert np.isinf(f(0.0, np.zeros((1, 1)), np.zeros((1, 0)))[0, 0])
