@@ -36,6 +36,7 @@ class BatchFunction:
         self.seconds_to_compile = seconds_to_compile
 
     def __call__(self, t: float, X: np.ndarray, P: np.ndarray, out: np.ndarray | None = None) -> np.ndarray:
+        X, P = np.ascontiguousarray(X, dtype=float), np.ascontiguousarray(P, dtype=float)
         if out is None:
             out = np.empty((X.shape[0], self.n_out))
         self._kernel(float(t), X, P, out)
@@ -73,8 +74,9 @@ def _compile(source: str):
     code = compile(source, "<lyapcert.compiled kernel>", "exec")
     exec(code, namespace)  # our own generated source (the model's expressions), never outside text
     started = time.perf_counter()
+    # C-contiguous arrays only, compiled once here: a call with another layout would compile again
     kernel = numba.njit(cache=False, fastmath=False, error_model="numpy")(namespace["kernel"])
-    kernel.compile("(float64, float64[:, :], float64[:, :], float64[:, :])")
+    kernel.compile("(float64, float64[:, ::1], float64[:, ::1], float64[:, ::1])")
     return kernel, time.perf_counter() - started
 
 
