@@ -91,3 +91,8 @@ def test_check_passes_on_every_shipped_gain_set(tmp_path):
     assert result.returncode == 0, result.stdout[-2000:]
     assert "0 not as expected" in result.stdout
     assert junit.read_text().count("<testcase") >= 4 * 14
+    # one set's JSON read closer: paper 002's published gains (the check ran them once; no second run)
+    body = json.loads((tmp_path / "json" / "vobcde.paper.json").read_text())
+    assert "O20-p45" in body["summary"]["proof_steps_invalid"]
+    o32 = next(o for o in body["obligations"] if o["id"] == "O32")
+    assert o32["details"]["integrators_agree"] is True

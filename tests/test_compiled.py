@@ -32,3 +32,27 @@ def test_a_symbol_outside_the_argument_lists_is_named():
 def test_division_by_zero_gives_inf_as_numpy_would_not_an_exception():
     f = compile_batch(t, (x,), (), [1 / x])
     assert np.isinf(f(0.0, np.zeros((1, 1)), np.zeros((1, 0)))[0, 0])
+
+
+@pytest.mark.parametrize("env_name", ["E1", "E2", "E3"])
+@pytest.mark.parametrize("qsign", ["shortest", "product"])
+def test_the_compiled_6dof_field_is_the_numpy_loop(env_name, qsign):
+    from fractions import Fraction
+
+    from lyapcert.contact_env import make_environment
+    from lyapcert.pfp_compiled import compiled_physical_rhs, parameter_rows
+    from lyapcert.pfp_loop import physical_rhs
+    from lyapcert.rigid_body import RigidBody
+
+    body = RigidBody((Fraction(3, 10), Fraction(2, 5), Fraction(1, 2)), Fraction(7, 2))
+    env = make_environment(env_name, 500, 20, (100, 110, 120, 130, 140, 150))
+    rng = np.random.default_rng(11)
+    N, n = 25, 25 if env.has_state else 19
+    arrays = {"KD": rng.uniform(1, 50, (N, 6)), "KP": rng.uniform(1, 50, (N, 6)), "KF": rng.uniform(0, 2, (N, 6)),
+              "KI": rng.uniform(0, 9, (N, 6)), "w_d": rng.normal(size=(N, 6)), "q_d": rng.normal(size=(N, 4)),
+              "p_d": rng.normal(size=(N, 3))}
+    arrays["q_d"] /= np.linalg.norm(arrays["q_d"], axis=1, keepdims=True)
+    X = rng.normal(size=(N, n))  # unnormalised q on purpose: both sides normalise it
+    reference = physical_rhs(body, env, arrays, X, qsign)
+    compiled = compiled_physical_rhs(body, env, qsign)(0.0, X, parameter_rows(arrays))
+    assert np.allclose(compiled, reference, rtol=1e-12, atol=1e-12 * np.abs(reference).max())

@@ -1,7 +1,6 @@
 """Paper 002 (VOBCDE): the model pieces, the certified constants, the scalar
 conditions and the verdicts of the shipped gain sets."""
 
-import json
 import subprocess
 import sys
 from fractions import Fraction
@@ -200,20 +199,3 @@ def test_stacked_runs_agree_with_single_runs():
     together = simulator.run(cases, 0.1)
     alone = simulator.run(cases[1:], 0.1)
     assert np.allclose(together[1].signals["q"], alone[0].signals["q"], rtol=0, atol=1e-8)
-
-
-@pytest.mark.slow
-def test_the_paper_gain_set_verifies_as_recorded(tmp_path):
-    """The whole verification of the published gains: expected verdicts, exit status, JSON, figures."""
-    out = tmp_path / "paper.json"
-    result = subprocess.run([sys.executable, "-m", "lyapcert.cli", "verify", "vobcde", "--gains",
-                             str(GAINS / "vobcde.paper.toml"), "--json", str(out), "--quiet"],
-                            capture_output=True, text=True)
-    assert result.returncode == 1, result.stderr
-    body = json.loads(out.read_text())
-    gains = load_gain_file(GAINS / "vobcde.paper.toml", VOBCDE.schema, VOBCDE.id)
-    verdicts = {o["id"]: o["verdict"] for o in body["obligations"]}
-    assert verdicts == {k: v.value for k, v in gains.expected.items()}
-    assert "O20-p45" in body["summary"]["proof_steps_invalid"]
-    o32 = next(o for o in body["obligations"] if o["id"] == "O32")
-    assert o32["details"]["integrators_agree"] is True

@@ -51,7 +51,7 @@ def _source(time_symbol, states, parameters, expressions) -> str:
     renamed = {time_symbol: sympy.Symbol("t", real=True), **_identifier_map(states, "x_"),
                **_identifier_map(parameters, "p_")}
     exprs = [sympy.sympify(e).xreplace(renamed) for e in expressions]
-    shared, reduced = sympy.cse(exprs, symbols=sympy.numbered_symbols("c_"), optimizations="basic")
+    shared, reduced = sympy.cse(exprs, symbols=sympy.numbered_symbols("c_"))
     printer = PythonCodePrinter({"fully_qualified_modules": False, "standard": "python3"})
     lines = ["def kernel(t, X, P, out):", "    for i in range(X.shape[0]):"]
     lines += [f"        x_{j} = X[i, {j}]" for j in range(len(states))]

@@ -1,7 +1,8 @@
 """6-DOF runs of paper 001's physical loop (spec §7): the main and small runs, the E3 runs of O10 and the
 scan runs of O26. Runs of one environment integrate as one batched system (shared steps), so a scan of
-a hundred gain sets costs little more than one run. The right-hand side is ``pfp_loop.physical_rhs``,
-the same function the reconstruction check O3 compares against F(z)z.
+a hundred gain sets costs little more than one run. The right-hand side is ``pfp_compiled``'s kernel,
+held equal (to 1e-9 relative, at every batch's initial states) to ``pfp_loop.physical_rhs``, the function
+the reconstruction check O3 compares against F(z)z.
 """
 
 from __future__ import annotations
@@ -13,7 +14,9 @@ from functools import lru_cache
 import numpy as np
 from scipy.integrate import solve_ivp
 
-from .pfp_loop import PfpLoop, physical_rhs
+from .errors import IntegrationError
+from .pfp_compiled import AGREEMENT_TOLERANCE, compiled_physical_rhs, numpy_agreement, parameter_rows
+from .pfp_loop import PfpLoop
 from .quaternion import from_axis_angle, qconj, qmul, rotation
 
 __all__ = ["SIM_DEFAULTS", "Run", "simulate_batch", "main_runs", "e3_runs", "scan_runs", "settings_text",
@@ -65,9 +68,15 @@ def simulate_batch(loops, X0, t_final: float, labels, *, qsign=None) -> list:
     d = SIM_DEFAULTS
     limit = d["divergence"]
 
+    kernel, rows = compiled_physical_rhs(body, env, qsign), parameter_rows(arrays)
+    disagreement = numpy_agreement(body, env, arrays, X0, qsign)
+    if not disagreement <= AGREEMENT_TOLERANCE:  # the compiled field must be the loop O3 checks, or no run
+        raise IntegrationError(f"the compiled 6-DOF field differs from pfp_loop.physical_rhs by {disagreement:.3g} "
+                               f"(relative) at an initial state")
+
     def rhs(t, y):
         X = y.reshape(N, n)
-        dX = physical_rhs(body, env, arrays, X, qsign)
+        dX = kernel(t, X, rows)
         # a member whose twist or integrator leaves the divergence bound is frozen, so it cannot force tiny steps
         # on the others; it is reported as diverged
         frozen = np.abs(X[:, 7:19]).max(axis=1) > limit
