@@ -99,3 +99,18 @@ def test_bypass_reads_and_writes_nothing(tmp_path, monkeypatch):
         assert not (tmp_path / "never").exists()
     finally:
         cache.configure(True)
+
+
+def test_an_unchanged_gain_file_reuses_its_outcome_and_a_changed_one_is_checked_again(fresh_cache, tmp_path):
+    from lyapcert.gainset_check import check_gain_set
+
+    source = next(p for p in shipped_gain_files("ecf-transform") if p.stem.endswith(".bounded-reference"))
+    copy = tmp_path / source.name
+    copy.write_bytes(source.read_bytes() + f"\n# {tmp_path}\n".encode())  # bytes no earlier test checked
+    cold = check_gain_set("ecf-transform", str(copy))
+    warm = check_gain_set("ecf-transform", str(copy))
+    assert not cold.get("from_cache") and warm["from_cache"] is True
+    assert warm["body"] == cold["body"] and warm["rows"] == cold["rows"]
+    copy.write_bytes(source.read_bytes() + b"\n# an edit: the file is no longer the one checked\n")
+    assert not check_gain_set("ecf-transform", str(copy)).get("from_cache")
+    assert not check_gain_set("ecf-transform", str(copy), cache_enabled=False).get("from_cache")

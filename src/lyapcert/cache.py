@@ -32,7 +32,7 @@ __all__ = ["DiskCache", "active_cache", "configure", "cached", "code_fingerprint
 CACHE_DIR_ENV = "LYAPCERT_CACHE_DIR"
 NO_CACHE_ENV = "LYAPCERT_NO_CACHE"
 _MAGIC = b"lyapcert-cache/1\n"
-_PACKAGES = ("sympy", "numpy", "scipy", "mpmath", "cvxpy", "clarabel")
+_PACKAGES = ("sympy", "numpy", "scipy", "mpmath", "cvxpy", "clarabel", "numba", "llvmlite")
 
 
 @lru_cache(maxsize=1)

@@ -283,8 +283,10 @@ def cmd_check(args) -> int:
     cases = [case for outcome in outcomes for case in outcome["cases"]]
     failures = sum(outcome["failures"] for outcome in outcomes)
     print(format_check_table(rows))
+    reused = sum(1 for outcome in outcomes if outcome.get("from_cache"))
     print(f"\n{len(units)} gain set(s), {len(rows)} obligation checks, {failures} not as expected "
-          f"({time.perf_counter() - progress.started:.1f} s; {pool.where})")
+          f"({time.perf_counter() - progress.started:.1f} s; {pool.where}"
+          + (f"; {reused} set(s) unchanged since a cached check, not recomputed" if reused else "") + ")")
     if json_dir is not None:
         for outcome in outcomes:
             write_json(outcome["body"], json_dir / f"{outcome['unit']}.json")

@@ -6,9 +6,12 @@ caller assembles the table, the JSON files and the JUnit report from what it ret
 
 from __future__ import annotations
 
+import hashlib
 import time
+from pathlib import Path
 
 from .execution import emit
+from .tolerances import DEFAULT_TOLERANCES
 
 __all__ = ["check_gain_set", "check_gain_sets", "SLOW_OBLIGATION_SECONDS"]
 
@@ -29,6 +32,15 @@ def check_gain_set(proof_id: str, path: str, cache_enabled: bool = True) -> dict
     gains = load_gain_file(path, proof.schema, proof.id)
     unit = f"{proof.id}.{gains.name}"
     emit({"event": "start", "unit": unit})
+    # the whole outcome of an unchanged gain file under unchanged code (the cache key holds the code
+    # fingerprint): a re-run recomputes only the sets that changed
+    key = hashlib.sha256(b"\0".join([proof.id.encode(), Path(path).read_bytes(), repr(DEFAULT_TOLERANCES).encode()]))
+    found, stored = cache.active_cache().get("gain-set-outcome", key.digest()) if cache.active_cache() else (False, None)
+    if found:
+        outcome = {**stored, "from_cache": True, "seconds": time.perf_counter() - started}
+        emit({"event": "done", "unit": unit, "seconds": outcome["seconds"], "verdict": outcome["verdict"],
+              "failures": outcome["failures"], "from_cache": True})
+        return outcome
 
     def announce(obligation, result):
         if result.seconds >= SLOW_OBLIGATION_SECONDS:
@@ -50,6 +62,8 @@ def check_gain_set(proof_id: str, path: str, cache_enabled: bool = True) -> dict
     outcome = {"unit": unit, "proof": proof.id, "gain_set": gains.name, "body": report.to_dict(), "rows": rows,
                "cases": cases, "failures": len(mismatches), "verdict": report.verdict.value,
                "seconds": time.perf_counter() - started, "cache": active.stats.to_dict() if active else None}
+    if active is not None:
+        active.put("gain-set-outcome", key.digest(), {k: v for k, v in outcome.items() if k != "cache"})
     emit({"event": "done", "unit": unit, "seconds": outcome["seconds"], "verdict": outcome["verdict"],
           "failures": outcome["failures"]})
     return outcome
@@ -94,7 +108,7 @@ def record_costs(outcomes: list[dict]) -> None:
     path = _hints_path()
     if path is None:
         return
-    hints = cost_hints() | {o["unit"]: round(o["seconds"], 2) for o in outcomes}
+    hints = cost_hints() | {o["unit"]: round(o["seconds"], 2) for o in outcomes if not o.get("from_cache")}
     try:
         write_atomic(path, json.dumps(hints, indent=1, sort_keys=True) + "\n")
     except OSError:

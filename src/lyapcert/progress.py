@@ -70,8 +70,9 @@ class CheckProgress:
         self.running.pop(unit, None)
         self.done += 1
         state = "as expected" if outcome["failures"] == 0 else f"{outcome['failures']} NOT AS EXPECTED"
+        source = " (from the cache: this gain file and this code were checked before)" if outcome.get("from_cache") else ""
         self._line(f"done  {unit} in {outcome['seconds']:.1f} s: {outcome['verdict']}, {state} "
-                   f"({self.done}/{self.total})")
+                   f"({self.done}/{self.total}){source}")
         self._refresh()
 
     def close(self) -> None:
