@@ -12,18 +12,16 @@ from __future__ import annotations
 
 import time
 
+import numpy as np
 import sympy
-from sympy.parsing.sympy_parser import parse_expr, standard_transformations
-
 from .errors import InputError
+from .expression_reader import CLAIM_FUNCTIONS, read_expression
 from .gainfile import exact_number
 from .region import Box, certify_below, certify_matrix_lower_bound
 from .results import Result, Verdict
 from .tolerances import DEFAULT_TOLERANCES, Tolerances
 
 __all__ = ["check_bound", "check_matrix", "parse_claim_expression"]
-
-_ALLOWED = {name: getattr(sympy, name) for name in ("sin", "cos", "tan", "exp", "log", "sqrt", "Abs", "pi", "E")}
 
 
 def _symbols(variables: dict):
@@ -39,18 +37,18 @@ def _symbols(variables: dict):
     return symbols, Box.of(bounds)
 
 
-def parse_claim_expression(text, symbols: dict, what: str = "EXPR"):
-    if not isinstance(text, str):
-        return sympy.sympify(text)
-    try:
-        expr = parse_expr(text, local_dict={**_ALLOWED, **symbols}, transformations=standard_transformations)
-    except (SyntaxError, TypeError, ValueError, AttributeError) as exc:
-        raise InputError(f"{what}: cannot parse {text!r} ({exc})") from None
-    if isinstance(expr, (list, tuple)):
-        try:
-            expr = sympy.Matrix(expr)
-        except (TypeError, ValueError) as exc:
-            raise InputError(f"{what}: expected a nested list [[...], [...]], found {text!r} ({exc})") from None
+def parse_claim_expression(text, symbols: dict, what: str = "EXPR", *, matrix: bool = False):
+    """A claim's expression (or, with ``matrix``, its matrix) from the command line, through the one safe
+    reader: the declared variables, numbers, pi, E, + - * / ** and the functions of CLAIM_FUNCTIONS."""
+    if isinstance(text, sympy.Basic):  # from the Python API: already an expression
+        expr = sympy.Matrix(text) if matrix and not isinstance(text, sympy.MatrixBase) else text
+    else:
+        expr = read_expression(text, symbols, field=what, functions=CLAIM_FUNCTIONS, matrix=matrix,
+                               unknown_hint="; declare it with --var NAME=LO:HI")
+    if matrix and not isinstance(expr, sympy.MatrixBase):
+        raise InputError(f"{what}: expected a nested list [[...], [...]], found {text!r}")
+    if not matrix and isinstance(expr, sympy.MatrixBase):
+        raise InputError(f"{what}: expected one expression, found a matrix")
     unknown = sorted(str(s) for s in expr.free_symbols if s not in set(symbols.values()))
     if unknown:
         raise InputError(f"{what}: unknown symbol(s) {', '.join(unknown)}; declare them with --var NAME=LO:HI")
@@ -75,10 +73,14 @@ def check_bound(expr, variables: dict, *, below=None, above=None, outside_ball=N
     contains_origin = all(lo <= 0 <= hi for lo, hi in zip(box.lower, box.upper))
     equilibrium = ball is None and c == 0 and contains_origin and sympy.simplify(g.subs(origin)) == 0
     started = time.perf_counter()
-    outcome = certify_below(g, box, c, strict=strict, tolerances=tolerances, progress=progress,
-                            outside_ball=ball, equilibrium=equilibrium)
     relation = ("<" if strict else "<=") if below is not None else (">" if strict else ">=")
     claim = f"{f} {relation} {threshold} on {box.to_dict()}" + (f" outside ‖x‖ < {ball}" if ball else "")
+    outside_domain = _domain_failure(f, box, claim, tolerances)
+    if outside_domain is not None:
+        outside_domain.seconds = time.perf_counter() - started
+        return outside_domain
+    outcome = certify_below(g, box, c, strict=strict, tolerances=tolerances, progress=progress,
+                            outside_ball=ball, equilibrium=equilibrium)
     bound = outcome.certified_upper
     if bound is not None and above is not None:
         bound = -bound
@@ -100,6 +102,80 @@ def check_bound(expr, variables: dict, *, below=None, above=None, outside_ball=N
                   margin=(float(c) - outcome.certified_upper) if outcome.certified_upper is not None else None,
                   value={"certified_bound": bound}, witness=witness, details=details,
                   seconds=time.perf_counter() - started)
+
+
+def domain_conditions(expr) -> list:
+    """(argument, strict) pairs such that ``expr`` is real exactly where every argument is >= 0 (strict:
+    > 0): the radicands of square roots (even roots) and the arguments of logarithms."""
+    conditions = []
+    for node in sympy.preorder_traversal(expr):
+        if isinstance(node, sympy.Pow) and node.exp.is_Rational and not node.exp.is_Integer and node.exp.q % 2 == 0:
+            conditions.append((node.base, node.exp < 0))
+        elif isinstance(node, sympy.log):
+            conditions.append((node.args[0], True))
+    return conditions
+
+
+def _enclosure_lower(expr, box) -> float:
+    """A rigorous lower bound of expr over the whole box (one interval evaluation, rounding outward)."""
+    from .interval import Interval, compile_interval, interval_constant
+
+    inputs = [Interval(interval_constant(lo).lo, interval_constant(hi).hi) for lo, hi in zip(box.lower, box.upper)]
+    try:
+        return float(np.min(compile_interval(expr, box.symbols)(*inputs).lo))
+    except (TypeError, ValueError):
+        return -np.inf
+
+
+def _exact_corner_outside(argument, box, strict: bool, max_corners: int = 1024):
+    """A corner of the box (or its centre) where the argument is exactly < 0 (strict: <= 0), decided in exact
+    arithmetic; None if there is none among them."""
+    from itertools import islice, product
+
+    symbols = list(box.symbols)
+    centre = [tuple((lo + hi) / 2 for lo, hi in zip(box.lower, box.upper))]
+    corners = islice(product(*[(lo, hi) for lo, hi in zip(box.lower, box.upper)]), max_corners)
+    for point in centre + list(corners):
+        value = argument.xreplace(dict(zip(symbols, point)))
+        if value.is_negative or (strict and value.is_zero):
+            return {str(s): str(v) for s, v in zip(symbols, point)}, value
+    return None
+
+
+def _domain_failure(f, box, claim: str, tolerances) -> Result | None:
+    """None when f is certified real on the whole box; otherwise the refutation (a point where it is not
+    real) or the reason it stays undecided. A claim about a function that is not real everywhere on the box
+    is never proved."""
+    for argument, strict in domain_conditions(f):
+        what = f"{'log' if strict else 'sqrt'} argument {argument}"
+        if _enclosure_lower(argument, box) > 0 or (not strict and _enclosure_lower(argument, box) >= 0):
+            continue  # one rigorous enclosure over the whole box settles it
+        corner = _exact_corner_outside(argument, box, strict)
+        if corner is not None:
+            point, value = corner
+            return Result(Verdict.REFUTED, "REGION (domain of the function, exact at a corner)",
+                          f"{claim}: refuted: the function is not real at the witness ({what} = {value} there)",
+                          witness={"point": point, "value": f"{what} = {value}"},
+                          details={"domain": {"argument": str(argument), "strict": strict}})
+        outcome = certify_below(-argument, box, 0, strict=True, tolerances=tolerances)
+        if outcome.status == "proved":
+            continue
+        if outcome.status != "refuted" and not strict:  # a radicand may touch 0; ask for a point below it
+            outcome = certify_below(-argument, box, 0, strict=False, tolerances=tolerances)
+            if outcome.status == "proved":
+                continue
+        if outcome.status == "refuted":
+            point = dict(zip(map(str, box.symbols), outcome.witness_point))
+            return Result(Verdict.REFUTED, "REGION (domain of the function)",
+                          f"{claim}: refuted: the function is not real at the witness ({what} = "
+                          f"{-outcome.witness_value} {'<=' if strict else '<'} 0 there)",
+                          witness={"point": point, "value": f"{what} = {-outcome.witness_value}"},
+                          details={"domain": {"argument": str(argument), "strict": strict}})
+        return Result(Verdict.INCONCLUSIVE, "REGION (domain of the function)",
+                      f"{claim}: undecided: the {what} could not be certified {'>' if strict else '>='} 0 on the "
+                      f"whole box ({outcome.stats.stopped_by}), so the function may not be real everywhere",
+                      details={"domain": {"argument": str(argument), "strict": strict}})
+    return None
 
 
 def _dreal_cross_check(g, box, c, outcome, ball) -> dict:
@@ -141,7 +217,7 @@ def check_matrix(matrix, variables: dict, *, kind: str, margin=0, tolerances: To
         raise InputError("--matrix needs --psd or --nsd")
     symbols, box = _symbols(variables)
     if isinstance(matrix, str):
-        Q = parse_claim_expression(matrix, symbols, "--matrix")
+        Q = parse_claim_expression(matrix, symbols, "--matrix", matrix=True)
         if not isinstance(Q, sympy.MatrixBase):
             raise InputError(f"--matrix: expected a nested list [[...], [...]], found {matrix!r}")
     else:

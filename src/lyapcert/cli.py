@@ -321,9 +321,11 @@ def _parse_vars(items):
 
 def cmd_bound(args) -> int:
     from .claims import check_bound, check_matrix
+    from .outputs import check_output_file, write_atomic
     from .report import witness_text
     from .results import Verdict
 
+    json_path = check_output_file(args.json, "--json")
     variables = _parse_vars(args.var)
     say = _progress(True)
     if args.matrix is not None:
@@ -337,11 +339,20 @@ def cmd_bound(args) -> int:
         result = check_bound(args.expr, variables, below=args.below, above=args.above, outside_ball=args.outside_ball,
                              progress=say, smt=args.smt, dreal=args.dreal)
     _clear_progress(say)
-    cover = result.details["cover"]
+    cover = result.details.get("cover")
     print(f"verdict: {result.verdict.value}")
     print(f"claim: {result.message}")
     if result.witness:
         print(f"witness (re-evaluated at 50 digits): {witness_text(result.witness)}")
+    if cover is not None:  # None: decided by the function's domain, before any cover
+        _print_cover(result, cover)
+    if json_path is not None:
+        write_atomic(json_path, json.dumps({"claim": result.message, **result.to_dict()}, indent=2) + "\n")
+        print(f"result written to {json_path}")
+    return {Verdict.PROVED: EXIT_OK, Verdict.REFUTED: EXIT_REFUTED}.get(result.verdict, EXIT_INCONCLUSIVE)
+
+
+def _print_cover(result, cover) -> None:
     local = cover.get("local")
     if local:
         print(f"equilibrium: f < 0 certified on 0 < ‖x‖∞ <= {local['radius']:.6g} by the Taylor certificate "
@@ -358,11 +369,6 @@ def cmd_bound(args) -> int:
             agrees = {True: "agrees", False: "DISAGREES", None: "no verdict to compare"}[cross.get("agrees")]
             print(f"cross-check: {cross['solver']} answered {cross['answer']}"
                   + (f" in {cross['seconds']:.2f} s" if "seconds" in cross else "") + f" ({agrees})")
-    if args.json:
-        Path(args.json).write_text(json.dumps({"claim": result.message, **result.to_dict()}, indent=2) + "\n",
-                                   encoding="utf-8")
-        print(f"result written to {args.json}")
-    return {Verdict.PROVED: EXIT_OK, Verdict.REFUTED: EXIT_REFUTED}.get(result.verdict, EXIT_INCONCLUSIVE)
 
 
 def _cache_option(p) -> None:

@@ -19,6 +19,7 @@ from collections.abc import Sequence
 
 import numpy as np
 import sympy
+from .expression_reader import as_sympy
 from sympy.printing.pycode import PythonCodePrinter
 
 __all__ = ["BatchFunction", "compile_batch"]
@@ -50,7 +51,7 @@ def _identifier_map(symbols: Sequence[sympy.Symbol], prefix: str) -> dict:
 def _source(time_symbol, states, parameters, expressions) -> str:
     renamed = {time_symbol: sympy.Symbol("t", real=True), **_identifier_map(states, "x_"),
                **_identifier_map(parameters, "p_")}
-    exprs = [sympy.sympify(e).xreplace(renamed) for e in expressions]
+    exprs = [as_sympy(e).xreplace(renamed) for e in expressions]
     shared, reduced = sympy.cse(exprs, symbols=sympy.numbered_symbols("c_"))
     printer = PythonCodePrinter({"fully_qualified_modules": False, "standard": "python3"})
     lines = ["def kernel(t, X, P, out):", "    for i in range(X.shape[0]):"]
@@ -84,7 +85,7 @@ def compile_batch(time_symbol: sympy.Symbol, states: Sequence[sympy.Symbol], par
                   expressions: Sequence[sympy.Expr]) -> BatchFunction:
     """Compile ``expressions`` of (t, states, parameters) into a batched kernel. Any symbol outside those
     lists is an error, named, since a compiled kernel cannot look it up at call time."""
-    free = set().union(*(sympy.sympify(e).free_symbols for e in expressions)) if expressions else set()
+    free = set().union(*(as_sympy(e).free_symbols for e in expressions)) if expressions else set()
     stray = free - {time_symbol, *states, *parameters}
     if stray:
         raise ValueError(f"compile_batch: free symbols not among the time, states or parameters: "

@@ -11,6 +11,7 @@ from functools import cached_property
 
 import numpy as np
 import sympy
+from .expression_reader import as_sympy
 
 __all__ = ["ClosedLoop", "InputAffine"]
 
@@ -24,7 +25,7 @@ class ClosedLoop:
 
     def derivative(self, V) -> sympy.Expr:
         """dV/dt along the loop: ∂V/∂t + ∇V · F, derived (never typed in)."""
-        V = sympy.sympify(V)
+        V = as_sympy(V)
         total = sum((sympy.diff(V, s) * f for s, f in zip(self.states, self.rhs)), sympy.Integer(0))
         if self.time is not None:
             total += sympy.diff(V, self.time)

@@ -25,6 +25,7 @@ import sympy
 
 from .ecf_example import S, EcfGains, ObserverReading, printed_controller, printed_observer, printed_reduced
 from .ecf_observer import loop_coefficients
+from .expression_reader import as_sympy
 
 __all__ = ["REFERENCES", "SIM_DEFAULTS", "EcfController", "EcfRun", "simulate_reduced", "simulate_dae",
            "initial_algebraic_values"]
@@ -70,7 +71,7 @@ def reference_range(name: str, horizon) -> dict:
 
 def _measured(expr):
     """Rewrite a controller expression in the measured innovation: x2 = s + x̂2 + v̂ − ẋ2 (ẋ2 must cancel)."""
-    out = sympy.expand(sympy.sympify(expr).subs(S.x2, SIGMA + S.xh + S.vh - S.v))
+    out = sympy.expand(as_sympy(expr).subs(S.x2, SIGMA + S.xh + S.vh - S.v))
     if S.v in out.free_symbols or S.x2 in out.free_symbols:
         raise ValueError("the controller reads the state beyond the innovation s")
     return out

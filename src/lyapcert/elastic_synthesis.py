@@ -16,6 +16,7 @@ from fractions import Fraction
 import numpy as np
 import sympy
 
+from .gainfile import exact_number
 from .rational import positive_definite_certificate
 from .synthesis import Synthesis, SynthesisFailed
 
@@ -65,7 +66,7 @@ def _prepare(base, options):
     epsilon = Fraction(str(options["epsilon"]))
     factor = 1 + Fraction(str(options["kp_factor"]))
     kp = Fraction(math.ceil(smallest_kp(m["K"], m["mgl"], epsilon) * factor * 10), 10)
-    qd = sympy.sympify(base.get("target", {}).get("qd", "pi"))
+    qd = exact_number(base.get("target", {}).get("qd", "pi"), "target.qd")
     ej = ElasticJoint(single_link(m["D1"], m["mgl"]), sympy.Matrix([[m["D2"]]]), sympy.Matrix([[m["K"]]]),
                       sympy.Matrix([qd]))
     return ej, kp, epsilon, factor, m

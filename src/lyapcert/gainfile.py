@@ -9,7 +9,6 @@ An error names the file, the field, what was expected and what was found.
 
 from __future__ import annotations
 
-import ast
 import math
 import tomllib
 from dataclasses import dataclass
@@ -19,6 +18,7 @@ from typing import Any
 import sympy
 
 from .errors import GainFileError
+from .expression_reader import ExpressionError, read_expression
 from .results import Verdict
 
 __all__ = [
@@ -55,52 +55,16 @@ def exact_number(value, where: str = "value", path: str = "<input>") -> sympy.Ex
         return sympy.Rational(repr(value))
     if isinstance(value, str):
         try:
-            return _parse_expression(value)
-        except (ValueError, SyntaxError, ZeroDivisionError) as exc:
-            raise GainFileError(
-                path, where, "a number or an expression in rationals and pi such as \"pi/2\"",
-                f"{_describe(value)} ({exc})",
-            ) from None
+            return _parse_expression(value, where)
+        except ExpressionError as exc:
+            raise GainFileError(path, where, exc.expected, exc.found) from None
     raise GainFileError(path, where, "a number", _describe(value))
 
 
-_ALLOWED_BINOPS = (ast.Add, ast.Sub, ast.Mult, ast.Div, ast.Pow)
-
-
-def _parse_expression(text: str) -> sympy.Expr:
-    tree = ast.parse(text.strip(), mode="eval")
-
-    def walk(node):
-        if isinstance(node, ast.Expression):
-            return walk(node.body)
-        if isinstance(node, ast.Constant) and isinstance(node.value, (int, float)) and not isinstance(node.value, bool):
-            return sympy.Integer(node.value) if isinstance(node.value, int) else sympy.Rational(repr(node.value))
-        if isinstance(node, ast.Name) and node.id == "pi":
-            return sympy.pi
-        if isinstance(node, ast.UnaryOp) and isinstance(node.op, (ast.USub, ast.UAdd)):
-            operand = walk(node.operand)
-            return -operand if isinstance(node.op, ast.USub) else operand
-        if isinstance(node, ast.BinOp) and isinstance(node.op, _ALLOWED_BINOPS):
-            left, right = walk(node.left), walk(node.right)
-            if isinstance(node.op, ast.Add):
-                return left + right
-            if isinstance(node.op, ast.Sub):
-                return left - right
-            if isinstance(node.op, ast.Mult):
-                return left * right
-            if isinstance(node.op, ast.Div):
-                if right == 0:
-                    raise ZeroDivisionError("division by zero")
-                return left / right
-            if isinstance(node.op, ast.Pow):
-                if not right.is_Integer or abs(int(right)) > 64:
-                    raise ValueError("only small integer powers are allowed")
-                return left**right
-        raise ValueError(f"'{ast.unparse(node)}' is not allowed")
-
-    value = walk(tree)
-    if not value.is_real or not value.is_finite:
-        raise ValueError("not a finite real number")
+def _parse_expression(text: str, where: str = "value") -> sympy.Expr:
+    value = read_expression(text, field=where)
+    if not (value.is_real and value.is_finite):
+        raise ExpressionError(where, "a finite real number", repr(text))
     return value
 
 

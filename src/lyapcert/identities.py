@@ -21,6 +21,7 @@ import sympy
 
 from .cache import cached
 from .tolerances import DEFAULT_TOLERANCES, Tolerances
+from .expression_reader import as_sympy
 
 __all__ = ["IdentityOutcome", "check_zero", "canonical_trig_form"]
 
@@ -35,7 +36,7 @@ class IdentityOutcome:
 
 def canonical_trig_form(expr):
     """Numerator of expr as a polynomial reduced modulo sin² + cos² = 1."""
-    expr = sympy.together(sympy.expand_trig(sympy.sympify(expr)))
+    expr = sympy.together(sympy.expand_trig(as_sympy(expr)))
     numerator, _ = sympy.fraction(expr)
     numerator = sympy.expand(sympy.expand_trig(numerator))
     atoms = sorted(numerator.atoms(sympy.sin, sympy.cos), key=sympy.default_sort_key)
@@ -83,7 +84,7 @@ def _decide_zero(expr, tolerances: Tolerances) -> IdentityOutcome:
     shape = expr.shape if isinstance(expr, sympy.MatrixBase) else None
     undecided = []
     for index, entry in enumerate(entries):
-        entry = sympy.sympify(entry)
+        entry = as_sympy(entry)
         if entry == 0:
             continue
         where = divmod(index, shape[1]) if shape else None

@@ -17,6 +17,7 @@ from fractions import Fraction
 
 import numpy as np
 import sympy
+from .expression_reader import as_sympy
 
 __all__ = ["Interval", "compile_interval", "compile_float", "interval_constant"]
 
@@ -217,7 +218,7 @@ def interval_constant(value) -> Interval:
         if Fraction(f) == value:
             return Interval(f)
         return Interval(_down(f), _up(f))
-    value = sympy.sympify(value)
+    value = as_sympy(value)
     if value.is_Rational:
         return interval_constant(Fraction(int(value.p), int(value.q)))
     if value.is_Float:
@@ -274,7 +275,7 @@ def compile_interval(exprs, symbols):
     """
     single = not isinstance(exprs, (list, tuple))
     exprs = [exprs] if single else list(exprs)
-    exprs = [sympy.sympify(e) for e in exprs]
+    exprs = [as_sympy(e) for e in exprs]
     replacements, reduced = sympy.cse(exprs, optimizations="basic")
     symbols = list(symbols)
     program, constants, outputs = _flatten(replacements, reduced, symbols)

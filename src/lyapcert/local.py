@@ -22,6 +22,7 @@ import sympy
 
 from .eigen import lambda_max_bracket
 from .interval import Interval, compile_interval
+from .expression_reader import as_sympy
 
 __all__ = ["LocalCertificate", "local_negativity"]
 
@@ -74,7 +75,7 @@ def local_negativity(expr, symbols, max_radius: float, *, iterations: int = 40) 
     symbols = list(symbols)
     n = len(symbols)
     origin = {s: 0 for s in symbols}
-    expr = sympy.sympify(expr)
+    expr = as_sympy(expr)
     if sympy.simplify(expr.subs(origin)) != 0:
         return LocalCertificate("not an equilibrium", 0.0, None, None, None, "f(0) ≠ 0")
     gradient = [sympy.diff(expr, s) for s in symbols]

@@ -11,6 +11,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import sympy
+from .expression_reader import as_sympy
 
 __all__ = ["Manipulator", "christoffel_coriolis", "planar_two_link", "PLANAR_TWO_LINK_PLANTS",
            "two_link_printed_coriolis", "with_coriolis"]
@@ -67,7 +68,7 @@ class Manipulator:
         return momentum.jacobian(self.q) * qdot - sympy.Matrix([sympy.diff(T, qi) for qi in self.q])
 
     def with_values(self, values: dict) -> "Manipulator":
-        subs = {p: sympy.sympify(values[str(p)]) for p in self.parameters if str(p) in values}
+        subs = {p: as_sympy(values[str(p)]) for p in self.parameters if str(p) in values}
         coriolis = self.C.subs(subs)
         return Manipulator(
             self.name, self.q, self.qdot, self.D.subs(subs), self.potential.subs(subs), self.parameters,

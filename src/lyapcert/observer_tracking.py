@@ -18,6 +18,7 @@ import sympy
 
 from .dynamics import ClosedLoop
 from .mechanics import Manipulator
+from .expression_reader import as_sympy
 
 __all__ = ["KnownRobotTracking", "PDOT_READINGS", "ObserverGains", "ObserverTracking", "one_dof_model", "pdot_gain", "pdot_parameters"]
 
@@ -154,14 +155,14 @@ class ObserverTracking:
         return mapping
 
     def in_error_coordinates(self, expr):
-        return sympy.sympify(expr).xreplace(self.state_of_error)
+        return as_sympy(expr).xreplace(self.state_of_error)
 
     def in_states(self, expr):
         """Replace error coordinates by their state expressions."""
         m = {}
         for names, key in ((self.e, "E"), (self.ed, "Edot"), (self.w, "qtildedot"), (self.eps, "Ed")):
             m.update(dict(zip(names, self.error_of_state[key])))
-        return sympy.sympify(expr).xreplace(m)
+        return as_sympy(expr).xreplace(m)
 
     def rate(self, expr_in_errors):
         """d/dt along the closed loop of an expression in (q, E, Ė, q̃̇, Ed, q̇d), in error coordinates."""

@@ -17,6 +17,7 @@ from dataclasses import dataclass
 import sympy
 
 from .dynamics import ClosedLoop, InputAffine
+from .expression_reader import as_sympy
 
 __all__ = ["OutputInjection"]
 
@@ -34,7 +35,7 @@ class OutputInjection:
     def build(plant: InputAffine, storage, u_sf, lam, k, sigma_name: str = "sigma") -> "OutputInjection":
         m = plant.h.rows
         sigma = sympy.symbols(f"{sigma_name}1:{m + 1}", real=True)
-        return OutputInjection(plant, sympy.sympify(storage), sympy.Matrix(u_sf), sympy.sympify(lam), sympy.sympify(k), sigma)
+        return OutputInjection(plant, as_sympy(storage), sympy.Matrix(u_sf), as_sympy(lam), as_sympy(k), sigma)
 
     @property
     def y(self) -> sympy.Matrix:

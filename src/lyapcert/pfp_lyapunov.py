@@ -20,6 +20,7 @@ import numpy as np
 import sympy
 
 from .pfp_loop import PfpLoop
+from .expression_reader import as_sympy
 
 __all__ = ["PParams", "printed_params", "sym_P", "numeric_P", "tangent_basis", "reduced_matrix", "lyapunov_rate",
            "lyapunov_value", "range_basis", "PARAM_NAMES"]
@@ -49,7 +50,7 @@ def printed_params(beta, gamma, delta, rho, Lambda: str = "printed") -> PParams:
 
 def _blocks(values):
     r, p = values
-    return sympy.diag(*([sympy.sympify(r)] * 3 + [sympy.sympify(p)] * 3))
+    return sympy.diag(*([as_sympy(r)] * 3 + [as_sympy(p)] * 3))
 
 
 def sym_P(loop: PfpLoop, params: PParams, D=None) -> sympy.Matrix:
@@ -57,7 +58,7 @@ def sym_P(loop: PfpLoop, params: PParams, D=None) -> sympy.Matrix:
     g = loop.gains
     D = loop.D_inf() if D is None else D
     E = loop.E_sym()
-    beta, rho = sympy.sympify(params.beta), sympy.sympify(params.rho)
+    beta, rho = as_sympy(params.beta), as_sympy(params.rho)
     KI, KF = g.sym("I"), g.sym("F")
     Delta, Lam, Gam = (_blocks((params.delta_R, params.delta_P)), _blocks((params.lam_R, params.lam_P)),
                        _blocks((params.gamma_R, params.gamma_P)))

@@ -17,6 +17,7 @@ from .pfp_symbols import IW, NU, PH, QH, WT, is_zero_vector, rat, unit_reduce, z
 from .quaternion import from_axis_angle, qmul, sym_qmul, sym_rotation, sym_skew
 from .results import Result, Verdict
 from .timing import timed
+from .expression_reader import as_sympy
 
 __all__ = ["random_states", "physical_equilibrium", "quaternion_identities", "wrench_order", "closed_loop_form", "plant_structure", "environment_model",
            "equilibrium_configuration_check", "equilibrium_uniqueness", "equilibrium_set", "linearisation",
@@ -401,8 +402,8 @@ def equilibrium_set(ctx) -> Result:
     det = sympy.factor(((eta_hat * sympy.eye(3) - sym_skew(list(eps_h)))).det())
     # a rational nonzero member, re-evaluated with every symbol substituted
     point = {zs[6]: 0, zs[7]: 0, zs[8]: 0, zs[9]: sympy.Rational(1, 100), zs[10]: 0, zs[11]: 0, eta_hat: 1}
-    member = [sympy.sympify(v).subs(point) for v in z_family]
-    Fp, _, _ = loop.sym_F([sympy.sympify(v) for v in member], sympy.Integer(1))
+    member = [as_sympy(v).subs(point) for v in z_family]
+    Fp, _, _ = loop.sym_F([as_sympy(v) for v in member], sympy.Integer(1))
     member_residual = Fp * sympy.Matrix(member)
     member_ok = member_residual == sympy.zeros(24, 1)
     ok = family_ok and member_ok

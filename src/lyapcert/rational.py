@@ -14,6 +14,7 @@ from typing import Sequence
 
 import numpy as np
 import sympy
+from .expression_reader import as_sympy
 
 __all__ = [
     "to_fraction",
@@ -36,7 +37,7 @@ def to_fraction(value) -> Fraction:
         return Fraction(int(value))
     if isinstance(value, (float, np.floating)):
         return Fraction(float(value))
-    value = sympy.sympify(value)
+    value = as_sympy(value)
     if value.is_Rational:
         return Fraction(int(value.p), int(value.q))
     raise ValueError(f"{value} is not rational")

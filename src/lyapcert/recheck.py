@@ -12,9 +12,8 @@ import json
 from dataclasses import dataclass, field
 from pathlib import Path
 
-import sympy
-
 from .errors import RecheckError
+from .expression_reader import read_srepr
 from .identities import check_zero
 from .rational import verify_infeasibility_certificate, verify_psd_certificate
 from .runner import RESULT_FORMAT, digest_of
@@ -50,10 +49,10 @@ def recheck_body(body: dict, *, symbolic: bool = True) -> RecheckOutcome:
                 elif kind == "lmi-infeasibility":
                     ok = verify_infeasibility_certificate(cert)
                 elif kind == "symbolic-identity":
-                    ok = (not symbolic) or check_zero(sympy.sympify(cert["expression"])).status == "proved"
+                    ok = (not symbolic) or check_zero(read_srepr(cert["expression"], field=f"{label}: expression")).status == "proved"
                 else:
                     ok, label = False, f"{label} (unknown certificate type {kind!r})"
-            except (ValueError, KeyError, TypeError, ZeroDivisionError, SyntaxError) as exc:
+            except (ValueError, KeyError, TypeError, ZeroDivisionError) as exc:
                 ok, label = False, f"{label} (malformed: {exc})"
             if not ok:
                 outcome.failures.append((obligation.get("id"), label, f"{kind} certificate does not verify"))

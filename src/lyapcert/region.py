@@ -19,6 +19,7 @@ from scipy import optimize
 
 from .interval import Interval, compile_float, compile_interval, interval_constant
 from .tolerances import DEFAULT_TOLERANCES, Tolerances
+from .expression_reader import as_sympy
 
 __all__ = [
     "Box",
@@ -51,8 +52,8 @@ class Box:
     @staticmethod
     def of(bounds: dict) -> "Box":
         symbols = tuple(bounds)
-        lower = tuple(sympy.sympify(bounds[s][0]) for s in symbols)
-        upper = tuple(sympy.sympify(bounds[s][1]) for s in symbols)
+        lower = tuple(as_sympy(bounds[s][0]) for s in symbols)
+        upper = tuple(as_sympy(bounds[s][1]) for s in symbols)
         for s, lo, hi in zip(symbols, lower, upper):
             if not lo <= hi:
                 raise ValueError(f"box side {s}: lower {lo} > upper {hi}")
@@ -141,7 +142,7 @@ def rigorous_enclosure(expr, symbols, point, digits: int = 50):
     saved = iv.dps
     iv.dps = digits
     try:
-        value = ev(sympy.sympify(expr))
+        value = ev(as_sympy(expr))
     finally:
         iv.dps = saved
     with mpmath.workdps(digits + 20):  # endpoints converted without rounding (they carry ~digits digits)
@@ -169,7 +170,7 @@ def high_precision_value(expr, symbols, point, digits: int = 50) -> mpmath.mpf:
     evaluate the original expression (not the compiled evaluator).
     """
     subs = {s: sympy.Rational(v.numerator, v.denominator) for s, v in zip(symbols, rational_point(point))}
-    value = sympy.sympify(expr).evalf(digits, subs=subs)
+    value = as_sympy(expr).evalf(digits, subs=subs)
     return mpmath.mpf(str(value))
 
 
@@ -454,7 +455,7 @@ def enclose_max(expr, box: Box, *, tolerances: Tolerances = DEFAULT_TOLERANCES, 
 
 def enclose_min(expr, box: Box, *, tolerances: Tolerances = DEFAULT_TOLERANCES, progress=None) -> Enclosure:
     """Certified enclosure of inf f: returned as (attained, lower) in fields (attained, upper) negated back."""
-    e = enclose_max(-sympy.sympify(expr), box, tolerances=tolerances, progress=progress)
+    e = enclose_max(-as_sympy(expr), box, tolerances=tolerances, progress=progress)
     return Enclosure(-e.attained, -e.upper, e.argmax, e.status, e.stats)
 
 

@@ -14,6 +14,7 @@ import sympy
 
 from .dynamics import InputAffine
 from .mechanics import Manipulator
+from .expression_reader import as_sympy
 
 __all__ = ["RigidSetpoint"]
 
@@ -48,7 +49,7 @@ class RigidSetpoint:
         return subs
 
     def at_target(self, expr):
-        return sympy.sympify(expr).subs(dict(zip(self.model.q, self.qd)))
+        return as_sympy(expr).subs(dict(zip(self.model.q, self.qd)))
 
     @cached_property
     def tau_g_target(self) -> sympy.Matrix:

@@ -13,6 +13,7 @@ import time
 from fractions import Fraction
 
 import sympy
+from .expression_reader import as_sympy
 
 __all__ = ["cvc5_available", "cross_check_below", "dreal_available", "dreal_check_below", "translate"]
 
@@ -74,10 +75,10 @@ def cross_check_below(expr, box, threshold, *, strict: bool = True, timeout_ms: 
     translate = _Translator(solver, variables)
     k = cvc5.Kind
     for s, lo, hi in zip(box.symbols, box.lower, box.upper):
-        solver.assertFormula(solver.mkTerm(k.LEQ, translate(sympy.sympify(lo)), variables[s]))
-        solver.assertFormula(solver.mkTerm(k.LEQ, variables[s], translate(sympy.sympify(hi))))
+        solver.assertFormula(solver.mkTerm(k.LEQ, translate(as_sympy(lo)), variables[s]))
+        solver.assertFormula(solver.mkTerm(k.LEQ, variables[s], translate(as_sympy(hi))))
     relation = k.GEQ if strict else k.GT
-    solver.assertFormula(solver.mkTerm(relation, translate(sympy.sympify(expr)), translate(sympy.sympify(threshold))))
+    solver.assertFormula(solver.mkTerm(relation, translate(as_sympy(expr)), translate(as_sympy(threshold))))
     started = time.perf_counter()
     answer = solver.checkSat()
     seconds = time.perf_counter() - started
@@ -110,7 +111,7 @@ def dreal_available() -> tuple[bool, str]:
 def translate(expr, variables: dict, ops: dict):
     """sympy → another solver's terms, by structural recursion. ``ops`` maps 'rational'(p, q), 'pi',
     'add'(a, b), 'mul'(a, b), 'inv'(a), 'sqrt', 'sin', 'cos', 'exp' to the target's constructors."""
-    expr = sympy.sympify(expr)
+    expr = as_sympy(expr)
     if expr in variables:
         return variables[expr]
     if expr.is_Rational:

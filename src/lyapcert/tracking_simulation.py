@@ -25,6 +25,7 @@ from .friction import joint_friction
 from .mechanics import Manipulator
 from .observer_tracking import ObserverTracking, pdot_parameters
 from .trajectory import DesiredTrajectory
+from .expression_reader import as_sympy
 
 __all__ = ["RunCase", "TrackingSimulator", "INITIAL_CONDITIONS", "envelope_test"]
 
@@ -110,8 +111,8 @@ class TrackingSimulator:
     def exact_parameters(self, case: RunCase) -> list:
         bc, s = pdot_parameters(case.reading, self.controller.gains)
         d = list(case.constant_d) or [0] * self.n
-        plant = [sympy.sympify(case.plant[str(p)]) for p in self.plant_symbols]
-        return [sympy.sympify(v) for v in list(bc) + [s, 1 if case.friction else 0] + d + plant]
+        plant = [as_sympy(case.plant[str(p)]) for p in self.plant_symbols]
+        return [as_sympy(v) for v in list(bc) + [s, 1 if case.friction else 0] + d + plant]
 
     def parameter_values(self, case: RunCase) -> list:
         return [float(v) for v in self.exact_parameters(case)]
@@ -147,7 +148,7 @@ class TrackingSimulator:
         E0 = self.trajectory.derivative(0).subs(t, 0) - q0
         Edot0 = self.trajectory.derivative(1).subs(t, 0) - v0
         y0 = list(Edot0) + [0] * n + list(E0) + list(g.phi * Edot0 + d0)  # q̃̇(0) = 0, d̂(0) = 0
-        return sympy.sqrt(sum(sympy.sympify(v) ** 2 for v in y0)).evalf(digits)
+        return sympy.sqrt(sum(as_sympy(v) ** 2 for v in y0)).evalf(digits)
 
     def run(self, cases, t_final: float, *, method: str = "DOP853", rtol=1e-9, atol=1e-11, max_step=2e-4,
             samples_per_second: int = 1000, progress=None) -> list[RunRecord]:
