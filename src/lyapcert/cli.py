@@ -11,6 +11,7 @@ from pathlib import Path
 
 from . import __version__
 from .errors import InputError, IntegrationError, LyapcertError, RecheckError
+from .outputs import check_output_directory, check_output_file, write_atomic
 from .results import jsonable
 
 EXIT_OK, EXIT_REFUTED, EXIT_USAGE, EXIT_INCONCLUSIVE = 0, 1, 2, 3
@@ -79,6 +80,8 @@ def cmd_verify(args) -> int:
     from .report import format_report, write_json
     from .runner import exit_status, verify
 
+
+    json_path = check_output_file(args.json, "--json")
     proof, gains = _load(args.proof, args.gains)
     only = set(args.only.split(",")) if args.only else None
     if only:
@@ -90,9 +93,9 @@ def cmd_verify(args) -> int:
     _clear_progress(say)
     status = exit_status(report)
     print(format_report(report, exit_code=status))
-    if args.json:
-        write_json(report, args.json)
-        print(f"result written to {args.json}")
+    if json_path is not None:
+        write_json(report, json_path)
+        print(f"result written to {json_path}")
     if args.print_expected:
         print("\n[expected]")
         for obligation_id, result in report.results.items():
@@ -105,9 +108,13 @@ def cmd_simulate(args) -> int:
     from .plotting import plot_runs
     from .runner import build_context, run_obligations
 
+
+    check_output_file(args.json, "--json")
     proof, gains = _load(args.proof, args.gains)
     if proof.simulation_report is not None:
+        check_output_directory(args.plot, "--plot")
         return _simulate_report(proof, gains, args)
+    check_output_file(args.plot, "--plot")
     if proof.simulation is None:
         raise InputError(f"proof '{proof.id}' declares no simulation")
     if args.plot and Path(args.plot).suffix.lower() != ".png":
@@ -140,7 +147,7 @@ def cmd_simulate(args) -> int:
     if args.json:
         from .confirmation import summarise_runs
 
-        Path(args.json).write_text(json.dumps(summarise_runs(outcome), indent=2) + "\n", encoding="utf-8")
+        write_atomic(args.json, json.dumps(summarise_runs(outcome), indent=2) + "\n")
         print(f"runs written to {args.json}")
     ok = all(r["converged"] and r["monotonicity"]["non_increasing"] for r in outcome["runs"])
     return EXIT_OK if ok and not any(e["stays"] for e in outcome["equilibria"]) else EXIT_REFUTED
@@ -168,7 +175,7 @@ def _simulate_report(proof, gains, args) -> int:
         paths = report["plot"](Path(args.plot), f"{proof.id} — {gains.name}")
         print(f"\nfigures written: {', '.join(str(p) for p in paths)}")
     if args.json:
-        Path(args.json).write_text(json.dumps(jsonable(report["summary"]), indent=2) + "\n", encoding="utf-8")
+        write_atomic(args.json, json.dumps(jsonable(report["summary"]), indent=2) + "\n")
         print(f"runs written to {args.json}")
     return EXIT_OK if report["ok"] else EXIT_REFUTED
 
@@ -199,7 +206,7 @@ def cmd_synthesize(args) -> int:
             raise InputError(f"--base: {args.base}: no such file") from None
         except tomllib.TOMLDecodeError as exc:
             raise InputError(f"--base: {args.base}: not valid TOML ({exc})") from None
-    out = Path(args.out) if args.out else None
+    out = check_output_file(args.out, "--out")
     say = _progress(True)
     report, document, evidence = synthesize(proof, base, args.objective, _parse_options(args.option), out,
                                             force=args.force, progress=say)
@@ -244,7 +251,6 @@ def _share_groups(units: list) -> list[list]:
 def cmd_check(args) -> int:
     from .execution import executor
     from .gainset_check import check_gain_sets, cost_hints, record_costs
-    from .outputs import check_output_directory, check_output_file, write_atomic
     from .progress import CheckProgress
     from .registry import get_proof, proof_ids, shipped_gain_files
     from .report import format_check_table, junit_xml, write_json
@@ -321,7 +327,6 @@ def _parse_vars(items):
 
 def cmd_bound(args) -> int:
     from .claims import check_bound, check_matrix
-    from .outputs import check_output_file, write_atomic
     from .report import witness_text
     from .results import Verdict
 

@@ -22,6 +22,15 @@ def _writable_directory(directory: Path, option: str, what: str) -> None:
         raise InputError(f"{option}: {what}: {probe} is not a directory")
     if not os.access(probe, os.W_OK | os.X_OK):
         raise InputError(f"{option}: {what}: {probe} is not writable")
+    try:  # permissions can say yes where the file system says no (/proc, a read-only mount, a full disk)
+        fd, name = tempfile.mkstemp(dir=probe, prefix=".lyapcert-probe-")
+        try:
+            os.write(fd, b"probe")
+        finally:
+            os.close(fd)
+            os.unlink(name)
+    except OSError as exc:
+        raise InputError(f"{option}: {what}: cannot write in {probe} ({exc.strerror or exc})") from None
 
 
 def check_output_file(path: str | None, option: str) -> Path | None:
@@ -31,6 +40,8 @@ def check_output_file(path: str | None, option: str) -> Path | None:
     target = Path(path)
     if target.is_dir():
         raise InputError(f"{option}: {path} is a directory; expected a file name")
+    if target.exists() and not target.is_file():  # a device or a pipe would be replaced, not written
+        raise InputError(f"{option}: {path} exists and is not a regular file")
     if target.exists() and not os.access(target, os.W_OK):
         raise InputError(f"{option}: {path} exists and is not writable")
     _writable_directory(target.parent if str(target.parent) else Path("."), option, path)

@@ -13,6 +13,7 @@ from .errors import InputError, LyapcertError
 from .gainfile import dump_gain_document, parse_gain_document
 from .runner import exit_status, verify
 from .tolerances import DEFAULT_TOLERANCES, Tolerances
+from .outputs import write_atomic
 
 __all__ = ["Synthesis", "SynthesisFailed", "synthesize"]
 
@@ -61,6 +62,5 @@ def synthesize(proof, base_document: dict | None, objective: str | None, options
         )
     document["expected"] = {i: r.verdict.value for i, r in report.results.items()}
     if out is not None:
-        out.parent.mkdir(parents=True, exist_ok=True)
-        out.write_text(dump_gain_document(document, header=evidence.get("header", "")), encoding="utf-8")
+        write_atomic(out, dump_gain_document(document, header=evidence.get("header", "")))
     return report, document, evidence
