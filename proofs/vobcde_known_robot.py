@@ -8,7 +8,7 @@ from functools import lru_cache
 
 import sympy
 
-from lyapcert.checks import identity, implication
+from lyapcert.checks import conclusion_from, identity
 from lyapcert.gainfile import Choice, Matrix, Scalar, Schema
 from lyapcert.mechanics import PLANAR_TWO_LINK_PLANTS, planar_two_link, two_link_printed_coriolis, with_coriolis
 from lyapcert.obligation import Kind, Obligation, Proof
@@ -23,8 +23,10 @@ TEMPLATE = planar_two_link()
 
 SCHEMA = Schema(
     {
-        "gains": {"Kp": Matrix("position gain Kp, diagonal positive definite (2 entries or 2x2)", 2),
-                  "Kv": Matrix("velocity gain Kv, diagonal positive definite (2 entries or 2x2)", 2)},
+        "gains": {"Kp": Matrix("position gain Kp, diagonal positive definite (2 entries or 2x2)", 2,
+                                 diagonal=True, positive_definite=True),
+                  "Kv": Matrix("velocity gain Kv, diagonal positive definite (2 entries or 2x2)", 2,
+                                 diagonal=True, positive_definite=True)},
         "variants": {
             "coriolis": Choice("Coriolis matrix of the controller and the proof", ("christoffel", "printed"),
                                default="christoffel"),
@@ -78,8 +80,8 @@ OBLIGATIONS = (
     Obligation("O10", "Sec. 3.1 conclusion", "E → 0 and Ė → 0: Barbalat gives Ė → 0; the paper's 'from (17), E → 0' "
                "needs lim Ë = 0, supplied here by Barbalat on Ė with bounded E⃛", "Ė → 0, Ë → 0 ⇒ E → 0",
                Kind.CONCLUSION, "LOGIC",
-               implication(("O9",), "O10", "Barbalat twice (Ė, then Ë), then (17) with Kp ≻ 0",
-                           known_robot_limit_premises(lambda ctx: ctx.tracking, lambda ctx: ctx.trajectory)),
+               conclusion_from(("O9",), "Barbalat twice (Ė, then Ë), then (17) with Kp ≻ 0",
+                               known_robot_limit_premises(lambda ctx: ctx.tracking, lambda ctx: ctx.trajectory)),
                depends_on=("O9",)),
     Obligation("O10-sim", "Sec. 3.1 conclusion (simulation)", "with the gain set, the physical nominal plant and d = 0, E and Ė "
                "decay (window maxima decrease, last window below tolerance) from rest and from zero",

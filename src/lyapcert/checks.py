@@ -29,6 +29,7 @@ __all__ = [
     "all_of",
     "negative_at_witness",
     "implication",
+    "conclusion_from",
 ]
 
 _STATUS = {
@@ -283,24 +284,57 @@ def all_of(*checks, method: str | None = None):
     return check
 
 
-def implication(premises: tuple, conclusion: str, argument: str, side_condition=None):
+def implication(premises: tuple, conclusion: str, argument: str, side_condition=None, conclusion_margin=None):
     """The step 'premises ⇒ conclusion' is valid when its side condition holds.
 
     Its verdict is that of the side condition (e.g. a symmetry identity), not
     of the premises: the step can be valid while its premise fails. If every
-    premise is proved and the conclusion refuted, two checks disagree.
+    premise is proved and the conclusion refuted, two checks disagree, unless
+    the conclusion asks for a margin the step does not give: with
+    ``conclusion_margin(ctx)`` = m, a premise proved with a certified margin
+    below m leaves the conclusion's refutation consistent (the step gives > 0,
+    not ≥ m), and the report says so.
     """
 
     def check(ctx) -> Result:
         side = side_condition(ctx) if side_condition else Result(Verdict.PROVED, "LOGIC", "no side condition")
         premise_verdicts = {p: ctx.result(p).verdict.value for p in premises}
         applies = all(v == Verdict.PROVED.value for v in premise_verdicts.values())
+        note = ""
         if applies and conclusion in ctx.results and ctx.result(conclusion).verdict is Verdict.REFUTED:
-            raise InternalInconsistency(f"{'+'.join(premises)} proved, {conclusion} refuted, but {argument}")
+            margins = [ctx.result(p).margin for p in premises]
+            needed = conclusion_margin(ctx) if conclusion_margin else None
+            if needed is None or any(m is None for m in margins) or not min(margins) < needed:
+                raise InternalInconsistency(f"{'+'.join(premises)} proved, {conclusion} refuted, but {argument}")
+            note = (f"; {conclusion} is refuted only at its margin: the premises' certified margin "
+                    f"{float(min(margins)):.6g} is below the {float(needed):.6g} it asks for")
         return Result(side.verdict, f"LOGIC ({side.method})",
                       f"{argument}; {'applies' if applies else 'does not apply'} here "
-                      f"({', '.join(f'{k} {v}' for k, v in premise_verdicts.items())})",
+                      f"({', '.join(f'{k} {v}' for k, v in premise_verdicts.items())}){note}",
                       certificates=side.certificates, witness=side.witness,
                       details={"premises": premise_verdicts, "applies": applies, "side_condition": side.to_dict()})
 
     return check
+
+
+def conclusion_from(premises: tuple, argument: str, side_condition=None):
+    """A conclusion reached by an argument from premises: proved only when every premise is proved and the
+    argument's side condition holds. A premise that is not proved leaves the conclusion inconclusive (the
+    argument does not establish it here), never proved; it is not refuted either, which needs a witness."""
+
+    def check(ctx) -> Result:
+        premise_verdicts = {p: ctx.result(p).verdict for p in premises}
+        missing = [p for p, v in premise_verdicts.items() if v is not Verdict.PROVED]
+        if missing:
+            return Result(Verdict.INCONCLUSIVE, "LOGIC",
+                          f"{argument}: does not apply here, its premise(s) "
+                          + ", ".join(f"{p} ({premise_verdicts[p].value})" for p in missing) + " not proved",
+                          details={"premises": {p: v.value for p, v in premise_verdicts.items()}, "applies": False})
+        side = side_condition(ctx) if side_condition else Result(Verdict.PROVED, "LOGIC", "no side condition")
+        return Result(side.verdict, f"LOGIC ({side.method})", f"{argument}; applies here ({', '.join(premises)} proved)",
+                      margin=side.margin, certificates=side.certificates, witness=side.witness,
+                      details={"premises": {p: v.value for p, v in premise_verdicts.items()}, "applies": True,
+                               "side_condition": side.to_dict()})
+
+    return check
+

@@ -58,6 +58,7 @@ def run_plan(plan: SimulationPlan, tolerances) -> dict:
             "converged": final_error < tolerances.sim_converged_error, "V0": float(trajectory.V[0]),
             "V_final": float(trajectory.V[-1]), "monotonicity": mono,
             "linearisation_at_target": [complex(e) for e in eig], "seconds": trajectory.seconds,
+            "diverged": trajectory.extras.get("diverged"),
         })
         outcome["trajectories"].append((spec.label, trajectory))
     for label, loop, state, V in plan.equilibria:
@@ -153,6 +154,12 @@ def simulation_claim(get_plan, claim: str):
                                    "linearisation": details["equilibria"][0]["linearisation"]},
                           refutes_conclusion=True, details=details)
         for run in outcome["runs"]:
+            if run["diverged"]:
+                d = run["diverged"]
+                return Result(Verdict.REFUTED, "SIM", f"{claim}: run {run['label']} diverges: its state leaves "
+                              f"‖x‖∞ ≤ {d['bound']:g} at t = {d['t']:.4g} s",
+                              witness={"initial_state": run["x0"], "diverged": d},
+                              refutes_conclusion=True, details=details)
             if not run["monotonicity"]["non_increasing"]:
                 return Result(Verdict.REFUTED, "SIM", f"{claim}: V increases along run {run['label']}",
                               margin=-run["monotonicity"]["max_increase"],

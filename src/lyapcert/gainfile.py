@@ -103,12 +103,22 @@ class Vector:
     length: int
     default: Any = None
     required: bool = True
+    sign: str = "any"  # "any", "positive": every entry
 
     def parse(self, raw, where, path):
         if not isinstance(raw, list) or len(raw) != self.length:
             found = f"a list of length {len(raw)}" if isinstance(raw, list) else _describe(raw)
             raise GainFileError(path, where, f"a list of {self.length} numbers", found)
-        return sympy.Matrix([exact_number(v, f"{where}[{i}]", path) for i, v in enumerate(raw)])
+        vector = sympy.Matrix([exact_number(v, f"{where}[{i}]", path) for i, v in enumerate(raw)])
+        if self.sign == "positive":
+            bad = next((i for i, v in enumerate(vector) if not v > 0), None)
+            if bad is not None:
+                raise GainFileError(path, f"{where}[{bad}]", "a positive number", _describe(raw[bad]))
+        return vector
+
+
+def _leading_minors(matrix: sympy.Matrix) -> list:
+    return [matrix[:k, :k].det() for k in range(1, matrix.rows + 1)]
 
 
 @dataclass(frozen=True)
@@ -121,6 +131,8 @@ class Matrix:
     positive_diagonal: bool = False
     default: Any = None
     required: bool = True
+    positive_definite: bool = False  # exactly, by Sylvester's criterion on the exact entries
+    diagonal: bool = False
 
     def parse(self, raw, where, path):
         n = self.size
@@ -146,6 +158,14 @@ class Matrix:
             )
         if self.positive_diagonal and any(not matrix[i, i] > 0 for i in range(n)):
             raise GainFileError(path, where, "positive diagonal entries", str(list(matrix.diagonal())))
+        if self.diagonal and not matrix.is_diagonal():
+            raise GainFileError(path, where, "a diagonal matrix", str(matrix.tolist()))
+        if self.positive_definite:
+            minors = _leading_minors(matrix)
+            if not all(m > 0 for m in minors):
+                k = next(i for i, m in enumerate(minors) if not m > 0) + 1
+                raise GainFileError(path, where, "a positive definite matrix",
+                                    f"{matrix.tolist()} (leading {k}x{k} minor = {minors[k - 1]}, not > 0)")
         return matrix
 
 

@@ -43,7 +43,7 @@ def fractions(values) -> tuple:
 
 def pfp_schema(obligation_ids) -> Schema:
     sections = {
-        "body": {"J_b": Vector("principal inertias diag(J_b) [kg m²]", 3, default=["1/20", "2/25", "11/100"]),
+        "body": {"J_b": Vector("principal inertias diag(J_b) [kg m²]", 3, sign="positive", default=["1/20", "2/25", "11/100"]),
                  "m": Scalar("mass m [kg]", sign="positive", default=2)},
         "environment": {
             "name": Choice("contact model: 'E1' normal spring, 'E2' normal + tilt spring, 'E3' w = Kδ", ENVIRONMENTS,

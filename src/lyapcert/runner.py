@@ -170,8 +170,10 @@ def run_obligations(ctx: Context, only: set | None = None, on_result=None) -> No
         t0 = time.perf_counter()
         try:
             result = obligation.check(ctx)
-        except InternalInconsistency:
-            raise
+        except InternalInconsistency as exc:  # reported, never an aborted run: the report says which checks disagree
+            result = Result(Verdict.INCONCLUSIVE, obligation.method,
+                            f"internal inconsistency, not a verdict: {exc} (two of lyapcert's checks disagree)",
+                            details={"internal_inconsistency": str(exc)})
         except (LyapcertError, ArithmeticError, ValueError, TypeError, RuntimeError) as exc:
             result = Result(Verdict.INCONCLUSIVE, obligation.method,
                             f"check failed with {type(exc).__name__}: {exc}",

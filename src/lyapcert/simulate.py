@@ -47,11 +47,24 @@ def simulate(loop: ClosedLoop, x0, t_final: float, *, V=None, method: str | None
     if method in ("Radau", "BDF", "LSODA"):
         options["jac"] = loop.numeric_jacobian()
     t_eval = np.linspace(0.0, float(t_final), samples)
+    bound = tolerances.sim_divergence_bound
+
+    def diverged(t, x):  # checked after each accepted step: it never changes the steps themselves
+        return bound - np.max(np.abs(x))
+
+    diverged.terminal = True
     started = time.perf_counter()
     with np.errstate(all="ignore"):  # a diverging run overflows; the solver then reports failure, handled below
         solution = solve_ivp(f, (0.0, float(t_final)), np.asarray(x0, dtype=float), method=method, t_eval=t_eval,
-                             rtol=tolerances.sim_rtol, atol=tolerances.sim_atol, max_step=max_step, **options)
+                             rtol=tolerances.sim_rtol, atol=tolerances.sim_atol, max_step=max_step, events=diverged,
+                             **options)
     seconds = time.perf_counter() - started
+    extras = {}
+    if solution.status == 1:  # the divergence event: the run ends at the bound, evidence, not a failure
+        t_hit, x_hit = float(solution.t_events[0][0]), solution.y_events[0][0]
+        extras["diverged"] = {"t": t_hit, "bound": bound, "max_abs_state": float(np.max(np.abs(x_hit)))}
+        solution.t = np.append(solution.t, t_hit)
+        solution.y = np.column_stack([solution.y, x_hit])
     if not solution.success:
         raise IntegrationError(f"{loop.name}: solve_ivp ({method}) failed at t={solution.t[-1] if solution.t.size else 0.0}: {solution.message}")
     x = solution.y.T
@@ -65,7 +78,7 @@ def simulate(loop: ClosedLoop, x0, t_final: float, *, V=None, method: str | None
         with np.errstate(all="ignore"):  # a diverging run may overflow V; monotonicity reads the values as they are
             values = np.asarray(V_fn(*x.T), dtype=float) * np.ones(x.shape[0])
     return Trajectory(loop.name, loop.states, solution.t, x, values, method, tolerances.sim_rtol, tolerances.sim_atol,
-                      int(solution.nfev), seconds)
+                      int(solution.nfev), seconds, extras)
 
 
 def monotonicity(values: np.ndarray, tolerances: Tolerances = DEFAULT_TOLERANCES) -> dict:

@@ -52,6 +52,9 @@ class Tolerances:
     sim_horizon_factor: float = 10.0
     #: Simulation: a confirmed equilibrium stays within this distance of its start.
     sim_equilibrium_drift: float = 1e-6
+    #: Simulation: a run whose state leaves this max-norm bound has diverged; it stops there (an event),
+    #: and the divergence is its evidence.
+    sim_divergence_bound: float = 1e6
 
     def with_(self, **changes) -> "Tolerances":
         return replace(self, **changes)
