@@ -309,8 +309,14 @@ def cmd_recheck(args) -> int:
     outcome = recheck_file(args.result)
     for obligation_id, label, reason in outcome.failures:
         print(f"FAILED {obligation_id} {label}: {reason}")
-    print(f"{args.result}: digest {'ok' if outcome.digest_ok else 'MISMATCH'}, {outcome.checked} exact certificate(s) "
-          f"re-checked, {len(outcome.failures)} failure(s)")
+    for obligation_id, verdict, method in outcome.not_rechecked:
+        print(f"not re-checkable offline: {obligation_id} {verdict} ({method}): no certificate in the result")
+    for note in outcome.notes:
+        print(f"note: {note}")
+    print(f"{args.result}: digest {'ok' if outcome.digest_ok else 'MISMATCH'} (a digest anyone can recompute: it "
+          f"detects accidents, not forgery), structure checked against the proof, {outcome.checked} exact "
+          f"certificate(s) re-checked, {len(outcome.not_rechecked)} verdict(s) not re-checkable offline, "
+          f"{len(outcome.failures)} failure(s)")
     return EXIT_OK if outcome.ok else EXIT_REFUTED
 
 

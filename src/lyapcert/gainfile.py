@@ -9,6 +9,7 @@ An error names the file, the field, what was expected and what was found.
 
 from __future__ import annotations
 
+import hashlib
 import math
 import tomllib
 from dataclasses import dataclass
@@ -229,6 +230,8 @@ class GainSet:
     expected: dict  # obligation id -> Verdict
     raw: dict  # the document as read
     path: str = "<memory>"
+    source: str = ""  # the file's text, verbatim (empty for a document built in memory)
+    sha256: str = ""  # of the file's bytes
 
     def __getitem__(self, key: str):
         section, _, name = key.partition(".")
@@ -294,16 +297,25 @@ def parse_gain_document(document: dict, schema: Schema, proof_id: str, path: str
 def load_gain_file(path, schema: Schema, proof_id: str) -> GainSet:
     path = Path(path)
     try:
-        text = path.read_text(encoding="utf-8")
+        data = path.read_bytes()
     except FileNotFoundError:
         raise GainFileError(path, "(file)", "an existing TOML file", "no such file") from None
     except OSError as exc:
-        raise GainFileError(path, "(file)", "a readable TOML file", str(exc)) from None
+        raise GainFileError(path, "(file)", "a readable TOML file", exc.strerror or str(exc)) from None
+    try:
+        text = data.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        raise GainFileError(path, "(file)", "a UTF-8 text file", f"byte 0x{data[exc.start]:02x} at offset {exc.start}, "
+                            "not UTF-8") from None
     try:
         document = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise GainFileError(path, "(syntax)", "valid TOML", str(exc)) from None
-    return parse_gain_document(document, schema, proof_id, str(path))
+    except RecursionError:
+        raise GainFileError(path, "(syntax)", "valid TOML", "nesting too deep to read") from None
+    gains = parse_gain_document(document, schema, proof_id, str(path))
+    gains.source, gains.sha256 = text, hashlib.sha256(data).hexdigest()
+    return gains
 
 
 def _toml_value(value) -> str:

@@ -51,6 +51,7 @@ class ProofReport:
     tolerances: Tolerances
     seconds: float
     versions: dict = field(default_factory=versions)
+    selection: list | None = None  # the obligations asked for (--only), None for all
 
     def _checked(self):
         return [o for o in self.proof.obligations if o.id in self.results]
@@ -130,7 +131,9 @@ class ProofReport:
             "proof": self.proof.id,
             "title": self.proof.title,
             "paper": self.proof.paper,
-            "gain_set": {"name": self.gains.name, "path": self.gains.path, "document": jsonable(self.gains.raw)},
+            "gain_set": {"name": self.gains.name, "path": self.gains.path, "document": jsonable(self.gains.raw),
+                         "sha256": self.gains.sha256, "text": self.gains.source},
+            "selection": self.selection,
             "verdict": self.verdict.value,
             "summary": self.summary(),
             "obligations": obligations,
@@ -190,7 +193,8 @@ def verify(proof: Proof, gains: GainSet, *, tolerances: Tolerances = DEFAULT_TOL
     started = time.perf_counter()
     ctx = build_context(proof, gains, tolerances=tolerances, progress=progress)
     run_obligations(ctx, only, on_result)
-    return ProofReport(proof, gains, ctx.results, tolerances, time.perf_counter() - started)
+    return ProofReport(proof, gains, ctx.results, tolerances, time.perf_counter() - started,
+                       selection=sorted(only) if only else None)
 
 
 def _needed(proof: Proof, obligation_id: str, only: set) -> bool:
