@@ -283,7 +283,7 @@ def parse_gain_document(document: dict, schema: Schema, proof_id: str, path: str
     for key, verdict in expected_raw.items():
         if schema.obligation_ids and key not in schema.obligation_ids:
             raise GainFileError(path, f"expected.{key}", "an obligation id of " + proof_id, "an unknown id")
-        if verdict not in _VERDICTS:
+        if not isinstance(verdict, str) or verdict not in _VERDICTS:
             raise GainFileError(path, f"expected.{key}", "one of " + ", ".join(sorted(_VERDICTS)), _describe(verdict))
         expected[key] = Verdict(verdict)
     name = document.get("name", Path(path).stem.split(".", 1)[-1])
