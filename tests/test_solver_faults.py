@@ -63,22 +63,26 @@ def _problem(feasible: bool):
     return LmiProblem((a,), (F,), margin=Fraction(1), objective={"a": 1})
 
 
-@pytest.mark.parametrize("fault", FAULTS)
-def test_no_fault_makes_an_infeasible_lmi_succeed(monkeypatch, fault):
+def _solved_under(monkeypatch, fault, feasible):
+    """The solution under the fault, or None when the fault surfaces as an exception (which the runner
+    turns into an inconclusive verdict)."""
     monkeypatch.setattr(cp.Problem, "solve", FAULTS[fault])
     try:
-        solution = solve_lmi(_problem(feasible=False))
+        return solve_lmi(_problem(feasible))
     except (cp.error.SolverError, RuntimeError, ValueError):
-        return  # a fault that surfaces as an exception is inconclusive upstream (the runner's rule)
-    assert not solution.success and solution.verdict_strength != "proved"
+        return None
+
+
+@pytest.mark.parametrize("fault", FAULTS)
+def test_no_fault_makes_an_infeasible_lmi_succeed(monkeypatch, fault):
+    solution = _solved_under(monkeypatch, fault, feasible=False)
+    assert solution is None or (not solution.success and solution.verdict_strength != "proved")
 
 
 @pytest.mark.parametrize("fault", FAULTS)
 def test_a_success_under_a_fault_is_one_the_exact_recheck_confirms(monkeypatch, fault):
-    monkeypatch.setattr(cp.Problem, "solve", FAULTS[fault])
-    try:
-        solution = solve_lmi(_problem(feasible=True))
-    except (cp.error.SolverError, RuntimeError, ValueError):
+    solution = _solved_under(monkeypatch, fault, feasible=True)
+    if solution is None:
         return
     if solution.success:
         assert solution.status == cp.OPTIMAL and solution.certificates
