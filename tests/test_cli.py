@@ -1,6 +1,7 @@
 """The lyapcert command line as a user runs it."""
 
 import json
+import os
 import subprocess
 import sys
 
@@ -9,8 +10,9 @@ import pytest
 from lyapcert.registry import gains_dir
 
 
-def run(*args):
-    return subprocess.run([sys.executable, "-m", "lyapcert.cli", *args], capture_output=True, text=True)
+def run(*args, env=None):
+    return subprocess.run([sys.executable, "-m", "lyapcert.cli", *args], capture_output=True, text=True,
+                          env=None if env is None else {**os.environ, **env})
 
 
 GAINS = gains_dir()
@@ -87,9 +89,11 @@ def test_synthesize_produces_a_set_that_verify_proves(tmp_path):
 @pytest.mark.slow
 def test_check_passes_on_every_shipped_gain_set(tmp_path):
     junit = tmp_path / "junit.xml"
-    result = run("check", "--junit", str(junit), "--json", str(tmp_path / "json"))
+    # a cache of its own: every set is computed here, none taken from an earlier test's outcome
+    result = run("check", "--junit", str(junit), "--json", str(tmp_path / "json"),
+                 env={"LYAPCERT_CACHE_DIR": str(tmp_path / "cache")})
     assert result.returncode == 0, result.stdout[-2000:]
-    assert "0 not as expected" in result.stdout
+    assert "0 not as expected" in result.stdout and "from the cache" not in result.stderr
     assert junit.read_text().count("<testcase") >= 4 * 14
     # one set's JSON read closer: paper 002's published gains (the check ran them once; no second run)
     body = json.loads((tmp_path / "json" / "vobcde.paper.json").read_text())

@@ -33,13 +33,13 @@ def _verdicts(directory: Path) -> dict:
 @pytest.fixture(scope="module")
 def in_process(tmp_path_factory):
     out = tmp_path_factory.mktemp("one")
-    result = lyapcert("check", "--proof", "ecf-transform", "--workers", "1", "--json", str(out))
+    result = lyapcert("check", "--no-cache", "--proof", "ecf-transform", "--workers", "1", "--json", str(out))
     assert result.returncode == 0, result.stderr
     return _verdicts(out)
 
 
 def test_two_local_workers_give_the_in_process_verdicts(in_process, tmp_path):
-    result = lyapcert("check", "--proof", "ecf-transform", "--workers", "2", "--json", str(tmp_path))
+    result = lyapcert("check", "--no-cache", "--proof", "ecf-transform", "--workers", "2", "--json", str(tmp_path))
     assert result.returncode == 0, result.stderr
     assert "2 local worker processes" in result.stdout
     assert _verdicts(tmp_path) == in_process and len(in_process) == 2
@@ -67,12 +67,12 @@ def test_check_on_a_running_dask_cluster_matches_in_process(in_process, tmp_path
                                  f"c = Client('{address}', timeout='60s'); c.wait_for_workers(2, timeout=120); c.close()"],
                                 capture_output=True, text=True, timeout=300)
         assert waited.returncode == 0, waited.stderr[-2000:]
-        result = lyapcert("check", "--proof", "ecf-transform", "--scheduler", address, "--json", str(tmp_path),
+        result = lyapcert("check", "--no-cache", "--proof", "ecf-transform", "--scheduler", address, "--json", str(tmp_path),
                           timeout=600)
         assert result.returncode == 0, result.stderr
         assert f"cluster at {address} (2 workers)" in result.stdout
         assert _verdicts(tmp_path) == in_process
-        env_run = lyapcert("check", "--proof", "ecf-transform", env={"LYAPCERT_SCHEDULER": address}, timeout=600)
+        env_run = lyapcert("check", "--no-cache", "--proof", "ecf-transform", env={"LYAPCERT_SCHEDULER": address}, timeout=600)
         assert env_run.returncode == 0 and f"cluster at {address}" in env_run.stdout
     finally:
         for process in reversed(processes):  # the workers first, then the scheduler
@@ -101,13 +101,13 @@ def test_unreachable_scheduler_and_bad_worker_count_are_input_errors():
 
 
 def test_progress_lines_in_a_log_and_no_output_after_ctrl_c(tmp_path):
-    log = lyapcert("check", "--proof", "ecf-transform", "--workers", "1")
+    log = lyapcert("check", "--no-cache", "--proof", "ecf-transform", "--workers", "1")
     assert log.returncode == 0
     lines = log.stderr.splitlines()
     assert any("start ecf-transform.paper" in line for line in lines)
     assert any("done  ecf-transform.paper" in line and "as expected" in line for line in lines)
     out = tmp_path / "json"
-    process = subprocess.Popen([sys.executable, "-m", "lyapcert.cli", "check", "--proof", "ecf-separation",
+    process = subprocess.Popen([sys.executable, "-m", "lyapcert.cli", "check", "--no-cache", "--proof", "ecf-separation",
                                 "--json", str(out), "--junit", str(tmp_path / "junit.xml")],
                                stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     time.sleep(15)
