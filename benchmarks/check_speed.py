@@ -91,9 +91,12 @@ def main(argv=None) -> int:
         cache_dir = str(Path(tmp) / "c1")
         print("this checkout: lyapcert check, proof by proof, cold cache", flush=True)
         new_times = _check_each(new, proofs, new_out, extra, {"LYAPCERT_CACHE_DIR": cache_dir})
-        print("this checkout: the whole check again, warm cache", flush=True)
-        selection = [a for p in (args.proof or []) for a in ("--proof", p)] if args.proof and len(proofs) == 1 else []
-        warm, _ = _run([str(new), "check", *selection, *extra], env={"LYAPCERT_CACHE_DIR": cache_dir})
+        print("this checkout: the same checks again, warm cache", flush=True)
+        if args.proof:  # check takes one --proof: time each again and add them up
+            warm = sum(_run([str(new), "check", "--proof", p, *extra], env={"LYAPCERT_CACHE_DIR": cache_dir})[0]
+                       for p in proofs)
+        else:
+            warm, _ = _run([str(new), "check", *extra], env={"LYAPCERT_CACHE_DIR": cache_dir})
         base_v, new_v = _verdicts(base_out), _verdicts(new_out)
         print(f"\n{'proof':<28} {'baseline s':>11} {'new s':>9} {'ratio':>7}  verdicts")
         for proof in proofs:
@@ -106,7 +109,7 @@ def main(argv=None) -> int:
         mismatched = sorted(k for k in base_v if base_v[k] != new_v.get(k))
         print(f"{'all, proof by proof':<28} {total_b:11.1f} {total_n:9.1f} {total_b / total_n:6.1f}x  "
               f"{'identical' if not mismatched else 'DIFFERENT: ' + ', '.join(mismatched)}")
-        print(f"{'whole check, warm cache':<28} {'':>11} {warm:9.1f} {total_b / warm:6.1f}x")
+        print(f"{'the same, warm cache':<28} {'':>11} {warm:9.1f} {total_b / warm:6.1f}x")
         if args.keep:
             print(f"\nresults kept in {work}")
         if not args.skip_baseline:
