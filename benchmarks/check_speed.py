@@ -5,7 +5,7 @@
 The baseline is checked out into a temporary git worktree with a virtual environment of its own
 (``pip install -e``; the packages come from pip's cache after the first time). Both sides run
 ``lyapcert check --proof P --json DIR`` for every proof, one after the other, each with a cold cache of its
-own; this checkout then runs the whole ``check`` once more with the cache warm. The table gives the wall
+own; this checkout then runs the same checks once more with the cache warm. The table gives the wall
 seconds per proof, the ratio baseline / new, and whether every obligation's verdict is the same on both
 sides (it must be). ``--skip-baseline DIR`` reuses the JSON results and times of an earlier baseline run
 saved in DIR (``baseline-times.json`` beside them). Quote ratios, not seconds: the machine is shared.
