@@ -75,3 +75,15 @@ def test_constants_enclose_their_exact_value():
     for value in (sympy.pi, sympy.Rational(1, 3), sympy.sqrt(2), sympy.Rational(981, 100)):
         iv = interval_constant(value)
         assert sympy.Rational(float(iv.lo)) <= value <= sympy.Rational(float(iv.hi))
+
+
+@settings(max_examples=200, deadline=None)
+@given(st.floats(-1e6, 1e6), st.floats(0, 1e6), st.floats(0, 1))
+def test_sqrt_encloses_every_real_root_and_has_none_where_the_argument_is_negative(lo, width, where):
+    hi = lo + width
+    root = Interval(lo, hi).sqrt()
+    if hi < 0:
+        assert np.isnan(root.lo) and np.isnan(root.hi)
+        return
+    x = max(0.0, lo + where * (hi - lo))
+    assert root.lo <= math.sqrt(x) <= root.hi

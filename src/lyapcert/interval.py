@@ -139,11 +139,17 @@ class Interval:
         return self.pow_int(2)
 
     def sqrt(self):
-        # Used only for quantities that are mathematically >= 0; a negative
-        # lower end is rounding slack of the argument's enclosure.
+        # For quantities that are mathematically >= 0, a negative lower end is overestimation of the
+        # argument's enclosure and is clamped. An argument certainly negative on a cell (hi < 0) has no real
+        # square root there: the enclosure is NaN, so no bound built on it can hold (callers that may meet
+        # such arguments check the domain first, as claims.check_bound does).
         lo = np.sqrt(np.maximum(self.lo, 0.0))
         hi = np.sqrt(np.maximum(self.hi, 0.0))
-        return Interval(np.maximum(_down(lo), 0.0), _up(hi))
+        undefined = np.asarray(self.hi) < 0
+        lo, hi = np.maximum(_down(lo), 0.0), _up(hi)
+        if np.any(undefined):
+            lo, hi = np.where(undefined, np.nan, lo), np.where(undefined, np.nan, hi)
+        return Interval(lo, hi)
 
     def abs(self):
         lo = np.where((self.lo <= 0) & (self.hi >= 0), 0.0, np.minimum(np.abs(self.lo), np.abs(self.hi)))
