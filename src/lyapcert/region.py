@@ -272,9 +272,9 @@ class _Cover:
             lo, hi = lo[~done], hi[~done]
             if not lo.shape[0]:
                 break
-            elapsed = time.perf_counter() - start
-            if self.stats.cells + 2 * lo.shape[0] > self.tol.region_max_cells or elapsed > self.tol.region_time_budget:
-                self.stats.stopped_by = "cell budget" if elapsed <= self.tol.region_time_budget else "time budget"
+            # a budget of cells, never of seconds: the verdict must not depend on the machine's load
+            if self.stats.cells + 2 * lo.shape[0] > self.tol.region_max_cells:
+                self.stats.stopped_by = "cell budget"
                 self._record_undecided(lo, hi)
                 self.stats.seconds = time.perf_counter() - start
                 return "inconclusive", (lo, hi)
@@ -567,8 +567,7 @@ def certify_below_parallel(expr, box: Box, threshold, *, workers: int = 2, piece
     from concurrent.futures import ProcessPoolExecutor
 
     parts = split_box(box, pieces)
-    piece_tolerances = tolerances.with_(region_max_cells=max(1, tolerances.region_max_cells // len(parts)),
-                                        region_time_budget=tolerances.region_time_budget / len(parts) * max(1, workers))
+    piece_tolerances = tolerances.with_(region_max_cells=max(1, tolerances.region_max_cells // len(parts)))
     jobs = [(expr, p, threshold, strict, piece_tolerances, outside_ball) for p in parts]
     if workers <= 1:
         outcomes = [_certify_piece(job) for job in jobs]

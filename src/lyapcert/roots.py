@@ -103,8 +103,7 @@ def enclose_roots(F, box: Box, *, tolerances: Tolerances = DEFAULT_TOLERANCES, m
         if not lo.shape[0]:
             break
         too_small = np.max(hi - lo, axis=1) < min_width
-        elapsed = time.perf_counter() - start
-        if too_small.any() or stats.cells + 2 * lo.shape[0] > tolerances.region_max_cells or elapsed > tolerances.region_time_budget:
+        if too_small.any() or stats.cells + 2 * lo.shape[0] > tolerances.region_max_cells:  # cells, never seconds
             stats.undecided_cells = int(lo.shape[0])
             stats.undecided_volume_fraction = float(np.prod(hi - lo, axis=1).sum() / volume0)
             stats.stopped_by = "minimum width" if too_small.any() else "budget"

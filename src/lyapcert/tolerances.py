@@ -21,8 +21,6 @@ class Tolerances:
     lmi_min_relative_margin: float = 1e-7
     #: Region engine: maximum number of cells evaluated in one branch and bound.
     region_max_cells: int = 400_000
-    #: Region engine: wall-clock budget in seconds for one branch and bound.
-    region_time_budget: float = 60.0
     #: Region engine: number of seeded random samples for the witness search.
     witness_samples: int = 4096
     #: Region engine: seed of every random sample drawn by lyapcert.
