@@ -107,6 +107,8 @@ def test_progress_lines_in_a_log_and_no_output_after_ctrl_c(tmp_path):
     assert any("start ecf-transform.paper" in line for line in lines)
     assert any("done  ecf-transform.paper" in line and "as expected" in line for line in lines)
     out = tmp_path / "json"
+    earlier = tmp_path / "junit.xml"
+    earlier.write_text("an earlier run's report\n")
     process = subprocess.Popen([sys.executable, "-m", "lyapcert.cli", "check", "--no-cache", "--proof", "ecf-separation",
                                 "--json", str(out), "--junit", str(tmp_path / "junit.xml")],
                                stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
@@ -116,7 +118,8 @@ def test_progress_lines_in_a_log_and_no_output_after_ctrl_c(tmp_path):
     assert process.returncode == 130, stderr[-2000:]
     assert "interrupted" in stderr and "Traceback" not in stderr
     assert not out.exists() or not any(out.iterdir())
-    assert not (tmp_path / "junit.xml").exists()
+    assert earlier.read_text() == "an earlier run's report\n"  # neither overwritten nor removed, and flagged:
+    assert f"{earlier} is left as an earlier run wrote it" in stderr
 
 
 def test_list_version_and_help_import_no_proof_machinery():

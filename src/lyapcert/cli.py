@@ -482,6 +482,11 @@ def main(argv=None) -> int:
         return EXIT_USAGE if isinstance(exc, InputError) else EXIT_REFUTED
     except KeyboardInterrupt:
         print("lyapcert: interrupted; workers shut down, no output file written", file=sys.stderr)
+        for option in ("json", "junit", "out"):  # an older file there is not this run's result: say so
+            path = getattr(args, option, None)
+            if path and Path(path).exists():
+                print(f"lyapcert: {path} is left as an earlier run wrote it; it is not this run's result",
+                      file=sys.stderr)
         return 130
     except BrokenPipeError:  # e.g. `lyapcert list | head`: the reader left, which is not an error
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
