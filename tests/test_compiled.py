@@ -56,3 +56,8 @@ def test_the_compiled_6dof_field_is_the_numpy_loop(env_name, qsign):
     reference = physical_rhs(body, env, arrays, X, qsign)
     compiled = compiled_physical_rhs(body, env, qsign)(0.0, X, parameter_rows(arrays))
     assert np.allclose(compiled, reference, rtol=1e-12, atol=1e-12 * np.abs(reference).max())
+
+
+def test_an_undefined_function_is_refused_before_any_source_is_generated():
+    with pytest.raises(ValueError, match="undefined function"):
+        compile_batch(t, (x,), (), [sympy.Function("system")(x)])

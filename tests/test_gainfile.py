@@ -3,7 +3,6 @@
 import subprocess
 import sys
 import textwrap
-from pathlib import Path
 
 import pytest
 import sympy
@@ -87,13 +86,16 @@ def test_synthesize_refuses_to_overwrite(tmp_path):
     assert target.read_text() == "precious"
 
 
-def _edited(tmp_path, proof_file, old, new):
+def _edited(tmp_path, proof_file, *replacements):
+    """A copy of a shipped gain file with (old, new) text replacements, each of which must apply."""
     from lyapcert.registry import gains_dir
 
     source = (gains_dir() / proof_file).read_text(encoding="utf-8")
-    assert old in source
+    for old, new in replacements:
+        assert old in source
+        source = source.replace(old, new)
     path = tmp_path / proof_file
-    path.write_text(source.replace(old, new), encoding="utf-8")
+    path.write_text(source, encoding="utf-8")
     return str(path)
 
 
@@ -103,7 +105,7 @@ def _edited(tmp_path, proof_file, old, new):
     ("vobcde-known-robot.paper.toml", "Kv = [10, 10]", "Kv = [-10, -10]", "gains.Kv"),
 ])
 def test_a_field_that_says_positive_definite_is_held_to_it(tmp_path, proof_file, old, new, field):
-    path = _edited(tmp_path, proof_file, old, new)
+    path = _edited(tmp_path, proof_file, (old, new))
     result = subprocess.run([sys.executable, "-m", "lyapcert.cli", "verify", proof_file.split(".")[0], "--gains", path],
                             capture_output=True, text=True)
     assert result.returncode == 2 and field in result.stderr and "positive definite" in result.stderr
@@ -112,11 +114,10 @@ def test_a_field_that_says_positive_definite_is_held_to_it(tmp_path, proof_file,
 
 def test_a_premise_that_holds_only_without_its_margin_is_reported_not_an_abort(tmp_path):
     """λmin(Kp) between γ and γ + ε: R4 (no margin) proved, R5 (margin ε) refuted, R6 still a verdict."""
-    from lyapcert.registry import get_proof
     from lyapcert.runner import verify
 
     proof = get_proof("rigid-position-feedback")
-    path = _edited(tmp_path, "rigid-position-feedback.refuted.toml", "Kp = [10, 10]", "Kp = [28.06, 28.06]")
+    path = _edited(tmp_path, "rigid-position-feedback.refuted.toml", ("Kp = [10, 10]", "Kp = [28.06, 28.06]"))
     report = verify(proof, load_gain_file(path, proof.schema, proof.id), only={"R6"})
     verdicts = {k: report.results[k].verdict for k in ("R4", "R5", "R6")}
     assert verdicts == {"R4": Verdict.PROVED, "R5": Verdict.REFUTED, "R6": Verdict.PROVED}
@@ -124,14 +125,11 @@ def test_a_premise_that_holds_only_without_its_margin_is_reported_not_an_abort(t
 
 
 def test_a_divergent_closed_loop_is_refuted_by_its_linearisation_not_left_to_a_run(tmp_path):
-    from lyapcert.registry import get_proof
     from lyapcert.runner import verify
 
     proof = get_proof("elastic-link-feedback")
-    path = _edited(tmp_path, "elastic-link-feedback.refuted.toml", 'Kp = "84/5"', "Kp = 30")
-
-    edited = Path(path)
-    edited.write_text(edited.read_text(encoding="utf-8").replace('lambda = "9/10"', "lambda = 0.77"), encoding="utf-8")
+    path = _edited(tmp_path, "elastic-link-feedback.refuted.toml", ('Kp = "84/5"', "Kp = 30"),
+                   ('lambda = "9/10"', "lambda = 0.77"))
     result = verify(proof, load_gain_file(path, proof.schema, proof.id), only={"L14"}).results["L14"]
     assert result.verdict is Verdict.REFUTED and "unstable equilibrium" in result.message
     assert max(e[0] for e in result.witness["eigenvalues"]) == pytest.approx(223.77, abs=0.01)

@@ -19,8 +19,10 @@ from collections.abc import Sequence
 
 import numpy as np
 import sympy
-from .expression_reader import as_sympy
+from sympy.core.function import AppliedUndef
 from sympy.printing.pycode import PythonCodePrinter
+
+from .expression_reader import as_sympy
 
 __all__ = ["BatchFunction", "compile_batch"]
 
@@ -85,6 +87,9 @@ def compile_batch(time_symbol: sympy.Symbol, states: Sequence[sympy.Symbol], par
                   expressions: Sequence[sympy.Expr]) -> BatchFunction:
     """Compile ``expressions`` of (t, states, parameters) into a batched kernel. Any symbol outside those
     lists is an error, named, since a compiled kernel cannot look it up at call time."""
+    undefined = {f.func for e in expressions for f in as_sympy(e).atoms(AppliedUndef)}
+    if undefined:  # the generated source may name only math functions, states and parameters
+        raise ValueError(f"compile_batch: undefined function(s) {', '.join(sorted(map(str, undefined)))}")
     free = set().union(*(as_sympy(e).free_symbols for e in expressions)) if expressions else set()
     stray = free - {time_symbol, *states, *parameters}
     if stray:

@@ -277,9 +277,14 @@ def read_srepr(text, *, field: str = "certificate expression"):
 
 def as_sympy(value, field: str = "value"):
     """A sympy object for a value inside the library: text goes through ``read_expression`` (numbers and
-    pi only), anything else through ``sympy.sympify``, which never parses a non-string."""
+    pi only), lists element by element, numbers and numeric arrays through ``sympy.sympify``, and
+    anything else through strict ``sympify``, which converts known types and parses nothing."""
     if isinstance(value, str):
         return read_expression(value, field=field)
     if isinstance(value, sympy.Basic):
         return value
-    return sympy.sympify(value)
+    if isinstance(value, list):
+        return [as_sympy(v, field) for v in value]
+    if getattr(value, "dtype", None) is not None and value.dtype.kind in "biuf":  # a numeric numpy array or scalar
+        return sympy.sympify(value)
+    return sympy.sympify(value, strict=True)  # strict: never parses text, even inside an unknown object

@@ -8,7 +8,6 @@ from __future__ import annotations
 
 import hashlib
 import time
-from pathlib import Path
 
 from .execution import emit
 from .tolerances import DEFAULT_TOLERANCES
@@ -34,8 +33,9 @@ def check_gain_set(proof_id: str, path: str, cache_enabled: bool = True) -> dict
     emit({"event": "start", "unit": unit})
     # the whole outcome of an unchanged gain file under unchanged code (the cache key holds the code
     # fingerprint): a re-run recomputes only the sets that changed
-    key = hashlib.sha256(b"\0".join([proof.id.encode(), Path(path).read_bytes(), repr(DEFAULT_TOLERANCES).encode()]))
-    found, stored = cache.active_cache().get("gain-set-outcome", key.digest()) if cache.active_cache() else (False, None)
+    key = hashlib.sha256("\0".join([proof.id, gains.sha256, repr(DEFAULT_TOLERANCES)]).encode()).digest()
+    active = cache.active_cache()
+    found, stored = active.get("gain-set-outcome", key) if active is not None else (False, None)
     if found:
         outcome = {**stored, "from_cache": True, "seconds": time.perf_counter() - started}
         emit({"event": "done", "unit": unit, "seconds": outcome["seconds"], "verdict": outcome["verdict"],
@@ -58,12 +58,11 @@ def check_gain_set(proof_id: str, path: str, cache_enabled: bool = True) -> dict
         rows.append((proof.id, gains.name, obligation.id, expected_text, result.verdict.value, result.margin, ok))
         cases.append((unit, obligation.id, ok, f"expected {expected_text}, got {result.verdict.value}: {result.message}",
                       result.seconds))
-    active = cache.active_cache()
     outcome = {"unit": unit, "proof": proof.id, "gain_set": gains.name, "body": report.to_dict(), "rows": rows,
                "cases": cases, "failures": len(mismatches), "verdict": report.verdict.value,
                "seconds": time.perf_counter() - started, "cache": active.stats.to_dict() if active else None}
     if active is not None:
-        active.put("gain-set-outcome", key.digest(), {k: v for k, v in outcome.items() if k != "cache"})
+        active.put("gain-set-outcome", key, {k: v for k, v in outcome.items() if k != "cache"})
     emit({"event": "done", "unit": unit, "seconds": outcome["seconds"], "verdict": outcome["verdict"],
           "failures": outcome["failures"]})
     return outcome

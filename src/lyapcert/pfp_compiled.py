@@ -17,7 +17,7 @@ import sympy
 from .compiled import BatchFunction, compile_batch
 from .contact_env import Environment
 from .pfp_loop import physical_rhs
-from .quaternion import sym_qmul, sym_skew
+from .quaternion import sym_qmul, sym_rotation
 from .rigid_body import RigidBody
 
 __all__ = ["PARAMETER_LAYOUT", "compiled_physical_rhs", "parameter_rows", "numpy_agreement"]
@@ -25,11 +25,6 @@ __all__ = ["PARAMETER_LAYOUT", "compiled_physical_rhs", "parameter_rows", "numpy
 #: per-run parameters, in kernel order: the keys of ``PfpLoop.arrays()`` and their lengths
 PARAMETER_LAYOUT = (("KD", 6), ("KP", 6), ("KF", 6), ("KI", 6), ("w_d", 6), ("q_d", 4), ("p_d", 3))
 AGREEMENT_TOLERANCE = 1e-9  # relative to the largest |Ẋ| entry of the state
-
-
-def _rotation_unexpanded(q):
-    eta, eps = q[0], sympy.Matrix(q[1:])
-    return (eta ** 2 - (eps.T * eps)[0]) * sympy.eye(3) + 2 * eps * eps.T + 2 * eta * sym_skew(eps)
 
 
 def _symbolic(body: RigidBody, env: Environment, qsign: str):
@@ -42,7 +37,7 @@ def _symbolic(body: RigidBody, env: Environment, qsign: str):
     q = raw / sympy.sqrt((raw.T * raw)[0])  # split_state normalises q
     p, nu, I_w = sympy.Matrix(X[4:7]), sympy.Matrix(X[7:13]), sympy.Matrix(X[13:19])
     delta = sympy.Matrix(X[19:25]) if env.has_state else None
-    R = _rotation_unexpanded(q)
+    R = sym_rotation(list(q), expand=False)
     w = env.sym_wrench(R, p, delta)
     q_d = params["q_d"]
     q_t = sympy.Matrix(sym_qmul(list(q), [q_d[0], -q_d[1], -q_d[2], -q_d[3]]))

@@ -133,7 +133,8 @@ def sym_qmul(a, b):
     return [sympy.expand(eta)] + [sympy.expand(e) for e in eps]
 
 
-def sym_rotation(q):
+def sym_rotation(q, expand: bool = True):
+    """R(η, ε); ``expand=False`` keeps the products unexpanded (for compiled evaluation, where cse shares them)."""
     eta, eps = q[0], sympy.Matrix(q[1:])
-    return ((eta ** 2 - (eps.T * eps)[0]) * sympy.eye(3) + 2 * eps * eps.T + 2 * eta * sym_skew(eps)).applyfunc(
-        sympy.expand)
+    R = (eta ** 2 - (eps.T * eps)[0]) * sympy.eye(3) + 2 * eps * eps.T + 2 * eta * sym_skew(eps)
+    return R.applyfunc(sympy.expand) if expand else R
