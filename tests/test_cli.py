@@ -62,6 +62,15 @@ def test_recheck_passes_and_fails_after_one_number_is_changed(refuted_json, tmp_
     assert result.returncode == 1 and "FAILED" in result.stdout
 
 
+def test_recheck_rerun_runs_what_offline_cannot(refuted_json):
+    _, out = refuted_json
+    result = run("recheck", str(out), "--rerun")
+    assert result.returncode == 0, result.stdout
+    assert "re-run: R14 refuted" in result.stdout and "0 verdict(s) not re-checkable offline" in result.stdout
+    quick = run("recheck", str(out), "--quick")
+    assert quick.returncode == 0 and "not re-derived (--quick)" in quick.stdout
+
+
 def test_simulate_writes_a_plot(tmp_path):
     plot = tmp_path / "run.png"
     result = run("simulate", "rigid-position-feedback", "--gains",
@@ -100,3 +109,9 @@ def test_check_passes_on_every_shipped_gain_set(tmp_path):
     assert "O20-p45" in body["summary"]["proof_steps_invalid"]
     o32 = next(o for o in body["obligations"] if o["id"] == "O32")
     assert o32["details"]["integrators_agree"] is True
+    # results of four papers re-derive offline from the gain documents they embed (LMI replays, identities)
+    for name in ("ecf-transform.paper", "elastic-motor-feedback.proved", "pfp-model.e2-ga",
+                 "vobcde-known-robot.printed-coriolis"):
+        again = run("recheck", str(tmp_path / "json" / f"{name}.json"))
+        assert again.returncode == 0 and " 0 failure(s)" in again.stdout, (name, again.stdout[-1500:])
+        assert "re-derived offline" in again.stdout

@@ -1,5 +1,8 @@
 """Tampered results, with the digest recomputed as a forger would: every edit is rejected by recheck or
-reported in its output (not re-checkable offline, or a note), never passed silently."""
+reported in its output (not re-checkable offline, or a note), never passed silently.
+
+These run recheck's quick checks (digest, structure, certificates), which must catch every edit here without
+the re-derivation; test_recheck_rederive.py holds the forgeries only a re-derivation catches."""
 
 import copy
 import json
@@ -83,7 +86,7 @@ def _caught(outcome, tampered, original) -> bool:
 
 
 def test_the_untampered_result_passes(body):
-    outcome = recheck_body(body)
+    outcome = recheck_body(body, rederive=False)
     assert outcome.ok and outcome.digest_ok and outcome.checked > 0
 
 
@@ -94,7 +97,7 @@ def test_at_least_forty_resealed_edits_are_each_rejected_or_reported(body):
     for name, edit in edits:
         tampered = _resealed(body, edit)
         try:
-            outcome = recheck_body(tampered)
+            outcome = recheck_body(tampered, rederive=False)
         except Exception as exc:  # noqa: BLE001 - a refusal to read the result counts as a rejection
             assert type(exc).__name__ == "RecheckError", (name, exc)
             continue
@@ -106,5 +109,5 @@ def test_at_least_forty_resealed_edits_are_each_rejected_or_reported(body):
 def test_an_edit_without_resealing_is_caught_by_the_digest(body):
     tampered = copy.deepcopy(body)
     _by_id(tampered, "R4")["verdict"] = "proved"
-    outcome = recheck_body(tampered)
+    outcome = recheck_body(tampered, rederive=False)
     assert not outcome.digest_ok and not outcome.ok

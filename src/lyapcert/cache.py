@@ -22,12 +22,13 @@ import os
 import pickle
 import secrets
 import tempfile
+from contextlib import contextmanager
 from dataclasses import dataclass, field
 from functools import lru_cache
 from pathlib import Path
 from typing import Any, Callable
 
-__all__ = ["DiskCache", "active_cache", "configure", "cached", "code_fingerprint", "CACHE_DIR_ENV", "NO_CACHE_ENV"]
+__all__ = ["DiskCache", "active_cache", "bypassed", "configure", "cached", "code_fingerprint", "CACHE_DIR_ENV", "NO_CACHE_ENV"]
 
 CACHE_DIR_ENV = "LYAPCERT_CACHE_DIR"
 NO_CACHE_ENV = "LYAPCERT_NO_CACHE"
@@ -169,6 +170,17 @@ def configure(enabled: bool = True, directory: Path | str | None = None) -> Disk
     global _ACTIVE
     _ACTIVE = DiskCache(Path(directory) if directory else default_directory()) if enabled else None
     return _ACTIVE
+
+
+@contextmanager
+def bypassed():
+    """Nothing read from or written to the disk cache inside this block (recheck trusts no stored value)."""
+    global _ACTIVE
+    previous, _ACTIVE = _ACTIVE, None
+    try:
+        yield
+    finally:
+        _ACTIVE = previous
 
 
 def active_cache() -> DiskCache | None:

@@ -209,17 +209,14 @@ def matrix_bound_at_vertices(get_matrix, get_coordinates, get_features, get_box,
         details = {"vertex_reduction": reduction.to_dict(), "lmi_float_margin": solution.float_margin,
                    "region_cross_check": {"status": cross.status, "certified_lower": cross.certified_lower,
                                           "stats": cross.stats.to_dict()}}
-        if solution.status != "optimal":
-            return Result(Verdict.INCONCLUSIVE, "LMI", f"solver status {solution.status}", solver=solution.solver,
-                          details=details)
-        if solution.exact_ok and solution.margin >= level:
+        if solution.status == "optimal" and solution.exact_ok and solution.margin >= level:
             if cross.status == "refuted":
                 raise InternalInconsistency(f"{claim}: LMI certificate and interval cover disagree")
             return Result(Verdict.PROVED, "LMI at vertices (Clarabel, exact LDLᵀ re-check); REGION cross-check",
                           f"{claim}: λmin ≥ {float(solution.margin):.6g} ≥ ε = {float(level):.6g} for every q",
                           margin=solution.margin - level, value={"certified_lambda_min_lower": solution.margin},
                           solver=solution.solver, certificates=solution.certificates, details=details)
-        # Look for an exact violating direction at a vertex.
+        # Look for an exact violating direction at a vertex: exact arithmetic alone, whatever the solver said.
         for vertex, block in zip(reduction.vertices, blocks):
             holds, cert = positive_definite_certificate(block.exact({}), level, label=block.label)
             if not holds:
@@ -235,6 +232,9 @@ def matrix_bound_at_vertices(get_matrix, get_coordinates, get_features, get_box,
                              "quadratic_form_minus_level": Fraction(cert["value"])},
                     solver=solution.solver, certificates=[cert], details=details,
                 )
+        if solution.status != "optimal":
+            return Result(Verdict.INCONCLUSIVE, "LMI", f"solver status {solution.status}", solver=solution.solver,
+                          details=details)
         return Result(Verdict.HOLDS_NUMERICALLY if solution.float_margin and solution.float_margin > float(level) else Verdict.INCONCLUSIVE,
                       "LMI", f"{claim}: no exact certificate at the requested margin",
                       margin=solution.float_margin - float(level) if solution.float_margin is not None else None,

@@ -304,19 +304,32 @@ def cmd_check(args) -> int:
 
 
 def cmd_recheck(args) -> int:
-    from .recheck import recheck_file
+    from .recheck import recheck_body, read_result, rerun
 
-    outcome = recheck_file(args.result)
+    body = read_result(args.result)
+    say = _progress(True)
+    outcome = recheck_body(body, rederive=not args.quick, progress=say)
+    if args.rerun and outcome.ok:
+        rerun(body, outcome, progress=say)
+    _clear_progress(say)
     for obligation_id, label, reason in outcome.failures:
         print(f"FAILED {obligation_id} {label}: {reason}")
-    for obligation_id, verdict, method in outcome.not_rechecked:
-        print(f"not re-checkable offline: {obligation_id} {verdict} ({method}): no certificate in the result")
+    for obligation_id, verdict, reason in outcome.not_rechecked:
+        print(f"not re-checkable offline: {obligation_id} {verdict} ({reason})")
+    for obligation_id, recorded, again in outcome.rerun or []:
+        print(f"re-run: {obligation_id} {again}{'' if again == recorded else f' (the result says {recorded})'}")
     for note in outcome.notes:
         print(f"note: {note}")
+    if args.rerun and not outcome.ok:
+        print("note: nothing re-run: the offline checks already failed")
+    derived = ("not re-derived (--quick)" if outcome.rederive_seconds is None else
+               f"{len(outcome.rederived)} proved/refuted verdict(s) re-derived offline from the embedded gain document "
+               f"in {outcome.rederive_seconds:.1f} s")
     print(f"{args.result}: digest {'ok' if outcome.digest_ok else 'MISMATCH'} (a digest anyone can recompute: it "
           f"detects accidents, not forgery), structure checked against the proof, {outcome.checked} exact "
-          f"certificate(s) re-checked, {len(outcome.not_rechecked)} verdict(s) not re-checkable offline, "
-          f"{len(outcome.failures)} failure(s)")
+          f"certificate(s) re-checked, {derived}, "
+          + (f"{len(outcome.rerun)} re-run with the solver and simulations, " if outcome.rerun is not None else "")
+          + f"{len(outcome.not_rechecked)} verdict(s) not re-checkable offline, {len(outcome.failures)} failure(s)")
     return EXIT_OK if outcome.ok else EXIT_REFUTED
 
 
@@ -461,8 +474,13 @@ def build_parser() -> argparse.ArgumentParser:
                    "works (δ-sat counts only after re-evaluation); a one-line skip message elsewhere")
     p.add_argument("--json", metavar="OUT", help="write the result as JSON")
     p.set_defaults(run=cmd_bound)
-    p = sub.add_parser("recheck", help="re-verify the exact parts of a saved result without any solver")
+    p = sub.add_parser("recheck", help="re-derive a saved result's verdicts offline, without any solver, from the "
+                       "gain document it embeds")
     p.add_argument("result", metavar="RESULT.json")
+    p.add_argument("--quick", action="store_true", help="check the digest, the structure and the certificates only; "
+                   "do not rebuild the model and re-derive the verdicts")
+    p.add_argument("--rerun", action="store_true", help="also re-run, with the solver and the simulations, what "
+                   "cannot be re-derived offline, and compare the verdicts")
     p.set_defaults(run=cmd_recheck)
     return parser
 

@@ -150,7 +150,9 @@ def error_factorisation(ctx) -> Result:
                   f"ė = M e with M = {M.tolist()}, w̄ = (ẋ2² + ẋ2v̂ + v̂²)/3", value={"M": str(M.tolist())},
                   details={"exact residual": str(ed["exact_residual"].T.tolist()), "affine": affine,
                            "u2 cancels": u2_free, "3w̄ − SOS": str(sos), "m": str(m)},
-                  certificates=[{"type": "symbolic-identity", "label": "ė − M(w̄, u1, |u1|)e ≡ 0"}] if ok else [])
+                  certificates=[{"type": "symbolic-identity", "label": "ė − M(w̄, u1, |u1|)e ≡ 0", "claim": "expression == 0",
+                                 "expression": sympy.srepr(ed["edot"] - M.subs(S.w, ed["wbar"])
+                                                           * sympy.Matrix([S.v - S.vh, S.x2 - S.xh]))}] if ok else [])
 
 
 def _cert_details(cert):

@@ -267,8 +267,14 @@ def dae_cross_check(ctx) -> Result:
         ok = ok and gap_x < 1e-6 and gap_l < 1e-5 and drift < 1e-8
     if not parts:
         return Result(Verdict.INCONCLUSIVE, "SIM", "no reading accepted by O1: no DAE to compare")
+    disagreeing = {k: v for k, v in parts.items()
+                   if not (v["max|q2 − x2|"] < 1e-6 and v["max|λ_DAE − λ|"] < 1e-5 and v["max|φ(q)|"] < 1e-8)}
     return Result(Verdict.HOLDS_NUMERICALLY if ok else Verdict.REFUTED, "SIM (DAE, Baumgarte)",
-                  f"DAE against reduced run: {parts} (tolerances 1e-6 in x2, 1e-5 in λ, 1e-8 in φ)", details=parts)
+                  f"DAE against reduced run: {parts} (tolerances 1e-6 in x2, 1e-5 in λ, 1e-8 in φ)",
+                  witness=None if ok else {"readings whose DAE run disagrees with the reduced run": disagreeing,
+                                           "run": "the paper run of the gain set's [simulation]",
+                                           "horizon": float(run.t[-1])},
+                  details=parts)
 
 
 def _sensitivity_runs(ctx):

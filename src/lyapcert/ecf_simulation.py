@@ -26,6 +26,7 @@ import sympy
 from .ecf_example import S, EcfGains, ObserverReading, printed_controller, printed_observer, printed_reduced
 from .ecf_observer import loop_coefficients
 from .expression_reader import as_sympy
+from .offline import require_online
 
 __all__ = ["REFERENCES", "SIM_DEFAULTS", "EcfController", "EcfRun", "simulate_reduced", "simulate_dae",
            "initial_algebraic_values"]
@@ -194,6 +195,7 @@ def _integrate(rhs, y0, t_final, settings):
     A run that turns stiff (explicit steps collapse, e.g. a diverging observer's cubic) is stopped at the budget
     and returned up to that time with the reason; the budget counts steps, so the cut is reproducible.
     Solver failure raises IntegrationError."""
+    require_online("a closed-loop simulation of the reduced or DAE loop")
     from scipy.integrate import DOP853, RK45, Radau
 
     from .errors import IntegrationError

@@ -22,7 +22,7 @@ def _zero(expr, tolerances):
 def reductions_match(ctx) -> Result:
     """O1: derived ẍ2 and λ against (43)–(44), for each pair; proved when at least one pair reproduces them."""
     printed = printed_reduced()
-    parts, accepted = {}, []
+    parts, accepted, differences = {}, [], {}
     for c, i in PAIRS:
         red = example_reduction(c, i)
         sol = red.solved()
@@ -38,10 +38,12 @@ def reductions_match(ctx) -> Result:
                              "residual (43) λ": str(rl[0])}
         if ok:
             accepted.append([c, i])
+            differences[f"{c}/{i}"] = sympy.Matrix([sol["x2ddot"] - printed["x2ddot"], sol["lambda"] - printed["lambda"]])
     if accepted:
         return Result(Verdict.PROVED, "EXACT (sympy)", f"(43)–(44) reproduced exactly by {accepted} of the 6 readings",
                       value={"accepted": accepted}, details={"pairs": parts},
-                      certificates=[{"type": "symbolic-identity", "label": f"{c}/{i}: derived (4)–(5) = (43)–(44)"}
+                      certificates=[{"type": "symbolic-identity", "label": f"{c}/{i}: derived (4)–(5) = (43)–(44)",
+                                     "claim": "expression == 0", "expression": sympy.srepr(differences[f"{c}/{i}"])}
                                     for c, i in accepted])
     return Result(Verdict.REFUTED, "EXACT (sympy)", "no (constraint, inertia) reading reproduces (43)–(44)",
                   value={"accepted": []}, witness={"residuals": {k: v.get("residual (44) ẍ2") for k, v in parts.items()}},

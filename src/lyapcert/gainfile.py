@@ -24,6 +24,7 @@ from .results import Verdict
 
 __all__ = [
     "Scalar",
+    "parse_gain_text",
     "Vector",
     "Matrix",
     "Choice",
@@ -307,6 +308,11 @@ def load_gain_file(path, schema: Schema, proof_id: str) -> GainSet:
     except UnicodeDecodeError as exc:
         raise GainFileError(path, "(file)", "a UTF-8 text file", f"byte 0x{data[exc.start]:02x} at offset {exc.start}, "
                             "not UTF-8") from None
+    return parse_gain_text(text, schema, proof_id, path)
+
+
+def parse_gain_text(text: str, schema: Schema, proof_id: str, path="<memory>") -> GainSet:
+    """A gain file's text (UTF-8 TOML), as load_gain_file reads it; ``path`` names it in messages."""
     try:
         document = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
@@ -314,7 +320,7 @@ def load_gain_file(path, schema: Schema, proof_id: str) -> GainSet:
     except RecursionError:
         raise GainFileError(path, "(syntax)", "valid TOML", "nesting too deep to read") from None
     gains = parse_gain_document(document, schema, proof_id, str(path))
-    gains.source, gains.sha256 = text, hashlib.sha256(data).hexdigest()
+    gains.source, gains.sha256 = text, hashlib.sha256(text.encode("utf-8")).hexdigest()
     return gains
 
 

@@ -18,8 +18,10 @@ from fractions import Fraction
 import numpy as np
 import sympy
 
+from .offline import note_unrecorded, recorded_certificates
 from .rational import (
-    fraction_text, frobenius_inner, positive_definite_certificate, to_fraction, verify_infeasibility_certificate,
+    fraction_text, frobenius_inner, parse_fraction, positive_definite_certificate, to_fraction,
+    verify_infeasibility_certificate,
 )
 from .tolerances import DEFAULT_TOLERANCES, Tolerances
 
@@ -181,7 +183,84 @@ def _farkas_certificate(problem: LmiProblem, constraints, names, tolerances):
     return cert if verify_infeasibility_certificate(cert) else None
 
 
+def _replayed(problem: LmiProblem, recorded: list) -> LmiSolution:
+    """Offline: the recorded solution whose matrices, rebuilt exactly from this problem's data, equal the
+    recorded ones and re-check; or a recorded Farkas certificate for exactly this problem's data; else a
+    status that is not success ("not recorded")."""
+    names = [str(v) for v in problem.variables if str(v) not in problem.fixed]
+    labels = {F.label for F in problem.inequalities}
+    stats = {"solver": "none: replay of the recorded certificate (offline re-derivation)"}
+    candidates = []
+    for cert in recorded:
+        if (isinstance(cert, dict) and cert.get("type") == "ldl-positive-definite" and cert.get("label") in labels
+                and isinstance(cert.get("variables"), dict) and cert["variables"] not in candidates):
+            candidates.append(cert["variables"])
+    for variables in candidates:
+        try:
+            values = {k: parse_fraction(v) for k, v in variables.items()}
+        except (ValueError, TypeError, ZeroDivisionError):
+            continue
+        if set(values) != set(names) | set(problem.fixed):
+            continue
+        if any(values[k] != to_fraction(v) for k, v in problem.fixed.items()):
+            continue
+        if any((lo is not None and values[k] < to_fraction(lo)) or (hi is not None and values[k] > to_fraction(hi))
+               for k, (lo, hi) in problem.bounds.items() if k in values):
+            continue
+        shifts = {c.get("shift") for c in recorded if isinstance(c, dict) and c.get("variables") == variables
+                  and c.get("label") in labels}
+        for shift in shifts:
+            try:
+                margin = parse_fraction(shift)
+            except (ValueError, TypeError, ZeroDivisionError):
+                continue
+            if problem.margin is not None and margin != to_fraction(problem.margin):
+                continue
+            certificates = []
+            for F in problem.inequalities:
+                holds, cert = positive_definite_certificate(F.exact(values), margin, label=F.label)
+                cert["variables"] = {k: fraction_text(v) for k, v in values.items()}
+                if not holds or cert not in recorded:
+                    break
+                certificates.append(cert)
+            else:
+                return LmiSolution("optimal", True, True, values, margin,
+                                   None if problem.margin is not None else float(margin), certificates, [],
+                                   {**stats, "status": "optimal"})
+    if problem.margin is not None and not problem.bounds:
+        shift = to_fraction(problem.margin)
+        for cert in recorded:
+            if isinstance(cert, dict) and cert.get("type") == "lmi-infeasibility" and _farkas_matches(problem, names, shift, cert):
+                return LmiSolution("infeasible", False, False, {}, None, None, [cert], [], {**stats, "status": "infeasible"})
+    note_unrecorded(", ".join(sorted(labels)))
+    return LmiSolution("not recorded (offline replay)", False, False, {}, None, None, [], [],
+                       {**stats, "status": "not recorded"})
+
+
+def _farkas_matches(problem: LmiProblem, names: list, shift: Fraction, cert: dict) -> bool:
+    """Does a recorded Farkas certificate speak of exactly this problem's data, and re-check?"""
+    text = lambda M: [[fraction_text(v) for v in row] for row in M]  # noqa: E731
+    blocks = cert.get("blocks")
+    if cert.get("variables") != list(names) or not isinstance(blocks, list) or len(blocks) != len(problem.inequalities):
+        return False
+    for F, block in zip(problem.inequalities, blocks):
+        n = F.size
+        constant = [[F.constant[i][j] - (shift if i == j else 0) for j in range(n)] for i in range(n)]
+        zero = [[Fraction(0)] * n for _ in range(n)]
+        coefficients = {k: text(F.coefficients[k]) if F.coefficients.get(k) else text(zero) for k in names}
+        if not isinstance(block, dict) or block.get("label") != F.label or block.get("constant") != text(constant) \
+                or block.get("coefficients") != coefficients:
+            return False
+    try:
+        return verify_infeasibility_certificate(cert)
+    except (ValueError, KeyError, TypeError, ZeroDivisionError):
+        return False
+
+
 def solve_lmi(problem: LmiProblem, tolerances: Tolerances = DEFAULT_TOLERANCES) -> LmiSolution:
+    recorded = recorded_certificates()
+    if recorded is not None:
+        return _replayed(problem, recorded)
     import cvxpy as cp
 
     names = [str(v) for v in problem.variables if str(v) not in problem.fixed]

@@ -159,10 +159,16 @@ def local_M(ctx, sign: int = 1) -> Result:
 
 @timed
 def obstruction(ctx) -> Result:
-    details = {}
+    details, witness, certificates = {}, {}, []
     for red in (translational(), tilt()):
         minors = principal_minors(red.Q)
         ident = obstruction_identity(red)
+        witness[red.name] = {"minor of (velocity, s)": str(ident["minor"]), "equals": ident["identity"]}
+        kI, kappa = SYM["k_I"], ident["kappa"]
+        stated = -kI ** 2 * ((SYM["delta"] * SYM["k_D"] + SYM["gamma"] * kappa - 2) ** 2 + 8 * SYM["gamma"] * kappa
+                             + ident["remainder"])
+        certificates.append({"type": "symbolic-identity", "label": f"{red.name}: the minor equals the stated form",
+                             "claim": "expression == 0", "expression": sympy.srepr(ident["minor"] - stated)})
         details[red.name] = {"−Sym(P_rA_r)": [[str(v) for v in row] for row in red.Q.tolist()],
                              "principal minors": {str(tuple(red.state[i] for i in k)): str(v) for k, v in minors.items()},
                              "obstruction": ident["identity"],
@@ -175,7 +181,8 @@ def obstruction(ctx) -> Result:
                   "−k_I²[(δk_D + γκ − 2)² + 8γκ + r] with r > 0 (4δmρ, resp. 2βδη̃∞J), negative for every γ ≥ 0 and all "
                   "positive β, δ, ρ, λ, gains and stiffness; so −V̇ is not positive definite near 0 on M for any "
                   "choice. Only γ < 0 (gamma-neg, the candidate) escapes this minor"
-                  if ok else "the obstruction identity did not verify", details=details)
+                  if ok else "the obstruction identity did not verify", details=details,
+                  witness=witness if ok else None, certificates=certificates if ok else [])
 
 
 # ------------------------------------------------------------------------------------------------ O19
@@ -183,17 +190,19 @@ def obstruction(ctx) -> Result:
 
 @timed
 def printed_dependence(ctx) -> Result:
-    out = {}
+    out, witness = {}, {}
     for red in (translational(), tilt()):
         rh = routh_hurwitz(red.A)
         deps = sorted(str(s) for s in rh["a2·a1 − a0"].free_symbols)
         out[red.name] = {k: str(v) for k, v in rh.items()} | {"a2·a1 − a0 depends on": deps}
+        witness[red.name] = {"a2·a1 − a0": str(rh["a2·a1 − a0"]), "depends on": deps}
     bound = "k_I < k_D(k_P + (k_F + 1)k)/(mk)"
     return Result(Verdict.REFUTED, "EXACT (Routh–Hurwitz of the reductions)",
                   f"the concrete counterpart of (13)'s upper bound is {bound} (translational; the tilt one is "
                   "k_I < k_D(η̃∞k_P + 2k_t(k_F + 1))/(2k_tJ)): it depends on K_D, K and D, which c̄2(K_P, K_F) omits; "
                   "(14)'s c3 also needs D, and (12) and (13)'s lower bound reduce to K_P, K_I > 0",
-                  details={"reductions": out, "printed": "c1; c̲2(K_P, K_F) < K_I < c̄2(K_P, K_F); K_D > c3(K_P, K_F, K_I, K)"})
+                  details={"reductions": out, "printed": "c1; c̲2(K_P, K_F) < K_I < c̄2(K_P, K_F); K_D > c3(K_P, K_F, K_I, K)"},
+                  witness=witness)
 
 
 def normal_stiffness(loop):

@@ -104,8 +104,13 @@ def convergence(ctx) -> Result:
                      f"{r['fitted decay rate of |z| (second half)']:.3g}/s (max Re eig A_r {rate:.3g})" if r[
                          'fitted decay rate of |z| (second half)'] is not None else f"{r['run']}: converged to round-off"
                      for r in rows))
+    failing = [{"run": r["run"], "initial state": run.X[0].tolist(), "|z(0)|": r["|z(0)|"], "|z(T)|": r["|z(T)|"],
+                "horizon": r["horizon"], "status": r["status"]}
+               for r, run in zip(rows, (main, small)) if not (r["converged"] and r["status"] == "ok")]
     return Result(Verdict.HOLDS_NUMERICALLY if ok else Verdict.REFUTED, "SIM",
-                  ("q → q∞, p → p∞, w → w_d: " if ok else "a run does not converge: ") + msg, details=details)
+                  ("q → q∞, p → p∞, w → w_d: " if ok else "a run does not converge: ") + msg,
+                  witness=None if ok else {"runs that do not converge": failing, "integrator": settings_text()},
+                  details=details)
 
 
 @timed

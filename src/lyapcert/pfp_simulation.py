@@ -15,6 +15,7 @@ import numpy as np
 from scipy.integrate import solve_ivp
 
 from .errors import IntegrationError
+from .offline import require_online
 from .pfp_compiled import AGREEMENT_TOLERANCE, compiled_physical_rhs, numpy_agreement, parameter_rows
 from .pfp_loop import PfpLoop
 from .quaternion import from_axis_angle, qconj, qmul, rotation
@@ -58,6 +59,7 @@ def _stack(loops):
 
 def simulate_batch(loops, X0, t_final: float, labels, *, qsign=None) -> list:
     """Integrate N runs (one environment and body) as one system; returns one Run per member."""
+    require_online("6-DOF closed-loop simulations")
     loops = list(loops)
     body, env = loops[0].body, loops[0].env
     qsign = qsign or loops[0].readings.qsign

@@ -17,13 +17,14 @@ import json
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from .errors import RecheckError
+from .errors import LyapcertError, RecheckError
 from .expression_reader import read_srepr
 from .identities import check_zero
 from .rational import verify_infeasibility_certificate, verify_psd_certificate
+from .rederive import rederive as rederive_offline
 from .runner import RESULT_FORMAT, digest_of
 
-__all__ = ["RecheckOutcome", "recheck_file", "recheck_body"]
+__all__ = ["RecheckOutcome", "read_result", "recheck_file", "recheck_body", "rerun"]
 
 
 @dataclass
@@ -31,15 +32,20 @@ class RecheckOutcome:
     digest_ok: bool
     checked: int = 0
     failures: list = field(default_factory=list)  # (obligation id, label, reason)
-    not_rechecked: list = field(default_factory=list)  # (obligation id, verdict, method): no offline evidence
+    not_rechecked: list = field(default_factory=list)  # (obligation id, verdict, why): not re-checkable offline
     notes: list = field(default_factory=list)
+    rederived: list = field(default_factory=list)  # ids of proved/refuted verdicts re-derived equal offline
+    rederive_seconds: float | None = None  # None: no re-derivation was asked for
+    rerun: list | None = None  # (id, recorded verdict, re-run verdict) with --rerun
 
     @property
     def ok(self) -> bool:
         return self.digest_ok and not self.failures
 
 
-def recheck_body(body: dict, *, symbolic: bool = True) -> RecheckOutcome:
+def recheck_body(body: dict, *, symbolic: bool = True, rederive: bool = True, progress=None) -> RecheckOutcome:
+    """Digest, structure, certificates, gain file; and with ``rederive`` every proved or refuted verdict
+    re-derived offline from the embedded gain document (see :mod:`lyapcert.rederive`)."""
     if body.get("format") != RESULT_FORMAT:
         raise RecheckError(f"not a lyapcert result (format {body.get('format')!r}, expected {RESULT_FORMAT!r})")
     outcome = RecheckOutcome(digest_ok=body.get("digest") == digest_of(body))
@@ -48,40 +54,62 @@ def recheck_body(body: dict, *, symbolic: bool = True) -> RecheckOutcome:
     obligations = body.get("obligations")
     if not isinstance(obligations, list) or not all(isinstance(o, dict) for o in obligations):
         raise RecheckError("not a lyapcert result: 'obligations' is not a list of objects")
-    _check_structure(body, obligations, outcome)
+    proof = _check_structure(body, obligations, outcome)
     _check_gain_file(body, outcome)
     for obligation in obligations:
-        if obligation.get("verdict") in ("proved", "refuted", "holds-numerically") and not obligation.get("certificates"):
-            outcome.not_rechecked.append((obligation.get("id"), obligation.get("verdict"), obligation.get("method")))
         for cert in obligation.get("certificates") or []:
             outcome.checked += 1
-            label = cert.get("label", "")
-            kind = cert.get("type")
-            try:
-                if kind in ("ldl-positive-definite", "nonpositive-direction"):
-                    ok = verify_psd_certificate(cert)
-                elif kind == "lmi-infeasibility":
-                    ok = verify_infeasibility_certificate(cert)
-                elif kind == "symbolic-identity":
-                    ok = (not symbolic) or check_zero(read_srepr(cert["expression"], field=f"{label}: expression")).status == "proved"
-                else:
-                    ok, label = False, f"{label} (unknown certificate type {kind!r})"
-            except (ValueError, KeyError, TypeError, ZeroDivisionError) as exc:
-                ok, label = False, f"{label} (malformed: {exc})"
-            if not ok:
-                outcome.failures.append((obligation.get("id"), label, f"{kind} certificate does not verify"))
+            if not _certificate_verifies(cert, symbolic):
+                outcome.failures.append((obligation.get("id"), str(cert.get("label", "") if isinstance(cert, dict) else ""),
+                                         f"{cert.get('type') if isinstance(cert, dict) else cert!r} certificate does not verify"))
+    if not rederive or proof is None:
+        for obligation in obligations:
+            if obligation.get("verdict") in ("proved", "refuted", "holds-numerically") and not obligation.get("certificates"):
+                outcome.not_rechecked.append((obligation.get("id"), obligation.get("verdict"),
+                                              f"{obligation.get('method')}: no certificate in the result"))
+        return outcome
+    try:
+        again = rederive_offline(body, proof, progress=progress)
+    except LyapcertError as exc:
+        outcome.failures.append(("(result)", "re-derivation", str(exc)))
+        return outcome
+    outcome.rederived = again.rederived
+    outcome.rederive_seconds = again.seconds
+    for obligation_id, what in again.differs:
+        outcome.failures.append((obligation_id, "re-derivation", what))
+    for obligation_id, verdict, reason in again.not_rederived:
+        outcome.not_rechecked.append((obligation_id, verdict, reason))
     return outcome
 
 
-def _check_structure(body: dict, obligations: list, outcome: RecheckOutcome) -> None:
+def _certificate_verifies(cert, symbolic: bool) -> bool:
+    if not isinstance(cert, dict):
+        return False
+    kind = cert.get("type")
+    try:
+        if kind in ("ldl-positive-definite", "nonpositive-direction"):
+            return verify_psd_certificate(cert)
+        if kind == "lmi-infeasibility":
+            return verify_infeasibility_certificate(cert)
+        if kind == "symbolic-identity":
+            return (not symbolic) or check_zero(read_srepr(cert["expression"], field=f"{cert.get('label', '')}: "
+                                                           "expression")).status == "proved"
+    except (ValueError, KeyError, TypeError, ZeroDivisionError):
+        return False
+    return False
+
+
+def _check_structure(body: dict, obligations: list, outcome: RecheckOutcome):
+    """The proof the result names (None if unknown), after checking the result against its declaration."""
     from .registry import get_proof, proof_ids
     from .results import Verdict
 
     proof_id = body.get("proof")
     if proof_id not in proof_ids():
         outcome.failures.append(("(result)", "proof", f"unknown proof {proof_id!r}"))
-        return
-    declared = {o.id: o for o in get_proof(proof_id).obligations}
+        return None
+    proof = get_proof(proof_id)
+    declared = {o.id: o for o in proof.obligations}
     order = list(declared)
     ids = [o.get("id") for o in obligations]
     invented = [i for i in ids if i not in declared]
@@ -111,9 +139,8 @@ def _check_structure(body: dict, obligations: list, outcome: RecheckOutcome) -> 
                            ("depends_on", list(spec.depends_on))):
             if entry.get(key) != value:
                 outcome.failures.append((i, key, f"{entry.get(key)!r} where {proof_id} declares {value!r}"))
-        if entry.get("verdict") == "refuted" and not (entry.get("witness") or entry.get("certificates")
-                                                       or entry.get("caused_by")):
-            outcome.notes.append(f"{i}: refuted with no witness or certificate in the result")
+        for reason in _evidence_missing(entry):
+            outcome.failures.append((i, "evidence", reason))
         if spec.kind.value == "conclusion" and entry.get("verdict") == "proved":
             # a refuted model constant refutes the paper's printed number; its certified value, which the
             # conclusion reads, stands
@@ -122,6 +149,26 @@ def _check_structure(body: dict, obligations: list, outcome: RecheckOutcome) -> 
             if weak:
                 outcome.failures.append((i, "dependencies", f"a proved conclusion resting on {', '.join(weak)} "
                                          f"({', '.join(str(verdicts.get(d)) for d in weak)})"))
+    return proof
+
+
+def _certificate_types(entry: dict) -> set:
+    return {c.get("type") for c in entry.get("certificates") or [] if isinstance(c, dict)}
+
+
+def _evidence_missing(entry: dict) -> list[str]:
+    """The verdict ↔ evidence rules: what a verdict needs, by the method that reached it."""
+    verdict, method = entry.get("verdict"), str(entry.get("method") or "")
+    types, out = _certificate_types(entry), []
+    if verdict == "refuted" and not (entry.get("witness") or types or entry.get("caused_by")):
+        out.append("refuted with no witness, certificate or refuted premise")
+    if method.startswith("SIM") and verdict == "proved":
+        out.append("a simulation never proves: at most holds-numerically")
+    if method.startswith("LMI") and verdict == "proved" and "ldl-positive-definite" not in types:
+        out.append("an LMI verdict proved without an exact LDLᵀ certificate")
+    if method.startswith("LMI") and verdict == "refuted" and not types & {"lmi-infeasibility", "nonpositive-direction"}:
+        out.append("an LMI verdict refuted without a Farkas certificate or an exact violating direction")
+    return out
 
 
 def _check_gain_file(body: dict, outcome: RecheckOutcome) -> None:
@@ -129,6 +176,10 @@ def _check_gain_file(body: dict, outcome: RecheckOutcome) -> None:
 
     gain_set = body.get("gain_set") or {}
     recorded, path = gain_set.get("sha256"), gain_set.get("path")
+    text = gain_set.get("text")
+    if isinstance(text, str) and text and hashlib.sha256(text.encode("utf-8")).hexdigest() != recorded:
+        outcome.failures.append(("(result)", "gain_set", "the embedded gain document does not have the SHA-256 the "
+                                 "result records for the file it read"))
     if not recorded or not path or path == "<memory>":
         return
     try:
@@ -140,12 +191,54 @@ def _check_gain_file(body: dict, outcome: RecheckOutcome) -> None:
         outcome.notes.append(f"the gain file {path} has changed since this result was computed")
 
 
-def recheck_file(path, *, symbolic: bool = True) -> RecheckOutcome:
+def rerun(body: dict, outcome: RecheckOutcome, *, progress=None) -> None:
+    """Re-run, with the solver and the simulations, what the offline re-derivation could not (and what it
+    reads), from the embedded gain document; a verdict that comes out differently is a failure."""
+    from .cache import bypassed
+    from .gainfile import parse_gain_text
+    from .registry import get_proof
+    from .rederive import recorded_tolerances
+    from .runner import verify
+
+    wanted = sorted({obligation_id for obligation_id, _, _ in outcome.not_rechecked})
+    if not wanted:
+        return
+    proof = get_proof(body["proof"])
+    gains = parse_gain_text(body["gain_set"]["text"], proof.schema, proof.id,
+                            path=f"{body['gain_set'].get('path', '<result>')} (embedded)")
+    with bypassed():
+        report = verify(proof, gains, tolerances=recorded_tolerances(body.get("tolerances")), progress=progress,
+                        only=set(wanted))
+    recorded = {o.get("id"): o.get("verdict") for o in body["obligations"]}
+    outcome.rerun = []
+    for obligation_id, result in report.results.items():
+        if obligation_id not in recorded:
+            continue
+        outcome.rerun.append((obligation_id, recorded[obligation_id], result.verdict.value))
+        if result.verdict.value != recorded[obligation_id]:
+            outcome.failures.append((obligation_id, "re-run", f"re-ran {result.verdict.value} where the result "
+                                     f"says {recorded[obligation_id]}"))
+    outcome.not_rechecked = [entry for entry in outcome.not_rechecked
+                             if entry[0] not in {i for i, _, _ in outcome.rerun}]
+
+
+def read_result(path) -> dict:
+    """A saved result's JSON, or a RecheckError naming the file."""
     path = Path(path)
     try:
         body = json.loads(path.read_text(encoding="utf-8"))
     except FileNotFoundError:
         raise RecheckError(f"{path}: no such file") from None
+    except (OSError, UnicodeDecodeError) as exc:
+        raise RecheckError(f"{path}: not readable as UTF-8 text ({exc})") from None
     except json.JSONDecodeError as exc:
         raise RecheckError(f"{path}: not valid JSON ({exc})") from None
-    return recheck_body(body, symbolic=symbolic)
+    except RecursionError:
+        raise RecheckError(f"{path}: JSON nested too deeply to read") from None
+    if not isinstance(body, dict):
+        raise RecheckError(f"{path}: not a lyapcert result (a JSON object was expected)")
+    return body
+
+
+def recheck_file(path, *, symbolic: bool = True, rederive: bool = True, progress=None) -> RecheckOutcome:
+    return recheck_body(read_result(path), symbolic=symbolic, rederive=rederive, progress=progress)

@@ -20,7 +20,7 @@ from .obligation import Context, Proof, consequence_of
 from .results import Result, Verdict, jsonable
 from .tolerances import DEFAULT_TOLERANCES, Tolerances
 
-__all__ = ["ProofReport", "build_context", "run_obligations", "verify", "exit_status", "versions", "digest_of"]
+__all__ = ["ProofReport", "build_context", "check_one", "run_obligations", "verify", "exit_status", "versions", "digest_of"]
 
 RESULT_FORMAT = "lyapcert-result/1"
 
@@ -170,21 +170,27 @@ def run_obligations(ctx: Context, only: set | None = None, on_result=None) -> No
         if only is not None and obligation.id not in only and not _needed(proof, obligation.id, only):
             continue
         ctx.progress(f"[{index}/{total}] {obligation.id} {obligation.label}")
-        t0 = time.perf_counter()
-        try:
-            result = obligation.check(ctx)
-        except InternalInconsistency as exc:  # reported, never an aborted run: the report says which checks disagree
-            result = Result(Verdict.INCONCLUSIVE, obligation.method,
-                            f"internal inconsistency, not a verdict: {exc} (two of lyapcert's checks disagree)",
-                            details={"internal_inconsistency": str(exc)})
-        except (LyapcertError, ArithmeticError, ValueError, TypeError, RuntimeError) as exc:
-            result = Result(Verdict.INCONCLUSIVE, obligation.method,
-                            f"check failed with {type(exc).__name__}: {exc}",
-                            details={"traceback": traceback.format_exc(limit=4)})
-        result.seconds = time.perf_counter() - t0
+        result = check_one(ctx, obligation)
         ctx.results[obligation.id] = result
         if on_result is not None:
             on_result(obligation, result)
+
+
+def check_one(ctx: Context, obligation) -> Result:
+    """One obligation's check, timed; an error becomes an inconclusive result that says so, never a pass."""
+    t0 = time.perf_counter()
+    try:
+        result = obligation.check(ctx)
+    except InternalInconsistency as exc:  # reported, never an aborted run: the report says which checks disagree
+        result = Result(Verdict.INCONCLUSIVE, obligation.method,
+                        f"internal inconsistency, not a verdict: {exc} (two of lyapcert's checks disagree)",
+                        details={"internal_inconsistency": str(exc)})
+    except (LyapcertError, ArithmeticError, ValueError, TypeError, RuntimeError) as exc:
+        result = Result(Verdict.INCONCLUSIVE, obligation.method,
+                        f"check failed with {type(exc).__name__}: {exc}",
+                        details={"traceback": traceback.format_exc(limit=4)})
+    result.seconds = time.perf_counter() - t0
+    return result
 
 
 def verify(proof: Proof, gains: GainSet, *, tolerances: Tolerances = DEFAULT_TOLERANCES, progress=None,

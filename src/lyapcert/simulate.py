@@ -15,6 +15,7 @@ from scipy.integrate import solve_ivp
 
 from .dynamics import ClosedLoop
 from .errors import IntegrationError
+from .offline import require_online
 from .tolerances import DEFAULT_TOLERANCES, Tolerances
 
 __all__ = ["Trajectory", "simulate", "monotonicity", "horizon_from_linearisation"]
@@ -41,6 +42,7 @@ class Trajectory:
 def simulate(loop: ClosedLoop, x0, t_final: float, *, V=None, method: str | None = None,
              tolerances: Tolerances = DEFAULT_TOLERANCES, samples: int = 2001, max_step: float = np.inf) -> Trajectory:
     """Integrate the loop from x0 over [0, t_final] (``method``: tolerances.sim_method unless given)."""
+    require_online("a closed-loop simulation")
     method = method or tolerances.sim_method
     f = loop.numeric_rhs()
     options = {}

@@ -21,6 +21,7 @@ from scipy.integrate import solve_ivp
 
 from .compiled import compile_batch
 from .errors import IntegrationError
+from .offline import require_online
 from .friction import joint_friction
 from .mechanics import Manipulator
 from .observer_tracking import ObserverTracking, pdot_parameters
@@ -152,6 +153,7 @@ class TrackingSimulator:
 
     def run(self, cases, t_final: float, *, method: str = "DOP853", rtol=1e-9, atol=1e-11, max_step=2e-4,
             samples_per_second: int = 1000, progress=None) -> list[RunRecord]:
+        require_online("closed-loop tracking simulations")
         k, m = len(cases), 4 * self.n
         params = np.array([self.parameter_values(c) for c in cases]).T  # (P, k)
         rows = np.ascontiguousarray(params.T)  # (k, P): one run per row, as the compiled field reads them

@@ -1,0 +1,119 @@
+"""Forgeries that pass the digest, the structure and every certificate's own algebra, and that only a
+re-derivation from the embedded gain document catches: recheck must reject each one."""
+
+import copy
+import hashlib
+import json
+import tomllib
+from fractions import Fraction
+
+import pytest
+
+from lyapcert.gainfile import load_gain_file
+from lyapcert.rational import positive_definite_certificate
+from lyapcert.recheck import recheck_body, rerun
+from lyapcert.registry import gains_dir, get_proof
+from lyapcert.results import jsonable
+from lyapcert.runner import digest_of, verify
+
+PROOF = get_proof("rigid-position-feedback")
+
+
+@pytest.fixture(scope="module")
+def body():
+    gains = load_gain_file(gains_dir() / "rigid-position-feedback.refuted.toml", PROOF.schema, PROOF.id)
+    return json.loads(json.dumps(verify(PROOF, gains).to_dict()))
+
+
+def _resealed(body, edit):
+    tampered = copy.deepcopy(body)
+    edit(tampered)
+    tampered["digest"] = digest_of(tampered)
+    return tampered
+
+
+def _by_id(b, obligation_id):
+    return next(o for o in b["obligations"] if o["id"] == obligation_id)
+
+
+def _failed_ids(outcome):
+    return {obligation_id for obligation_id, _, _ in outcome.failures}
+
+
+def test_the_untampered_result_re_derives_and_lists_only_the_simulation(body):
+    outcome = recheck_body(body)
+    assert outcome.ok, outcome.failures
+    claimed = {o["id"] for o in body["obligations"] if o["verdict"] in ("proved", "refuted")}
+    # R5's refutation rests on an LMI at the vertices: replayed from its certificate, never solved
+    assert {"R4", "R5", "R7", "R13"} <= set(outcome.rederived)
+    assert [(i, reason) for i, _, reason in outcome.not_rechecked] == [("R14", "needs a closed-loop simulation")]
+    assert set(outcome.rederived) | {"R14"} == claimed
+
+
+def _with_gains_changed(b):
+    """Kp 10 -> 30 in the embedded text, its parsed document and its SHA-256: all consistent, as a forger would."""
+    text = b["gain_set"]["text"].replace("Kp = [10, 10]", "Kp = [30, 30]")
+    assert text != b["gain_set"]["text"]
+    b["gain_set"].update(text=text, document=jsonable(tomllib.loads(text)),
+                         sha256=hashlib.sha256(text.encode()).hexdigest())
+
+
+def test_a_result_whose_gains_were_changed_is_rejected(body):
+    outcome = recheck_body(_resealed(body, _with_gains_changed))
+    assert not outcome.ok
+    assert {"R4", "R5"} <= _failed_ids(outcome)
+
+
+def test_an_embedded_document_that_does_not_match_its_hash_is_rejected(body):
+    def edit(b):
+        b["gain_set"]["text"] = b["gain_set"]["text"].replace("Kp = [10, 10]", "Kp = [30, 30]")
+
+    outcome = recheck_body(_resealed(body, edit), rederive=False)
+    assert ("(result)", "gain_set") in {(i, label) for i, label, _ in outcome.failures}
+
+
+def test_a_valid_certificate_of_another_matrix_is_rejected(body):
+    def edit(b):
+        entry = next(o for o in b["obligations"] if any(c["type"] == "ldl-positive-definite" for c in o["certificates"]))
+        cert = next(c for c in entry["certificates"] if c["type"] == "ldl-positive-definite")
+        moved = [[Fraction(v) + (i == j) for j, v in enumerate(row)] for i, row in enumerate(cert["matrix"])]  # + I
+        holds, forged = positive_definite_certificate(moved, Fraction(cert["shift"]), cert["label"])
+        assert holds  # the forged certificate is itself correct algebra
+        cert.update({k: forged[k] for k in ("matrix", "L", "D")})
+        b["forged"] = entry["id"]
+
+    tampered = _resealed(body, edit)
+    outcome = recheck_body(tampered)
+    assert outcome.checked and tampered["forged"] in _failed_ids(outcome)
+    assert not any("does not verify" in reason for _, _, reason in outcome.failures)  # only the re-derivation saw it
+
+
+@pytest.mark.parametrize("obligation_id", ["R4", "R7", "R13"])
+def test_a_refutation_turned_into_a_proof_is_rejected(body, obligation_id):
+    outcome = recheck_body(_resealed(body, lambda b: _by_id(b, obligation_id).update(
+        verdict="proved", witness=None, certificates=[], caused_by=[])))
+    assert obligation_id in _failed_ids(outcome)
+
+
+def test_a_moved_witness_is_rejected(body):
+    def edit(b):
+        witness = _by_id(b, "R7")["witness"]
+        witness["x"] = [v + 0.5 for v in witness["x"]]
+
+    assert "R7" in _failed_ids(recheck_body(_resealed(body, edit)))
+
+
+def test_rerun_runs_the_simulation_and_agrees(body):
+    outcome = recheck_body(body)
+    rerun(body, outcome)
+    assert outcome.ok and ("R14", "refuted", "refuted") in outcome.rerun
+    assert outcome.not_rechecked == []
+
+
+def test_rerun_catches_a_simulation_verdict_that_was_changed(body):
+    tampered = _resealed(body, lambda b: _by_id(b, "R14").update(verdict="holds-numerically", witness=None))
+    outcome = recheck_body(tampered)
+    assert outcome.ok  # offline, a simulation verdict is only listed ...
+    assert "R14" in {i for i, _, _ in outcome.not_rechecked}
+    rerun(tampered, outcome)
+    assert "R14" in _failed_ids(outcome)  # ... and the re-run tells
