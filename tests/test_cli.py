@@ -110,7 +110,7 @@ def test_check_passes_on_every_shipped_gain_set(tmp_path):
     o32 = next(o for o in body["obligations"] if o["id"] == "O32")
     assert o32["details"]["integrators_agree"] is True
     # results of four papers re-derive offline from the gain documents they embed (LMI replays, identities)
-    for name in ("ecf-transform.paper", "elastic-motor-feedback.proved", "pfp-model.e2-ga",
+    for name in ("ecf-transform.paper", "ecf-observer.synthesized", "elastic-motor-feedback.proved", "pfp-model.e2-ga",
                  "vobcde-known-robot.printed-coriolis"):
         again = run("recheck", str(tmp_path / "json" / f"{name}.json"))
         assert again.returncode == 0 and " 0 failure(s)" in again.stdout, (name, again.stdout[-1500:])

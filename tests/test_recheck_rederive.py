@@ -117,3 +117,45 @@ def test_rerun_catches_a_simulation_verdict_that_was_changed(body):
     assert "R14" in {i for i, _, _ in outcome.not_rechecked}
     rerun(tampered, outcome)
     assert "R14" in _failed_ids(outcome)  # ... and the re-run tells
+
+
+# ---- searches: a bisection over the decay rate solves many LMIs; the result logs every solve for the replay
+
+ECF = get_proof("ecf-observer")
+
+
+@pytest.fixture(scope="module")
+def ecf_body():
+    gains = load_gain_file(gains_dir() / "ecf-observer.synthesized.toml", ECF.schema, ECF.id)
+    return json.loads(json.dumps(verify(ECF, gains).to_dict()))
+
+
+def test_a_bisection_replays_every_solve_it_made(ecf_body):
+    o16 = _by_id(ecf_body, "O16")
+    statuses = {e["status"] for e in o16["lmi_solves"]}
+    assert o16["verdict"] == "proved" and {"optimal", "infeasible"} <= statuses
+    outcome = recheck_body(ecf_body)
+    assert outcome.ok, outcome.failures
+    assert "O16" in outcome.rederived
+
+
+def test_a_forged_point_in_the_solve_log_is_rejected(ecf_body):
+    def edit(b):
+        entry = next(e for e in _by_id(b, "O16")["lmi_solves"] if e["status"] == "optimal")
+        entry["values"] = {k: "0" for k in entry["values"]}  # P = 0: the replay's exact re-check refuses it
+
+    assert "O16" in _failed_ids(recheck_body(_resealed(ecf_body, edit)))
+
+
+def test_a_refutation_by_farkas_certificate_replays_and_a_forged_dual_is_rejected():
+    gains = load_gain_file(gains_dir() / "ecf-observer.paper.toml", ECF.schema, ECF.id)
+    body = json.loads(json.dumps(verify(ECF, gains).to_dict()))
+    o16 = _by_id(body, "O16")
+    assert o16["verdict"] == "refuted" and any(c["type"] == "lmi-infeasibility" for c in o16["certificates"])
+    assert "O16" in recheck_body(body).rederived
+
+    def edit(b):
+        entry = next(e for e in _by_id(b, "O16")["lmi_solves"] if e.get("farkas_Z"))
+        entry["farkas_Z"][0] = [["0"] * len(row) for row in entry["farkas_Z"][0]]
+
+    assert "O16" in _failed_ids(recheck_body(_resealed(body, edit)))

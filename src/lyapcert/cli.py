@@ -308,7 +308,10 @@ def cmd_recheck(args) -> int:
 
     body = read_result(args.result)
     say = _progress(True)
-    outcome = recheck_body(body, rederive=not args.quick, progress=say)
+    try:
+        outcome = recheck_body(body, rederive=not args.quick, progress=say)
+    except RecheckError as exc:
+        raise RecheckError(f"{args.result}: {exc}") from None
     if args.rerun and outcome.ok:
         rerun(body, outcome, progress=say)
     _clear_progress(say)
@@ -493,8 +496,8 @@ def main(argv=None) -> int:
             _configure_cache(args)
         return args.run(args)
     except RecheckError as exc:
-        print(f"lyapcert: recheck failed: {exc}", file=sys.stderr)
-        return EXIT_REFUTED
+        print(f"lyapcert: recheck: {exc}", file=sys.stderr)
+        return EXIT_USAGE
     except (InputError, IntegrationError, LyapcertError) as exc:
         print(f"lyapcert: error: {exc}", file=sys.stderr)
         return EXIT_USAGE if isinstance(exc, InputError) else EXIT_REFUTED

@@ -45,8 +45,9 @@ class IntegrationError(LyapcertError, RuntimeError):
     """solve_ivp failed; carries the solver's own message."""
 
 
-class RecheckError(LyapcertError, ValueError):
-    """A saved result failed its re-check (edited, or a certificate does not verify)."""
+class RecheckError(InputError):
+    """A file given to recheck is not a readable lyapcert result (missing, not JSON, or of the wrong shape).
+    A result that reads but fails its checks is not an error: recheck reports it and exits 1."""
 
 
 class InternalInconsistency(LyapcertError, AssertionError):

@@ -10,6 +10,8 @@ that fails the exact re-check is at best ``holds-numerically``.
 
 from __future__ import annotations
 
+import hashlib
+import json
 import time
 import warnings
 from dataclasses import dataclass, field
@@ -18,7 +20,7 @@ from fractions import Fraction
 import numpy as np
 import sympy
 
-from .offline import note_unrecorded, recorded_certificates
+from .offline import has_solve_log, note_unrecorded, record_solve, recorded_certificates, recorded_solve
 from .rational import (
     fraction_text, frobenius_inner, parse_fraction, positive_definite_certificate, to_fraction,
     verify_infeasibility_certificate,
@@ -257,10 +259,108 @@ def _farkas_matches(problem: LmiProblem, names: list, shift: Fraction, cert: dic
         return False
 
 
+def fingerprint(problem: LmiProblem) -> str:
+    """SHA-256 of a problem's exact data: a recorded solve is replayed only for the identical problem."""
+    text = lambda v: fraction_text(to_fraction(v)) if v is not None else None  # noqa: E731
+    data = {
+        "variables": [str(v) for v in problem.variables],
+        "inequalities": [{"label": F.label, "constant": [[fraction_text(v) for v in row] for row in F.constant],
+                          "coefficients": {k: [[fraction_text(v) for v in row] for row in c]
+                                           for k, c in sorted(F.coefficients.items())}} for F in problem.inequalities],
+        "margin": text(problem.margin),
+        "objective": {str(k): text(v) for k, v in sorted(problem.objective.items())},
+        "bounds": {str(k): [text(lo), text(hi)] for k, (lo, hi) in sorted(problem.bounds.items())},
+        "fixed": {str(k): text(v) for k, v in sorted(problem.fixed.items())},
+    }
+    return hashlib.sha256(json.dumps(data, sort_keys=True, separators=(",", ":")).encode()).hexdigest()
+
+
+def _logged(problem: LmiProblem, solution: LmiSolution, key: str) -> dict:
+    """What a live solve leaves for an offline replay: its status and its rounded point, not its matrices."""
+    farkas = next((c for c in solution.certificates if c.get("type") == "lmi-infeasibility"), None)
+    return {"problem": key, "status": solution.status,
+            "values": {k: fraction_text(v) for k, v in solution.values.items()},
+            "margin": fraction_text(solution.margin) if solution.margin is not None else None,
+            "float_margin": solution.float_margin,
+            # the dual blocks only: the rest of a Farkas certificate is the problem's own data, rebuilt on replay
+            "farkas_Z": [b["Z"] for b in farkas["blocks"]] if farkas else None}
+
+
+def _replay_logged(problem: LmiProblem, entry: dict) -> LmiSolution:
+    """A recorded solve of this very problem, re-checked exactly as a live solve is: only the solver's answer
+    (its status and rounded point) is taken from the record; every certificate is recomputed here."""
+    names = [str(v) for v in problem.variables if str(v) not in problem.fixed]
+    stats = {"solver": "none: replay of the recorded solve (offline re-derivation)", "status": entry.get("status")}
+    status = str(entry.get("status"))
+    if status != "optimal":
+        certificates = []
+        if entry.get("farkas_Z") is not None and problem.margin is not None and not problem.bounds:
+            farkas = _farkas_with(problem, names, to_fraction(problem.margin), entry["farkas_Z"])
+            certificates = [farkas] if farkas is not None else []
+        return LmiSolution(status, False, False, {}, None, None, certificates, [], stats)
+    try:
+        values = {k: parse_fraction(v) for k, v in (entry.get("values") or {}).items()}
+        margin = parse_fraction(entry["margin"]) if problem.margin is None else to_fraction(problem.margin)
+        float_margin = entry.get("float_margin")
+        float_margin = None if float_margin is None else float(float_margin)
+    except (ValueError, TypeError, KeyError, ZeroDivisionError):
+        return LmiSolution("malformed record (offline replay)", False, False, {}, None, None, [], [], stats)
+    if set(values) != set(names) | set(problem.fixed) or any(values[k] != to_fraction(v) for k, v in problem.fixed.items()):
+        return LmiSolution("malformed record (offline replay)", False, False, {}, None, None, [], [], stats)
+    certificates, failures = [], []
+    for F in problem.inequalities:
+        holds, cert = positive_definite_certificate(F.exact(values), margin, label=F.label)
+        cert["variables"] = {k: fraction_text(v) for k, v in values.items()}
+        (certificates if holds else failures).append(cert)
+    exact_ok = not failures
+    return LmiSolution(status, exact_ok, exact_ok, values, margin, float_margin, certificates, failures, stats)
+
+
+def _farkas_with(problem: LmiProblem, names: list, shift: Fraction, Zs) -> dict | None:
+    """The Farkas certificate of this problem with recorded dual blocks, if it re-checks (else None)."""
+    text = lambda M: [[fraction_text(v) for v in row] for row in M]  # noqa: E731
+    if not isinstance(Zs, list) or len(Zs) != len(problem.inequalities):
+        return None
+    blocks = []
+    for F, Z in zip(problem.inequalities, Zs):
+        n = F.size
+        zero = [[Fraction(0)] * n for _ in range(n)]
+        constant = [[F.constant[i][j] - (shift if i == j else 0) for j in range(n)] for i in range(n)]
+        blocks.append({"label": F.label, "Z": Z, "constant": text(constant),
+                       "coefficients": {k: text(F.coefficients[k]) if F.coefficients.get(k) else text(zero)
+                                        for k in names}})
+    cert = {
+        "type": "lmi-infeasibility",
+        "label": "Farkas certificate of LMI infeasibility",
+        "claim": "Z_j ⪰ 0, Σ_j <A_ij, Z_j> = 0 for every variable i, Σ_j <A0_j - margin·I, Z_j> < 0",
+        "variables": list(names),
+        "blocks": blocks,
+    }
+    try:
+        return cert if verify_infeasibility_certificate(cert) else None
+    except (ValueError, KeyError, TypeError, ZeroDivisionError):
+        return None
+
+
 def solve_lmi(problem: LmiProblem, tolerances: Tolerances = DEFAULT_TOLERANCES) -> LmiSolution:
+    """Solve with Clarabel, round, re-check exactly. Offline (recheck), replay the recorded solve instead."""
     recorded = recorded_certificates()
     if recorded is not None:
-        return _replayed(problem, recorded)
+        if not has_solve_log():  # a result saved before solves were logged
+            return _replayed(problem, recorded)
+        entry = recorded_solve(fingerprint(problem))
+        if entry is None:
+            note_unrecorded(", ".join(sorted({F.label for F in problem.inequalities})))
+            return LmiSolution("not recorded (offline replay)", False, False, {}, None, None, [], [],
+                               {"solver": "none (offline re-derivation)", "status": "not recorded"})
+        record_solve(entry)  # kept by a logged_cache around the caller, like a live solve
+        return _replay_logged(problem, entry)
+    solution = _solve(problem, tolerances)
+    record_solve(_logged(problem, solution, fingerprint(problem)))
+    return solution
+
+
+def _solve(problem: LmiProblem, tolerances: Tolerances) -> LmiSolution:
     import cvxpy as cp
 
     names = [str(v) for v in problem.variables if str(v) not in problem.fixed]

@@ -1,20 +1,25 @@
 """Offline re-derivation mode: the state ``recheck`` runs a proof's checks in.
 
 Inside :func:`offline`, an LMI is not handed to a solver: ``solve_lmi`` replays the solution a saved result
-recorded, and only after rebuilding every matrix exactly from the model and re-checking its LDLᵀ factors. A
-simulation cannot be replayed; it raises :class:`NeedsOnline`, and recheck lists that obligation as not
-re-checkable offline.
+recorded for the identical problem (every solve of a check is logged, by a fingerprint of the problem's exact
+data, while the check runs: see :func:`recording`), and it re-checks that solution exactly against the matrices
+rebuilt from the model, as a live solve would. A simulation cannot be replayed; it raises
+:class:`NeedsOnline`, and recheck lists that obligation as not re-checkable offline.
 """
 
 from __future__ import annotations
 
+import functools
 from contextlib import contextmanager
 from contextvars import ContextVar
 
-__all__ = ["NeedsOnline", "note_unrecorded", "offline", "recorded_certificates", "require_online", "unrecorded"]
+__all__ = ["NeedsOnline", "has_solve_log", "logged_cache", "unreplayed", "note_unrecorded", "offline", "record_solve", "recorded_certificates",
+           "recorded_solve", "recording", "require_online", "unrecorded"]
 
 _RECORDED: ContextVar[list | None] = ContextVar("lyapcert_offline_certificates", default=None)
 _MISSES: ContextVar[list | None] = ContextVar("lyapcert_offline_misses", default=None)
+_SOLVES: ContextVar[list | None] = ContextVar("lyapcert_offline_solves", default=None)  # recorded, not yet replayed
+_LOG: ContextVar[list | None] = ContextVar("lyapcert_solve_log", default=None)  # a live check's solves
 
 
 class NeedsOnline(BaseException):
@@ -28,14 +33,53 @@ class NeedsOnline(BaseException):
 
 
 @contextmanager
-def offline(certificates: list):
-    """Re-derive with these recorded certificates (JSON, as saved) as the only source of LMI solutions."""
+def offline(certificates: list, solves: list | None = None):
+    """Re-derive with what a result recorded as the only source of LMI solutions: its solve log (``solves``)
+    or, for a result without one, its certificates (JSON, as saved)."""
     token, misses = _RECORDED.set(list(certificates)), _MISSES.set([])
+    log = _SOLVES.set(list(solves) if solves else None)
     try:
         yield
     finally:
         _RECORDED.reset(token)
         _MISSES.reset(misses)
+        _SOLVES.reset(log)
+
+
+def recorded_solve(fingerprint: str) -> dict | None:
+    """The next recorded solve of the problem with this fingerprint (each is replayed once), else None."""
+    solves = _SOLVES.get()
+    for k, entry in enumerate(solves or []):
+        if isinstance(entry, dict) and entry.get("problem") == fingerprint:
+            del solves[k]
+            return entry
+    return None
+
+
+def unreplayed() -> int:
+    """How many recorded solves no problem of the re-derivation asked for (their problems were not posed)."""
+    return len(_SOLVES.get() or [])
+
+
+def has_solve_log() -> bool:
+    return _SOLVES.get() is not None
+
+
+@contextmanager
+def recording():
+    """Log every LMI solve of the enclosed (live) check; yields the log, a list of JSON entries."""
+    log: list = []
+    token = _LOG.set(log)
+    try:
+        yield log
+    finally:
+        _LOG.reset(token)
+
+
+def record_solve(entry: dict) -> None:
+    log = _LOG.get()
+    if log is not None:
+        log.append(entry)
 
 
 def note_unrecorded(label: str) -> None:
@@ -59,3 +103,32 @@ def require_online(what: str) -> None:
     """Called by work that cannot be re-derived offline."""
     if _RECORDED.get() is not None:
         raise NeedsOnline(what)
+
+
+def logged_cache(maxsize: int | None = 128):
+    """functools.lru_cache for a function that solves LMIs: the solves of the first call are kept with its
+    value and logged again on every later call (offline, taken from the record again), so a result's solve
+    log never depends on what its process had cached before."""
+    def wrap(function):
+        @functools.lru_cache(maxsize=maxsize)
+        def computed(*args, **kwargs):
+            with recording() as log:
+                value = function(*args, **kwargs)
+            return value, tuple(log)
+
+        @functools.wraps(function)
+        def cached(*args, **kwargs):
+            misses = computed.cache_info().misses
+            value, log = computed(*args, **kwargs)
+            hit = computed.cache_info().misses == misses
+            if hit and _RECORDED.get() is not None:
+                for entry in log:  # a hit while re-deriving: these solves are this obligation's too
+                    recorded_solve(entry["problem"])
+            for entry in log:
+                record_solve(entry)
+            return value
+
+        cached.cache_clear = computed.cache_clear
+        return cached
+
+    return wrap

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-from functools import lru_cache
 
 import numpy as np
 
@@ -10,13 +9,14 @@ from .pfp_lmi import CANDIDATE_VARIABLES, candidate_grid, candidate_problem, gri
 from .pfp_lyapunov import PParams
 from .pfp_negativity import exact_hurwitz
 from .pfp_region import region_check
+from .offline import logged_cache
 from .results import Result, Verdict
 from .timing import timed
 
 __all__ = ["candidate_sdp", "candidate_logic", "candidate_region", "best_candidate"]
 
 
-@lru_cache(maxsize=16)
+@logged_cache(maxsize=16)
 def best_candidate(loop, points: int, tolerances):
     """O23's grid search; (point, solution, search record) of the best exact certificate, or (None, None, record)."""
     out = grid_search(lambda pt: candidate_problem(loop, *pt), candidate_grid(points), tolerances)

@@ -19,6 +19,7 @@ from .pfp_setting import cached_exact, equilibrium_configuration
 from .pfp_simulation import main_runs
 from .pfp_symbols import rat
 from .quaternion import rational_axis_rotation
+from .offline import logged_cache
 from .results import Result, Verdict
 from .timing import timed
 
@@ -273,7 +274,7 @@ def candidate_quick(loop, tolerances):
 SCANS = {"k_IP": (1.0, 80.0), "k_DP": (1.0, 60.0), "k_IR": (0.5, 80.0)}
 
 
-@lru_cache(maxsize=8)
+@logged_cache(maxsize=8)
 def scan_table(loop, points: int, tolerances):
     rows = {}
     bounds = reduction_values(loop)
@@ -339,7 +340,7 @@ def tilt_loop(loop, angle: float):
     return replace(loop, q_d=q_d, q_inf=q_inf, p_inf=p_inf)
 
 
-@lru_cache(maxsize=8)
+@logged_cache(maxsize=8)
 def tilt_table(loop, points: int, tolerances):
     rows = []
     for angle in np.linspace(0.0, 3.3, points):

@@ -54,6 +54,8 @@ def recheck_body(body: dict, *, symbolic: bool = True, rederive: bool = True, pr
     obligations = body.get("obligations")
     if not isinstance(obligations, list) or not all(isinstance(o, dict) for o in obligations):
         raise RecheckError("not a lyapcert result: 'obligations' is not a list of objects")
+    for where, problem in _shape_problems(body):
+        raise RecheckError(f"not a lyapcert result: {where} {problem}")
     proof = _check_structure(body, obligations, outcome)
     _check_gain_file(body, outcome)
     for obligation in obligations:
@@ -62,6 +64,9 @@ def recheck_body(body: dict, *, symbolic: bool = True, rederive: bool = True, pr
             if not _certificate_verifies(cert, symbolic):
                 outcome.failures.append((obligation.get("id"), str(cert.get("label", "") if isinstance(cert, dict) else ""),
                                          f"{cert.get('type') if isinstance(cert, dict) else cert!r} certificate does not verify"))
+    if rederive and outcome.failures:
+        outcome.notes.append("not re-derived: the result already fails the checks above")
+        rederive = False
     if not rederive or proof is None:
         for obligation in obligations:
             if obligation.get("verdict") in ("proved", "refuted", "holds-numerically") and not obligation.get("certificates"):
@@ -80,6 +85,27 @@ def recheck_body(body: dict, *, symbolic: bool = True, rederive: bool = True, pr
     for obligation_id, verdict, reason in again.not_rederived:
         outcome.not_rechecked.append((obligation_id, verdict, reason))
     return outcome
+
+
+#: the JSON type of each field a result's check reads (None: the field may be null)
+_TOP_SHAPES = {"proof": (str,), "gain_set": (dict,), "tolerances": (dict,), "selection": (list, type(None))}
+_GAIN_SET_SHAPES = {"text": (str,), "sha256": (str,), "path": (str,), "document": (dict,)}
+_OBLIGATION_SHAPES = {"id": (str,), "verdict": (str,), "method": (str,), "certificates": (list,),
+                      "witness": (dict, type(None)), "lmi_solves": (list,), "depends_on": (list,), "caused_by": (list,)}
+
+
+def _shape_problems(body: dict):
+    """(where, what is wrong) for every field of the wrong JSON type: such a file is refused, not read."""
+    def wrong(table: dict, shapes: dict, where: str):
+        for key, types in shapes.items():
+            if key in table and not isinstance(table[key], types):
+                yield f"{where}{key}", f"is {type(table[key]).__name__}, expected {' or '.join(t.__name__ for t in types)}"
+
+    yield from wrong(body, _TOP_SHAPES, "")
+    if isinstance(body.get("gain_set"), dict):
+        yield from wrong(body["gain_set"], _GAIN_SET_SHAPES, "gain_set.")
+    for k, entry in enumerate(body["obligations"]):
+        yield from wrong(entry, _OBLIGATION_SHAPES, f"obligations[{k}].")
 
 
 def _certificate_verifies(cert, symbolic: bool) -> bool:

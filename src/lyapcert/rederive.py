@@ -25,7 +25,7 @@ from .errors import GainFileError, LyapcertError
 from .expression_reader import ExpressionError, read_srepr
 from .gainfile import parse_gain_text
 from .obligation import Context, Proof
-from .offline import NeedsOnline, offline, unrecorded
+from .offline import NeedsOnline, offline, unrecorded, unreplayed
 from .results import Result, Verdict, jsonable
 from .runner import check_one
 from .tolerances import DEFAULT_TOLERANCES, Tolerances
@@ -34,7 +34,7 @@ __all__ = ["Rederivation", "rederive", "recorded_tolerances"]
 
 #: the parts of an obligation's evidence that must re-derive equal (the message and solver statistics may differ:
 #: a replayed LMI reports no solver)
-COMPARED = ("verdict", "certificates", "witness")
+COMPARED = ("verdict", "method", "certificates", "witness")
 #: recorded verdicts that claim something; others (holds-numerically, inconclusive) rest on no exact evidence
 CLAIMS = ("proved", "refuted")
 
@@ -82,10 +82,12 @@ def _exact(value):
 
 
 def _recorded_result(entry: dict) -> Result:
-    return Result(Verdict(entry["verdict"]), str(entry.get("method", "")), str(entry.get("message", "")),
+    known = {v.value for v in Verdict}
+    return Result(Verdict(entry["verdict"]) if entry.get("verdict") in known else Verdict.INCONCLUSIVE, str(entry.get("method", "")), str(entry.get("message", "")),
                   margin=_exact(entry.get("margin")), value=_exact(entry.get("value")),
                   witness=_exact(entry.get("witness")), certificates=list(entry.get("certificates") or []),
-                  details=_exact(entry.get("details") or {}), caused_by=tuple(entry.get("caused_by") or ()))
+                  details=_exact(entry.get("details") or {}), caused_by=tuple(entry.get("caused_by") or ()),
+                  lmi_solves=list(entry.get("lmi_solves") or []))
 
 
 def _same_certificates(recorded, again: list) -> bool:
@@ -149,9 +151,9 @@ def rederive(body: dict, proof: Proof, *, progress=None) -> Rederivation:
             say(f"re-deriving {obligation.id} {obligation.label}")
             recorded = entry.get("verdict")
             try:
-                with offline(entry.get("certificates") or []):
+                with offline(entry.get("certificates") or [], entry.get("lmi_solves")):
                     result = check_one(ctx, obligation)
-                    missed = unrecorded()
+                    missed, foreign = unrecorded(), unreplayed()
             except NeedsOnline as exc:
                 reason = f"needs {exc.what}"
                 outcome.not_rederived.append((obligation.id, recorded, reason))
@@ -160,6 +162,12 @@ def rederive(body: dict, proof: Proof, *, progress=None) -> Rederivation:
                 continue
             weak = [d for d in obligation.depends_on if d in tainted]
             differences = _differences(entry, result)
+            if foreign:
+                outcome.differs.append((obligation.id, f"{foreign} recorded LMI solve(s) are of problems the embedded "
+                                        "gain document does not pose" + (f"; {'; '.join(differences)}" if differences else "")))
+                tainted[obligation.id] = "differs"
+                ctx.results[obligation.id] = _recorded_result(entry)
+                continue
             if not differences:
                 if recorded in CLAIMS:
                     outcome.rederived.append(obligation.id)
@@ -170,8 +178,8 @@ def rederive(body: dict, proof: Proof, *, progress=None) -> Rederivation:
             if weak:
                 reason = f"rests on {', '.join(weak)}, not re-derived offline"
             elif missed:
-                reason = (f"re-derived {result.verdict.value}: its search solved {len(missed)} LMI(s) whose solutions "
-                          "the result does not record (only the final certificate is kept)")
+                reason = (f"re-derived {result.verdict.value}: it posed {len(missed)} LMI(s) whose solves the result "
+                          "does not record (a result saved before solves were logged keeps only final certificates)")
             elif recorded not in CLAIMS:
                 reason = (f"re-derived {result.verdict.value}: a {recorded} verdict carries no exact evidence "
                           "(a floating-point solve or samples) to re-derive")

@@ -104,6 +104,7 @@ class Result:
     refutes_conclusion: bool = False
     caused_by: tuple = ()  # refuted premises this refutation follows from (the step itself is valid)
     seconds: float = 0.0
+    lmi_solves: list = field(default_factory=list)  # every LMI solve of the check, for recheck's offline replay
 
     def to_dict(self) -> dict:
         return {
@@ -120,4 +121,5 @@ class Result:
             "refutes_conclusion": self.refutes_conclusion,
             "caused_by": list(self.caused_by),
             "seconds": round(self.seconds, 6),
+            "lmi_solves": jsonable(self.lmi_solves),
         }

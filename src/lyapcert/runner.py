@@ -17,6 +17,7 @@ from dataclasses import dataclass, field
 from .errors import InternalInconsistency, LyapcertError
 from .gainfile import GainSet
 from .obligation import Context, Proof, consequence_of
+from .offline import recording
 from .results import Result, Verdict, jsonable
 from .tolerances import DEFAULT_TOLERANCES, Tolerances
 
@@ -179,8 +180,10 @@ def run_obligations(ctx: Context, only: set | None = None, on_result=None) -> No
 def check_one(ctx: Context, obligation) -> Result:
     """One obligation's check, timed; an error becomes an inconclusive result that says so, never a pass."""
     t0 = time.perf_counter()
+    log: list = []
     try:
-        result = obligation.check(ctx)
+        with recording() as log:
+            result = obligation.check(ctx)
     except InternalInconsistency as exc:  # reported, never an aborted run: the report says which checks disagree
         result = Result(Verdict.INCONCLUSIVE, obligation.method,
                         f"internal inconsistency, not a verdict: {exc} (two of lyapcert's checks disagree)",
@@ -190,6 +193,8 @@ def check_one(ctx: Context, obligation) -> Result:
                         f"check failed with {type(exc).__name__}: {exc}",
                         details={"traceback": traceback.format_exc(limit=4)})
     result.seconds = time.perf_counter() - t0
+    if log and not result.lmi_solves:
+        result.lmi_solves = log
     return result
 
 
