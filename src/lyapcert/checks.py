@@ -10,7 +10,7 @@ from fractions import Fraction
 
 import sympy
 
-from . import region
+from . import pointwise, region
 from .eigen import lambda_min_bracket, spectral_norm_bracket
 from .errors import InternalInconsistency
 from .identities import check_zero
@@ -252,8 +252,8 @@ def negative_at_witness(get_expr, get_symbols, get_point, premise: str, claim: s
         if point is None:
             return None
         expr, symbols = get_expr(ctx), list(get_symbols(ctx))
-        value = region.high_precision_value(expr, symbols, point, ctx.tolerances.identity_probe_digits)
-        if not region.confirms(expr, symbols, point, 0, at_least=False, strict=True):
+        value = pointwise.high_precision_value(expr, symbols, point, ctx.tolerances.identity_probe_digits)
+        if not pointwise.confirms(expr, symbols, point, 0, at_least=False, strict=True):
             return None
         return Result(Verdict.REFUTED, "LOGIC + 50-digit re-evaluation",
                       f"{claim}: value {float(value):.6g} < 0 at a nonzero state (from the witness of {premise})",

@@ -193,7 +193,7 @@ def _dreal_cross_check(g, box, c, outcome, ball) -> dict:
 
 def _smt_cross_check(g, box, c, strict, outcome, tolerances, ball, equilibrium) -> dict:
     """cvc5's answer on the same claim, and whether it agrees with lyapcert's verdict."""
-    from .region import high_precision_value
+    from .pointwise import high_precision_value
     from .smt import cross_check_below, cvc5_available
 
     if not cvc5_available():

@@ -141,3 +141,17 @@ class PrintedModel:
         """[(E2M̄E2ᵀ)⁻¹E2Tᵀ; 0] read from (44): the u-coefficients of ẍ2."""
         acc = self.printed["x2ddot"][0]
         return sympy.Matrix([[sympy.diff(acc, U1), sympy.diff(acc, U2)], [0, 0]])
+
+
+def tracking_matrix(g: "EcfGains") -> sympy.Matrix:
+    """A_c of the tracking error e1 = (ė2, e2) under (21): ė1 = A_c e1 + b(·)."""
+    return sympy.Matrix([[-g.Gv, -g.Gd], [1, 0]])
+
+
+def tracking_lyapunov_matrix(g: "EcfGains") -> sympy.Matrix:
+    """P1 with A_cᵀP1 + P1A_c = −I (exact; a 3-unknown linear system)."""
+    p11, p12, p22 = sympy.symbols("p11 p12 p22")
+    P = sympy.Matrix([[p11, p12], [p12, p22]])
+    Ac = tracking_matrix(g)
+    sol = sympy.solve(list(Ac.T * P + P * Ac + sympy.eye(2)), [p11, p12, p22], dict=True)[0]
+    return P.subs(sol)

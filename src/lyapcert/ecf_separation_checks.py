@@ -10,8 +10,8 @@ from fractions import Fraction
 import sympy
 
 from . import region
-from .ecf_example import S, ObserverReading, printed_controller, printed_reduced
-from .ecf_simulation import REFERENCES, reference_range
+from .ecf_example import S, ObserverReading, printed_controller, printed_reduced, tracking_lyapunov_matrix, tracking_matrix
+from .ecf_simulation import REFERENCES, SIGMA, measured, paper_run, reference_range
 from .hurwitz import hurwitz_verdict
 from .rational import to_fraction
 from .rational_interval import RationalInterval
@@ -48,14 +48,10 @@ def _closed_loop_true(g):
     return sympy.expand(u1), sympy.expand(u2), sympy.expand(acc), ctl["b0"].subs(at_true)
 
 
-def _Ac(g):
-    return sympy.Matrix([[-g.Gv, -g.Gd], [1, 0]])
-
-
 def condition1(ctx) -> Result:
     """O20: Gv, Gd > 0, Gf ≥ 0, E1TᵀJᵀ nonsingular (O3: = 1), and A_c Hurwitz (exact Routh)."""
     g = ctx.g
-    hv = hurwitz_verdict(_Ac(g))
+    hv = hurwitz_verdict(tracking_matrix(g))
     parts = {"Gv > 0": bool(g.Gv > 0), "Gd > 0": bool(g.Gd > 0), "Gf ≥ 0": bool(g.Gf >= 0),
              "A_c Hurwitz": hv["stable"] is True}
     ok = all(parts.values())
@@ -90,14 +86,14 @@ def nominal_loop(ctx) -> Result:
     u1, _, acc, _ = _closed_loop_true(g)
     e1dot = sympy.Matrix([acc - S.a2d, S.v - S.v2d])
     e1 = sympy.Matrix([S.v - S.v2d, S.x2 - S.x2d])
-    residual = (e1dot - _Ac(g) * e1).applyfunc(sympy.expand)
+    residual = (e1dot - tracking_matrix(g) * e1).applyfunc(sympy.expand)
     lam_eq = sympy.expand(2 * S.v ** 2 + 2 * S.x2 * acc - u1 - S.lam)  # (43) = 0
     force = sympy.factor(lam_eq)
     solved = sympy.solve(lam_eq, S.lam)
     ok = residual == sympy.zeros(2, 1) and solved == [S.lamd]
     return Result(Verdict.PROVED if ok else Verdict.REFUTED, "EXACT (sympy)",
                   f"ė1 − A_c e1 = {residual.T.tolist()}; (43) becomes {force} = 0, so λ ≡ λd iff 1 + Gf ≠ 0",
-                  details={"A_c": str(_Ac(g).tolist()), "requires": "Gf ≠ −1"})
+                  details={"A_c": str(tracking_matrix(g).tolist()), "requires": "Gf ≠ −1"})
 
 
 def reference_model(ctx) -> Result:
@@ -114,19 +110,11 @@ def reference_model(ctx) -> Result:
                   if witness else "Ẋd = F̃(Xd)", witness=witness, details=parts)
 
 
-def _p1(g):
-    p11, p12, p22 = sympy.symbols("p11 p12 p22")
-    P = sympy.Matrix([[p11, p12], [p12, p22]])
-    Ac = _Ac(g)
-    sol = sympy.solve(list(Ac.T * P + P * Ac + sympy.eye(2)), [p11, p12, p22], dict=True)[0]
-    return P.subs(sol)
-
-
 def lyapunov_v1(ctx) -> Result:
     """O24: P1 from A_cᵀP1 + P1A_c = −I, φ1–φ3, L = 2λmax(P1)ρ and ‖P1b‖ along b = [1; 0]."""
     if ctx.result("O20").verdict is not Verdict.PROVED:
         return Result(Verdict.INCONCLUSIVE, "EXACT", "A_c is not Hurwitz (O20): no P1 ≻ 0", caused_by=("O20",))
-    P1 = _p1(ctx.g)
+    P1 = tracking_lyapunov_matrix(ctx.g)
     lo_expr, hi_expr = sorted(P1.eigenvals(), key=lambda e: float(e))
     lmin, lmax = _bracket(lo_expr), _bracket(hi_expr)
     rho = to_fraction(ctx.gains["region.rho"])
@@ -200,7 +188,6 @@ def input_bound(ctx) -> Result:
     """O26-U: a certified bound U on |u1| over the region the δ chain keeps trajectories in (O29, O32:
     ‖e2‖ ≤ ε1 + δ2, ‖e‖ ≤ δ2), from the loop (O10): a·u1 − β|u1| = r gives |u1| ≤ sup|r| / (a − sup|β|)."""
     from .ecf_observer import loop_coefficients
-    from .ecf_simulation import SIGMA, _measured
 
     o29 = ctx.result("O29")
     if o29.verdict is not Verdict.PROVED:
@@ -217,7 +204,7 @@ def input_bound(ctx) -> Result:
     sub = {S.vh: S.v2d + ov, S.xh: S.x2d + ox}
     out = {}
     for name, expr in (("r", loop.r), ("beta", loop.beta)):
-        e = sympy.expand(_measured(expr).subs(sub).subs({**fixed, S.lamd: ctx.lamd}))
+        e = sympy.expand(measured(expr).subs(sub).subs({**fixed, S.lamd: ctx.lamd}))
         box = region.Box.of({k: v for k, v in bounds.items() if k in e.free_symbols})
         hi = region.enclose_max(e, box, tolerances=ctx.tolerances)
         lo = region.enclose_min(e, box, tolerances=ctx.tolerances)
@@ -375,14 +362,13 @@ def _perturbation_along_run(ctx, B):
     """|∇V1·[f̄(X, h(X̂)) − f̄(X, h(X))]| ≤ Lθ1θ2‖e‖ at the paper run's samples inside the region ‖e1‖ < ρ, ‖e2‖ ≤ 2ρ."""
     import numpy as np
 
-    from .ecf_sim_checks import paper_run
 
     if ctx.results.get("O24") is None or ctx.results["O24"].verdict is not Verdict.PROVED or \
             ctx.results.get("O25") is None or ctx.results["O25"].verdict is not Verdict.PROVED:
         return {"checked": 0, "reason": "P1 or θ not certified (O24, O25)"}
     run = paper_run(ctx)
     st, sg = run.states, run.signals
-    P1 = np.array(_p1(ctx.g).evalf(), dtype=float)
+    P1 = np.array(tracking_lyapunov_matrix(ctx.g).evalf(), dtype=float)
     L, th = float(ctx.result("O24").value["L"]), ctx.result("O25").value
     u1h, u2h = _h_nominal(ctx.g)
     args = [S.xh, S.vh, S.x2d, S.v2d, S.a2d, S.lamd]
@@ -412,7 +398,7 @@ def annulus(ctx) -> Result:
     if not o29.value or "delta" not in o29.value:
         return Result(Verdict.INCONCLUSIVE, "LOGIC", "no δ (O29)")
     g = ctx.g
-    P1 = _p1(g)
+    P1 = tracking_lyapunov_matrix(g)
     delta = to_fraction(o29.value["delta"])
     u1h, u2h = _h_nominal(g)
     acc = printed_reduced()["x2ddot"][0]

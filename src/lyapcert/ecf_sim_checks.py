@@ -7,17 +7,18 @@ and their obligations share one paper run.
 
 from __future__ import annotations
 
-from functools import lru_cache
-
 import numpy as np
 import sympy
 
-from .ecf_example import EcfGains, ObserverReading, example_reduction
-from .ecf_simulation import SIM_DEFAULTS, EcfController, initial_algebraic_values, simulate_dae, simulate_reduced
+from .ecf_example import ObserverReading, tracking_lyapunov_matrix, tracking_matrix
+from .ecf_simulation import (
+    REFERENCES, SIM_DEFAULTS, cached_controller, cached_run, dae_run, initial_algebraic_values, paper_run,
+    plant_reduced, run_key, simulate_reduced,
+)
 from .results import Result, Verdict
-from .tracking_simulation import envelope_test
+from .simulate import envelope_test
 
-__all__ = ["paper_run", "dae_run", "loop_along_runs", "a_posteriori", "initial_values", "figures_claim",
+__all__ = ["loop_along_runs", "a_posteriori", "initial_values", "figures_claim",
            "dae_cross_check", "sensitivity", "basin", "ecf_simulation_report"]
 
 TOLERANCE = 1e-3  # O36: last-window error
@@ -26,41 +27,6 @@ FLOOR = 1e-7  # window maxima below this are at integration accuracy; no further
 #: has diverged, and stops there with that event (a diverging loop turns stiff long before 1e4, the bound
 #: of the runs that claim convergence, and would otherwise spend the whole step budget)
 SENSITIVITY_DIVERGENCE = 1e3
-
-
-def _key(ctx):
-    g = ctx.g
-    return (tuple(str(getattr(g, k)) for k in ("G1o", "G2o", "G3o", "H", "Gv", "Gd", "Gf")), ctx.reference,
-            str(ctx.lamd), float(ctx.gains["simulation.t_final"]),
-            tuple(float(ctx.gains[f"initial.{k}"]) for k in ("x2", "x2dot", "xhat2", "vhat")))
-
-
-@lru_cache(maxsize=None)
-def _controller(gains_key, reading=ObserverReading(), lag=None):
-    return EcfController(EcfGains(*(sympy.nsimplify(v) for v in gains_key)), reading, lag)
-
-
-@lru_cache(maxsize=16)
-def _run(key, reading=ObserverReading(), lag=None, reference=None, lamd=None, t_final=None, divergence=None):
-    gains_key, ref, lamd0, t0, x0 = key
-    settings = {"t_final": t_final or t0} | ({"divergence": divergence} if divergence is not None else {})
-    return simulate_reduced(_controller(gains_key, reading, lag), np.array(x0), reference=reference or ref,
-                            lamd=float(lamd0 if lamd is None else lamd), settings=settings, label="paper run")
-
-
-@lru_cache(maxsize=4)
-def _dae(key, pair):
-    gains_key, ref, lamd0, t0, x0 = key
-    return simulate_dae(_controller(gains_key), example_reduction(*pair), np.array(x0), reference=ref,
-                        lamd=float(lamd0), settings={"t_final": t0}, label=f"DAE {pair[0]}/{pair[1]}")
-
-
-def paper_run(ctx):
-    return _run(_key(ctx))
-
-
-def dae_run(ctx, pair):
-    return _dae(_key(ctx), tuple(pair))
 
 
 def _accepted(ctx):
@@ -131,27 +97,25 @@ def a_posteriori(ctx) -> Result:
 
 def initial_values(ctx) -> Result:
     """O35: λ(0), λ̂(0), u1(0) from the printed differential state under each reading, against λ(0) = 4, λ̂(0) = 3."""
-    key = _key(ctx)
+    key = run_key(ctx)
     x0 = np.array(key[4])
     target = (float(ctx.gains["initial.lambda"]), float(ctx.gains["initial.lambdahat"]))
     tried = []
     for cubic in ("matched", "printed"):
         for g3 in (1, 2):
             reading = ObserverReading(u2_cubic=cubic, g3_factor=g3)
-            values = initial_algebraic_values(_controller(key[0], reading), x0, reference=ctx.reference,
+            values = initial_algebraic_values(cached_controller(key[0], reading), x0, reference=ctx.reference,
                                               lamd=float(ctx.lamd))
             for root in values["roots"]:
                 tried.append({"lamhat0": "algebraic", "u2_cubic": cubic, "Habs": "abs-u1", "G3o factor": g3,
                               **root})
             # lag(τ): the controller sees a filter state λ̂_f(0) = 3; λ and the algebraic λ̂ follow from u1 with it
-            lag = _controller(key[0], reading, 0.01)
+            lag = cached_controller(key[0], reading, 0.01)
             xh, vh, s = x0[2], x0[3], x0[0] + x0[1] - x0[2] - x0[3]
-            from .ecf_simulation import REFERENCES
             ref = [np.array([float(np.asarray(r))]) for r in REFERENCES[ctx.reference][0](0.0)]
             out = lag.evaluate(np.array([xh]), np.array([vh]), np.array([s]), ref, float(ctx.lamd),
                                np.array([target[1]]))
-            from .ecf_simulation import _plant_reduced
-            acc, lam_of = _plant_reduced()
+            acc, lam_of = plant_reduced()
             u1, u2 = float(out["u1"][0]), float(out["u2"][0])
             a = float(acc(x0[0], x0[1], u1, u2))
             tried.append({"lamhat0": "lag(0.01)", "u2_cubic": cubic, "Habs": "abs-u1", "G3o factor": g3, "u1": u1,
@@ -176,9 +140,8 @@ def _norm_u_roots(key, x0, ctx):
     on a grid over [−1e4, 1e4] is refined by brentq and each root reported."""
     from scipy.optimize import brentq
 
-    from .ecf_simulation import REFERENCES, _plant_reduced
 
-    c = _controller(key[0])
+    c = cached_controller(key[0])
     xh, vh, s = x0[2], x0[3], x0[0] + x0[1] - x0[2] - x0[3]
     ref = [float(np.asarray(r)) for r in REFERENCES[ctx.reference][0](0.0)]
     base = (xh, vh, s, *ref, float(ctx.lamd))
@@ -187,7 +150,7 @@ def _norm_u_roots(key, x0, ctx):
     g = lambda u: a * u - beta * norm(u) - r  # noqa: E731
     grid = np.concatenate([-np.logspace(4, -4, 400), [0.0], np.logspace(-4, 4, 400)])
     values = [g(u) for u in grid]
-    acc, lam_of = _plant_reduced()
+    acc, lam_of = plant_reduced()
     out = []
     for u_lo, u_hi, g_lo, g_hi in zip(grid[:-1], grid[1:], values[:-1], values[1:]):
         if g_lo == 0 or g_lo * g_hi < 0:
@@ -278,7 +241,7 @@ def dae_cross_check(ctx) -> Result:
 
 
 def _sensitivity_runs(ctx):
-    key = _key(ctx)
+    key = run_key(ctx)
     gk = key[0]
     zero_H = tuple(list(gk[:3]) + ["0"] + list(gk[4:]))
     cases = [("H = 0", (zero_H, *key[1:]), {}), ("λd = 0", key, {"lamd": 0.0}), ("λd = 4", key, {"lamd": 4.0}),
@@ -293,7 +256,7 @@ def _sensitivity_runs(ctx):
     for label, k, options in cases:
         ctx.progress(f"sensitivity run: {label}")
         try:
-            run = _run(k, **options, divergence=SENSITIVITY_DIVERGENCE)
+            run = cached_run(k, **options, divergence=SENSITIVITY_DIVERGENCE)
             errs = _errors(run)
             final = {name: float(abs(v[-1])) for name, v in errs.items()}
             out.append({"case": label, "event": run.events[0], "final |errors|": final,
@@ -333,7 +296,7 @@ def basin(ctx) -> Result:
             v, x2 = v2d0 + e1[0], x2d0 + e1[1]
             x0.append([x2, v, x2 - e[1], v - e[0]])
             labels.append(r)
-    run = simulate_reduced(_controller(_key(ctx)[0]), np.array(x0), reference=ctx.reference, lamd=float(ctx.lamd),
+    run = simulate_reduced(cached_controller(run_key(ctx)[0]), np.array(x0), reference=ctx.reference, lamd=float(ctx.lamd),
                            settings={"t_final": float(ctx.gains["simulation.t_final"])}, label="basin")
     rows = []
     certified_ok = True
@@ -384,15 +347,14 @@ def ecf_simulation_report(ctx) -> dict:
 
     def plot(directory, title):
         from .ecf_plots import paper_figures
-        from .ecf_separation_checks import _Ac, _p1
         from .hurwitz import hurwitz_verdict
 
-        P1 = _p1(ctx.g).evalf() if hurwitz_verdict(_Ac(ctx.g))["stable"] else None
+        P1 = tracking_lyapunov_matrix(ctx.g).evalf() if hurwitz_verdict(tracking_matrix(ctx.g))["stable"] else None
         return paper_figures(run, daes, directory, title, P1=None if P1 is None else P1.tolist())
 
     return {"lines": lines, "summary": {"paper_run": {"events": run.events, "settings": run.settings},
                                          "sensitivity": sens},
             "assumptions": {"integrator": _settings_text(), "readings": "u2_cubic = matched (O8), Habs = abs-u1, "
                             "gain_sign = printed, G3o factor as printed, λ̂ algebraic",
-                            "initial state": str(_key(ctx)[4])},
+                            "initial state": str(run_key(ctx)[4])},
             "plot": plot, "ok": ok}

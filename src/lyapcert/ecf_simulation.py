@@ -23,13 +23,16 @@ from functools import lru_cache
 import numpy as np
 import sympy
 
-from .ecf_example import S, EcfGains, ObserverReading, printed_controller, printed_observer, printed_reduced
+from .ecf_example import (
+    S, EcfGains, ObserverReading, example_reduction, printed_controller, printed_observer, printed_reduced,
+)
 from .ecf_observer import loop_coefficients
 from .expression_reader import as_sympy
 from .offline import require_online
 
 __all__ = ["REFERENCES", "SIM_DEFAULTS", "EcfController", "EcfRun", "simulate_reduced", "simulate_dae",
-           "initial_algebraic_values"]
+           "initial_algebraic_values", "measured", "plant_reduced", "run_key", "cached_controller", "cached_run",
+           "cached_dae", "paper_run", "dae_run"]
 
 SIM_DEFAULTS = {"method": "DOP853", "rtol": 1e-10, "atol": 1e-12, "max_step": 5e-3, "t_final": 20.0, "samples": 4001,
                 "loop_margin": 1e-3, "divergence": 1e4, "baumgarte_alpha": 20.0, "max_steps": 30000}
@@ -70,7 +73,7 @@ def reference_range(name: str, horizon) -> dict:
     raise KeyError(name)
 
 
-def _measured(expr):
+def measured(expr):
     """Rewrite a controller expression in the measured innovation: x2 = s + x̂2 + v̂ − ẋ2 (ẋ2 must cancel)."""
     out = sympy.expand(as_sympy(expr).subs(S.x2, SIGMA + S.xh + S.vh - S.v))
     if S.v in out.free_symbols or S.x2 in out.free_symbols:
@@ -86,7 +89,7 @@ class EcfController:
         obs, ctl = printed_observer(g, reading), printed_controller(g, reading)
         loop = loop_coefficients(g, reading)
         args = [S.xh, S.vh, SIGMA, S.x2d, S.v2d, S.a2d, S.lamd, S.u1, S.abs_u, S.lamhat]
-        lam = lambda e: sympy.lambdify(args, _measured(e), modules="numpy")  # noqa: E731
+        lam = lambda e: sympy.lambdify(args, measured(e), modules="numpy")  # noqa: E731
         self._a, self._beta, self._r = lam(loop.a), lam(loop.beta), lam(loop.r)
         self._lamhat = lam(loop.lamhat_of_u1)
         self._vh_dot = lam(obs["vhat_dot"].subs(S.u2, ctl["u2"]))
@@ -96,16 +99,16 @@ class EcfController:
         self.kappa_expr = loop.kappa
         # the simulator's right-hand side: the same expressions, lambdified together so that their common
         # subexpressions are computed once per evaluation (two calls instead of seven)
-        self._loop_terms = sympy.lambdify(args, [_measured(e) for e in (loop.a, loop.beta, loop.r)],
+        self._loop_terms = sympy.lambdify(args, [measured(e) for e in (loop.a, loop.beta, loop.r)],
                                           modules="numpy", cse=True)
-        outputs = [_measured(e) for e in (
+        outputs = [measured(e) for e in (
             loop.lamhat_of_u1, ctl["u2"], obs["xhat2_dot"], obs["vhat_dot"].subs(S.u2, ctl["u2"]))]
         # one-member runs: the same expressions on Python floats (numpy's per-call overhead dominates there)
-        self._loop_terms_float = sympy.lambdify(args, [_measured(e) for e in (loop.a, loop.beta, loop.r)],
+        self._loop_terms_float = sympy.lambdify(args, [measured(e) for e in (loop.a, loop.beta, loop.r)],
                                                 modules="math", cse=True)
         self._outputs_float = sympy.lambdify(args, outputs, modules="math", cse=True)
-        self._u1_given_lamhat_float = sympy.lambdify(args, _measured(ctl["u1"]), modules="math", cse=True)
-        self._outputs = sympy.lambdify(args, [_measured(e) for e in (
+        self._u1_given_lamhat_float = sympy.lambdify(args, measured(ctl["u1"]), modules="math", cse=True)
+        self._outputs = sympy.lambdify(args, [measured(e) for e in (
             loop.lamhat_of_u1, ctl["u2"], obs["xhat2_dot"], obs["vhat_dot"].subs(S.u2, ctl["u2"]))],
             modules="numpy", cse=True)
 
@@ -169,7 +172,7 @@ def _reference(name):
 
 
 @lru_cache(maxsize=1)
-def _plant_reduced():
+def plant_reduced():
     pr = printed_reduced()
     args = [S.x2, S.v, S.u1, S.u2]
     return (sympy.lambdify(args, pr["x2ddot"][0], modules="numpy"),
@@ -233,7 +236,7 @@ def simulate_reduced(controller: EcfController, x0, *, reference="ramp", lamd=10
     x0 = np.atleast_2d(np.asarray(x0, float))
     N = x0.shape[0]
     ref_of = _reference(reference)
-    acc, lam_of = _plant_reduced()
+    acc, lam_of = plant_reduced()
     acc_float = _acceleration_float()
     lag = controller.lag
     width = 5 if lag is not None else 4
@@ -405,7 +408,7 @@ def initial_algebraic_values(controller: EcfController, x0, *, reference="ramp",
     ref = [float(np.asarray(r)) for r in _reference(reference)(0.0)]
     s = x2 + v - xh - vh
     one = lambda f, *extra: float(np.asarray(f(xh, vh, s, *ref, lamd, *extra)))  # noqa: E731
-    acc, lam_of = _plant_reduced()
+    acc, lam_of = plant_reduced()
     roots = solve_loop(one(controller._a, 0, 0, 0), one(controller._beta, 0, 0, 0), one(controller._r, 0, 0, 0))
     out = []
     for u1 in roots:
@@ -414,3 +417,43 @@ def initial_algebraic_values(controller: EcfController, x0, *, reference="ramp",
         out.append({"u1": u1, "u2": u2, "lambdahat": one(controller._lamhat, u1, abs(u1), 0),
                     "lambda": float(lam_of(x2, v, u1, u2, a))})
     return {"roots": out, "s": s}
+
+
+# ---------------------------------------------------------------- the paper run, shared by the proofs
+
+
+def run_key(ctx):
+    """What a paper run depends on: the gains, the reference, λd, the horizon and the initial state."""
+    g = ctx.g
+    return (tuple(str(getattr(g, k)) for k in ("G1o", "G2o", "G3o", "H", "Gv", "Gd", "Gf")), ctx.reference,
+            str(ctx.lamd), float(ctx.gains["simulation.t_final"]),
+            tuple(float(ctx.gains[f"initial.{k}"]) for k in ("x2", "x2dot", "xhat2", "vhat")))
+
+
+@lru_cache(maxsize=None)
+def cached_controller(gains_key, reading=ObserverReading(), lag=None):
+    return EcfController(EcfGains(*(sympy.nsimplify(v) for v in gains_key)), reading, lag)
+
+
+@lru_cache(maxsize=16)
+def cached_run(key, reading=ObserverReading(), lag=None, reference=None, lamd=None, t_final=None, divergence=None):
+    gains_key, ref, lamd0, t0, x0 = key
+    settings = {"t_final": t_final or t0} | ({"divergence": divergence} if divergence is not None else {})
+    return simulate_reduced(cached_controller(gains_key, reading, lag), np.array(x0), reference=reference or ref,
+                            lamd=float(lamd0 if lamd is None else lamd), settings=settings, label="paper run")
+
+
+@lru_cache(maxsize=4)
+def cached_dae(key, pair):
+    gains_key, ref, lamd0, t0, x0 = key
+    return simulate_dae(cached_controller(gains_key), example_reduction(*pair), np.array(x0), reference=ref,
+                        lamd=float(lamd0), settings={"t_final": t0}, label=f"DAE {pair[0]}/{pair[1]}")
+
+
+def paper_run(ctx):
+    """The gain set's paper run, integrated once per process and shared by the three proofs of paper 000."""
+    return cached_run(run_key(ctx))
+
+
+def dae_run(ctx, pair):
+    return cached_dae(run_key(ctx), tuple(pair))

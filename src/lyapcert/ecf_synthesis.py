@@ -13,6 +13,7 @@ from __future__ import annotations
 
 from fractions import Fraction
 
+from .gainfile import parse_gain_document
 from .synthesis import Synthesis, SynthesisFailed
 
 __all__ = ["ECF_OBSERVER_SYNTHESIS", "ECF_SEPARATION_SYNTHESIS"]
@@ -23,11 +24,7 @@ def _number(v):
     return int(v) if v.denominator == 1 else f"{v.numerator}/{v.denominator}"
 
 
-def _gainset(proof_id, document):
-    from .gainfile import parse_gain_document
-    from .registry import get_proof
-
-    proof = get_proof(proof_id)
+def _gainset(proof, document):
     return proof, parse_gain_document(document, proof.schema, proof.id, "<candidate>")
 
 
@@ -46,7 +43,7 @@ def _finished(base, description, **gains):
     return document
 
 
-def search_observer(base, objective, options, tolerances, progress):
+def search_observer(proof, base, objective, options, tolerances, progress):
     from .ecf_observer_checks import refined_vertices
     from .hurwitz import hurwitz_verdict
     from .ecf_example import S
@@ -61,7 +58,7 @@ def search_observer(base, objective, options, tolerances, progress):
             for h in sorted({Fraction(0), h_base})]
     progress(f"synthesis: {len(grid)} observer candidates (|G1o|, |G2o| ≤ {budget}, H ∈ {{0, {h_base}}})")
     for g1, g2, h in grid:
-        proof, gains = _gainset("ecf-observer", _with_gains(base, G1o=g1, G2o=g2, H=h))
+        proof, gains = _gainset(proof, _with_gains(base, G1o=g1, G2o=g2, H=h))
         ctx = build_context(proof, gains, tolerances=tolerances)
         W, U = gains["region.W"], gains["region.u1_bound"]
         vertices = refined_vertices(ctx, W, -U, U)
@@ -84,7 +81,7 @@ def search_observer(base, objective, options, tolerances, progress):
                                 f"{float(alpha):.4g} (refined certificate, O16).", "alpha": alpha}
 
 
-def search_separation(base, objective, options, tolerances, progress):
+def search_separation(proof, base, objective, options, tolerances, progress):
     from .results import Verdict
     from .runner import verify
 
@@ -93,7 +90,7 @@ def search_separation(base, objective, options, tolerances, progress):
     scored = []
     needed = {"O20", "O24", "O25", "O27", "O28-repair", "O29", "O26-U", "O10", "O32"}
     for gv, gd, gf in grid:
-        proof, gains = _gainset("ecf-separation", _with_gains(base, Gv=gv, Gd=gd, Gf=gf))
+        proof, gains = _gainset(proof, _with_gains(base, Gv=gv, Gd=gd, Gf=gf))
         report = verify(proof, gains, tolerances=tolerances, only=needed)
         if all(report.results[k].verdict is Verdict.PROVED for k in needed):
             scored.append((Fraction(report.results["O29"].value["delta"]), (gv, gd, gf)))

@@ -9,7 +9,7 @@ from fractions import Fraction
 
 import sympy
 
-from . import region
+from . import pointwise, region
 from .rational import positive_definite_certificate, to_fraction
 from .results import Result, Verdict
 
@@ -51,7 +51,7 @@ def scalar_field_positive(get_expr, get_box, get_level, claim: str):
                           f"{claim}: inf ∈ [{lower:.10g}, {attained:.10g}] > {level:g}", margin=lower - level,
                           value=value, details={"enclosure": enclosure.to_dict()})
         symbols = list(box.symbols)
-        if region.confirms(f, symbols, enclosure.argmax, level, at_least=False):
+        if pointwise.confirms(f, symbols, enclosure.argmax, level, at_least=False):
             return Result(Verdict.REFUTED, "ENCL (value at the witness, rigorous 50-digit enclosure)",
                           f"{claim}: value {attained:.10g} ≤ {level:g} at {dict(zip(map(str, symbols), enclosure.argmax))}",
                           margin=attained - level, value=value,

@@ -90,7 +90,7 @@ def _document(base, objective, gains, epsilon, description, rate):
                                 f"Slowest linearised decay {rate:.4g} 1/s.", "decay": rate}
 
 
-def search_motor(base, objective, options, tolerances, progress):
+def search_motor(proof, base, objective, options, tolerances, progress):
     from .elastic_output_feedback import motor_feedback
 
     ej, kp, epsilon, factor, _ = _prepare(base, options)
@@ -102,7 +102,7 @@ def search_motor(base, objective, options, tolerances, progress):
                      f"Kp = {float(kp):g} ({float(factor):g} × the smallest Kp with H_SF ⪰ εI), λ = {lam}, k = {k}", rate)
 
 
-def search_link(base, objective, options, tolerances, progress):
+def search_link(proof, base, objective, options, tolerances, progress):
     from .elastic_output_feedback import LinkFeedback
 
     ej, kp, epsilon, _, m = _prepare(base, options)

@@ -21,8 +21,9 @@ import numpy as np
 import sympy
 
 from .eigen import lambda_max_bracket
-from .interval import Interval, compile_interval
 from .expression_reader import as_sympy
+from .interval import Interval, compile_interval
+from .pointwise import confirms, high_precision_value
 
 __all__ = ["LocalCertificate", "local_negativity"]
 
@@ -47,8 +48,6 @@ class LocalCertificate:
 
 def _probe(expr, symbols, direction, max_radius):
     """f(t·d) >= 0 for some small t > 0? (then the claim f < 0 near 0 is false)."""
-    from .region import confirms, high_precision_value
-
     d = np.asarray(direction, dtype=float)
     d = d / np.max(np.abs(d)) * max_radius
     for k in range(60):

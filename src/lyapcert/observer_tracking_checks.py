@@ -15,7 +15,7 @@ import mpmath
 import numpy as np
 import sympy
 
-from . import region
+from . import pointwise
 from .eigen import lambda_min_bracket
 from .hurwitz import hurwitz_verdict
 from .identities import check_zero
@@ -193,7 +193,7 @@ def _n_link_witness(ctx, o, trajectory, rbar) -> dict:
     scale = radius_target / np.linalg.norm(y)
     point = [_rational(v * scale, 10**9) for v in vector] + [_rational(t_star, 1000)]
     symbols = errors + [t]
-    lower, upper = region.rigorous_enclosure(Hdot, symbols, point)
+    lower, upper = pointwise.rigorous_enclosure(Hdot, symbols, point)
     ynorm = float(np.linalg.norm(y * scale))
     out.update({"y_norm": ynorm, "Hdot_enclosure": [mpmath.nstr(lower, 12), mpmath.nstr(upper, 12)]})
     if lower > 0:

@@ -23,10 +23,12 @@ from fractions import Fraction
 
 import sympy
 
+from .gainfile import parse_gain_document
 from .hurwitz import hurwitz_verdict
 from .observer_tracking import ObserverGains, ObserverTracking, one_dof_model
 from .observer_tracking_conditions import conditions, q_bounds, radius
 from .observer_tracking_constants import gain_scalars
+from .runner import build_context, run_obligations
 from .synthesis import Synthesis, SynthesisFailed
 
 __all__ = ["VOBCDE_SYNTHESIS", "search_vobcde"]
@@ -41,12 +43,7 @@ def _round_down(value: Fraction, digits: int = 3) -> Fraction:
     return math.floor(value / step) * step
 
 
-def _constants(base, tolerances, progress):
-    from .gainfile import parse_gain_document
-    from .registry import get_proof
-    from .runner import build_context, run_obligations
-
-    proof = get_proof(base["proof"])
+def _constants(proof, base, tolerances, progress):
     document = dict(base, gains=_PLACEHOLDER)
     gains = parse_gain_document(document, proof.schema, proof.id, "<synthesis>")
     ctx = build_context(proof, gains, tolerances=tolerances, progress=progress)
@@ -63,13 +60,13 @@ def _hurwitz(g: ObserverGains, m_values, reading: str) -> bool:
                for v in m_values)
 
 
-def search_vobcde(base, objective, options, tolerances, progress):
+def search_vobcde(proof, base, objective, options, tolerances, progress):
     budget = Fraction(str(options["budget"]))
     margin = Fraction(str(options["margin"]))
     if budget <= 0:
         raise SynthesisFailed(f"--option budget: expected a positive number, found {options['budget']}")
     progress("synthesis: certified constants (O1, O5, O6, O7)")
-    sets, inertia = _constants(base, tolerances, progress)
+    sets, inertia = _constants(proof, base, tolerances, progress)
     computed = sets["computed"]
     Mm, MM = computed["Mm"].lo, computed["MM"].hi
     l = budget

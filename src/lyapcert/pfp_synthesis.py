@@ -15,6 +15,7 @@ from __future__ import annotations
 from dataclasses import replace
 from fractions import Fraction
 
+from .gainfile import parse_gain_document
 from .synthesis import Synthesis, SynthesisFailed
 
 __all__ = ["PFP_THEOREM_SYNTHESIS", "PFP_CANDIDATE_SYNTHESIS"]
@@ -37,16 +38,12 @@ def _document(base, gains=None, constants=None):
     return document
 
 
-def _loop(proof_id, document, tolerances):
-    from .gainfile import parse_gain_document
-    from .registry import get_proof
-
-    proof = get_proof(proof_id)
+def _loop(proof, document, tolerances):
     gains = parse_gain_document(document, proof.schema, proof.id, "<candidate>")
     return proof.build(gains, tolerances)["loop"], gains
 
 
-def search_theorem(base, objective, options, tolerances, progress):
+def search_theorem(proof, base, objective, options, tolerances, progress):
     import sympy
 
     from .lmi import AffineMatrix, LmiProblem, solve_lmi
@@ -55,7 +52,7 @@ def search_theorem(base, objective, options, tolerances, progress):
     from .pfp_negativity import exact_hurwitz
     from .pfp_positivity import satisfiability
 
-    loop, _ = _loop("pfp-theorem", _document(base), tolerances)
+    loop, _ = _loop(proof, _document(base), tolerances)
     g, lam = loop.gains, loop.body.lambda_max
     options_tried, scored = [], []
     for scale in (Fraction(1), Fraction(1, 2), Fraction(1, 4), Fraction(1, 8)):
@@ -99,10 +96,10 @@ def search_theorem(base, objective, options, tolerances, progress):
                       "margin": solution.margin}
 
 
-def search_candidate(base, objective, options, tolerances, progress):
+def search_candidate(proof, base, objective, options, tolerances, progress):
     from .pfp_negativity import candidate_quick, exact_hurwitz
 
-    loop, _ = _loop("pfp-candidate", _document(base), tolerances)
+    loop, _ = _loop(proof, _document(base), tolerances)
     g = loop.gains
     scored = []
     grid = [(d, i) for d in (1, 2, 4) for i in (Fraction(1, 2), 1)]

@@ -8,7 +8,7 @@ from __future__ import annotations
 import mpmath
 import numpy as np
 
-from . import region
+from . import pointwise, region
 from .errors import InternalInconsistency
 from .results import Result, Verdict
 from .roots import enclose_roots
@@ -33,8 +33,8 @@ def potential_positive(get_potential, get_variables, get_radius, sufficient: str
         # search for min U over the box away from the origin: maximise -U
         x, value, _ = region.search_max(-U, variables, box, ctx.tolerances)
         if value > 0 and np.linalg.norm(x) > 1e-6:
-            exact = region.high_precision_value(U, variables, x, ctx.tolerances.identity_probe_digits)
-            if region.confirms(U, variables, x, 0, at_least=False, strict=True):
+            exact = pointwise.high_precision_value(U, variables, x, ctx.tolerances.identity_probe_digits)
+            if pointwise.confirms(U, variables, x, 0, at_least=False, strict=True):
                 return Result(Verdict.REFUTED, "REGION (witness search, 50-digit re-evaluation)",
                               f"U = {mpmath.nstr(exact, 8)} < 0 at x ≠ 0: V is not positive definite",
                               margin=float(exact), witness={"x": [float(c) for c in x], "U": str(exact)},

@@ -18,7 +18,7 @@ from .errors import IntegrationError
 from .offline import require_online
 from .tolerances import DEFAULT_TOLERANCES, Tolerances
 
-__all__ = ["Trajectory", "simulate", "monotonicity", "horizon_from_linearisation"]
+__all__ = ["Trajectory", "simulate", "monotonicity", "horizon_from_linearisation", "envelope_test"]
 
 
 @dataclass
@@ -105,3 +105,17 @@ def horizon_from_linearisation(eigenvalues, tolerances: Tolerances = DEFAULT_TOL
         return tolerances.sim_min_horizon
     slow = float(np.max(stable))  # closest to the imaginary axis
     return max(tolerances.sim_min_horizon, tolerances.sim_horizon_factor / abs(slow))
+
+
+def envelope_test(t, values, tolerance, window=1.0) -> dict:
+    """Max |value| per window must decrease from window to window and end below tolerance."""
+    edges = np.arange(t[0], t[-1] + 1e-12, window)
+    if edges[-1] < t[-1] - 1e-9:
+        edges = np.append(edges, t[-1])
+    maxima = []
+    for a, b in zip(edges[:-1], edges[1:]):
+        mask = (t >= a) & (t <= b)
+        maxima.append(float(np.max(np.abs(values[mask]))) if mask.any() else 0.0)
+    decreasing = all(b < a for a, b in zip(maxima[:-1], maxima[1:]))
+    return {"window_maxima": maxima, "decreasing": decreasing, "last": maxima[-1],
+            "below_tolerance": maxima[-1] < tolerance, "passes": decreasing and maxima[-1] < tolerance}

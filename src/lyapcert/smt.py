@@ -158,7 +158,7 @@ def dreal_check_below(expr, bounds: dict, threshold, *, inner_radius=0, delta: f
     """
     import dreal
 
-    from .region import confirms
+    from .pointwise import confirms
 
     variables = {s: dreal.Variable(str(s)) for s in bounds}
     constraints = []

@@ -26,7 +26,7 @@ class SynthesisFailed(LyapcertError, RuntimeError):
 class Synthesis:
     objectives: dict  # name -> description (with the math)
     default_objective: str
-    search: Callable  # (base document, objective, options, tolerances, progress) -> (document, search evidence)
+    search: Callable  # (proof, base document, objective, options, tolerances, progress) -> (document, evidence)
     default_base: dict = field(default_factory=dict)
     options: dict = field(default_factory=dict)  # option name -> (description, default)
     #: obligations the synthesized set must meet at their required strength (None: all of them).
@@ -50,7 +50,7 @@ def synthesize(proof, base_document: dict | None, objective: str | None, options
     merged = {k: default for k, (_, default) in spec.options.items()} | options
     base = dict(base_document or spec.default_base)
     base["proof"] = proof.id
-    document, evidence = spec.search(base, objective, merged, tolerances, progress or (lambda m: None))
+    document, evidence = spec.search(proof, base, objective, merged, tolerances, progress or (lambda m: None))
     gains = parse_gain_document(document, proof.schema, proof.id, str(out or "<synthesized>"))
     report = verify(proof, gains, tolerances=tolerances, progress=progress)
     targets = spec.targets if spec.targets is not None else tuple(report.results)

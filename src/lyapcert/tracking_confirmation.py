@@ -19,7 +19,8 @@ from .execution import in_worker_process
 from .observer_tracking import PDOT_READINGS
 from .results import Result, Verdict
 from .simulate import monotonicity, simulate
-from .tracking_simulation import INITIAL_CONDITIONS, RunCase, envelope_test
+from .simulate import envelope_test
+from .tracking_simulation import INITIAL_CONDITIONS, RunCase
 
 __all__ = ["simulation_outcome", "assumption2_along_runs", "initial_state_in_region", "simulation_claims",
            "known_robot_simulation", "plot_figures", "simulation_report"]

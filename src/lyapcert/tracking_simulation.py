@@ -28,7 +28,7 @@ from .observer_tracking import ObserverTracking, pdot_parameters
 from .trajectory import DesiredTrajectory
 from .expression_reader import as_sympy
 
-__all__ = ["RunCase", "TrackingSimulator", "INITIAL_CONDITIONS", "envelope_test"]
+__all__ = ["RunCase", "TrackingSimulator", "INITIAL_CONDITIONS"]
 
 #: Initial conditions of spec §8 (not given in the paper).
 INITIAL_CONDITIONS = ("matched", "rest", "zero")
@@ -52,20 +52,6 @@ class RunRecord:
     method: str
     seconds: float
     stats: dict = field(default_factory=dict)
-
-
-def envelope_test(t, values, tolerance, window=1.0) -> dict:
-    """Max |value| per window must decrease from window to window and end below tolerance."""
-    edges = np.arange(t[0], t[-1] + 1e-12, window)
-    if edges[-1] < t[-1] - 1e-9:
-        edges = np.append(edges, t[-1])
-    maxima = []
-    for a, b in zip(edges[:-1], edges[1:]):
-        mask = (t >= a) & (t <= b)
-        maxima.append(float(np.max(np.abs(values[mask]))) if mask.any() else 0.0)
-    decreasing = all(b < a for a, b in zip(maxima[:-1], maxima[1:]))
-    return {"window_maxima": maxima, "decreasing": decreasing, "last": maxima[-1],
-            "below_tolerance": maxima[-1] < tolerance, "passes": decreasing and maxima[-1] < tolerance}
 
 
 class TrackingSimulator:
