@@ -5,7 +5,7 @@ from dataclasses import dataclass
 
 import sympy
 
-from lyapcert.mechanics import PLANAR_TWO_LINK_PLANTS, planar_two_link
+from lyapcert.models.mechanics import PLANAR_TWO_LINK_PLANTS, planar_two_link
 
 
 @dataclass

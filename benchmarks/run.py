@@ -26,15 +26,15 @@ def _six_dof_cases():
     exact A_r and a batched 6-DOF scan (98 runs of 8 s, integrated as one system)."""
     import numpy as np
 
-    from lyapcert.gainfile import parse_gain_document
-    from lyapcert.lmi import solve_lmi
-    from lyapcert.pfp_lmi import candidate_problem, printed_problem
-    from lyapcert.pfp_lyapunov import reduced_matrix, tangent_basis
-    from lyapcert.pfp_model_checks import random_states
-    from lyapcert.pfp_negativity import scan_table, tilt_table
-    from lyapcert.pfp_simulation import scan_runs
+    from lyapcert.core.gainfile import parse_gain_document
+    from lyapcert.certify.lmi import solve_lmi
+    from lyapcert.papers.pfp.local_lmi import candidate_problem, printed_problem
+    from lyapcert.papers.pfp.lyapunov import reduced_matrix, tangent_basis
+    from lyapcert.papers.pfp.model_checks import random_states
+    from lyapcert.papers.pfp.negativity import scan_table, tilt_table
+    from lyapcert.papers.pfp.simulation import scan_runs
     from lyapcert.registry import get_proof
-    from lyapcert.tolerances import DEFAULT_TOLERANCES
+    from lyapcert.core.tolerances import DEFAULT_TOLERANCES
     from fractions import Fraction
 
     proof = get_proof("pfp-theorem")
@@ -68,11 +68,11 @@ def main():
     parser.add_argument("--match", default="", help="only the benchmarks whose name contains this text")
     args = parser.parse_args()
 
-    from lyapcert.gainfile import load_gain_file
-    from lyapcert.region import Box, certify_matrix_lower_bound, enclose_max
+    from lyapcert.core.gainfile import load_gain_file
+    from lyapcert.certify.region import Box, certify_matrix_lower_bound, enclose_max
     from lyapcert.registry import all_proofs, shipped_gain_files
-    from lyapcert.roots import enclose_roots
-    from lyapcert.runner import verify
+    from lyapcert.certify.roots import enclose_roots
+    from lyapcert.engine.runner import verify
 
     q1, q2 = sympy.symbols("q1 q2", real=True)
     box = Box.of({q1: (0, 2 * sympy.pi), q2: (0, 2 * sympy.pi)})

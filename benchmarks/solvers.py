@@ -17,7 +17,7 @@ import sympy
 sys.path.insert(0, str(Path(__file__).parent))
 from claims import MatrixClaim, all_claims  # noqa: E402
 
-from lyapcert.region import Box, certify_below, certify_matrix_lower_bound  # noqa: E402
+from lyapcert.certify.region import Box, certify_below, certify_matrix_lower_bound  # noqa: E402
 
 
 def run_lyapcert(claim):
@@ -44,7 +44,7 @@ def _negated_matrix(claim):
 def run_cvc5(claim, timeout):
     import cvc5
 
-    from lyapcert.smt import _Translator
+    from lyapcert.certify.smt import _Translator
 
     solver = cvc5.Solver()
     solver.setLogic("QF_NRAT")
@@ -137,7 +137,7 @@ def _codac_expression(e, variables):
     """sympy → codac 2 analytic expression (rational constants as outward-rounded codac Intervals)."""
     import codac
 
-    from lyapcert.smt import translate
+    from lyapcert.certify.smt import translate
 
     ops = {"rational": lambda p, q: codac.Interval(p) / codac.Interval(q),
            "pi": lambda: codac.Interval(codac.PI) if hasattr(codac, "PI") else codac.Interval(3.141592653589793),
@@ -189,7 +189,7 @@ def run_codac(claim, timeout):
 
 def run_dreal(claim, timeout):
     """dReal on the negation: unsat proves; δ-sat decides nothing until lyapcert re-evaluates the model."""
-    from lyapcert.smt import dreal_check_below
+    from lyapcert.certify.smt import dreal_check_below
 
     if isinstance(claim, MatrixClaim):
         return "unsupported"
@@ -220,7 +220,7 @@ def main():
             solvers[name] = lambda c, fn=fn: fn(c, args.timeout)
         except ImportError:
             print(f"{name}: not installed, skipped (pip install {module if module != 'z3' else 'z3-solver'})")
-    from lyapcert.smt import dreal_available
+    from lyapcert.certify.smt import dreal_available
 
     available, reason = dreal_available()
     if available:

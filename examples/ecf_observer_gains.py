@@ -7,9 +7,9 @@ Run: python examples/ecf_observer_gains.py [W] [U]
 
 import sys
 
-from lyapcert.gainfile import parse_gain_document
+from lyapcert.core.gainfile import parse_gain_document
 from lyapcert.registry import get_proof
-from lyapcert.runner import verify
+from lyapcert.engine.runner import verify
 
 proof = get_proof("ecf-observer")
 W = sys.argv[1] if len(sys.argv) > 1 else "3"

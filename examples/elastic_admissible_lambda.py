@@ -7,9 +7,9 @@ Run: python examples/elastic_admissible_lambda.py [KP]
 import sys
 from fractions import Fraction
 
-from lyapcert.gainfile import parse_gain_document
+from lyapcert.core.gainfile import parse_gain_document
 from lyapcert.registry import get_proof
-from lyapcert.runner import verify
+from lyapcert.engine.runner import verify
 
 proof = get_proof("elastic-link-feedback")
 kp = Fraction(sys.argv[1]) if len(sys.argv) > 1 else Fraction(20)

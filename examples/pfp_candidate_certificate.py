@@ -8,9 +8,9 @@ Run: python examples/pfp_candidate_certificate.py [k_DR k_DP k_PR k_PP k_FR k_FP
 
 import sys
 
-from lyapcert.gainfile import parse_gain_document
+from lyapcert.core.gainfile import parse_gain_document
 from lyapcert.registry import get_proof
-from lyapcert.runner import verify
+from lyapcert.engine.runner import verify
 
 NAMES = ("k_DR", "k_DP", "k_PR", "k_PP", "k_FR", "k_FP", "k_IR", "k_IP")
 G_A = (2, 40, 8, 100, "1/2", "1/2", 2, 5)

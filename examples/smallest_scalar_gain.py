@@ -6,10 +6,10 @@ Run: python examples/smallest_scalar_gain.py
 
 from fractions import Fraction
 
-from lyapcert.gainfile import parse_gain_document
+from lyapcert.core.gainfile import parse_gain_document
 from lyapcert.registry import get_proof
-from lyapcert.results import Verdict
-from lyapcert.runner import verify
+from lyapcert.core.results import Verdict
+from lyapcert.engine.runner import verify
 
 proof = get_proof("rigid-position-feedback")
 

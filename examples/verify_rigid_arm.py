@@ -5,9 +5,9 @@ Run: python examples/verify_rigid_arm.py [GAIN_FILE]
 
 import sys
 
-from lyapcert.gainfile import load_gain_file
+from lyapcert.core.gainfile import load_gain_file
 from lyapcert.registry import get_proof, gains_dir
-from lyapcert.runner import exit_status, verify
+from lyapcert.engine.runner import exit_status, verify
 
 proof = get_proof("rigid-position-feedback")
 path = sys.argv[1] if len(sys.argv) > 1 else gains_dir() / "rigid-position-feedback.refuted.toml"

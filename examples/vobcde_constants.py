@@ -7,9 +7,9 @@ Run: python examples/vobcde_constants.py [GAIN_FILE]
 
 import sys
 
-from lyapcert.gainfile import load_gain_file
+from lyapcert.core.gainfile import load_gain_file
 from lyapcert.registry import gains_dir, get_proof
-from lyapcert.runner import verify
+from lyapcert.engine.runner import verify
 
 proof = get_proof("vobcde")
 path = sys.argv[1] if len(sys.argv) > 1 else gains_dir() / "vobcde.paper.toml"

@@ -6,17 +6,17 @@ O10 is split into its region part and its along-the-run part, O14 into the
 structured and free P of Assumption 1, O8 into the two readings of (52).
 """
 
-from lyapcert.ecf_observer_checks import (
+from lyapcert.papers.ecf.observer_checks import (
     assumption_1_1, assumption_1_2, condition2_box, condition2_global, controller_rows, decay_rate,
     error_factorisation, force_estimate, loop_condition, observer_instance, output_map, refined_certificate,
     u1_cancellation,
 )
-from lyapcert.ecf_schema import ecf_build, ecf_schema
-from lyapcert.ecf_synthesis import ECF_OBSERVER_SYNTHESIS
-from lyapcert.ecf_sim_checks import a_posteriori, ecf_simulation_report, loop_along_runs
-from lyapcert.ecf_transform_checks import reductions_match
-from lyapcert.obligation import Kind, Obligation, Proof
-from lyapcert.results import Verdict
+from lyapcert.papers.ecf.schema import ecf_build, ecf_schema
+from lyapcert.papers.ecf.synthesis import ECF_OBSERVER_SYNTHESIS
+from lyapcert.papers.ecf.sim_checks import a_posteriori, ecf_simulation_report, loop_along_runs
+from lyapcert.papers.ecf.transform_checks import reductions_match
+from lyapcert.core.obligation import Kind, Obligation, Proof
+from lyapcert.core.results import Verdict
 
 PROOF_ID = "ecf-observer"
 

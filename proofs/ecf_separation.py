@@ -6,19 +6,19 @@ Spec: shared/spec/estimated-contact-force.md §4–§7 (ecf-separation, ecf-sim)
 O28 and O31 carry the printed step and its repair as separate obligations.
 """
 
-from lyapcert.ecf_observer_checks import loop_condition
-from lyapcert.ecf_schema import ecf_build, ecf_schema
-from lyapcert.ecf_synthesis import ECF_SEPARATION_SYNTHESIS
-from lyapcert.ecf_separation_checks import (
+from lyapcert.papers.ecf.observer_checks import loop_condition
+from lyapcert.papers.ecf.schema import ecf_build, ecf_schema
+from lyapcert.papers.ecf.synthesis import ECF_SEPARATION_SYNTHESIS
+from lyapcert.papers.ecf.separation_checks import (
     annulus, assumption2, cascade, condition1, delta_chain, force_limit, gradient_bounds, input_ball, input_bound,
     input_ball_repair, invariance, lyapunov_v1, nominal_loop, observer_v2, reference_model, uniformity, v1_identity,
 )
-from lyapcert.ecf_sim_checks import (
+from lyapcert.papers.ecf.sim_checks import (
     basin, dae_cross_check, ecf_simulation_report, figures_claim, initial_values, sensitivity,
 )
-from lyapcert.ecf_transform_checks import reductions_match
-from lyapcert.obligation import Kind, Obligation, Proof
-from lyapcert.results import Verdict
+from lyapcert.papers.ecf.transform_checks import reductions_match
+from lyapcert.core.obligation import Kind, Obligation, Proof
+from lyapcert.core.results import Verdict
 
 PROOF_ID = "ecf-separation"
 SIM = Verdict.HOLDS_NUMERICALLY

@@ -6,12 +6,12 @@ Spec: shared/spec/estimated-contact-force.md §1–§3, §6 (ecf-transform).
 """
 
 
-from lyapcert.ecf_schema import ecf_build, ecf_schema
-from lyapcert.ecf_sim_checks import ecf_simulation_report
-from lyapcert.ecf_transform_checks import (
+from lyapcert.papers.ecf.schema import ecf_build, ecf_schema
+from lyapcert.papers.ecf.sim_checks import ecf_simulation_report
+from lyapcert.papers.ecf.transform_checks import (
     constraint_jacobian, euler_lagrange, inertia_regions, output_match, reductions_match,
 )
-from lyapcert.obligation import Kind, Obligation, Proof
+from lyapcert.core.obligation import Kind, Obligation, Proof
 
 PROOF_ID = "ecf-transform"
 

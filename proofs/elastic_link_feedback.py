@@ -10,18 +10,18 @@ from functools import lru_cache
 
 import sympy
 
-from lyapcert.checks import all_of, identity, implication, matrix_bound_at_vertices
-from lyapcert.confirmation import RunSpec, SimulationPlan, simulation_claim
-from lyapcert.elastic_checks import matrix_positive_at, storage_positive
-from lyapcert.elastic_obligations import (
+from lyapcert.checks.generic import all_of, identity, implication, matrix_bound_at_vertices
+from lyapcert.engine.confirmation import RunSpec, SimulationPlan, simulation_claim
+from lyapcert.papers.passivity.elastic_checks import matrix_positive_at, storage_positive
+from lyapcert.papers.passivity.elastic_obligations import (
     elastic_instance, elastic_schema_sections, positivity_obligations, potential_quadratic_part, unique_root_obligation,
 )
-from lyapcert.elastic_output_feedback import ETA_READINGS, LinkFeedback, generic_single_link, two_link_elastic
-from lyapcert.elastic_synthesis import LINK_SYNTHESIS
-from lyapcert.gainfile import Choice, Scalar, Schema
-from lyapcert.obligation import Kind, Obligation, Proof
-from lyapcert.region import Box
-from lyapcert.results import Verdict
+from lyapcert.papers.passivity.elastic_feedback import ETA_READINGS, LinkFeedback, generic_single_link, two_link_elastic
+from lyapcert.papers.passivity.elastic_synthesis import LINK_SYNTHESIS
+from lyapcert.core.gainfile import Choice, Scalar, Schema
+from lyapcert.core.obligation import Kind, Obligation, Proof
+from lyapcert.certify.region import Box
+from lyapcert.core.results import Verdict
 
 PROOF_ID = "elastic-link-feedback"
 
@@ -153,8 +153,8 @@ def _pm_check(ctx):
     """L8: P_m ⪰ εI (exact) and the admissible interval of λ for the gains (per-joint scalars)."""
     from fractions import Fraction
 
-    from lyapcert.rational import positive_definite_certificate, to_fraction
-    from lyapcert.results import Result
+    from lyapcert.exact.rational import positive_definite_certificate, to_fraction
+    from lyapcert.core.results import Result
 
     lf, ej = ctx.link, ctx.ej
     eps = to_fraction(ctx.gains["constants.epsilon"])
@@ -174,7 +174,7 @@ def _pm_check(ctx):
 
 def _ve_negative_at_pm_direction(ctx):
     """L8's direction d with dᵀP_m d ≤ 0 gives the state x = 0, σ = −d where V^e = ½dᵀP_m d (50 digits)."""
-    from lyapcert.checks import negative_at_witness
+    from lyapcert.checks.generic import negative_at_witness
 
     def point(ctx, witness):
         from fractions import Fraction

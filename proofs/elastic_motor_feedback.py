@@ -11,17 +11,17 @@ from functools import lru_cache
 
 import sympy
 
-from lyapcert.checks import identity
-from lyapcert.confirmation import RunSpec, SimulationPlan, simulation_claim
-from lyapcert.elastic_checks import storage_positive
-from lyapcert.elastic_obligations import (
+from lyapcert.checks.generic import identity
+from lyapcert.engine.confirmation import RunSpec, SimulationPlan, simulation_claim
+from lyapcert.papers.passivity.elastic_checks import storage_positive
+from lyapcert.papers.passivity.elastic_obligations import (
     elastic_instance, elastic_schema_sections, positivity_obligations, potential_quadratic_part, unique_root_obligation,
 )
-from lyapcert.elastic_output_feedback import generic_single_link, motor_feedback, two_link_elastic
-from lyapcert.elastic_synthesis import MOTOR_SYNTHESIS
-from lyapcert.gainfile import Choice, Scalar, Schema
-from lyapcert.obligation import Kind, Obligation, Proof
-from lyapcert.results import Verdict
+from lyapcert.papers.passivity.elastic_feedback import generic_single_link, motor_feedback, two_link_elastic
+from lyapcert.papers.passivity.elastic_synthesis import MOTOR_SYNTHESIS
+from lyapcert.core.gainfile import Choice, Scalar, Schema
+from lyapcert.core.obligation import Kind, Obligation, Proof
+from lyapcert.core.results import Verdict
 
 PROOF_ID = "elastic-motor-feedback"
 

@@ -4,14 +4,14 @@ Spec: shared/spec/parallel-force-position.md §5, §6 (pfp-candidate, O23–O24)
 check O22 and the runs O25 for the candidate's certificate.
 """
 
-from lyapcert.obligation import Kind, Obligation, Proof
-from lyapcert.pfp_candidate import best_candidate, candidate_logic, candidate_params, candidate_region, candidate_sdp
-from lyapcert.pfp_model_checks import consistent_set
-from lyapcert.pfp_negativity import exact_hurwitz, gains_meet_counterparts
-from lyapcert.pfp_setting import pfp_build, pfp_schema
-from lyapcert.pfp_sim_checks import certificate_along_runs, convergence, pfp_simulation_report
-from lyapcert.pfp_synthesis import PFP_CANDIDATE_SYNTHESIS
-from lyapcert.results import Verdict
+from lyapcert.core.obligation import Kind, Obligation, Proof
+from lyapcert.papers.pfp.candidate import best_candidate, candidate_logic, candidate_params, candidate_region, candidate_sdp
+from lyapcert.papers.pfp.model_checks import consistent_set
+from lyapcert.papers.pfp.negativity import exact_hurwitz, gains_meet_counterparts
+from lyapcert.papers.pfp.setting import pfp_build, pfp_schema
+from lyapcert.papers.pfp.sim_checks import certificate_along_runs, convergence, pfp_simulation_report
+from lyapcert.papers.pfp.synthesis import PFP_CANDIDATE_SYNTHESIS
+from lyapcert.core.results import Verdict
 
 PROOF_ID = "pfp-candidate"
 SIM = Verdict.HOLDS_NUMERICALLY

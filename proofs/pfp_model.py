@@ -5,13 +5,13 @@ Spec: shared/spec/parallel-force-position.md §2–§3, §6 (pfp-model, O1–O10
 obligation per reading or environment, named after it.
 """
 
-from lyapcert.obligation import Kind, Obligation, Proof
-from lyapcert.pfp_model_checks import (
+from lyapcert.core.obligation import Kind, Obligation, Proof
+from lyapcert.papers.pfp.model_checks import (
     O3_COMBINATIONS, closed_loop_form, consistent_set, environment_model, equilibrium_configuration_check,
     equilibrium_set, equilibrium_uniqueness, linearisation, plant_structure, quaternion_identities, wrench_order,
 )
-from lyapcert.pfp_setting import pfp_build, pfp_schema
-from lyapcert.pfp_sim_checks import e3_equilibria, pfp_simulation_report
+from lyapcert.papers.pfp.setting import pfp_build, pfp_schema
+from lyapcert.papers.pfp.sim_checks import e3_equilibria, pfp_simulation_report
 
 PROOF_ID = "pfp-model"
 

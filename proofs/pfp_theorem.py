@@ -6,21 +6,21 @@ O14 carry one obligation per Λ reading or space; O17's gamma-neg variant, O19's
 questions are separate obligations.
 """
 
-from lyapcert.obligation import Kind, Obligation, Proof
-from lyapcert.pfp_model_checks import consistent_set, equilibrium_configuration_check, equilibrium_set, linearisation
-from lyapcert.pfp_negativity import (
+from lyapcert.core.obligation import Kind, Obligation, Proof
+from lyapcert.papers.pfp.model_checks import consistent_set, equilibrium_configuration_check, equilibrium_set, linearisation
+from lyapcert.papers.pfp.negativity import (
     conclusion_M, conclusion_R24, gain_scans, gains_meet_counterparts, local_M, local_R24, obstruction,
     printed_dependence, rate_along_loop, tilt_scan,
 )
-from lyapcert.pfp_positivity import (
+from lyapcert.papers.pfp.positivity import (
     condition11_implies_P, condition11_satisfiable, direct_positivity, eta_sign, eta_term_identity,
     positivity_all_orientations,
 )
-from lyapcert.pfp_region import region_check
-from lyapcert.pfp_setting import pfp_build, pfp_schema
-from lyapcert.pfp_sim_checks import convergence, pfp_simulation_report, scan_convergence
-from lyapcert.pfp_synthesis import PFP_THEOREM_SYNTHESIS
-from lyapcert.results import Verdict
+from lyapcert.papers.pfp.region_check import region_check
+from lyapcert.papers.pfp.setting import pfp_build, pfp_schema
+from lyapcert.papers.pfp.sim_checks import convergence, pfp_simulation_report, scan_convergence
+from lyapcert.papers.pfp.synthesis import PFP_THEOREM_SYNTHESIS
+from lyapcert.core.results import Verdict
 
 PROOF_ID = "pfp-theorem"
 SIM = Verdict.HOLDS_NUMERICALLY

@@ -11,20 +11,20 @@ from types import SimpleNamespace
 import numpy as np
 import sympy
 
-from lyapcert.checks import (
+from lyapcert.checks.generic import (
     all_of, eigenvalue_exceeds_constant, identity, implication, logic, matrix_bound_at_vertices,
     negative_at_witness, vertex_lambda_min, vertex_spectral_norm,
 )
-from lyapcert.confirmation import RunSpec, SimulationPlan, simulation_claim
-from lyapcert.gainfile import Choice, Matrix, Scalar, Schema, Vector
-from lyapcert.mechanics import PLANAR_TWO_LINK_PLANTS, planar_two_link
-from lyapcert.obligation import Kind, Obligation, Proof
-from lyapcert.output_injection_setpoint import (
+from lyapcert.engine.confirmation import RunSpec, SimulationPlan, simulation_claim
+from lyapcert.core.gainfile import Choice, Matrix, Scalar, Schema, Vector
+from lyapcert.models.mechanics import PLANAR_TWO_LINK_PLANTS, planar_two_link
+from lyapcert.core.obligation import Kind, Obligation, Proof
+from lyapcert.papers.passivity.rigid import (
     configuration_box, gravity_bound_radius, potential_search_radius, setpoint_objects,
 )
-from lyapcert.potential import potential_positive, unique_critical_point
-from lyapcert.results import Verdict
-from lyapcert.setpoint_synthesis import RIGID_SYNTHESIS
+from lyapcert.checks.potential import potential_positive, unique_critical_point
+from lyapcert.core.results import Verdict
+from lyapcert.papers.passivity.rigid_synthesis import RIGID_SYNTHESIS
 
 PROOF_ID = "rigid-position-feedback"
 

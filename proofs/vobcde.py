@@ -11,25 +11,25 @@ from functools import lru_cache
 
 import sympy
 
-from lyapcert.checks import identity, implication
-from lyapcert.gainfile import Choice, Matrix, Scalar, Schema, Vector
-from lyapcert.mechanics import PLANAR_TWO_LINK_PLANTS, planar_two_link, two_link_printed_coriolis, with_coriolis
-from lyapcert.obligation import Kind, Obligation, Proof
-from lyapcert.observer_tracking import PDOT_READINGS, ObserverGains, ObserverTracking, one_dof_model
-from lyapcert.observer_tracking_checks import (
+from lyapcert.checks.generic import identity, implication
+from lyapcert.core.gainfile import Choice, Matrix, Scalar, Schema, Vector
+from lyapcert.models.mechanics import PLANAR_TWO_LINK_PLANTS, planar_two_link, two_link_printed_coriolis, with_coriolis
+from lyapcert.core.obligation import Kind, Obligation, Proof
+from lyapcert.papers.vobcde.tracking import PDOT_READINGS, ObserverGains, ObserverTracking, one_dof_model
+from lyapcert.papers.vobcde.theorem_checks import (
     assumption1_on_region, condition_margins, hdot_sign, implications_52_54, inertia_term_bound, joint_satisfiability,
     linearised_stability, q_bound_claims, q_matrix_positive, realises_43b, region_nonempty, region_radius,
 )
-from lyapcert.observer_tracking_constants import (
+from lyapcert.papers.vobcde.constants import (
     CONSTANT_SETS, coriolis_constants, constant_sets_check, gain_scalars, inertia_bounds, trajectory_speed,
 )
-from lyapcert.observer_tracking_synthesis import VOBCDE_SYNTHESIS
-from lyapcert.results import Verdict
-from lyapcert.tracking_confirmation import (
+from lyapcert.papers.vobcde.synthesis import VOBCDE_SYNTHESIS
+from lyapcert.core.results import Verdict
+from lyapcert.papers.vobcde.sim_checks import (
     assumption2_along_runs, initial_state_in_region, simulation_claims, simulation_report,
 )
-from lyapcert.tracking_simulation import INITIAL_CONDITIONS, TrackingSimulator
-from lyapcert.trajectory import paper_two_link_trajectory
+from lyapcert.papers.vobcde.simulation import INITIAL_CONDITIONS, TrackingSimulator
+from lyapcert.models.trajectory import paper_two_link_trajectory
 
 PROOF_ID = "vobcde"
 CORIOLIS = ("christoffel", "printed")

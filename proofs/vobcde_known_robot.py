@@ -8,15 +8,15 @@ from functools import lru_cache
 
 import sympy
 
-from lyapcert.checks import conclusion_from, identity
-from lyapcert.gainfile import Choice, Matrix, Scalar, Schema
-from lyapcert.mechanics import PLANAR_TWO_LINK_PLANTS, planar_two_link, two_link_printed_coriolis, with_coriolis
-from lyapcert.obligation import Kind, Obligation, Proof
-from lyapcert.observer_tracking import KnownRobotTracking
-from lyapcert.observer_tracking_checks import known_robot_limit_premises
-from lyapcert.results import Verdict
-from lyapcert.tracking_confirmation import known_robot_simulation
-from lyapcert.trajectory import paper_two_link_trajectory
+from lyapcert.checks.generic import conclusion_from, identity
+from lyapcert.core.gainfile import Choice, Matrix, Scalar, Schema
+from lyapcert.models.mechanics import PLANAR_TWO_LINK_PLANTS, planar_two_link, two_link_printed_coriolis, with_coriolis
+from lyapcert.core.obligation import Kind, Obligation, Proof
+from lyapcert.papers.vobcde.tracking import KnownRobotTracking
+from lyapcert.papers.vobcde.theorem_checks import known_robot_limit_premises
+from lyapcert.core.results import Verdict
+from lyapcert.papers.vobcde.sim_checks import known_robot_simulation
+from lyapcert.models.trajectory import paper_two_link_trajectory
 
 PROOF_ID = "vobcde-known-robot"
 TEMPLATE = planar_two_link()

@@ -7,11 +7,11 @@ import sympy
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from lyapcert import cache
-from lyapcert.gainfile import load_gain_file
-from lyapcert.identities import check_zero
+from lyapcert.core import cache
+from lyapcert.core.gainfile import load_gain_file
+from lyapcert.exact.identities import check_zero
 from lyapcert.registry import get_proof, shipped_gain_files
-from lyapcert.runner import verify
+from lyapcert.engine.runner import verify
 
 
 @pytest.fixture

@@ -2,7 +2,7 @@ import numpy as np
 import pytest
 import sympy
 
-from lyapcert.compiled import compile_batch
+from lyapcert.engine.compiled import compile_batch
 
 t, x, y, a = sympy.symbols("t x y a", real=True)
 EXPRESSIONS = [a * sympy.sin(x) * sympy.exp(-t) + sympy.Rational(20601, 2000) * y ** 2,
@@ -39,10 +39,10 @@ def test_division_by_zero_gives_inf_as_numpy_would_not_an_exception():
 def test_the_compiled_6dof_field_is_the_numpy_loop(env_name, qsign):
     from fractions import Fraction
 
-    from lyapcert.contact_env import make_environment
-    from lyapcert.pfp_compiled import compiled_physical_rhs, parameter_rows
-    from lyapcert.pfp_loop import physical_rhs
-    from lyapcert.rigid_body import RigidBody
+    from lyapcert.models.contact_env import make_environment
+    from lyapcert.papers.pfp.compiled import compiled_physical_rhs, parameter_rows
+    from lyapcert.papers.pfp.loop import physical_rhs
+    from lyapcert.models.rigid_body import RigidBody
 
     body = RigidBody((Fraction(3, 10), Fraction(2, 5), Fraction(1, 2)), Fraction(7, 2))
     env = make_environment(env_name, 500, 20, (100, 110, 120, 130, 140, 150))

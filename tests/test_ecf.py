@@ -9,15 +9,15 @@ import sympy
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from lyapcert.ecf_example import S, EcfGains, example_reduction, printed_reduced
-from lyapcert.ecf_observer import loop_coefficients, solve_loop
-from lyapcert.ecf_simulation import EcfController, simulate_dae, simulate_reduced
-from lyapcert.gainfile import load_gain_file
-from lyapcert.observer_lmi import observer_certificate, pointwise_hurwitz
-from lyapcert.rational import verify_infeasibility_certificate
+from lyapcert.papers.ecf.example import S, EcfGains, example_reduction, printed_reduced
+from lyapcert.papers.ecf.observer import loop_coefficients, solve_loop
+from lyapcert.papers.ecf.simulation import EcfController, simulate_dae, simulate_reduced
+from lyapcert.core.gainfile import load_gain_file
+from lyapcert.certify.observer_lmi import observer_certificate, pointwise_hurwitz
+from lyapcert.exact.rational import verify_infeasibility_certificate
 from lyapcert.registry import gains_dir, get_proof
-from lyapcert.results import Verdict
-from lyapcert.runner import verify
+from lyapcert.core.results import Verdict
+from lyapcert.engine.runner import verify
 
 R = sympy.Rational
 PAPER = EcfGains(-7, R(11, 2), R(1, 20), R(3, 20), 7, 12, 1)
@@ -111,7 +111,7 @@ def test_condition_1_violated_set_is_refuted():
 
 
 def test_observer_synthesis_writes_a_reverified_set(tmp_path):
-    from lyapcert.synthesis import synthesize
+    from lyapcert.engine.synthesis import synthesize
 
     out = tmp_path / "ecf-observer.synth.toml"
     report, document, evidence = synthesize(get_proof("ecf-observer"), None, None, {"budget": 2}, out)

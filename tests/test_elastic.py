@@ -9,15 +9,15 @@ import sympy
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from lyapcert.elastic_joint import ElasticJoint, single_link
-from lyapcert.elastic_output_feedback import LinkFeedback, generic_single_link
-from lyapcert.elastic_synthesis import smallest_kp
-from lyapcert.gainfile import load_gain_file
-from lyapcert.identities import check_zero
-from lyapcert.rational import positive_definite_certificate
+from lyapcert.papers.passivity.elastic_joint import ElasticJoint, single_link
+from lyapcert.papers.passivity.elastic_feedback import LinkFeedback, generic_single_link
+from lyapcert.papers.passivity.elastic_synthesis import smallest_kp
+from lyapcert.core.gainfile import load_gain_file
+from lyapcert.exact.identities import check_zero
+from lyapcert.exact.rational import positive_definite_certificate
 from lyapcert.registry import gains_dir, get_proof
-from lyapcert.results import Verdict
-from lyapcert.runner import verify
+from lyapcert.core.results import Verdict
+from lyapcert.engine.runner import verify
 
 GAINS = gains_dir()
 

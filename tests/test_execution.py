@@ -12,7 +12,7 @@ from pathlib import Path
 
 import pytest
 
-from lyapcert.execution import ExecutionError, executor
+from lyapcert.engine.execution import ExecutionError, executor
 
 BIN = Path(sys.executable).parent
 

@@ -12,9 +12,9 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from lyapcert.claims import check_bound
-from lyapcert.expression_reader import MAX_BITS, ExpressionError, read_expression, read_srepr
+from lyapcert.core.expression_reader import MAX_BITS, ExpressionError, read_expression, read_srepr
 from lyapcert.registry import gains_dir
-from lyapcert.results import Verdict
+from lyapcert.core.results import Verdict
 
 x = sympy.Symbol("x", real=True)
 NAMES = {"x": x}

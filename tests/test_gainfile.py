@@ -7,10 +7,10 @@ import textwrap
 import pytest
 import sympy
 
-from lyapcert.errors import GainFileError
-from lyapcert.gainfile import exact_number, load_gain_file
+from lyapcert.core.errors import GainFileError
+from lyapcert.core.gainfile import exact_number, load_gain_file
 from lyapcert.registry import get_proof
-from lyapcert.results import Verdict
+from lyapcert.core.results import Verdict
 
 PROOF = get_proof("rigid-position-feedback")
 GOOD = """
@@ -114,7 +114,7 @@ def test_a_field_that_says_positive_definite_is_held_to_it(tmp_path, proof_file,
 
 def test_a_premise_that_holds_only_without_its_margin_is_reported_not_an_abort(tmp_path):
     """λmin(Kp) between γ and γ + ε: R4 (no margin) proved, R5 (margin ε) refuted, R6 still a verdict."""
-    from lyapcert.runner import verify
+    from lyapcert.engine.runner import verify
 
     proof = get_proof("rigid-position-feedback")
     path = _edited(tmp_path, "rigid-position-feedback.refuted.toml", ("Kp = [10, 10]", "Kp = [28.06, 28.06]"))
@@ -125,7 +125,7 @@ def test_a_premise_that_holds_only_without_its_margin_is_reported_not_an_abort(t
 
 
 def test_a_divergent_closed_loop_is_refuted_by_its_linearisation_not_left_to_a_run(tmp_path):
-    from lyapcert.runner import verify
+    from lyapcert.engine.runner import verify
 
     proof = get_proof("elastic-link-feedback")
     path = _edited(tmp_path, "elastic-link-feedback.refuted.toml", ('Kp = "84/5"', "Kp = 30"),

@@ -8,8 +8,8 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from lyapcert.errors import GainFileError
-from lyapcert.gainfile import parse_gain_document
+from lyapcert.core.errors import GainFileError
+from lyapcert.core.gainfile import parse_gain_document
 from lyapcert.registry import get_proof, proof_ids, shipped_gain_files
 
 DOCUMENTS = {proof_id: tomllib.loads(shipped_gain_files(proof_id)[0].read_text(encoding="utf-8"))

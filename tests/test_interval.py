@@ -8,7 +8,7 @@ import sympy
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from lyapcert.interval import Interval, compile_interval, interval_constant
+from lyapcert.certify.interval import Interval, compile_interval, interval_constant
 
 finite = st.floats(min_value=-50, max_value=50, allow_nan=False, allow_infinity=False)
 

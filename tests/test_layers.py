@@ -1,9 +1,13 @@
-"""The import rules of the tree, read from the source (every import, also those inside functions):
+"""The layer rule of the tree, read from the source (every import, also those inside functions):
 
-- no import circles among lyapcert's modules;
-- only the application face loads the registry (the library never loads the proofs it serves);
-- the engine and the generic layers import no paper's modules, and no paper imports another's;
-- a shipped proof imports its own paper's modules and the generic library, never another paper's.
+    proofs/ -> papers/<its own paper> -> checks, engine -> models -> certify -> exact -> core
+
+- a module imports only from its own package or from a layer below it;
+- the application face (the modules at the package root: cli, recheck, report, registry, ...) may import
+  anything, and nothing below it imports it (so nothing below it loads the registry);
+- papers never import each other; a shipped proof imports its own paper and the layers below, never another
+  paper's package;
+- no import circles anywhere.
 """
 
 import ast
@@ -15,43 +19,68 @@ ROOT = Path(__file__).resolve().parents[1]
 LIBRARY = ROOT / "src" / "lyapcert"
 PROOFS = ROOT / "proofs"
 
-#: the application face: may import anything
-FACE = {"cli", "recheck", "rederive", "gainset_check", "registry", "report", "claims", "plotting", "__init__"}
-#: the paper packages-to-be, by module name
-PAPERS = {
-    "ecf": lambda n: n.startswith("ecf_"),
-    "pfp": lambda n: n.startswith("pfp_") or n in ("quaternion", "rigid_body", "contact_env"),
-    "vobcde": lambda n: n.startswith(("observer_tracking", "tracking_")) or n == "friction",
-    "passivity": lambda n: n.startswith(("elastic_", "setpoint")) or n in ("output_feedback", "output_injection_setpoint"),
-}
+#: layer of each package; the root modules (the application face) are above them all
+LAYERS = {"core": 0, "exact": 1, "certify": 2, "models": 3, "checks": 4, "engine": 4, "papers": 5}
+FACE_LAYER = 6
 #: which paper each shipped proof module belongs to
 PROOF_PAPER = {"ecf": "ecf", "pfp": "pfp", "vobcde": "vobcde", "rigid": "passivity", "elastic": "passivity"}
 
 
-def paper_of(module: str) -> str | None:
-    return next((paper for paper, belongs in PAPERS.items() if belongs(module)), None)
+def _module_name(path: Path) -> str:
+    parts = path.relative_to(LIBRARY).with_suffix("").parts
+    return ".".join(parts[:-1] if parts[-1] == "__init__" else parts)
 
 
-def _imports(path: Path, package_relative: bool) -> set[str]:
-    """lyapcert module names a file imports, wherever the import stands."""
+MODULES = {_module_name(p): p for p in LIBRARY.rglob("*.py")}
+
+
+def _resolve(name: str) -> str | None:
+    """The lyapcert module a dotted name (without 'lyapcert.') refers to: itself, or the package it names."""
+    while name and name not in MODULES:
+        name = name.rpartition(".")[0]
+    return name if name in MODULES else None
+
+
+def _imports(path: Path, own: str) -> set[str]:
     found = set()
+    package = own if path.name == "__init__.py" else own.rpartition(".")[0]
     for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
+        targets = []
         if isinstance(node, ast.ImportFrom):
-            if node.level == 1 and package_relative:
-                found.update([node.module.split(".")[0]] if node.module else [a.name for a in node.names])
-            elif node.level == 0 and node.module and node.module.split(".")[0] == "lyapcert":
-                parts = node.module.split(".")
-                found.update([parts[1]] if len(parts) > 1 else [a.name for a in node.names])
+            if node.level:
+                base = package.split(".") if package else []
+                base = base[: len(base) - (node.level - 1)] if node.level > 1 else base
+                prefix = ".".join(base + ([node.module] if node.module else []))
+            elif node.module and node.module.split(".")[0] == "lyapcert":
+                prefix = node.module.partition(".")[2]
+            else:
+                continue
+            targets = [f"{prefix}.{a.name}".strip(".") for a in node.names] + [prefix]
         elif isinstance(node, ast.Import):
-            for alias in node.names:
-                parts = alias.name.split(".")
-                if parts[0] == "lyapcert" and len(parts) > 1:
-                    found.add(parts[1])
-    return found
+            targets = [a.name.partition(".")[2] for a in node.names if a.name.split(".")[0] == "lyapcert"]
+        for target in targets:
+            module = _resolve(target) if target else None
+            if module is not None and module != own:
+                found.add(module)
+    # 'from lyapcert.x import y' adds both x.y (if a module) and x: keep only the most specific
+    return {m for m in found if not any(o.startswith(m + ".") for o in found)} | (found & {""})
 
 
-MODULES = {p.stem: p for p in LIBRARY.glob("*.py")}
-GRAPH = {name: _imports(path, True) & set(MODULES) for name, path in MODULES.items()}
+GRAPH = {name: _imports(path, name) - {""} for name, path in MODULES.items()}
+
+
+def layer(module: str) -> int:
+    top = module.split(".")[0]
+    return LAYERS.get(top, FACE_LAYER) if "." in module or top in LAYERS else FACE_LAYER
+
+
+def package(module: str) -> str:
+    return module.rpartition(".")[0]
+
+
+def paper(module: str) -> str | None:
+    parts = module.split(".")
+    return parts[1] if parts[0] == "papers" and len(parts) > 1 else None
 
 
 def _circles(graph: dict) -> list[list[str]]:
@@ -62,7 +91,7 @@ def _circles(graph: dict) -> list[list[str]]:
         counter[0] += 1
         stack.append(v)
         on_stack.add(v)
-        for w in sorted(graph[v]):
+        for w in sorted(graph.get(v, ())):
             if w not in index:
                 visit(w)
                 low[v] = min(low[v], low[w])
@@ -76,7 +105,7 @@ def _circles(graph: dict) -> list[list[str]]:
                 component.append(w)
                 if w == v:
                     break
-            if len(component) > 1 or v in graph[v]:
+            if len(component) > 1:
                 found.append(sorted(component))
 
     for v in sorted(graph):
@@ -86,32 +115,38 @@ def _circles(graph: dict) -> list[list[str]]:
 
 
 def test_the_rules_read_a_real_tree():
-    assert len(MODULES) > 60 and sum(len(v) for v in GRAPH.values()) > 200
-    assert all(paper_of(n) for n in ("ecf_example", "pfp_loop", "tracking_simulation", "elastic_joint"))
+    assert len(MODULES) > 80 and sum(len(v) for v in GRAPH.values()) > 200
+    assert {"papers.ecf.example", "papers.pfp.loop", "core.errors", "engine.runner", "cli"} <= set(MODULES)
+    assert "core.errors" in GRAPH["engine.runner"] and "engine.runner" in GRAPH["cli"]
     assert _circles({"a": {"b"}, "b": {"a"}, "c": set()}) == [["a", "b"]]  # the finder finds one
 
 
 def test_no_import_circles():
-    assert _circles(GRAPH) == []
+    assert _circles({m: {d for d in deps if d in GRAPH} for m, deps in GRAPH.items()}) == []
 
 
-def test_only_the_application_face_loads_the_registry():
-    assert sorted(n for n, deps in GRAPH.items() if "registry" in deps and n not in FACE) == []
-
-
-def test_no_paper_is_imported_by_the_engine_or_by_another_paper():
-    crossings = []
+def test_every_import_points_down_or_within_its_package():
+    upward = []
     for module, deps in GRAPH.items():
-        if module in FACE:
+        if layer(module) == FACE_LAYER or not package(module):
             continue
         for dep in deps:
-            if paper_of(dep) is not None and paper_of(dep) != paper_of(module):
-                crossings.append(f"{module} ({paper_of(module) or 'library'}) -> {dep} ({paper_of(dep)})")
+            same = package(dep) == package(module) or (dep == package(module))
+            if not same and layer(dep) >= layer(module):
+                upward.append(f"{module} -> {dep}")
+    assert sorted(upward) == []
+
+
+def test_papers_never_import_each_other():
+    crossings = [f"{m} -> {d}" for m, deps in GRAPH.items() for d in deps
+                 if paper(d) and paper(m) and paper(d) != paper(m)]
     assert sorted(crossings) == []
 
 
 @pytest.mark.parametrize("proof_file", sorted(p.name for p in PROOFS.glob("*.py") if p.stem != "__init__"))
-def test_a_proof_imports_only_its_own_paper(proof_file):
-    own = next(paper for prefix, paper in PROOF_PAPER.items() if proof_file.startswith(prefix))
-    foreign = sorted(d for d in _imports(PROOFS / proof_file, False) if paper_of(d) not in (None, own))
+def test_a_proof_imports_its_own_paper_and_the_layers_below(proof_file):
+    own = next(p for prefix, p in PROOF_PAPER.items() if proof_file.startswith(prefix))
+    deps = _imports(PROOFS / proof_file, "proofs._") - {""}
+    foreign = sorted(d for d in deps if paper(d) not in (None, own))
     assert foreign == []
+    assert sorted(d for d in deps if layer(d) == FACE_LAYER) == []

@@ -9,9 +9,9 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from lyapcert.claims import check_bound, check_matrix
-from lyapcert.local import local_negativity
-from lyapcert.region import Box, certify_below
-from lyapcert.results import Verdict
+from lyapcert.certify.local import local_negativity
+from lyapcert.certify.region import Box, certify_below
+from lyapcert.core.results import Verdict
 
 x, y = sympy.symbols("x y", real=True)
 
@@ -81,7 +81,7 @@ def test_bound_command_exit_statuses():
 def test_cvc5_cross_check_agrees_on_a_true_claim():
     import pytest
 
-    from lyapcert.smt import cvc5_available
+    from lyapcert.certify.smt import cvc5_available
 
     if not cvc5_available():
         pytest.skip("cvc5 is an optional extra (pip install lyapcert[smt])")

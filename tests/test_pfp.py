@@ -9,16 +9,16 @@ import sympy
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from lyapcert.gainfile import load_gain_file, parse_gain_document
-from lyapcert.obligation import Context
-from lyapcert.pfp_model_checks import closed_loop_form, equilibrium_set, equilibrium_uniqueness
-from lyapcert.pfp_negativity import gains_meet_counterparts
-from lyapcert.pfp_positivity import condition11, condition11_implies_P, condition11_satisfiable
-from lyapcert.pfp_reductions import SYM, obstruction_identity, tilt, translational
-from lyapcert.quaternion import from_axis_angle, qmul, rational_axis_rotation, rotation, sym_qmul, sym_rotation
-from lyapcert.rational import verify_psd_certificate
+from lyapcert.core.gainfile import load_gain_file, parse_gain_document
+from lyapcert.core.obligation import Context
+from lyapcert.papers.pfp.model_checks import closed_loop_form, equilibrium_set, equilibrium_uniqueness
+from lyapcert.papers.pfp.negativity import gains_meet_counterparts
+from lyapcert.papers.pfp.positivity import condition11, condition11_implies_P, condition11_satisfiable
+from lyapcert.papers.pfp.reductions import SYM, obstruction_identity, tilt, translational
+from lyapcert.models.quaternion import from_axis_angle, qmul, rational_axis_rotation, rotation, sym_qmul, sym_rotation
+from lyapcert.exact.rational import verify_psd_certificate
 from lyapcert.registry import gains_dir, get_proof
-from lyapcert.results import Verdict
+from lyapcert.core.results import Verdict
 
 G_A = {"k_DR": 2, "k_DP": 40, "k_PR": 8, "k_PP": 100, "k_FR": "1/2", "k_FP": "1/2", "k_IR": 2, "k_IP": 5}
 G_B = {"k_DR": 12, "k_DP": 40, "k_PR": 8, "k_PP": 100, "k_FR": 1, "k_FP": 1, "k_IR": "1/2", "k_IP": 1}
@@ -122,7 +122,7 @@ def test_routh_hurwitz_of_A_r_both_ways():
 
 
 def test_candidate_certificate_rechecks_exactly_and_fails_when_A_r_is_unstable():
-    from lyapcert.pfp_candidate import candidate_sdp
+    from lyapcert.papers.pfp.candidate import candidate_sdp
 
     ctx = _context("pfp-candidate", gains=G_A, candidate={"grid": 3})
     result = candidate_sdp(ctx)
@@ -145,7 +145,7 @@ def test_shipped_pfp_sets_cover_proved_and_refuted_for_the_gain_dependent_obliga
 
 
 def test_positivity_for_all_orientations_needs_gamma_nonzero():
-    from lyapcert.pfp_positivity import condition11_implies_P, positivity_all_orientations
+    from lyapcert.papers.pfp.positivity import condition11_implies_P, positivity_all_orientations
 
     ctx = _context(gains=G_B, constants={"beta": 2, "gamma": 0, "delta": "1/2", "rho": "21/2"})
     ctx.results["O12-printed"] = condition11_implies_P("printed", samples=200)(ctx)

@@ -6,8 +6,8 @@ import numpy as np
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from lyapcert.eigen import lambda_min_bracket, spectral_norm_bracket
-from lyapcert.rational import positive_definite_certificate, quadratic_form, verify_psd_certificate
+from lyapcert.exact.eigen import lambda_min_bracket, spectral_norm_bracket
+from lyapcert.exact.rational import positive_definite_certificate, quadratic_form, verify_psd_certificate
 
 entries = st.integers(min_value=-20, max_value=20)
 

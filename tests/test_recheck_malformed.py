@@ -6,11 +6,11 @@ import json
 
 import pytest
 
-from lyapcert.errors import RecheckError
-from lyapcert.gainfile import load_gain_file
+from lyapcert.core.errors import RecheckError
+from lyapcert.core.gainfile import load_gain_file
 from lyapcert.recheck import recheck_body
 from lyapcert.registry import gains_dir, get_proof
-from lyapcert.runner import digest_of, verify
+from lyapcert.engine.runner import digest_of, verify
 
 PROOF = get_proof("ecf-transform")
 WRONG = (None, 7, "text", [], {}, [{"a": 1}])

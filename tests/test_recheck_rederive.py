@@ -9,12 +9,12 @@ from fractions import Fraction
 
 import pytest
 
-from lyapcert.gainfile import load_gain_file
-from lyapcert.rational import positive_definite_certificate
+from lyapcert.core.gainfile import load_gain_file
+from lyapcert.exact.rational import positive_definite_certificate
 from lyapcert.recheck import recheck_body, rerun
 from lyapcert.registry import gains_dir, get_proof
-from lyapcert.results import jsonable
-from lyapcert.runner import digest_of, verify
+from lyapcert.core.results import jsonable
+from lyapcert.engine.runner import digest_of, verify
 
 PROOF = get_proof("rigid-position-feedback")
 

@@ -9,10 +9,10 @@ import json
 
 import pytest
 
-from lyapcert.gainfile import load_gain_file
+from lyapcert.core.gainfile import load_gain_file
 from lyapcert.recheck import recheck_body
 from lyapcert.registry import gains_dir, get_proof
-from lyapcert.runner import digest_of, verify
+from lyapcert.engine.runner import digest_of, verify
 
 PROOF = get_proof("rigid-position-feedback")
 GAIN_FILE = gains_dir() / "rigid-position-feedback.refuted.toml"

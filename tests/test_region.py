@@ -6,7 +6,7 @@ import sympy
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from lyapcert.region import Box, certify_below, certify_matrix_lower_bound, enclose_max, high_precision_value
+from lyapcert.certify.region import Box, certify_below, certify_matrix_lower_bound, enclose_max, high_precision_value
 
 x, y = sympy.symbols("x y", real=True)
 BOX = Box.of({x: (-2, 2), y: (-2, 2)})
@@ -48,7 +48,7 @@ def test_enclosure_contains_every_sampled_value(shift, scale):
 
 
 def test_budget_exhaustion_is_inconclusive_with_undecided_volume():
-    from lyapcert.tolerances import Tolerances
+    from lyapcert.core.tolerances import Tolerances
 
     tight = Tolerances(region_max_cells=50, witness_samples=16)
     f = x**2 + y**2  # touches the threshold 0 only at the origin: no finite cover proves f > -1e-12... upper form
@@ -71,7 +71,7 @@ def test_matrix_lower_bound_proved_and_refuted_with_an_eigenvector_witness():
 
 @pytest.mark.parametrize("threshold, expected", [(sympy.Rational(12, 10), "proved"), (sympy.Rational(9, 10), "refuted")])
 def test_parallel_cover_gives_the_serial_result(threshold, expected):
-    from lyapcert.region import certify_below_parallel
+    from lyapcert.certify.region import certify_below_parallel
 
     f = sympy.sin(x) * sympy.cos(y) + x * y / 10
     serial = certify_below_parallel(f, BOX, threshold, workers=1, pieces=8)
@@ -87,7 +87,7 @@ def test_parallel_cover_gives_the_serial_result(threshold, expected):
 def test_rigorous_reevaluation_encloses_an_independent_80_digit_value(a, b):
     from fractions import Fraction
 
-    from lyapcert.region import rigorous_enclosure
+    from lyapcert.certify.region import rigorous_enclosure
 
     f = sympy.sin(x) * sympy.exp(y / 7) - sympy.cos(x * y) / 3 + sympy.sqrt(x**2 + 1) + sympy.pi * sympy.Abs(x - y)
     lower, upper = rigorous_enclosure(f, [x, y], [a, b])

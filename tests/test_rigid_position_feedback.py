@@ -4,10 +4,10 @@ import numpy as np
 import pytest
 import sympy
 
-from lyapcert.gainfile import load_gain_file
+from lyapcert.core.gainfile import load_gain_file
 from lyapcert.registry import get_proof, shipped_gain_files
-from lyapcert.results import Verdict
-from lyapcert.runner import exit_status, verify
+from lyapcert.core.results import Verdict
+from lyapcert.engine.runner import exit_status, verify
 
 PROOF = get_proof("rigid-position-feedback")
 

@@ -5,10 +5,10 @@ from fractions import Fraction
 import pytest
 import sympy
 
-from lyapcert.identities import check_zero
-from lyapcert.lmi import AffineMatrix, LmiProblem, solve_lmi
-from lyapcert.region import Box
-from lyapcert.roots import enclose_roots
+from lyapcert.exact.identities import check_zero
+from lyapcert.certify.lmi import AffineMatrix, LmiProblem, solve_lmi
+from lyapcert.certify.region import Box
+from lyapcert.certify.roots import enclose_roots
 
 x, y = sympy.symbols("x y", real=True)
 
@@ -55,7 +55,7 @@ def test_infeasible_lmi_is_not_success():
     solution = solve_lmi(LmiProblem((a,), (F,), margin=Fraction(0)))
     assert not solution.success and solution.status == "infeasible"
     # the solver's dual ray becomes an exact Farkas certificate that re-checks without the solver
-    from lyapcert.rational import verify_infeasibility_certificate
+    from lyapcert.exact.rational import verify_infeasibility_certificate
 
     (cert,) = solution.certificates
     assert cert["type"] == "lmi-infeasibility" and verify_infeasibility_certificate(cert)
@@ -64,7 +64,7 @@ def test_infeasible_lmi_is_not_success():
 
 
 def test_exact_semidefiniteness_handles_singular_matrices():
-    from lyapcert.rational import positive_semidefinite
+    from lyapcert.exact.rational import positive_semidefinite
 
     assert positive_semidefinite([[Fraction(0), 0], [0, Fraction(1)]])
     assert positive_semidefinite([[Fraction(1), 1], [1, Fraction(1)]])

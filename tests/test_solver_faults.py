@@ -8,12 +8,12 @@ import numpy as np
 import pytest
 import sympy
 
-from lyapcert.gainfile import load_gain_file
-from lyapcert.lmi import AffineMatrix, LmiProblem, solve_lmi
-from lyapcert.rational import verify_psd_certificate
+from lyapcert.core.gainfile import load_gain_file
+from lyapcert.certify.lmi import AffineMatrix, LmiProblem, solve_lmi
+from lyapcert.exact.rational import verify_psd_certificate
 from lyapcert.registry import gains_dir, get_proof
-from lyapcert.results import Verdict
-from lyapcert.runner import verify
+from lyapcert.core.results import Verdict
+from lyapcert.engine.runner import verify
 
 a = sympy.Symbol("a")
 ORIGINAL_SOLVE = cp.Problem.solve

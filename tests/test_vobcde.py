@@ -11,16 +11,16 @@ import sympy
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from lyapcert.gainfile import load_gain_file
-from lyapcert.hurwitz import hurwitz_verdict
-from lyapcert.identities import check_zero
-from lyapcert.mechanics import PLANAR_TWO_LINK_PLANTS, planar_two_link
-from lyapcert.observer_tracking import PDOT_READINGS, ObserverGains, ObserverTracking, one_dof_model, pdot_gain, pdot_parameters
-from lyapcert.observer_tracking_conditions import conditions, radius
-from lyapcert.rational_interval import RationalInterval
+from lyapcert.core.gainfile import load_gain_file
+from lyapcert.exact.hurwitz import hurwitz_verdict
+from lyapcert.exact.identities import check_zero
+from lyapcert.models.mechanics import PLANAR_TWO_LINK_PLANTS, planar_two_link
+from lyapcert.papers.vobcde.tracking import PDOT_READINGS, ObserverGains, ObserverTracking, one_dof_model, pdot_gain, pdot_parameters
+from lyapcert.papers.vobcde.conditions import conditions, radius
+from lyapcert.exact.rational_interval import RationalInterval
 from lyapcert.registry import gains_dir, get_proof
-from lyapcert.results import Verdict
-from lyapcert.runner import build_context, run_obligations, verify
+from lyapcert.core.results import Verdict
+from lyapcert.engine.runner import build_context, run_obligations, verify
 
 GAINS = gains_dir()
 VOBCDE = get_proof("vobcde")
@@ -161,7 +161,7 @@ def test_hdot_is_positive_at_a_state_inside_b(constants_context, reading):
     result = _witness_hdot(constants_context, reading)
     assert result.verdict is Verdict.REFUTED
     w = result.witness
-    rbar, _ = __import__("lyapcert.observer_tracking_checks", fromlist=["x"]).region_radius(constants_context, "paper")
+    rbar, _ = __import__("lyapcert.papers.vobcde.theorem_checks", fromlist=["x"]).region_radius(constants_context, "paper")
     assert w["norm_y"] < float(rbar.lo)
     assert float(w["Hdot_lower_bound"]) > 0
 
@@ -190,7 +190,7 @@ def test_a_bad_variant_names_the_field(tmp_path):
 
 
 def test_stacked_runs_agree_with_single_runs():
-    from lyapcert.tracking_simulation import RunCase
+    from lyapcert.papers.vobcde.simulation import RunCase
 
     gains = load_gain_file(GAINS / "vobcde.paper.toml", VOBCDE.schema, VOBCDE.id)
     ctx = build_context(VOBCDE, gains)

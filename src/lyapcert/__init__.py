@@ -8,12 +8,12 @@ evidence (margins, exact certificates, witnesses, solver status, timing).
 
 __version__ = "0.1.0"
 
-from .errors import (  # noqa: E402
+from lyapcert.core.errors import (  # noqa: E402
     GainFileError, InputError, IntegrationError, InternalInconsistency, LyapcertError, ModelError, RecheckError,
     SolverError,
 )
-from .results import Result, Verdict  # noqa: E402
-from .tolerances import DEFAULT_TOLERANCES, Tolerances  # noqa: E402
+from lyapcert.core.results import Result, Verdict  # noqa: E402
+from lyapcert.core.tolerances import DEFAULT_TOLERANCES, Tolerances  # noqa: E402
 
 __all__ = [
     "__version__",

@@ -3,7 +3,7 @@
 ``check_bound("x**2*sin(y) - 3", {"x": ("-1", "1"), "y": ("0", "pi")}, below=0)``
 decides f < C over the box (``above`` for f > C), optionally only outside a
 ball ‖x‖₂ < R. When f(0) = 0, C = 0 and 0 lies in the box, the neighbourhood of
-the equilibrium is handled by the local Taylor certificate (lyapcert.local).
+the equilibrium is handled by the local Taylor certificate (lyapcert.certify.local).
 ``check_matrix`` decides Q(θ) ⪰ margin·I (psd) or Q(θ) ⪯ −margin·I (nsd).
 Both return a :class:`Result` whose verdict maps to the exit status of `verify`.
 """
@@ -14,12 +14,12 @@ import time
 
 import numpy as np
 import sympy
-from .errors import InputError
-from .expression_reader import CLAIM_FUNCTIONS, read_expression
-from .gainfile import exact_number
-from .region import Box, certify_below, certify_matrix_lower_bound
-from .results import Result, Verdict
-from .tolerances import DEFAULT_TOLERANCES, Tolerances
+from lyapcert.core.errors import InputError
+from lyapcert.core.expression_reader import CLAIM_FUNCTIONS, read_expression
+from lyapcert.core.gainfile import exact_number
+from lyapcert.certify.region import Box, certify_below, certify_matrix_lower_bound
+from lyapcert.core.results import Result, Verdict
+from lyapcert.core.tolerances import DEFAULT_TOLERANCES, Tolerances
 
 __all__ = ["check_bound", "check_matrix", "parse_claim_expression"]
 
@@ -118,7 +118,7 @@ def domain_conditions(expr) -> list:
 
 def _enclosure_lower(expr, box) -> float:
     """A rigorous lower bound of expr over the whole box (one interval evaluation, rounding outward)."""
-    from .interval import Interval, compile_interval, interval_constant
+    from lyapcert.certify.interval import Interval, compile_interval, interval_constant
 
     inputs = [Interval(interval_constant(lo).lo, interval_constant(hi).hi) for lo, hi in zip(box.lower, box.upper)]
     try:
@@ -180,7 +180,7 @@ def _domain_failure(f, box, claim: str, tolerances) -> Result | None:
 
 def _dreal_cross_check(g, box, c, outcome, ball) -> dict:
     """dReal's answer where it imports; δ-sat counts only once lyapcert re-evaluates the model."""
-    from .smt import dreal_available, dreal_check_below
+    from lyapcert.certify.smt import dreal_available, dreal_check_below
 
     available, reason = dreal_available()
     if not available:
@@ -193,8 +193,8 @@ def _dreal_cross_check(g, box, c, outcome, ball) -> dict:
 
 def _smt_cross_check(g, box, c, strict, outcome, tolerances, ball, equilibrium) -> dict:
     """cvc5's answer on the same claim, and whether it agrees with lyapcert's verdict."""
-    from .pointwise import high_precision_value
-    from .smt import cross_check_below, cvc5_available
+    from lyapcert.certify.pointwise import high_precision_value
+    from lyapcert.certify.smt import cross_check_below, cvc5_available
 
     if not cvc5_available():
         return {"solver": "cvc5", "answer": "not installed (pip install lyapcert[smt])", "agrees": None}

@@ -9,10 +9,10 @@ import sys
 import time
 from pathlib import Path
 
-from . import __version__
-from .errors import InputError, IntegrationError, LyapcertError, RecheckError
-from .outputs import check_output_directory, check_output_file, write_atomic
-from .results import jsonable
+from lyapcert import __version__
+from lyapcert.core.errors import InputError, IntegrationError, LyapcertError, RecheckError
+from lyapcert.core.outputs import check_output_directory, check_output_file, write_atomic
+from lyapcert.core.results import jsonable
 
 EXIT_OK, EXIT_REFUTED, EXIT_USAGE, EXIT_INCONCLUSIVE = 0, 1, 2, 3
 
@@ -36,15 +36,15 @@ def _clear_progress(say):
 
 
 def _load(proof_id: str, gains_path: str):
-    from .gainfile import load_gain_file
-    from .registry import get_proof
+    from lyapcert.core.gainfile import load_gain_file
+    from lyapcert.registry import get_proof
 
     proof = get_proof(proof_id)
     return proof, load_gain_file(gains_path, proof.schema, proof.id)
 
 
 def cmd_list(args) -> int:
-    from .registry import proof_listing, shipped_gain_files
+    from lyapcert.registry import proof_listing, shipped_gain_files
 
     for proof in proof_listing():
         files = shipped_gain_files(proof["id"])
@@ -57,7 +57,7 @@ def cmd_list(args) -> int:
 
 
 def cmd_show(args) -> int:
-    from .registry import get_proof
+    from lyapcert.registry import get_proof
 
     proof = get_proof(args.proof)
     print(f"{proof.id} — {proof.title}\npaper: {proof.paper}\nspec: {proof.spec}\nconclusion: {proof.conclusion}\n")
@@ -77,8 +77,8 @@ def cmd_show(args) -> int:
 
 
 def cmd_verify(args) -> int:
-    from .report import format_report, write_json
-    from .runner import exit_status, verify
+    from lyapcert.report import format_report, write_json
+    from lyapcert.engine.runner import exit_status, verify
 
 
     json_path = check_output_file(args.json, "--json")
@@ -104,9 +104,9 @@ def cmd_verify(args) -> int:
 
 
 def cmd_simulate(args) -> int:
-    from .confirmation import run_plan
-    from .plotting import plot_runs
-    from .runner import build_context, run_obligations
+    from lyapcert.engine.confirmation import run_plan
+    from lyapcert.plotting import plot_runs
+    from lyapcert.engine.runner import build_context, run_obligations
 
 
     check_output_file(args.json, "--json")
@@ -145,7 +145,7 @@ def cmd_simulate(args) -> int:
                          error_labels=plan.error_labels, error_of=plan.error_of, V_label=plan.V_label)
         print(f"\nplot written to {path}")
     if args.json:
-        from .confirmation import summarise_runs
+        from lyapcert.engine.confirmation import summarise_runs
 
         write_atomic(args.json, json.dumps(summarise_runs(outcome), indent=2) + "\n")
         print(f"runs written to {args.json}")
@@ -155,7 +155,7 @@ def cmd_simulate(args) -> int:
 
 def _simulate_report(proof, gains, args) -> int:
     """Proofs with several runs and paper-style figures: --plot names a directory."""
-    from .runner import build_context
+    from lyapcert.engine.runner import build_context
 
     if args.plot and Path(args.plot).suffix.lower() == ".png":
         raise InputError(f"--plot: proof '{proof.id}' writes one PNG per figure group; expected a directory, "
@@ -193,9 +193,9 @@ def _parse_options(items):
 def cmd_synthesize(args) -> int:
     import tomllib
 
-    from .registry import get_proof
-    from .report import format_report
-    from .synthesis import synthesize
+    from lyapcert.registry import get_proof
+    from lyapcert.report import format_report
+    from lyapcert.engine.synthesis import synthesize
 
     proof = get_proof(args.proof)
     base = None
@@ -219,7 +219,7 @@ def cmd_synthesize(args) -> int:
 
 
 def _configure_cache(args) -> bool:
-    from . import cache
+    from lyapcert.core import cache
 
     enabled = not getattr(args, "no_cache", False)
     cache.configure(enabled)
@@ -232,7 +232,7 @@ def _unit_name(proof_id: str, path: str) -> str:
 
 def _share_groups(units: list) -> list[list]:
     """Units of work for check: the sets of proofs in one share group together (in order), others alone."""
-    from .registry import proof_listing
+    from lyapcert.registry import proof_listing
 
     group_of = {p["id"]: p.get("share_group") for p in proof_listing()}
     groups, index = [], {}
@@ -249,11 +249,11 @@ def _share_groups(units: list) -> list[list]:
 
 
 def cmd_check(args) -> int:
-    from .execution import executor
-    from .gainset_check import check_gain_sets, cost_hints, record_costs
-    from .progress import CheckProgress
-    from .registry import get_proof, proof_ids, shipped_gain_files
-    from .report import format_check_table, junit_xml, write_json
+    from lyapcert.engine.execution import executor
+    from lyapcert.gainset_check import check_gain_sets, cost_hints, record_costs
+    from lyapcert.progress import CheckProgress
+    from lyapcert.registry import get_proof, proof_ids, shipped_gain_files
+    from lyapcert.report import format_check_table, junit_xml, write_json
 
     junit_path = check_output_file(args.junit, "--junit")
     json_dir = check_output_directory(args.json, "--json")
@@ -304,7 +304,7 @@ def cmd_check(args) -> int:
 
 
 def cmd_recheck(args) -> int:
-    from .recheck import recheck_body, read_result, rerun
+    from lyapcert.recheck import recheck_body, read_result, rerun
 
     body = read_result(args.result)
     say = _progress(True)
@@ -348,9 +348,9 @@ def _parse_vars(items):
 
 
 def cmd_bound(args) -> int:
-    from .claims import check_bound, check_matrix
-    from .report import witness_text
-    from .results import Verdict
+    from lyapcert.claims import check_bound, check_matrix
+    from lyapcert.report import witness_text
+    from lyapcert.core.results import Verdict
 
     json_path = check_output_file(args.json, "--json")
     variables = _parse_vars(args.var)

@@ -9,8 +9,8 @@ from __future__ import annotations
 import hashlib
 import time
 
-from .execution import emit
-from .tolerances import DEFAULT_TOLERANCES
+from lyapcert.engine.execution import emit
+from lyapcert.core.tolerances import DEFAULT_TOLERANCES
 
 __all__ = ["check_gain_set", "check_gain_sets", "SLOW_OBLIGATION_SECONDS"]
 
@@ -20,10 +20,10 @@ SLOW_OBLIGATION_SECONDS = 5.0
 
 def check_gain_set(proof_id: str, path: str, cache_enabled: bool = True) -> dict:
     """Verify the gain file ``path`` of ``proof_id``; returns the result document and the table rows."""
-    from . import cache
-    from .gainfile import load_gain_file
-    from .registry import get_proof
-    from .runner import verify
+    from lyapcert.core import cache
+    from lyapcert.core.gainfile import load_gain_file
+    from lyapcert.registry import get_proof
+    from lyapcert.engine.runner import verify
 
     cache.configure(cache_enabled)
     started = time.perf_counter()
@@ -74,7 +74,7 @@ def check_gain_sets(sets: list, cache_enabled: bool = True) -> list[dict]:
 
 
 def _hints_path():
-    from .cache import active_cache
+    from lyapcert.core.cache import active_cache
 
     cache = active_cache()
     return None if cache is None else cache.directory / "set-seconds.json"
@@ -94,7 +94,7 @@ def cost_hints() -> dict:
     """Seconds each gain set took last time (unit -> seconds): the order in which sets are handed to the
     workers (longest first). This machine's last run (in the cache directory) over the times shipped with the
     gain sets. A scheduling hint only: it never changes a result."""
-    from .registry import gains_dir
+    from lyapcert.registry import gains_dir
 
     return _read_hints(gains_dir() / "set-seconds.json") | _read_hints(_hints_path())
 
@@ -102,7 +102,7 @@ def cost_hints() -> dict:
 def record_costs(outcomes: list[dict]) -> None:
     import json
 
-    from .outputs import write_atomic
+    from lyapcert.core.outputs import write_atomic
 
     path = _hints_path()
     if path is None:

@@ -17,12 +17,12 @@ import json
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from .errors import LyapcertError, RecheckError
-from .expression_reader import read_srepr
-from .identities import check_zero
-from .rational import verify_infeasibility_certificate, verify_psd_certificate
-from .rederive import rederive as rederive_offline
-from .runner import RESULT_FORMAT, digest_of
+from lyapcert.core.errors import LyapcertError, RecheckError
+from lyapcert.core.expression_reader import read_srepr
+from lyapcert.exact.identities import check_zero
+from lyapcert.exact.rational import verify_infeasibility_certificate, verify_psd_certificate
+from lyapcert.rederive import rederive as rederive_offline
+from lyapcert.engine.runner import RESULT_FORMAT, digest_of
 
 __all__ = ["RecheckOutcome", "read_result", "recheck_file", "recheck_body", "rerun"]
 
@@ -127,8 +127,8 @@ def _certificate_verifies(cert, symbolic: bool) -> bool:
 
 def _check_structure(body: dict, obligations: list, outcome: RecheckOutcome):
     """The proof the result names (None if unknown), after checking the result against its declaration."""
-    from .registry import get_proof, proof_ids
-    from .results import Verdict
+    from lyapcert.registry import get_proof, proof_ids
+    from lyapcert.core.results import Verdict
 
     proof_id = body.get("proof")
     if proof_id not in proof_ids():
@@ -220,11 +220,11 @@ def _check_gain_file(body: dict, outcome: RecheckOutcome) -> None:
 def rerun(body: dict, outcome: RecheckOutcome, *, progress=None) -> None:
     """Re-run, with the solver and the simulations, what the offline re-derivation could not (and what it
     reads), from the embedded gain document; a verdict that comes out differently is a failure."""
-    from .cache import bypassed
-    from .gainfile import parse_gain_text
-    from .registry import get_proof
-    from .rederive import recorded_tolerances
-    from .runner import verify
+    from lyapcert.core.cache import bypassed
+    from lyapcert.core.gainfile import parse_gain_text
+    from lyapcert.registry import get_proof
+    from lyapcert.rederive import recorded_tolerances
+    from lyapcert.engine.runner import verify
 
     wanted = sorted({obligation_id for obligation_id, _, _ in outcome.not_rechecked})
     if not wanted:

@@ -1,7 +1,7 @@
 """Re-derive a saved result's verdicts from the gain document it embeds, offline.
 
 The model is rebuilt from the embedded gain file text, and every obligation's own check runs again in
-offline mode (:mod:`lyapcert.offline`): exact and interval work is recomputed; an LMI is never solved, its
+offline mode (:mod:`lyapcert.core.offline`): exact and interval work is recomputed; an LMI is never solved, its
 recorded solution is accepted only if every matrix, rebuilt exactly from the model at the recorded decision
 values, equals the recorded one and its LDLᵀ factors re-check; a simulation cannot run. The disk cache is
 bypassed, so nothing stored earlier is trusted.
@@ -20,15 +20,15 @@ import time
 from dataclasses import dataclass, field
 from fractions import Fraction
 
-from .cache import bypassed
-from .errors import GainFileError, LyapcertError
-from .expression_reader import ExpressionError, read_srepr
-from .gainfile import parse_gain_text
-from .obligation import Context, Proof
-from .offline import NeedsOnline, offline, unrecorded, unreplayed
-from .results import Result, Verdict, jsonable
-from .runner import check_one
-from .tolerances import DEFAULT_TOLERANCES, Tolerances
+from lyapcert.core.cache import bypassed
+from lyapcert.core.errors import GainFileError, LyapcertError
+from lyapcert.core.expression_reader import ExpressionError, read_srepr
+from lyapcert.core.gainfile import parse_gain_text
+from lyapcert.core.obligation import Context, Proof
+from lyapcert.core.offline import NeedsOnline, offline, unrecorded, unreplayed
+from lyapcert.core.results import Result, Verdict, jsonable
+from lyapcert.engine.runner import check_one
+from lyapcert.core.tolerances import DEFAULT_TOLERANCES, Tolerances
 
 __all__ = ["Rederivation", "rederive", "recorded_tolerances"]
 

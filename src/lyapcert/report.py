@@ -6,8 +6,8 @@ import json
 from fractions import Fraction
 from xml.sax.saxutils import escape
 
-from .obligation import consequence_of
-from .outputs import write_atomic
+from lyapcert.core.obligation import consequence_of
+from lyapcert.core.outputs import write_atomic
 
 __all__ = ["witness_text", "format_report", "format_margin", "write_json", "junit_xml", "format_check_table"]
 

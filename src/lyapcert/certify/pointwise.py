@@ -1,0 +1,101 @@
+"""Exact and rigorous evaluation of an expression at one point: the independent re-evaluation behind every
+refutation (a float witness converted exactly to rationals, then enclosed by outward-rounded mpmath interval
+arithmetic or evaluated with 50 digits, never by the compiled evaluator that found it)."""
+
+from __future__ import annotations
+
+from fractions import Fraction
+
+import mpmath
+import sympy
+
+from lyapcert.core.expression_reader import as_sympy
+
+__all__ = ["rational_point", "rigorous_enclosure", "confirms", "high_precision_value"]
+
+
+def rational_point(values) -> list[Fraction]:
+    return [Fraction(float(v)) for v in values]
+
+
+def rigorous_enclosure(expr, symbols, point, digits: int = 50):
+    """A rigorous enclosure of expr at the exact rational point (mpmath interval arithmetic,
+    ``digits`` decimal digits, outward rounded); returns (lower, upper) as mpf."""
+    iv = mpmath.iv
+    subs = {s: v for s, v in zip(symbols, rational_point(point))}
+    functions = {sympy.sin: iv.sin, sympy.cos: iv.cos, sympy.exp: iv.exp, sympy.log: iv.log, sympy.tan: iv.tan}
+
+    def ev(node):
+        if node in subs:
+            v = subs[node]
+            return iv.mpf(v.numerator) / v.denominator
+        if node.is_Rational:
+            return iv.mpf(int(node.p)) / int(node.q)
+        if node is sympy.pi:
+            return iv.pi
+        if node is sympy.E:
+            return iv.e
+        if node.is_Float:
+            return iv.mpf(Fraction(float(node)).numerator) / Fraction(float(node)).denominator
+        if node.is_Add:
+            total = ev(node.args[0])
+            for a in node.args[1:]:
+                total = total + ev(a)
+            return total
+        if node.is_Mul:
+            total = ev(node.args[0])
+            for a in node.args[1:]:
+                total = total * ev(a)
+            return total
+        if node.is_Pow:
+            base = ev(node.base)
+            if node.exp.is_Integer:
+                return base ** int(node.exp)
+            if node.exp == sympy.Rational(1, 2):
+                return iv.sqrt(base)
+            return iv.exp(ev(node.exp) * iv.log(base))
+        if node.func is sympy.Abs:
+            x = ev(node.args[0])
+            lo, hi = x.a, x.b
+            if lo >= 0:
+                return x
+            if hi <= 0:
+                return -x
+            return iv.mpf([0, max(-lo, hi)])
+        if node.func in functions:
+            return functions[node.func](ev(node.args[0]))
+        raise TypeError(f"rigorous evaluation does not support {node.func.__name__}")
+
+    saved = iv.dps
+    iv.dps = digits
+    try:
+        value = ev(as_sympy(expr))
+    finally:
+        iv.dps = saved
+    with mpmath.workdps(digits + 20):  # endpoints converted without rounding (they carry ~digits digits)
+        return mpmath.mpf(value._mpi_[0]), mpmath.mpf(value._mpi_[1])
+
+
+def confirms(expr, symbols, point, threshold, *, at_least: bool = True, strict: bool = False) -> bool:
+    """Does the rigorous enclosure of expr at the point show expr >= threshold (at_least)
+    or expr <= threshold (not at_least)? ``strict`` asks for > / <."""
+    lower, upper = rigorous_enclosure(expr, symbols, point)
+    with mpmath.workdps(60):
+        c = mpmath.mpf(str(sympy.N(threshold, 60)))
+        # the threshold's own 60-digit rounding is far below the 50-digit enclosure's width; widen by it
+        slack = mpmath.mpf(10) ** -55 * max(1, abs(c))
+        if at_least:
+            return lower > c + slack if strict else lower >= c + slack
+        return upper < c - slack if strict else upper <= c - slack
+
+
+def high_precision_value(expr, symbols, point, digits: int = 50) -> mpmath.mpf:
+    """Evaluate ``expr`` at an exact rational point with ``digits`` digits.
+
+    This is the independent re-evaluation behind every refutation: the point
+    is the float witness converted exactly to rationals, and sympy/mpmath
+    evaluate the original expression (not the compiled evaluator).
+    """
+    subs = {s: sympy.Rational(v.numerator, v.denominator) for s, v in zip(symbols, rational_point(point))}
+    value = as_sympy(expr).evalf(digits, subs=subs)
+    return mpmath.mpf(str(value))

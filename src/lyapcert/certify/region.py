@@ -1,0 +1,504 @@
+"""Certified region checks: scalar bounds, constant enclosures and matrix
+inequalities over boxes, by vectorised branch and bound, plus witness search.
+
+Only a cover in which every cell is decided by a rigorous enclosure proves a
+claim. Samples can only refute (after an independent high-precision
+re-evaluation) or leave the claim undecided.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+from fractions import Fraction
+
+import numpy as np
+import sympy
+from scipy import optimize
+
+from lyapcert.core.expression_reader import as_sympy
+from lyapcert.certify.interval import Interval, compile_float, compile_interval, interval_constant
+from lyapcert.certify.local import local_negativity
+from lyapcert.certify.pointwise import confirms, high_precision_value, rational_point, rigorous_enclosure  # noqa: F401 (re-exported)
+from lyapcert.core.tolerances import DEFAULT_TOLERANCES, Tolerances
+
+__all__ = [
+    "Box",
+    "CoverStats",
+    "BoundOutcome",
+    "Enclosure",
+    "MatrixOutcome",
+    "certify_below",
+    "search_max",
+    "certify_below_parallel",
+    "split_box",
+    "enclose_max",
+    "enclose_min",
+    "certify_matrix_lower_bound",
+    "high_precision_value",
+    "rigorous_enclosure",
+    "confirms",
+    "rational_point",
+]
+
+
+@dataclass(frozen=True)
+class Box:
+    """An axis-aligned box over named sympy symbols with exact endpoints."""
+
+    symbols: tuple
+    lower: tuple  # exact sympy numbers
+    upper: tuple
+
+    @staticmethod
+    def of(bounds: dict) -> "Box":
+        symbols = tuple(bounds)
+        lower = tuple(as_sympy(bounds[s][0]) for s in symbols)
+        upper = tuple(as_sympy(bounds[s][1]) for s in symbols)
+        for s, lo, hi in zip(symbols, lower, upper):
+            if not lo <= hi:
+                raise ValueError(f"box side {s}: lower {lo} > upper {hi}")
+        return Box(symbols, lower, upper)
+
+    @property
+    def float_bounds(self):
+        """Float bounds enclosing the exact box (outward rounded)."""
+        lo = np.array([interval_constant(v).lo for v in self.lower], dtype=float)
+        hi = np.array([interval_constant(v).hi for v in self.upper], dtype=float)
+        return lo, hi
+
+    def to_dict(self):
+        return {str(s): [str(lo), str(hi)] for s, lo, hi in zip(self.symbols, self.lower, self.upper)}
+
+
+@dataclass
+class CoverStats:
+    cells: int = 0
+    max_depth: int = 0
+    seconds: float = 0.0
+    undecided_cells: int = 0
+    undecided_volume_fraction: float = 0.0
+    worst_undecided_cell: dict | None = None
+    samples: int = 0
+    stopped_by: str = ""
+    excluded_cells: int = 0  # cells decided by the local certificate or outside the claim
+    local: dict | None = None  # the equilibrium neighbourhood certificate, when used
+
+    def to_dict(self):
+        return self.__dict__.copy()
+
+
+def _sample(lo, hi, count, seed):
+    rng = np.random.default_rng(seed)
+    pts = lo + (hi - lo) * rng.random((count, lo.size))
+    corners = np.array(np.meshgrid(*[[a, b] for a, b in zip(lo, hi)])).reshape(lo.size, -1).T
+    centre = 0.5 * (lo + hi)
+    if corners.shape[0] <= 1024:
+        pts = np.vstack([pts, corners, centre])
+    return pts
+
+
+def _eval_points(fn, pts):
+    values = np.asarray(fn(*pts.T), dtype=float)
+    return np.broadcast_to(values, (pts.shape[0],)).copy()
+
+
+def _local_max(fn, start, lo, hi):
+    def negative(x):
+        value = fn(*x)
+        return -float(value) if np.isfinite(value) else 1e300
+
+    result = optimize.minimize(negative, start, method="L-BFGS-B", bounds=list(zip(lo, hi)))
+    return result.x, -result.fun
+
+
+def search_max(expr, symbols, box, tolerances, seed_offset=0):
+    """Largest value found by seeded sampling then local optimisation."""
+    fn = compile_float(expr, symbols)
+    lo, hi = box.float_bounds
+    exact_lo = np.array([float(v) for v in box.lower])
+    exact_hi = np.array([float(v) for v in box.upper])
+    pts = np.clip(_sample(lo, hi, tolerances.witness_samples, tolerances.seed + seed_offset), exact_lo, exact_hi)
+    with np.errstate(all="ignore"):
+        values = _eval_points(fn, pts)
+    values = np.where(np.isfinite(values), values, -np.inf)
+    order = np.argsort(values)[::-1][:5]
+    best_x, best_v = pts[order[0]], values[order[0]]
+    for i in order:
+        x, v = _local_max(fn, pts[i], exact_lo, exact_hi)
+        if v > best_v:
+            best_x, best_v = np.clip(x, exact_lo, exact_hi), v
+    return best_x, best_v, pts.shape[0]
+
+
+def _search_outside(expr, symbols, box, tolerances, inner_radius, ball, x, v):
+    """Witness search restricted to the claimed region (outside the box B_r / the ball)."""
+    fn = compile_float(expr, symbols)
+    lo, hi = box.float_bounds
+    pts = _sample(lo, hi, tolerances.witness_samples, tolerances.seed + 1)
+    keep = np.max(np.abs(pts), axis=1) > 0  # the claim never includes the excluded equilibrium itself
+    if inner_radius > 0:
+        keep &= np.max(np.abs(pts), axis=1) > inner_radius
+    if ball:
+        keep &= np.linalg.norm(pts, axis=1) >= float(ball)
+    pts = pts[keep]
+    if not pts.shape[0]:
+        return x, -np.inf
+    with np.errstate(all="ignore"):
+        values = _eval_points(fn, pts)
+    values = np.where(np.isfinite(values), values, -np.inf)
+    i = int(np.argmax(values))
+    return pts[i], values[i]
+
+
+@dataclass
+class BoundOutcome:
+    """Outcome of certifying f < threshold (or <=) over a box."""
+
+    status: str  # "proved", "refuted", "inconclusive"
+    certified_upper: float | None  # sup f <= this over the covered box (when proved)
+    witness_point: list | None
+    witness_value: object | None  # high-precision value at the witness
+    stats: CoverStats = field(default_factory=CoverStats)
+
+
+class _Cover:
+    """Vectorised bisection over cells; subclasses decide cells."""
+
+    def __init__(self, box: Box, tolerances: Tolerances):
+        self.box, self.tol = box, tolerances
+        self.lo0, self.hi0 = box.float_bounds
+        self.volume0 = float(np.prod(np.maximum(self.hi0 - self.lo0, 0)))
+        self.stats = CoverStats()
+
+    def run(self, decide, choose_axis=None, progress=None):
+        """``decide(lo, hi) -> (done_mask, refuted_index_or_None)``."""
+        start = time.perf_counter()
+        lo, hi = self.lo0[None, :].copy(), self.hi0[None, :].copy()
+        depth = 0
+        while lo.shape[0]:
+            self.stats.cells += lo.shape[0]
+            done, refuted = decide(lo, hi)
+            if refuted is not None:
+                self.stats.seconds = time.perf_counter() - start
+                self.stats.stopped_by = "witness"
+                return "refuted", (lo[refuted], hi[refuted])
+            lo, hi = lo[~done], hi[~done]
+            if not lo.shape[0]:
+                break
+            # a budget of cells, never of seconds: the verdict must not depend on the machine's load
+            if self.stats.cells + 2 * lo.shape[0] > self.tol.region_max_cells:
+                self.stats.stopped_by = "cell budget"
+                self._record_undecided(lo, hi)
+                self.stats.seconds = time.perf_counter() - start
+                return "inconclusive", (lo, hi)
+            axis = choose_axis(lo, hi) if choose_axis else np.argmax(hi - lo, axis=1)
+            rows = np.arange(lo.shape[0])
+            middle = 0.5 * (lo[rows, axis] + hi[rows, axis])
+            lo_right, hi_left = lo.copy(), hi.copy()
+            lo_right[rows, axis] = middle
+            hi_left[rows, axis] = middle
+            lo, hi = np.vstack([lo, lo_right]), np.vstack([hi_left, hi])
+            depth += 1
+            self.stats.max_depth = depth
+            if progress:
+                progress(f"cover depth {depth}, {lo.shape[0]} open cells")
+        self.stats.seconds = time.perf_counter() - start
+        self.stats.stopped_by = "covered"
+        return "proved", None
+
+    def _record_undecided(self, lo, hi):
+        volumes = np.prod(hi - lo, axis=1)
+        self.stats.undecided_cells = int(lo.shape[0])
+        self.stats.undecided_volume_fraction = float(volumes.sum() / self.volume0) if self.volume0 > 0 else 1.0
+        worst = int(np.argmax(volumes))
+        self.stats.worst_undecided_cell = {
+            str(s): [float(a), float(b)] for s, a, b in zip(self.box.symbols, lo[worst], hi[worst])
+        }
+
+
+def _enclosure(expr, symbols):
+    """Natural and centred (mean-value) interval forms, intersected per cell."""
+    natural = compile_interval(expr, symbols)
+    gradient = [sympy.diff(expr, s) for s in symbols]
+    grad_fn = compile_interval(gradient, symbols)
+
+    def evaluate(lo, hi):
+        cells = [Interval(lo[:, i], hi[:, i]) for i in range(lo.shape[1])]
+        value = natural(*cells)
+        mid = 0.5 * (lo + hi)
+        at_mid = natural(*[Interval(mid[:, i]) for i in range(lo.shape[1])])
+        grads = grad_fn(*cells)
+        centred = at_mid
+        for i, g in enumerate(grads):
+            centred = centred + g * Interval(lo[:, i] - mid[:, i], hi[:, i] - mid[:, i])
+        both = value.intersect(centred)
+        sensitivity = np.stack([np.maximum(np.abs(g.lo), np.abs(g.hi)) for g in grads], axis=1)
+        return both, sensitivity
+
+    return evaluate
+
+
+def _sensitive_axis(sensitivity_of):
+    def choose(lo, hi):
+        _, sens = sensitivity_of(lo, hi)
+        score = np.where(np.isfinite(sens), sens, 1e300) * (hi - lo)
+        return np.argmax(score + 1e-300 * (hi - lo), axis=1)
+
+    return choose
+
+
+def certify_below(expr, box: Box, threshold, *, strict: bool = True, tolerances: Tolerances = DEFAULT_TOLERANCES,
+                  progress=None, outside_ball: float | None = None, equilibrium: bool = False) -> BoundOutcome:
+    """Decide f(x) < threshold (strict) or f(x) <= threshold for all x in the box.
+
+    ``outside_ball=R`` restricts the claim to ‖x‖₂ >= R (cells inside the ball
+    are outside the claim). ``equilibrium=True`` (threshold 0, f(0) = 0) proves
+    the claim on a neighbourhood of 0 by a local Taylor certificate
+    (lyapcert.certify.local) and covers the rest by branch and bound; the radius is
+    reported in ``stats.local``.
+    """
+    symbols = list(box.symbols)
+    threshold_iv = interval_constant(threshold)
+    local_radius = 0.0
+    local = None
+    if equilibrium:
+        if threshold != 0:
+            raise ValueError("equilibrium=True certifies f < 0 away from 0: threshold must be 0")
+        lo_b, hi_b = box.float_bounds
+        local = local_negativity(expr, symbols, float(np.min(np.minimum(-lo_b, hi_b))))
+        local_radius = local.radius if local.status == "proved" else 0.0
+        if local.witness is not None:
+            stats = CoverStats(local=local.to_dict(), stopped_by="local witness")
+            return BoundOutcome("refuted", None, local.witness, local.witness_value, stats)
+    x, v, nsamples = search_max(expr, symbols, box, tolerances)
+    if equilibrium or outside_ball:
+        # the witness must lie in the claimed region: re-search away from the excluded set
+        x, v = _search_outside(expr, symbols, box, tolerances, local_radius, outside_ball, x, v)
+    stats = CoverStats(samples=nsamples)
+    if v >= float(threshold_iv.lo):
+        exact = high_precision_value(expr, symbols, x, tolerances.identity_probe_digits)
+        if confirms(expr, symbols, x, threshold, at_least=True, strict=not strict):
+            return BoundOutcome("refuted", None, [float(c) for c in x], exact, stats)
+    enclose = _enclosure(expr, symbols)
+    cover = _Cover(box, tolerances)
+    cover.stats.samples = nsamples
+    best_upper = [-np.inf]
+
+    excluded_cells = [0]
+
+    def decide(lo, hi):
+        value, _ = enclose(lo, hi)
+        ok = value.hi < threshold_iv.lo if strict else value.hi <= threshold_iv.lo
+        if ok.any():
+            best_upper[0] = max(best_upper[0], float(value.hi[ok].max()))
+        far = np.maximum(np.abs(lo), np.abs(hi))
+        skip = np.zeros(lo.shape[0], dtype=bool)
+        if local_radius > 0:
+            skip |= np.all(far <= local_radius, axis=1)
+        if outside_ball:
+            skip |= np.sqrt((far**2).sum(axis=1)) < float(outside_ball) * (1 - 1e-12)
+        excluded_cells[0] += int((skip & ~ok).sum())
+        ok = ok | skip
+        bad = (value.lo >= threshold_iv.hi if strict else value.lo > threshold_iv.hi) & ~skip
+        return ok, (int(np.argmax(bad)) if bad.any() else None)
+
+    status, info = cover.run(decide, _sensitive_axis(enclose), progress)
+    cover.stats.excluded_cells = excluded_cells[0]
+    if local is not None:
+        cover.stats.local = local.to_dict()
+    if status == "refuted":
+        centre = 0.5 * (info[0] + info[1])
+        exact = high_precision_value(expr, symbols, centre, tolerances.identity_probe_digits)
+        if confirms(expr, symbols, centre, threshold, at_least=True, strict=not strict):
+            return BoundOutcome("refuted", None, [float(c) for c in centre], exact, cover.stats)
+        return BoundOutcome("inconclusive", None, None, None, cover.stats)
+    return BoundOutcome(status, best_upper[0] if status == "proved" else None, None, None, cover.stats)
+
+
+@dataclass
+class Enclosure:
+    """Certified enclosure of sup f over a box: attained <= sup f <= upper."""
+
+    attained: float  # high-precision value of f at ``argmax`` (a lower bound on sup f)
+    upper: float  # rigorous upper bound on sup f
+    argmax: list
+    status: str  # "proved" (gap closed to tolerance) or "inconclusive" (budget)
+    stats: CoverStats
+
+    def to_dict(self):
+        return {"attained": self.attained, "upper": self.upper, "argmax": self.argmax, "status": self.status,
+                "stats": self.stats.to_dict()}
+
+
+def enclose_max(expr, box: Box, *, tolerances: Tolerances = DEFAULT_TOLERANCES, progress=None) -> Enclosure:
+    symbols = list(box.symbols)
+    x, v, nsamples = search_max(expr, symbols, box, tolerances)
+    enclose = _enclosure(expr, symbols)
+    fn = compile_float(expr, symbols)
+    cover = _Cover(box, tolerances)
+    cover.stats.samples = nsamples
+    best = {"value": float(v), "x": np.asarray(x, float), "discarded_upper": -np.inf}
+
+    def decide(lo, hi):
+        value, _ = enclose(lo, hi)
+        mid = 0.5 * (lo + hi)
+        with np.errstate(all="ignore"):
+            at_mid = _eval_points(fn, mid)
+        at_mid = np.where(np.isfinite(at_mid), at_mid, -np.inf)
+        i = int(np.argmax(at_mid))
+        if at_mid[i] > best["value"]:
+            best["value"], best["x"] = float(at_mid[i]), mid[i]
+        gap = tolerances.enclosure_relative_gap * max(1.0, abs(best["value"]))
+        done = value.hi <= best["value"] + gap
+        if done.any():
+            best["discarded_upper"] = max(best["discarded_upper"], float(value.hi[done].max()))
+        return done, None
+
+    status, info = cover.run(decide, _sensitive_axis(enclose), progress)
+    upper = best["discarded_upper"]
+    if status == "inconclusive":
+        value, _ = enclose(*info)
+        upper = max(upper, float(value.hi.max()))
+    attained = float(high_precision_value(expr, symbols, best["x"], tolerances.identity_probe_digits))
+    return Enclosure(attained, max(upper, attained), [float(c) for c in best["x"]],
+                     "proved" if status == "proved" else "inconclusive", cover.stats)
+
+
+def enclose_min(expr, box: Box, *, tolerances: Tolerances = DEFAULT_TOLERANCES, progress=None) -> Enclosure:
+    """Certified enclosure of inf f: returned as (attained, lower) in fields (attained, upper) negated back."""
+    e = enclose_max(-as_sympy(expr), box, tolerances=tolerances, progress=progress)
+    return Enclosure(-e.attained, -e.upper, e.argmax, e.status, e.stats)
+
+
+@dataclass
+class MatrixOutcome:
+    status: str
+    certified_lower: float | None  # inf over the box of λmin(Q) >= this (when proved)
+    witness_point: list | None
+    witness_vector: list | None
+    witness_value: object | None  # high-precision xᵀQx / xᵀx at the witness
+    stats: CoverStats
+
+
+def certify_matrix_lower_bound(matrix, box: Box, level, *, tolerances: Tolerances = DEFAULT_TOLERANCES,
+                               progress=None) -> MatrixOutcome:
+    """Decide λmin(Q(θ)) >= level for every θ in the box (Q symmetric).
+
+    Per cell: eigenvalues of Q at the centre, minus the floating-point error
+    of the eigenvalue computation, minus ‖Q(θ) − Q(c)‖₂ ≤ ‖R‖_F where R is
+    the entrywise interval radius about Q(c) (Weyl's inequality).
+    """
+    matrix = sympy.Matrix(matrix)
+    n = matrix.rows
+    symbols = list(box.symbols)
+    entries = [matrix[i, j] for i in range(n) for j in range(n)]
+    entry_fn = compile_interval(entries, symbols)
+    level_iv = interval_constant(level)
+    eps = np.finfo(float).eps
+    cover = _Cover(box, tolerances)
+    found = {}
+
+    def evaluate(lo, hi):
+        cells = [Interval(lo[:, i], hi[:, i]) for i in range(len(symbols))]
+        mid = 0.5 * (lo + hi)
+        centre = entry_fn(*[Interval(mid[:, i]) for i in range(len(symbols))])
+        over = entry_fn(*cells)
+        c_mid = np.stack([0.5 * (e.lo + e.hi) for e in centre], axis=1).reshape(-1, n, n)
+        c_rad = np.stack([0.5 * (e.hi - e.lo) for e in centre], axis=1).reshape(-1, n, n)
+        radius = np.stack(
+            [np.maximum(np.abs(o.hi - 0.5 * (c.lo + c.hi)), np.abs(o.lo - 0.5 * (c.lo + c.hi))) for o, c in zip(over, centre)],
+            axis=1,
+        ).reshape(-1, n, n)
+        c_mid = 0.5 * (c_mid + np.swapaxes(c_mid, 1, 2))
+        eigvals, eigvecs = np.linalg.eigh(c_mid)
+        scale = np.linalg.norm(c_mid, axis=(1, 2))
+        eig_error = 8 * n * eps * scale + np.linalg.norm(c_rad, axis=(1, 2))
+        perturbation = np.linalg.norm(radius, axis=(1, 2)) * (1 + 4 * n * eps)
+        lower = eigvals[:, 0] - eig_error - perturbation
+        centre_upper = eigvals[:, 0] + eig_error
+        return lower, centre_upper, eigvecs[:, :, 0], mid
+
+    best = [np.inf]
+
+    def decide(lo, hi):
+        lower, centre_upper, vecs, mid = evaluate(lo, hi)
+        ok = lower >= level_iv.hi
+        if ok.any():
+            best[0] = min(best[0], float(lower[ok].min()))
+        bad = centre_upper < level_iv.lo
+        if bad.any():
+            i = int(np.argmax(bad))
+            found["point"], found["vector"] = mid[i], vecs[i]
+            return ok, i
+        return ok, None
+
+    status, info = cover.run(decide, None, progress)
+    if status == "refuted":
+        point, vector = found["point"], found["vector"]
+        x = [Fraction(float(v)).limit_denominator(10**12) for v in vector]
+        xs = sympy.Matrix([sympy.Rational(v.numerator, v.denominator) for v in x])
+        rayleigh = (xs.T * matrix * xs)[0, 0] / (xs.T * xs)[0, 0]
+        exact = high_precision_value(rayleigh, symbols, point, tolerances.identity_probe_digits)
+        if confirms(rayleigh, symbols, point, level, at_least=False, strict=True):
+            return MatrixOutcome("refuted", None, [float(c) for c in point], [float(v) for v in x], exact, cover.stats)
+        return MatrixOutcome("inconclusive", None, None, None, None, cover.stats)
+    return MatrixOutcome(status, best[0] if status == "proved" else None, None, None, None, cover.stats)
+
+
+def split_box(box: Box, pieces: int) -> list[Box]:
+    """Deterministic exact bisection of the widest sides into at least ``pieces`` sub-boxes."""
+    boxes = [box]
+    while len(boxes) < pieces:
+        next_boxes = []
+        for b in boxes:
+            widths = [hi - lo for lo, hi in zip(b.lower, b.upper)]
+            axis = max(range(len(widths)), key=lambda i: float(widths[i]))
+            middle = (b.lower[axis] + b.upper[axis]) / 2
+            left_upper = tuple(middle if i == axis else v for i, v in enumerate(b.upper))
+            right_lower = tuple(middle if i == axis else v for i, v in enumerate(b.lower))
+            next_boxes += [Box(b.symbols, b.lower, left_upper), Box(b.symbols, right_lower, b.upper)]
+        boxes = next_boxes
+    return boxes
+
+
+def _certify_piece(args):
+    expr, piece, threshold, strict, tolerances, outside_ball = args
+    return certify_below(expr, piece, threshold, strict=strict, tolerances=tolerances, outside_ball=outside_ball)
+
+
+def certify_below_parallel(expr, box: Box, threshold, *, workers: int = 2, pieces: int = 8, strict: bool = True,
+                           tolerances: Tolerances = DEFAULT_TOLERANCES, outside_ball: float | None = None) -> BoundOutcome:
+    """certify_below over ``pieces`` exact sub-boxes on ``workers`` processes.
+
+    Each sub-box is decided independently and the outcomes are merged in
+    sub-box order, so the result does not depend on ``workers`` (1 runs the
+    same pieces serially). The per-piece budget is the global one divided by
+    the number of pieces.
+    """
+    from concurrent.futures import ProcessPoolExecutor
+
+    parts = split_box(box, pieces)
+    piece_tolerances = tolerances.with_(region_max_cells=max(1, tolerances.region_max_cells // len(parts)))
+    jobs = [(expr, p, threshold, strict, piece_tolerances, outside_ball) for p in parts]
+    if workers <= 1:
+        outcomes = [_certify_piece(job) for job in jobs]
+    else:
+        with ProcessPoolExecutor(max_workers=workers) as pool:
+            outcomes = list(pool.map(_certify_piece, jobs))
+    stats = CoverStats(
+        cells=sum(o.stats.cells for o in outcomes), max_depth=max(o.stats.max_depth for o in outcomes),
+        seconds=sum(o.stats.seconds for o in outcomes), samples=sum(o.stats.samples for o in outcomes),
+        undecided_cells=sum(o.stats.undecided_cells for o in outcomes),
+        undecided_volume_fraction=sum(o.stats.undecided_volume_fraction for o in outcomes) / len(outcomes),
+        excluded_cells=sum(o.stats.excluded_cells for o in outcomes),
+        stopped_by=f"{len(parts)} pieces on {workers} worker(s)",
+    )
+    refuted = next((o for o in outcomes if o.status == "refuted"), None)
+    if refuted is not None:
+        return BoundOutcome("refuted", None, refuted.witness_point, refuted.witness_value, stats)
+    if all(o.status == "proved" for o in outcomes):
+        return BoundOutcome("proved", max(o.certified_upper for o in outcomes), None, None, stats)
+    worst = next(o for o in outcomes if o.status != "proved")
+    stats.worst_undecided_cell = worst.stats.worst_undecided_cell
+    return BoundOutcome("inconclusive", None, None, None, stats)

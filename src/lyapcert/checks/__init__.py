@@ -1,0 +1,1 @@
+"""Reusable obligation checks, composed by the proofs (identity, implication, vertex bounds, potentials)."""

@@ -1,0 +1,100 @@
+"""Compiled right-hand sides: sympy expressions turned into one machine-code loop
+over a batch of runs.
+
+A stacked simulation calls its vector field hundreds of thousands of times on a
+handful of runs at once. Evaluated by numpy, every one of those calls pays about
+a microsecond per operation per call, whatever the batch size; compiled, a call
+costs a few microseconds in all. The expressions are the model's own (the same
+sympy objects the proof checks read), with common subexpressions shared; only
+their evaluation changes. numba compiles them with IEEE semantics (no fast-math)
+and numpy's error model (a division by zero gives inf or nan, as numpy would,
+and the caller's finiteness check decides).
+"""
+
+from __future__ import annotations
+
+import functools
+import time
+from collections.abc import Sequence
+
+import numpy as np
+import sympy
+from sympy.core.function import AppliedUndef
+from sympy.printing.pycode import PythonCodePrinter
+
+from lyapcert.core.expression_reader import as_sympy
+
+__all__ = ["BatchFunction", "compile_batch"]
+
+_MATH_NAMES = ("acos", "acosh", "asin", "asinh", "atan", "atan2", "atanh", "ceil", "copysign", "cos", "cosh", "exp",
+               "floor", "log", "pi", "sin", "sinh", "sqrt", "tan", "tanh", "e")
+
+
+class BatchFunction:
+    """``f(t, X, P) -> Y`` with X of shape (k, len(states)), P of shape (k, len(parameters)) and Y of shape
+    (k, len(expressions)): every row is one run. ``seconds_to_compile`` is the time numba took."""
+
+    def __init__(self, kernel, n_out: int, source: str, seconds_to_compile: float):
+        self._kernel, self.n_out, self.source = kernel, n_out, source
+        self.seconds_to_compile = seconds_to_compile
+
+    def __call__(self, t: float, X: np.ndarray, P: np.ndarray, out: np.ndarray | None = None) -> np.ndarray:
+        X, P = np.ascontiguousarray(X, dtype=float), np.ascontiguousarray(P, dtype=float)
+        if out is None:
+            out = np.empty((X.shape[0], self.n_out))
+        self._kernel(float(t), X, P, out)
+        return out
+
+
+def _identifier_map(symbols: Sequence[sympy.Symbol], prefix: str) -> dict:
+    return {s: sympy.Symbol(f"{prefix}{i}", real=True) for i, s in enumerate(symbols)}
+
+
+def _source(time_symbol, states, parameters, expressions) -> str:
+    renamed = {time_symbol: sympy.Symbol("t", real=True), **_identifier_map(states, "x_"),
+               **_identifier_map(parameters, "p_")}
+    exprs = [as_sympy(e).xreplace(renamed) for e in expressions]
+    shared, reduced = sympy.cse(exprs, symbols=sympy.numbered_symbols("c_"))
+    printer = PythonCodePrinter({"fully_qualified_modules": False, "standard": "python3"})
+    lines = ["def kernel(t, X, P, out):", "    for i in range(X.shape[0]):"]
+    lines += [f"        x_{j} = X[i, {j}]" for j in range(len(states))]
+    lines += [f"        p_{j} = P[i, {j}]" for j in range(len(parameters))]
+    lines += [f"        {symbol} = {printer.doprint(value)}" for symbol, value in shared]
+    lines += [f"        out[i, {j}] = {printer.doprint(value)}" for j, value in enumerate(reduced)]
+    unknown = set().union(*printer.module_imports.values()) - set(_MATH_NAMES) if printer.module_imports else set()
+    if unknown:
+        raise ValueError(f"compile_batch: no compiled form for {', '.join(sorted(unknown))}")
+    return "\n".join(lines) + "\n"
+
+
+@functools.lru_cache(maxsize=64)
+def _compile(source: str):
+    import math
+
+    import numba
+
+    namespace = {name: getattr(math, name) for name in _MATH_NAMES}
+    code = compile(source, "<lyapcert.engine.compiled kernel>", "exec")
+    exec(code, namespace)  # our own generated source (the model's expressions), never outside text
+    started = time.perf_counter()
+    # C-contiguous arrays only, compiled once here: a call with another layout would compile again
+    kernel = numba.njit(cache=False, fastmath=False, error_model="numpy")(namespace["kernel"])
+    kernel.compile("(float64, float64[:, ::1], float64[:, ::1], float64[:, ::1])")
+    return kernel, time.perf_counter() - started
+
+
+def compile_batch(time_symbol: sympy.Symbol, states: Sequence[sympy.Symbol], parameters: Sequence[sympy.Symbol],
+                  expressions: Sequence[sympy.Expr]) -> BatchFunction:
+    """Compile ``expressions`` of (t, states, parameters) into a batched kernel. Any symbol outside those
+    lists is an error, named, since a compiled kernel cannot look it up at call time."""
+    undefined = {f.func for e in expressions for f in as_sympy(e).atoms(AppliedUndef)}
+    if undefined:  # the generated source may name only math functions, states and parameters
+        raise ValueError(f"compile_batch: undefined function(s) {', '.join(sorted(map(str, undefined)))}")
+    free = set().union(*(as_sympy(e).free_symbols for e in expressions)) if expressions else set()
+    stray = free - {time_symbol, *states, *parameters}
+    if stray:
+        raise ValueError(f"compile_batch: free symbols not among the time, states or parameters: "
+                         f"{', '.join(sorted(map(str, stray)))}")
+    source = _source(time_symbol, list(states), list(parameters), list(expressions))
+    kernel, seconds = _compile(source)
+    return BatchFunction(kernel, len(expressions), source, seconds)

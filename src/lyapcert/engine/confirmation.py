@@ -1,0 +1,178 @@
+"""Simulation confirmation of a closed loop: runs from declared initial states,
+convergence and monotonicity of V checked, linearisations reported, and
+spurious equilibria found by a proof step confirmed by simulation.
+
+Simulation is sample evidence: it can refute or hold numerically, never prove.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from lyapcert.models.dynamics import ClosedLoop
+from lyapcert.core.errors import IntegrationError
+from lyapcert.core.results import Result, Verdict
+from lyapcert.engine.simulate import horizon_from_linearisation, monotonicity, simulate
+
+__all__ = ["RunSpec", "SimulationPlan", "run_plan", "simulation_claim", "summarise_runs"]
+
+
+@dataclass
+class RunSpec:
+    label: str
+    loop: ClosedLoop
+    x0: np.ndarray
+    target: np.ndarray
+    V: object  # sympy expression in loop.states
+    t_final: float | None = None  # None: from the linearisation at the target
+
+
+@dataclass
+class SimulationPlan:
+    runs: list
+    error_labels: list
+    error_of: object  # Trajectory -> array (len(t), k)
+    title: str
+    V_label: str = "V(t)"
+    equilibria: list = field(default_factory=list)  # (label, loop, state, V) to confirm
+    assumptions: dict = field(default_factory=dict)  # echoed in every report
+
+
+def _eigenvalues(loop, point):
+    return np.linalg.eigvals(loop.linearisation(point))
+
+
+def run_plan(plan: SimulationPlan, tolerances) -> dict:
+    outcome = {"runs": [], "equilibria": [], "trajectories": [], "assumptions": plan.assumptions}
+    for spec in plan.runs:
+        eig = _eigenvalues(spec.loop, spec.target)
+        horizon = spec.t_final or horizon_from_linearisation(eig, tolerances)
+        trajectory = simulate(spec.loop, spec.x0, horizon, V=spec.V, tolerances=tolerances)
+        final_error = float(np.linalg.norm(trajectory.final_state() - spec.target))
+        mono = monotonicity(trajectory.V, tolerances)
+        outcome["runs"].append({
+            "label": spec.label, "x0": spec.x0.tolist(), "horizon": horizon, "method": trajectory.method,
+            "rtol": trajectory.rtol, "atol": trajectory.atol, "final_error": final_error,
+            "converged": final_error < tolerances.sim_converged_error, "V0": float(trajectory.V[0]),
+            "V_final": float(trajectory.V[-1]), "monotonicity": mono,
+            "linearisation_at_target": [complex(e) for e in eig], "seconds": trajectory.seconds,
+            "diverged": trajectory.extras.get("diverged"),
+        })
+        outcome["trajectories"].append((spec.label, trajectory))
+    for label, loop, state, V in plan.equilibria:
+        state = np.asarray(state, dtype=float)
+        eig = _eigenvalues(loop, state)
+        residual = float(np.linalg.norm(loop.numeric_rhs()(0.0, state)))
+        horizon = 5.0
+        try:
+            trajectory = simulate(loop, state, horizon, V=V, tolerances=tolerances, samples=201)
+            drift = float(np.max(np.linalg.norm(trajectory.x - state, axis=1)))
+        except IntegrationError as exc:
+            drift, trajectory = float("inf"), None
+            outcome.setdefault("errors", []).append(str(exc))
+        outcome["equilibria"].append({
+            "label": label, "state": state.tolist(), "rhs_residual": residual, "drift_over_horizon": drift,
+            "horizon": horizon, "stays": drift < tolerances.sim_equilibrium_drift,
+            "linearisation": [complex(e) for e in eig],
+            "stable": bool(np.all(np.real(eig) < 0)),
+        })
+    return outcome
+
+
+def summarise_runs(outcome):
+    def fix(value):
+        if isinstance(value, complex):
+            return [value.real, value.imag]
+        if isinstance(value, list):
+            return [fix(v) for v in value]
+        if isinstance(value, dict):
+            return {k: fix(v) for k, v in value.items()}
+        return value
+
+    return {"runs": fix(outcome["runs"]), "equilibria": fix(outcome["equilibria"]),
+            "assumptions": outcome["assumptions"], "errors": outcome.get("errors", [])}
+
+
+def _exactly_unstable_target(plan) -> Result | None:
+    """An exact Routh–Hurwitz sign change of the linearisation at the target refutes GAS outright."""
+    import sympy
+
+    from lyapcert.exact.hurwitz import hurwitz_verdict
+
+    if not plan.runs:
+        return None
+    spec = plan.runs[0]
+    at = dict(zip(spec.loop.states, [sympy.nsimplify(v) for v in spec.target]))
+    try:
+        verdict = hurwitz_verdict(spec.loop.jacobian().subs(at).applyfunc(sympy.nsimplify))
+    except (TypeError, ValueError, ZeroDivisionError):
+        return None  # entries not rational: leave it to the simulation
+    if verdict["stable"] is not False:
+        return None
+    return Result(Verdict.REFUTED, "EXACT (Routh–Hurwitz of the linearisation at the target)",
+                  f"the target is an unstable equilibrium: the Routh array of the linearisation changes sign "
+                  f"(max Re λ ≈ {verdict['max_real_part']:.4g}), so the loop is not asymptotically stable",
+                  witness={"eigenvalues": [[e.real, e.imag] for e in verdict["eigenvalues"]],
+                           "charpoly": verdict["charpoly"], "routh_first_column": verdict["first_column"]},
+                  refutes_conclusion=True)
+
+
+def simulation_claim(get_plan, claim: str):
+    """GAS in simulation: every run converges with V non-increasing; every
+    spurious equilibrium supplied by the plan is confirmed (refutes GAS)."""
+
+    def check(ctx) -> Result:
+        plan = get_plan(ctx)
+        unstable = _exactly_unstable_target(plan)
+        try:
+            outcome = run_plan(plan, ctx.tolerances)
+        except IntegrationError as exc:
+            if unstable is not None:
+                unstable.details["simulation"] = f"integration failed: {exc}"
+                return unstable
+            return Result(Verdict.INCONCLUSIVE, "SIM", f"{claim}: integration failed ({exc})")
+        details = summarise_runs(outcome)
+        if unstable is not None:
+            stays = [e["label"] for e in outcome["equilibria"] if e["stays"]]
+            unstable.details.update(details)
+            if stays:
+                unstable.message += f"; spurious equilibria confirmed in simulation: {', '.join(stays)}"
+            return unstable
+        confirmed = [e for e in outcome["equilibria"] if e["stays"]]
+        unstable_target = max((max(z.real for z in r["linearisation_at_target"]) for r in outcome["runs"]), default=0)
+        target_note = (f"; the target itself is unstable (linearisation eigenvalue with Re = {unstable_target:.4g})"
+                       if unstable_target > 0 else "")
+        details["target_linearisation_max_real_part"] = unstable_target
+        if confirmed:
+            e = confirmed[0]
+            return Result(Verdict.REFUTED, f"SIM (scipy {ctx.tolerances.sim_method})",
+                          f"{claim}: refuted; the loop started at the spurious equilibrium {e['label']} stays there "
+                          f"(drift {e['drift_over_horizon']:.2e} over {e['horizon']} s){target_note}",
+                          witness={"initial_state": e["state"], "drift": e["drift_over_horizon"],
+                                   "linearisation": details["equilibria"][0]["linearisation"]},
+                          refutes_conclusion=True, details=details)
+        for run in outcome["runs"]:
+            if run["diverged"]:
+                d = run["diverged"]
+                return Result(Verdict.REFUTED, "SIM", f"{claim}: run {run['label']} diverges: its state leaves "
+                              f"‖x‖∞ ≤ {d['bound']:g} at t = {d['t']:.4g} s",
+                              witness={"initial_state": run["x0"], "diverged": d},
+                              refutes_conclusion=True, details=details)
+            if not run["monotonicity"]["non_increasing"]:
+                return Result(Verdict.REFUTED, "SIM", f"{claim}: V increases along run {run['label']}",
+                              margin=-run["monotonicity"]["max_increase"],
+                              witness={"initial_state": run["x0"], "max_increase": run["monotonicity"]["max_increase"]},
+                              refutes_conclusion=True, details=details)
+            if not run["converged"]:
+                return Result(Verdict.REFUTED, "SIM", f"{claim}: run {run['label']} does not converge "
+                              f"(final error {run['final_error']:.3g} after {run['horizon']:.3g} s)",
+                              witness={"initial_state": run["x0"], "final_error": run["final_error"]},
+                              refutes_conclusion=True, details=details)
+        worst = max(r["final_error"] for r in outcome["runs"])
+        return Result(Verdict.HOLDS_NUMERICALLY, f"SIM (scipy {ctx.tolerances.sim_method}, rtol/atol from tolerances)",
+                      f"{claim}: {len(outcome['runs'])} run(s) converge (max final error {worst:.2e}), V non-increasing",
+                      margin=ctx.tolerances.sim_converged_error - worst, details=details)
+
+    return check

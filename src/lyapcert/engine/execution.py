@@ -1,0 +1,183 @@
+"""Where independent units of work run: in this process, or on Dask distributed workers.
+
+A unit is a plain function of plain arguments returning plain data (dicts of JSON values), so the same
+call gives the same value wherever it runs; the scheduler decides only *where* and *when*. Results are
+returned in submission order, whatever order they finish in, and every submitted unit either returns a
+value or raises :class:`ExecutionError` naming it: nothing goes missing silently.
+
+Progress events (small dicts) travel from the workers to the caller through Dask's event log
+(``Worker.log_event`` / ``Client.subscribe_topic``); in process they are a plain callback.
+"""
+
+from __future__ import annotations
+
+import os
+import uuid
+from contextlib import contextmanager
+from dataclasses import dataclass
+from typing import Any, Callable, Iterable
+
+from lyapcert.core.errors import InputError, LyapcertError
+
+__all__ = ["ExecutionError", "Executor", "executor", "default_workers", "emit", "in_worker_process", "SCHEDULER_ENV"]
+
+SCHEDULER_ENV = "LYAPCERT_SCHEDULER"
+#: a worker whose process dies while running a unit: Dask re-runs the unit this many times on another worker,
+#: then the run fails with ExecutionError naming the unit
+ALLOWED_FAILURES = 1
+
+
+class ExecutionError(LyapcertError, RuntimeError):
+    """A unit of work could not be completed (its worker died, or the cluster is unreachable)."""
+
+
+def default_workers() -> int:
+    """One worker per core the process may use."""
+    try:
+        return max(1, len(os.sched_getaffinity(0)))
+    except AttributeError:  # not every platform has affinity
+        return max(1, os.cpu_count() or 1)
+
+
+_EMITTER: Callable[[dict], None] | None = None
+_IN_WORKER = False
+
+
+def in_worker_process() -> bool:
+    """Is this a worker of a multi-process run? (A unit then leaves the other cores to the other workers.)"""
+    return _IN_WORKER
+
+
+def emit(event: dict) -> None:
+    """Report a progress event from inside a unit (a no-op when nobody listens)."""
+    if _EMITTER is not None:
+        _EMITTER(event)
+
+
+def _run_unit(topic: str | None, function: Callable, args: tuple) -> Any:
+    """Runs on a worker: route emit() to the client's subscription, then call the unit."""
+    global _EMITTER, _IN_WORKER
+    previous, _IN_WORKER = _EMITTER, True
+    if topic is not None:
+        from distributed import get_worker
+
+        worker = get_worker()
+        _EMITTER = lambda event: worker.log_event(topic, event)  # noqa: E731
+    try:
+        return function(*args)
+    finally:
+        _EMITTER = previous
+
+
+@dataclass
+class Executor:
+    """Runs units in order of submission; ``where`` says where (for reports)."""
+
+    where: str
+    client: Any = None  # distributed.Client, or None in process
+
+    def map(self, function: Callable, argument_lists: Iterable[tuple], *, names: list[str],
+            on_event: Callable[[dict], None] | None = None, on_result: Callable[[int, Any], None] | None = None,
+            priorities: list[float] | None = None) -> list:
+        """[function(*args) for args in argument_lists], possibly in parallel.
+
+        ``names`` label the units in errors; ``on_event`` receives the units' progress events and
+        ``on_result(index, value)`` each result as it arrives; ``priorities`` (higher first) order the queue
+        only, never the results."""
+        argument_lists = list(argument_lists)
+        if self.client is None:
+            return self._map_here(function, argument_lists, on_event, on_result)
+        return self._map_dask(function, argument_lists, names, on_event, on_result, priorities)
+
+    def _map_here(self, function, argument_lists, on_event, on_result):
+        global _EMITTER
+        previous, _EMITTER = _EMITTER, on_event
+        try:
+            out = []
+            for index, args in enumerate(argument_lists):
+                out.append(function(*args))
+                if on_result:
+                    on_result(index, out[-1])
+            return out
+        finally:
+            _EMITTER = previous
+
+    def _map_dask(self, function, argument_lists, names, on_event, on_result, priorities):
+        from distributed import as_completed
+        from distributed.scheduler import KilledWorker
+
+        topic = f"lyapcert-{uuid.uuid4().hex}"
+        if on_event is not None:
+            self.client.subscribe_topic(topic, lambda record: on_event(record[1]))
+        priorities = priorities or [0.0] * len(argument_lists)
+        futures = [self.client.submit(_run_unit, topic if on_event else None, function, args, key=f"{topic}-{i}",
+                                      pure=False, priority=priorities[i])
+                   for i, args in enumerate(argument_lists)]
+        index_of = {future.key: i for i, future in enumerate(futures)}
+        results: dict[int, Any] = {}
+        try:
+            for future in as_completed(futures):
+                i = index_of[future.key]
+                try:
+                    results[i] = future.result()
+                except KilledWorker as exc:
+                    raise ExecutionError(f"{names[i]}: its worker process died while running it "
+                                         f"({ALLOWED_FAILURES + 1} attempts); no result for it ({exc})") from None
+                if on_result:
+                    on_result(i, results[i])
+        finally:
+            for future in futures:
+                future.cancel()
+            if on_event is not None:
+                self.client.unsubscribe_topic(topic)
+        missing = [names[i] for i in range(len(futures)) if i not in results]
+        if missing:  # as_completed returned early: never pass a short list on as if complete
+            raise ExecutionError(f"no result for {', '.join(missing)}")
+        return [results[i] for i in range(len(futures))]
+
+
+def _scheduler_address(scheduler: str | None) -> str | None:
+    address = scheduler or os.environ.get(SCHEDULER_ENV) or None
+    if address is not None and "://" not in address:
+        raise InputError(f"--scheduler: expected an address such as tcp://HOST:PORT, found {address!r}")
+    return address
+
+
+@contextmanager
+def executor(workers: int | None = None, scheduler: str | None = None, *, worker_env: dict | None = None):
+    """An Executor for the duration of the block, shut down on exit (also on Ctrl-C).
+
+    ``scheduler`` (or $LYAPCERT_SCHEDULER): use that running cluster. Otherwise ``workers`` local worker
+    processes (default: the machine's cores); with one worker, everything runs in this process.
+    ``worker_env``: environment variables for local worker processes (e.g. the cache settings)."""
+    address = _scheduler_address(scheduler)
+    if workers is not None and workers < 1:
+        raise InputError(f"--workers: expected a positive integer, found {workers}")
+    if address is None and (workers or default_workers()) == 1:
+        yield Executor("in process")
+        return
+    import dask
+    from distributed import Client, LocalCluster
+
+    with dask.config.set({"distributed.scheduler.allowed-failures": ALLOWED_FAILURES,
+                          "distributed.worker.daemon": False, "distributed.admin.system-monitor.gil.enabled": False,
+                          "logging.distributed": "error"}):
+        if address is not None:
+            try:
+                client = Client(address, timeout="10s")
+            except (OSError, TimeoutError) as exc:
+                raise ExecutionError(f"--scheduler: cannot reach {address} ({exc})") from None
+            try:
+                yield Executor(f"cluster at {address} ({len(client.scheduler_info()['workers'])} workers)", client)
+            finally:
+                client.close()
+            return
+        n = workers or default_workers()
+        cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None,
+                               env=worker_env or {}, silence_logs=50)
+        client = Client(cluster)
+        try:
+            yield Executor(f"{n} local worker processes", client)
+        finally:
+            client.close()
+            cluster.close()

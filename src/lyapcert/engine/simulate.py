@@ -1,0 +1,121 @@
+"""Simulation of a ``ClosedLoop`` with scipy, and the checks made on a run.
+
+The right-hand side is lambdified from the same sympy closed loop the proof
+uses. A failed integration raises IntegrationError with the solver's message.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+import sympy
+from scipy.integrate import solve_ivp
+
+from lyapcert.models.dynamics import ClosedLoop
+from lyapcert.core.errors import IntegrationError
+from lyapcert.core.offline import require_online
+from lyapcert.core.tolerances import DEFAULT_TOLERANCES, Tolerances
+
+__all__ = ["Trajectory", "simulate", "monotonicity", "horizon_from_linearisation", "envelope_test"]
+
+
+@dataclass
+class Trajectory:
+    loop_name: str
+    states: tuple
+    t: np.ndarray
+    x: np.ndarray  # shape (len(t), n)
+    V: np.ndarray | None
+    method: str
+    rtol: float
+    atol: float
+    nfev: int
+    seconds: float
+    extras: dict = field(default_factory=dict)
+
+    def final_state(self) -> np.ndarray:
+        return self.x[-1]
+
+
+def simulate(loop: ClosedLoop, x0, t_final: float, *, V=None, method: str | None = None,
+             tolerances: Tolerances = DEFAULT_TOLERANCES, samples: int = 2001, max_step: float = np.inf) -> Trajectory:
+    """Integrate the loop from x0 over [0, t_final] (``method``: tolerances.sim_method unless given)."""
+    require_online("a closed-loop simulation")
+    method = method or tolerances.sim_method
+    f = loop.numeric_rhs()
+    options = {}
+    if method in ("Radau", "BDF", "LSODA"):
+        options["jac"] = loop.numeric_jacobian()
+    t_eval = np.linspace(0.0, float(t_final), samples)
+    bound = tolerances.sim_divergence_bound
+
+    def diverged(t, x):  # checked after each accepted step: it never changes the steps themselves
+        return bound - np.max(np.abs(x))
+
+    diverged.terminal = True
+    started = time.perf_counter()
+    with np.errstate(all="ignore"):  # a diverging run overflows; the solver then reports failure, handled below
+        solution = solve_ivp(f, (0.0, float(t_final)), np.asarray(x0, dtype=float), method=method, t_eval=t_eval,
+                             rtol=tolerances.sim_rtol, atol=tolerances.sim_atol, max_step=max_step, events=diverged,
+                             **options)
+    seconds = time.perf_counter() - started
+    extras = {}
+    if solution.status == 1:  # the divergence event: the run ends at the bound, evidence, not a failure
+        t_hit, x_hit = float(solution.t_events[0][0]), solution.y_events[0][0]
+        extras["diverged"] = {"t": t_hit, "bound": bound, "max_abs_state": float(np.max(np.abs(x_hit)))}
+        solution.t = np.append(solution.t, t_hit)
+        solution.y = np.column_stack([solution.y, x_hit])
+    if not solution.success:
+        raise IntegrationError(f"{loop.name}: solve_ivp ({method}) failed at t={solution.t[-1] if solution.t.size else 0.0}: {solution.message}")
+    x = solution.y.T
+    finite = np.isfinite(x).all(axis=1)
+    if not finite.all():  # some solvers step on through an overflow: a non-finite state is a failed run
+        raise IntegrationError(f"{loop.name}: solve_ivp ({method}) failed at t={solution.t[np.argmin(finite)]:.6g}: "
+                               "the state is no longer finite (the run diverged)")
+    values = None
+    if V is not None:
+        V_fn = sympy.lambdify(list(loop.states), V, modules="numpy", cse=True)
+        with np.errstate(all="ignore"):  # a diverging run may overflow V; monotonicity reads the values as they are
+            values = np.asarray(V_fn(*x.T), dtype=float) * np.ones(x.shape[0])
+    return Trajectory(loop.name, loop.states, solution.t, x, values, method, tolerances.sim_rtol, tolerances.sim_atol,
+                      int(solution.nfev), seconds, extras)
+
+
+def monotonicity(values: np.ndarray, tolerances: Tolerances = DEFAULT_TOLERANCES) -> dict:
+    """Is V non-increasing within the integration-error allowance?"""
+    steps = np.diff(values)
+    allowance = tolerances.sim_v_increase_rel * max(1.0, float(abs(values[0])))
+    increasing = steps > allowance
+    return {
+        "non_increasing": bool(not increasing.any()),
+        "max_increase": float(steps.max()) if steps.size else 0.0,
+        "allowance": allowance,
+        "fraction_of_steps_increasing": float(increasing.mean()) if steps.size else 0.0,
+        "first_increase_index": int(np.argmax(increasing)) if increasing.any() else None,
+    }
+
+
+def horizon_from_linearisation(eigenvalues, tolerances: Tolerances = DEFAULT_TOLERANCES) -> float:
+    """At least sim_horizon_factor / |Re s_slow|, never under sim_min_horizon."""
+    real = np.real(np.asarray(eigenvalues))
+    stable = real[real < 0]
+    if stable.size == 0:
+        return tolerances.sim_min_horizon
+    slow = float(np.max(stable))  # closest to the imaginary axis
+    return max(tolerances.sim_min_horizon, tolerances.sim_horizon_factor / abs(slow))
+
+
+def envelope_test(t, values, tolerance, window=1.0) -> dict:
+    """Max |value| per window must decrease from window to window and end below tolerance."""
+    edges = np.arange(t[0], t[-1] + 1e-12, window)
+    if edges[-1] < t[-1] - 1e-9:
+        edges = np.append(edges, t[-1])
+    maxima = []
+    for a, b in zip(edges[:-1], edges[1:]):
+        mask = (t >= a) & (t <= b)
+        maxima.append(float(np.max(np.abs(values[mask]))) if mask.any() else 0.0)
+    decreasing = all(b < a for a, b in zip(maxima[:-1], maxima[1:]))
+    return {"window_maxima": maxima, "decreasing": decreasing, "last": maxima[-1],
+            "below_tolerance": maxima[-1] < tolerance, "passes": decreasing and maxima[-1] < tolerance}

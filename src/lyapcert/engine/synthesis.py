@@ -1,0 +1,66 @@
+"""Synthesis driver: search gains and free constants for a proof's objective,
+re-verify the result through the proof's original obligations, and write the
+gain file only when every obligation reaches its required strength.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Callable
+
+from lyapcert.core.errors import InputError, LyapcertError
+from lyapcert.core.gainfile import dump_gain_document, parse_gain_document
+from lyapcert.engine.runner import exit_status, verify
+from lyapcert.core.tolerances import DEFAULT_TOLERANCES, Tolerances
+from lyapcert.core.outputs import write_atomic
+
+__all__ = ["Synthesis", "SynthesisFailed", "synthesize"]
+
+
+class SynthesisFailed(LyapcertError, RuntimeError):
+    """No gain set was found, or the one found did not re-verify (nothing was written)."""
+
+
+@dataclass(frozen=True)
+class Synthesis:
+    objectives: dict  # name -> description (with the math)
+    default_objective: str
+    search: Callable  # (proof, base document, objective, options, tolerances, progress) -> (document, evidence)
+    default_base: dict = field(default_factory=dict)
+    options: dict = field(default_factory=dict)  # option name -> (description, default)
+    #: obligations the synthesized set must meet at their required strength (None: all of them).
+    #: A proof whose steps are invalid can never meet all; its synthesized set records the rest as found.
+    targets: tuple | None = None
+
+
+def synthesize(proof, base_document: dict | None, objective: str | None, options: dict, out: Path | None,
+               *, force: bool = False, tolerances: Tolerances = DEFAULT_TOLERANCES, progress=None):
+    if proof.synthesis is None:
+        raise InputError(f"proof '{proof.id}' declares no synthesis")
+    spec = proof.synthesis
+    objective = objective or spec.default_objective
+    if objective not in spec.objectives:
+        raise InputError(f"--objective: expected one of {', '.join(spec.objectives)}, found '{objective}'")
+    unknown = set(options) - set(spec.options)
+    if unknown:
+        raise InputError(f"unknown synthesis option(s) {', '.join(sorted(unknown))}; known: {', '.join(spec.options)}")
+    if out is not None and out.exists() and not force:
+        raise InputError(f"--out: {out} exists; pass --force to overwrite it")
+    merged = {k: default for k, (_, default) in spec.options.items()} | options
+    base = dict(base_document or spec.default_base)
+    base["proof"] = proof.id
+    document, evidence = spec.search(proof, base, objective, merged, tolerances, progress or (lambda m: None))
+    gains = parse_gain_document(document, proof.schema, proof.id, str(out or "<synthesized>"))
+    report = verify(proof, gains, tolerances=tolerances, progress=progress)
+    targets = spec.targets if spec.targets is not None else tuple(report.results)
+    failing = [i for i in targets if not report.meets_requirement(i)]
+    if spec.targets is None and exit_status(report) != 0 or failing:
+        raise SynthesisFailed(
+            f"the synthesized gains did not re-verify (obligations {', '.join(failing)} below their required "
+            "strength); nothing was written"
+        )
+    document["expected"] = {i: r.verdict.value for i, r in report.results.items()}
+    if out is not None:
+        write_atomic(out, dump_gain_document(document, header=evidence.get("header", "")))
+    return report, document, evidence

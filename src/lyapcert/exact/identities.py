@@ -1,0 +1,111 @@
+"""Exact symbolic identities: decide expr ≡ 0 (or a matrix ≡ 0).
+
+Decision procedure, cheapest first:
+0. probe at two seeded rational points first (cheap): a residual above
+   threshold refutes at once, before any expensive canonicalisation;
+1. bring to one fraction and expand the numerator, trig functions expanded
+   into sin/cos of the symbols; substitute sᵢ = sin(qᵢ), cᵢ = cos(qᵢ) and
+   reduce modulo sᵢ² + cᵢ² − 1. The remainder is canonical (affine in each
+   sᵢ), so it is zero iff the identity holds: ``proved``.
+2. otherwise, probe at seeded random rational points with 50-digit
+   arithmetic: a residual above threshold is an exact counterexample
+   (``refuted``, with the point); all probes zero means ``holds-numerically``.
+"""
+
+from __future__ import annotations
+
+import random
+from dataclasses import dataclass
+
+import sympy
+
+from lyapcert.core.cache import cached
+from lyapcert.core.tolerances import DEFAULT_TOLERANCES, Tolerances
+from lyapcert.core.expression_reader import as_sympy
+
+__all__ = ["IdentityOutcome", "check_zero", "canonical_trig_form"]
+
+
+@dataclass
+class IdentityOutcome:
+    status: str  # "proved", "refuted", "holds-numerically"
+    residual: str  # the canonical residual (or '0')
+    witness: dict | None = None  # symbol -> rational value, and the residual value there
+    entry: tuple | None = None  # matrix entry of the witness
+
+
+def canonical_trig_form(expr):
+    """Numerator of expr as a polynomial reduced modulo sin² + cos² = 1."""
+    expr = sympy.together(sympy.expand_trig(as_sympy(expr)))
+    numerator, _ = sympy.fraction(expr)
+    numerator = sympy.expand(sympy.expand_trig(numerator))
+    atoms = sorted(numerator.atoms(sympy.sin, sympy.cos), key=sympy.default_sort_key)
+    arguments = sorted({a.args[0] for a in atoms}, key=sympy.default_sort_key)
+    if any(not arg.is_Symbol for arg in arguments):
+        return numerator  # cannot canonicalise; caller falls back to simplify/probing
+    replacements, relations = {}, []
+    for i, arg in enumerate(arguments):
+        s, c = sympy.Dummy(f"s{i}"), sympy.Dummy(f"c{i}")
+        replacements[sympy.sin(arg)] = s
+        replacements[sympy.cos(arg)] = c
+        relations.append((s, c))
+    poly = sympy.expand(numerator.xreplace(replacements))
+    for s, c in relations:
+        poly = sympy.expand(sympy.rem(poly, s**2 + c**2 - 1, s)) if poly.has(s) else poly
+    back = {v: k for k, v in replacements.items()}
+    return sympy.expand(poly.xreplace(back))
+
+
+def _probe(expr, tolerances: Tolerances, seed: int, points: int | None = None):
+    symbols = sorted(expr.free_symbols, key=sympy.default_sort_key)
+    rng = random.Random(seed)
+    for _ in range(tolerances.identity_probe_points if points is None else points):
+        point = {s: sympy.Rational(rng.randint(300, 2700), 1000) for s in symbols}
+        value = expr.evalf(tolerances.identity_probe_digits, subs=point)
+        if value.is_number and abs(value) > tolerances.identity_probe_threshold:
+            return point, value
+    return None, None
+
+
+def check_zero(expr, *, tolerances: Tolerances = DEFAULT_TOLERANCES) -> IdentityOutcome:
+    """Decide whether a sympy expression or matrix is identically zero.
+
+    The decision is a pure function of the expression's structure and the probe settings, so it is kept in
+    the on-disk cache (lyapcert.core.cache) under the expression's ``srepr``: gain-independent identities are
+    decided once per model and code version."""
+    settings = (tolerances.seed, tolerances.identity_probe_points, tolerances.identity_probe_digits,
+                tolerances.identity_probe_threshold)
+    key = (repr(settings) + "\0" + sympy.srepr(expr)).encode()
+    return cached("identity", key, lambda: _decide_zero(expr, tolerances))
+
+
+def _decide_zero(expr, tolerances: Tolerances) -> IdentityOutcome:
+    entries = list(expr) if isinstance(expr, sympy.MatrixBase) else [expr]
+    shape = expr.shape if isinstance(expr, sympy.MatrixBase) else None
+    undecided = []
+    for index, entry in enumerate(entries):
+        entry = as_sympy(entry)
+        if entry == 0:
+            continue
+        where = divmod(index, shape[1]) if shape else None
+        point, value = _probe(entry, tolerances, tolerances.seed + index, points=2)
+        if point is not None:
+            return IdentityOutcome(
+                "refuted", "(not canonicalised: refuted by a probe)",
+                {"point": {str(k): str(v) for k, v in point.items()}, "residual": str(value)}, where,
+            )
+        canonical = canonical_trig_form(entry)
+        if canonical == 0:
+            continue
+        if sympy.simplify(canonical) == 0:
+            continue
+        point, value = _probe(entry, tolerances, tolerances.seed + index)
+        if point is not None:
+            return IdentityOutcome(
+                "refuted", str(canonical),
+                {"point": {str(k): str(v) for k, v in point.items()}, "residual": str(value)}, where,
+            )
+        undecided.append((where, str(canonical)))
+    if undecided:
+        return IdentityOutcome("holds-numerically", "; ".join(r for _, r in undecided))
+    return IdentityOutcome("proved", "0")

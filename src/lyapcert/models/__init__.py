@@ -1,0 +1,1 @@
+"""Mechanical models: manipulators, dynamics, constrained systems, rigid bodies, contact, quaternions, trajectories."""

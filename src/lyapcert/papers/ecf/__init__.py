@@ -1,0 +1,1 @@
+"""Paper 000: observer-based force control of a constrained manipulator (ecf)."""

@@ -1,0 +1,1 @@
+"""Paper 003: passivity and output injection for rigid and elastic-joint robots."""

@@ -1,0 +1,1 @@
+"""Paper 001: passivity-based force/position control of a rigid body in contact (pfp)."""

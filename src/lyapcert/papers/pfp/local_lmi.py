@@ -1,0 +1,94 @@
+"""LMIs of paper 001: local V̇ ≺ 0 for the printed P (O16–O17) and the candidate P_c (O23).
+
+For fixed γ (or Γ) P is affine in the remaining constants, so each grid point is one SDP:
+maximise t with  P − εI ⪰ tI (or B0ᵀPB0 − εI ⪰ tI)  and  −B0ᵀSym(PF0)B0 ⪰ tI  (B0 = I in R²⁴),
+optionally with (11) as LMIs (ρ ≥ k_Iλ_Mδ² is the 2×2 LMI [[ρ, δ], [δ, 1/(k_Iλ_M)]] ⪰ 0). The
+margin t is common to all blocks. Every optimal point is rounded to rationals and re-checked exactly
+(lmi.solve_lmi); only that makes a certificate.
+"""
+
+from __future__ import annotations
+
+from fractions import Fraction
+
+import numpy as np
+import sympy
+
+from lyapcert.certify.lmi import AffineMatrix, LmiProblem, solve_lmi
+from lyapcert.papers.pfp.lyapunov import PParams, printed_params, sym_P
+from lyapcert.papers.pfp.setting import cached_exact
+from lyapcert.papers.pfp.symbols import rat
+
+__all__ = ["condition11_blocks", "gamma_grid", "printed_problem", "candidate_problem", "grid_search", "BETA", "RHO", "DELTA",
+           "CANDIDATE_VARIABLES", "candidate_grid"]
+
+BETA, RHO, DELTA = sympy.symbols("beta rho delta", positive=True)
+CANDIDATE_VARIABLES = sympy.symbols("beta rho delta_R delta_P lam_R lam_P", positive=True)
+EPSILON = sympy.Rational(1, 1000)
+LOWER = Fraction(1, 10**6)
+
+
+def gamma_grid(points: int, lo_exp: float = -3.0, hi_exp: float = 1.5, sign: int = 1) -> list:
+    return [sign * Fraction(float(g)).limit_denominator(10**6) for g in np.logspace(lo_exp, hi_exp, points)]
+
+
+def candidate_grid(points: int) -> list:
+    """O23's grid: γ_R ∈ −[10^−2.5, 10^0.5], γ_P ∈ −[10^−3.5, 10^−0.5], ``points`` log-spaced values each."""
+    return [(-Fraction(float(a)).limit_denominator(10**6), -Fraction(float(b)).limit_denominator(10**6))
+            for a in np.logspace(-2.5, 0.5, points) for b in np.logspace(-3.5, -0.5, points)]
+
+
+def _problem(loop, P, variables, space: str, positivity: str, extra=()):
+    exact = cached_exact(loop)
+    F0, B0 = exact["F0"], exact["B0"]
+    S = P * F0 + F0.T * P
+    Q = -(S if space == "R24" else B0.T * S * B0)
+    Pm = B0.T * P * B0 if positivity == "M" else P
+    names = [str(v) for v in variables]
+    blocks = [AffineMatrix.from_sympy("P − εI" if positivity != "M" else "B0ᵀPB0 − εI", Pm - EPSILON * sympy.eye(Pm.rows),
+                                      variables),
+              AffineMatrix.from_sympy("−Sym(PF0)" if space == "R24" else "−B0ᵀSym(PF0)B0", Q, variables)]
+    blocks += [AffineMatrix.from_sympy(label, M, variables) for label, M in extra]
+    return LmiProblem(tuple(names), tuple(blocks), None, bounds={n: (LOWER, None) for n in names})
+
+
+def condition11_blocks(loop):
+    g = loop.gains
+    lam = rat(loop.body.lambda_max)
+    kI = rat(max(g.k_IP, g.k_IR))
+    one = lambda e: sympy.Matrix([[e]])  # noqa: E731
+    return [("(11) k_DP − ρλ_M", one(rat(g.k_DP) - RHO * lam)), ("(11) k_DR − 2βλ_M", one(rat(g.k_DR) - 2 * BETA * lam)),
+            ("(11) ρk_FR − k_I", one(RHO * rat(g.k_FR) - kI)), ("(11) βk_FP − k_I", one(BETA * rat(g.k_FP) - kI)),
+            ("(11) ρ ≥ k_Iλ_Mδ²", sympy.Matrix([[RHO, DELTA], [DELTA, 1 / (kI * lam)]])),
+            ("(11) β ≥ k_Iλ_Mδ²", sympy.Matrix([[BETA, DELTA], [DELTA, 1 / (kI * lam)]]))]
+
+
+def printed_problem(loop, gamma, *, Lambda="printed", space="M", positivity="R24", with11=False) -> LmiProblem:
+    P = sym_P(loop, printed_params(BETA, rat(gamma), DELTA, RHO, Lambda))
+    return _problem(loop, P, (BETA, DELTA, RHO), space, positivity, condition11_blocks(loop) if with11 else ())
+
+
+def candidate_problem(loop, gamma_R, gamma_P) -> LmiProblem:
+    b, r, dR, dP, lR, lP = CANDIDATE_VARIABLES
+    P = sym_P(loop, PParams(b, r, dR, dP, lR, lP, rat(gamma_R), rat(gamma_P)))
+    return _problem(loop, P, CANDIDATE_VARIABLES, "M", "M")
+
+
+def grid_search(make_problem, grid, tolerances, *, stop_at_first: bool = False, progress=None) -> dict:
+    """Solve the problem at every grid point; the best exact certificate and the per-point record."""
+    best, rows = None, []
+    for k, point in enumerate(grid):
+        solution = solve_lmi(make_problem(point), tolerances)
+        row = {"point": point, "status": solution.status, "t (float)": solution.float_margin,
+               "exact": solution.exact_ok}
+        rows.append(row)
+        if progress and k % 10 == 0:
+            progress(f"LMI grid {k + 1}/{len(grid)}")
+        ok = solution.exact_ok and solution.margin is not None and solution.margin > 0
+        if ok and (best is None or solution.margin > best[1].margin):
+            best = (point, solution)
+            if stop_at_first:
+                break
+    floats = [r["t (float)"] for r in rows if r["t (float)"] is not None and r["status"] == "optimal"]
+    return {"best": best, "rows": rows, "best float t": max(floats) if floats else None,
+            "statuses": sorted({r["status"] for r in rows})}

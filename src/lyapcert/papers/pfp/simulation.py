@@ -1,0 +1,150 @@
+"""6-DOF runs of paper 001's physical loop (spec §7): the main and small runs, the E3 runs of O10 and the
+scan runs of O26. Runs of one environment integrate as one batched system (shared steps), so a scan of
+a hundred gain sets costs little more than one run. The right-hand side is ``pfp_compiled``'s kernel,
+held equal (to 1e-9 relative, at every batch's initial states) to ``pfp_loop.physical_rhs``, the function
+the reconstruction check O3 compares against F(z)z.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+from functools import lru_cache
+
+import numpy as np
+from scipy.integrate import solve_ivp
+
+from lyapcert.core.errors import IntegrationError
+from lyapcert.core.offline import require_online
+from lyapcert.papers.pfp.compiled import AGREEMENT_TOLERANCE, compiled_physical_rhs, numpy_agreement, parameter_rows
+from lyapcert.papers.pfp.loop import PfpLoop
+from lyapcert.models.quaternion import from_axis_angle, qconj, qmul, rotation
+
+__all__ = ["SIM_DEFAULTS", "Run", "simulate_batch", "main_runs", "e3_runs", "scan_runs", "settings_text",
+           "MAIN_AXIS"]
+
+SIM_DEFAULTS = {"method": "DOP853", "rtol": 1e-10, "atol": 1e-12, "max_step": 2e-3, "samples": 2001,
+                "divergence": 50.0}
+MAIN_AXIS = (0.3, 1.0, 0.2)
+E3_OMEGAS = ((0.0, 0.0, 0.0), (0.0, 0.0, 2.0), (1.5, -1.0, 0.0))
+
+
+def settings_text() -> str:
+    d = SIM_DEFAULTS
+    return (f"{d['method']}, rtol {d['rtol']:g}, atol {d['atol']:g}, max_step {d['max_step']:g}, "
+            f"{d['samples']} output points, q normalised inside the right-hand side")
+
+
+@dataclass
+class Run:
+    label: str
+    loop: PfpLoop
+    t: np.ndarray
+    X: np.ndarray  # (samples, n)
+    status: str
+    seconds: float
+
+    def quaternion(self):
+        q = self.X[:, 0:4]
+        return q / np.linalg.norm(q, axis=-1, keepdims=True)
+
+    def norm_drift(self):
+        return float(np.max(np.abs(np.linalg.norm(self.X[:, 0:4], axis=-1) - 1)))
+
+
+def _stack(loops):
+    arrays = [lp.arrays() for lp in loops]
+    return {k: np.stack([a[k] for a in arrays]) for k in arrays[0]}
+
+
+def simulate_batch(loops, X0, t_final: float, labels, *, qsign=None) -> list:
+    """Integrate N runs (one environment and body) as one system; returns one Run per member."""
+    require_online("6-DOF closed-loop simulations")
+    loops = list(loops)
+    body, env = loops[0].body, loops[0].env
+    qsign = qsign or loops[0].readings.qsign
+    arrays = _stack(loops)
+    X0 = np.atleast_2d(np.asarray(X0, float))
+    N, n = X0.shape
+
+    d = SIM_DEFAULTS
+    limit = d["divergence"]
+
+    kernel, rows = compiled_physical_rhs(body, env, qsign), parameter_rows(arrays)
+    disagreement = numpy_agreement(body, env, arrays, X0, qsign)
+    if not disagreement <= AGREEMENT_TOLERANCE:  # the compiled field must be the loop O3 checks, or no run
+        raise IntegrationError(f"the compiled 6-DOF field differs from pfp_loop.physical_rhs by {disagreement:.3g} "
+                               f"(relative) at an initial state")
+
+    def rhs(t, y):
+        X = y.reshape(N, n)
+        dX = kernel(t, X, rows)
+        # a member whose twist or integrator leaves the divergence bound is frozen, so it cannot force tiny steps
+        # on the others; it is reported as diverged
+        frozen = np.abs(X[:, 7:19]).max(axis=1) > limit
+        dX[frozen] = 0.0
+        return dX.ravel()
+
+    t_eval = np.linspace(0.0, float(t_final), d["samples"])
+    started = time.perf_counter()
+    sol = solve_ivp(rhs, (0.0, float(t_final)), X0.ravel(), method=d["method"], rtol=d["rtol"], atol=d["atol"],
+                    max_step=d["max_step"], t_eval=t_eval)
+    seconds = time.perf_counter() - started
+    Y = sol.y.T.reshape(len(sol.t), N, n)
+    status = "ok" if sol.status == 0 else f"integration stopped: {sol.message}"
+    runs = []
+    for k, (label, lp) in enumerate(zip(labels, loops)):
+        diverged = np.abs(Y[:, k, 7:19]).max(axis=1) > limit
+        member = f"diverged (|ν| or |I_w| > {limit:g}) at t = {sol.t[np.argmax(diverged)]:.3g} s" if diverged.any() \
+            else status
+        runs.append(Run(label, lp, sol.t, Y[:, k, :], member, seconds))
+    return runs
+
+
+def initial_state(loop: PfpLoop, angle: float, offset, axis=MAIN_AXIS):
+    """R(0) = R̂0R∞ with R̂0 a rotation by ``angle`` about ``axis``; p(0) = p∞ − offset; ν = 0, I_w = 0."""
+    q0 = qmul(from_axis_angle(np.array(axis), angle), np.array([float(v) for v in loop.q_inf]))
+    p0 = np.array([float(v) for v in loop.p_inf]) - np.array(offset)
+    parts = [q0, p0, np.zeros(6), np.zeros(6)]
+    if loop.env.has_state:
+        parts.append(np.array([float(w / k) for w, k in zip(loop.w_d, loop.env.K_diag)]))
+    return np.concatenate(parts)
+
+
+@lru_cache(maxsize=8)
+def main_runs(loop: PfpLoop, t_final: float = 15.0):
+    """The main run (0.4 rad, T = t_final) and the small run (0.05 rad, T = 8 s), batched."""
+    X0 = [initial_state(loop, 0.4, (0.05, -0.04, 0.02)), initial_state(loop, 0.05, (0.005, -0.004, 0.002))]
+    main, small = simulate_batch([loop, loop], X0, t_final, ["main run", "small run"])
+    keep = small.t <= 8.0 + 1e-12
+    small.t, small.X = small.t[keep], small.X[keep]
+    return main, small
+
+
+@lru_cache(maxsize=4)
+def e3_runs(loop: PfpLoop, t_final: float = 20.0):
+    """O10: E3 from R(0) = I, p(0) = (0.1, −0.05, 0.02), δ(0) = K⁻¹w_d, I_w(0) = 0, v(0) = 0, three ω(0)."""
+    X0 = []
+    for omega in E3_OMEGAS:
+        X0.append(np.concatenate([[1.0, 0, 0, 0], [0.1, -0.05, 0.02], omega, [0, 0, 0], np.zeros(6),
+                                  [float(w / k) for w, k in zip(loop.w_d, loop.env.K_diag)]]))
+    return simulate_batch([loop] * 3, X0, t_final, [f"E3, ω(0) = {w}" for w in E3_OMEGAS])
+
+
+def scan_runs(loops, labels, t_final: float = 8.0):
+    """O26: the small initial condition for every loop of a scan (one environment), batched."""
+    X0 = [initial_state(lp, 0.05, (0.005, -0.004, 0.002)) for lp in loops]
+    return simulate_batch(loops, X0, t_final, labels)
+
+
+def errors(run: Run) -> dict:
+    """Position, orientation and wrench errors against T∞ and w_d along a run."""
+    lp = run.loop
+    q = run.quaternion()
+    q_hat = qmul(q, qconj(np.array([float(v) for v in lp.q_inf])))
+    angle = 2 * np.arctan2(np.linalg.norm(q_hat[:, 1:], axis=-1), np.abs(q_hat[:, 0]))
+    p = run.X[:, 4:7]
+    delta = run.X[:, 19:25] if lp.env.has_state else None
+    w = lp.env.wrench(rotation(q), p, delta)
+    return {"position": np.array([float(v) for v in lp.p_inf]) - p, "angle": angle,
+            "wrench": np.array([float(v) for v in lp.w_d]) - w, "w": w, "q_hat": q_hat}

@@ -1,0 +1,1 @@
+"""Paper 002: velocity-observer-based control with disturbance estimation (vobcde)."""
