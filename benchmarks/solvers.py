@@ -44,7 +44,7 @@ def _negated_matrix(claim):
 def run_cvc5(claim, timeout):
     import cvc5
 
-    from lyapcert.certify.smt import _Translator
+    from lyapcert.certify.smt import Translator
 
     solver = cvc5.Solver()
     solver.setLogic("QF_NRAT")
@@ -57,7 +57,7 @@ def run_cvc5(claim, timeout):
         f, norm = _negated_scalar(claim)
     symbols = list(claim.bounds) + extra
     variables = {s: solver.mkConst(solver.getRealSort(), str(s)) for s in symbols}
-    tr = _Translator(solver, variables)
+    tr = Translator(solver, variables)
     for s, (lo, hi) in claim.bounds.items():
         solver.assertFormula(solver.mkTerm(k.LEQ, tr(sympy.sympify(lo)), variables[s]))
         solver.assertFormula(solver.mkTerm(k.LEQ, variables[s], tr(sympy.sympify(hi))))

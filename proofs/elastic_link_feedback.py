@@ -8,13 +8,15 @@ with the shared positivity obligations M2–M4 and M11. This module only declare
 
 from functools import lru_cache
 
+import numpy as np
 import sympy
 
 from lyapcert.checks.generic import all_of, identity, implication, matrix_bound_at_vertices
-from lyapcert.engine.confirmation import RunSpec, SimulationPlan, simulation_claim
-from lyapcert.papers.passivity.elastic_checks import matrix_positive_at, storage_positive
+from lyapcert.engine.confirmation import setpoint_plan, simulation_claim
+from lyapcert.papers.passivity.elastic_checks import matrix_positive_at
 from lyapcert.papers.passivity.elastic_obligations import (
-    elastic_instance, elastic_schema_sections, positivity_obligations, potential_quadratic_part, unique_root_obligation,
+    elastic_instance, elastic_schema_sections, link_pm_check, link_storage_positive, positivity_obligations,
+    unique_root_obligation,
 )
 from lyapcert.papers.passivity.elastic_feedback import ETA_READINGS, LinkFeedback, generic_single_link, two_link_elastic
 from lyapcert.papers.passivity.elastic_synthesis import LINK_SYNTHESIS
@@ -149,80 +151,19 @@ def _h4_second(ctx):
             "K invertible": sympy.Matrix([0 if ej.K.det() != 0 else 1])}
 
 
-def _pm_check(ctx):
-    """L8: P_m ⪰ εI (exact) and the admissible interval of λ for the gains (per-joint scalars)."""
-    from fractions import Fraction
-
-    from lyapcert.exact.rational import positive_definite_certificate, to_fraction
-    from lyapcert.core.results import Result
-
-    lf, ej = ctx.link, ctx.ej
-    eps = to_fraction(ctx.gains["constants.epsilon"])
-    K, Kp, D2 = (to_fraction(M[0, 0]) for M in (ej.K, ctx.Kp, ej.D2))
-    lam = to_fraction(lf.lam)
-    upper = min(K / (K + Kp), Fraction(1))
-    margin_upper = min((K - eps) / (K + Kp), 1 - eps / D2)
-    holds, cert = positive_definite_certificate(lf.P_m, eps, label="P_m − εI")
-    value = {"lambda": lam, "admissible_lambda": [0, upper], "admissible_with_margin": [0, margin_upper]}
-    text = f"λ = {lam} ∈ (0, {float(upper):.6g}) is required (K/(K + Kp) and 1); with margin ε: λ < {float(margin_upper):.6g}"
-    if holds:
-        return Result(Verdict.PROVED, "EXACT (LDLᵀ)", f"P_m ⪰ εI: {text}", margin=upper - lam, value=value,
-                      certificates=[cert])
-    return Result(Verdict.REFUTED, "EXACT (direction)", f"P_m is not ⪰ εI: {text}", margin=upper - lam, value=value,
-                  witness={"direction": cert["x"], "value": cert["value"]}, certificates=[cert])
-
-
-def _ve_negative_at_pm_direction(ctx):
-    """L8's direction d with dᵀP_m d ≤ 0 gives the state x = 0, σ = −d where V^e = ½dᵀP_m d (50 digits)."""
-    from lyapcert.checks.generic import negative_at_witness
-
-    def point(ctx, witness):
-        from fractions import Fraction
-
-        d = [Fraction(v) for v in witness.get("direction", [])]
-        if not d:
-            return None
-        return [0.0] * len(ctx.ej.states) + [-float(v) for v in d]
-
-    return negative_at_witness(lambda c: c.link.lyapunov, lambda c: c.link.closed_loop.states, point, "L8",
-                               "V^e positive definite")(ctx)
-
-
-def _ve_positive(ctx):
-    if ctx.results["L8"].verdict is Verdict.REFUTED:
-        direct = _ve_negative_at_pm_direction(ctx)
-        if direct is not None:
-            direct.caused_by = ("L8",)
-            return direct
-    return storage_positive("M4", "M11", potential_quadratic_part,
-                            lambda c: (c.link.lam > 0 and c.results["L8"].verdict is Verdict.PROVED,
-                                       f"λ = {c.link.lam}, L8 {c.results['L8'].verdict.value}"),
-                            "V^e positive definite and proper")(ctx)
-
-
 def _plan(ctx):
-    import numpy as np
-
     lf, ej = ctx.link, ctx.ej
-    loop, V = lf.closed_loop, lf.lyapunov
     qd = float(ej.qd[0])
-    x0 = np.array([-qd, 0, -qd - float(ej.motor_offset[0]), 0, 0, 0])  # hanging at rest, σ(0) = 0
-    t_final = ctx.gains["simulation.t_final"]
-    t_final = float(t_final) if t_final is not None else None
-    target = np.zeros(6)
-    runs = [RunSpec("hanging at rest, σ(0) = 0", loop, x0, target, V, t_final),
-            RunSpec("within 1e-3 of the target", loop, np.array([1e-3, 0, 1e-3, 0, 0, 0]), target, V, t_final)]
-    equilibria = []
-    m11 = ctx.results.get("M11")
-    if m11 is not None and m11.verdict is Verdict.REFUTED:
-        for e in m11.witness["equilibria"]:
-            equilibria.append((f"(x1*, x3*) = {np.round(e['x1'] + e['x3'], 6).tolist()}", loop, np.array(e["state"]), V))
-    return SimulationPlan(runs, ["x1 = ql − qd (link)", "x3 (motor)", "σ1 (estimate of x3)", "x4", "σ2 (estimate of x4)"],
-                          lambda tr: tr.x[:, [0, 2, 4, 3, 5]],
-                          f"elastic joint, link-position feedback (η {lf.eta})", "V^e(t)", equilibria,
-                          assumptions={"start": "spec §8: hanging at rest, σ(0) = 0", "eta": lf.eta,
-                                       "model": "spec §5 single link (D1 = 1, D2 = 0.5, K = 100, mgl = 10 unless set)",
-                                       "integrator": f"{ctx.tolerances.sim_method}, rtol/atol from tolerances (spec: 1e-9, 1e-11)"})
+    return setpoint_plan(
+        ctx, loop=lf.closed_loop, V=lf.lyapunov,
+        start=("hanging at rest, σ(0) = 0", [-qd, 0, -qd - float(ej.motor_offset[0]), 0, 0, 0]),
+        near_target=[1e-3, 0, 1e-3, 0, 0, 0], lasalle="M11",
+        equilibrium_label=lambda e: f"(x1*, x3*) = {np.round(e['x1'] + e['x3'], 6).tolist()}",
+        error_labels=["x1 = ql − qd (link)", "x3 (motor)", "σ1 (estimate of x3)", "x4", "σ2 (estimate of x4)"],
+        error_of=lambda tr: tr.x[:, [0, 2, 4, 3, 5]], title=f"elastic joint, link-position feedback (η {lf.eta})",
+        V_label="V^e(t)",
+        assumptions={"start": "spec §8: hanging at rest, σ(0) = 0", "eta": lf.eta,
+                     "model": "spec §5 single link (D1 = 1, D2 = 0.5, K = 100, mgl = 10 unless set)"})
 
 
 def _obligations():
@@ -276,7 +217,7 @@ def _obligations():
                                                                             ("two-link", symbolic("two-link")))
                                          for k, v in _h3_claims(lf).items()}, "(H3)")),
         Obligation("L8", "(2.14), Thm 1, P_m ≻ 0", "P_m = P_OI − λP_SF = blockdiag(K − λ(K + Kp), (1 − λ)D2) ⪰ εI; the "
-                   "admissible interval of λ for the gains", "P_m − εI ⪰ 0", Kind.HYPOTHESIS, "EXACT", _pm_check),
+                   "admissible interval of λ for the gains", "P_m − εI ⪰ 0", Kind.HYPOTHESIS, "EXACT", link_pm_check),
     ]
     for eta in ETA_READINGS:
         out.append(Obligation(f"L9-{eta}", "Thm 3 proof, V̇^e", f"V̇^e = −λσ2ᵀKdσ2 along the closed loop with η read as "
@@ -290,7 +231,7 @@ def _obligations():
         Obligation("L10", "Thm 3, V^e", "V^e = λV_SF + ½(ϑz − σ)ᵀP_m(ϑz − σ) is positive definite and proper: V_SF from "
                    "M4 (or M11 with a positive definite quadratic part) and P_m ≻ 0 (L8)", "V^e ≻ 0, V^e → ∞",
                    Kind.PROOF_STEP, "LOGIC",
-                   _ve_positive, depends_on=("M4", "M11", "L8")),
+                   link_storage_positive, depends_on=("M4", "M11", "L8")),
         Obligation("L11", "Thm 3 (H4), first part", "along σ2 ≡ 0 the closed-loop equations force σ1 constant, y constant "
                    "and x2 = 0, x3 constant and x4 = 0, x3 = σ1, so (x1, x3) solves (4.2); M11 then gives 0",
                    "σ2 ≡ 0 ⇒ (x1, x3) ∈ roots of (4.2) ⇒ 0", Kind.PROOF_STEP, "EXACT, LOGIC",

@@ -9,10 +9,11 @@ This module only declares.
 
 from functools import lru_cache
 
+import numpy as np
 import sympy
 
 from lyapcert.checks.generic import identity
-from lyapcert.engine.confirmation import RunSpec, SimulationPlan, simulation_claim
+from lyapcert.engine.confirmation import setpoint_plan, simulation_claim
 from lyapcert.papers.passivity.elastic_checks import storage_positive
 from lyapcert.papers.passivity.elastic_obligations import (
     elastic_instance, elastic_schema_sections, positivity_obligations, potential_quadratic_part, unique_root_obligation,
@@ -57,27 +58,19 @@ def build(gains, tolerances):
 
 
 def _plan(ctx):
-    import numpy as np
-
-    ej, loop, V = ctx.ej, ctx.injection.closed_loop, ctx.injection.lyapunov
+    ej = ctx.ej
     qd = float(ej.qd[0])
     x1, x3 = -qd, -qd - float(ej.motor_offset[0])  # hanging at rest: ql = qm = 0
     sigma = x3 if ctx.gains["variants.sigma0"] == "output" else 0.0
-    t_final = ctx.gains["simulation.t_final"]
-    t_final = float(t_final) if t_final is not None else None
-    target = np.zeros(5)
-    runs = [RunSpec("hanging at rest (ql = qm = 0)", loop, np.array([x1, 0, x3, 0, sigma]), target, V, t_final),
-            RunSpec("within 1e-3 of the target", loop, np.array([1e-3, 0, 1e-3, 0, 1e-3]), target, V, t_final)]
-    equilibria = []
-    m11 = ctx.results.get("M11")
-    if m11 is not None and m11.verdict is Verdict.REFUTED:
-        for e in m11.witness["equilibria"]:
-            equilibria.append((f"(x1*, x3*) = {np.round(e['x1'] + e['x3'], 6).tolist()}", loop, np.array(e["state"]), V))
-    return SimulationPlan(runs, ["x1 = ql − qd (link)", "x3 (motor)", "σ (estimate of x3)"], lambda tr: tr.x[:, [0, 2, 4]],
-                          "elastic joint, motor-position feedback (3.16)", "V^σ(t)", equilibria,
-                          assumptions={"start": "spec §8: hanging at rest", "sigma0": ctx.gains["variants.sigma0"],
-                                       "model": "spec §5 single link (D1 = 1, D2 = 0.5, K = 100, mgl = 10 unless set)",
-                                       "integrator": f"{ctx.tolerances.sim_method}, rtol/atol from tolerances (spec: 1e-9, 1e-11)"})
+    return setpoint_plan(
+        ctx, loop=ctx.injection.closed_loop, V=ctx.injection.lyapunov,
+        start=("hanging at rest (ql = qm = 0)", [x1, 0, x3, 0, sigma]), near_target=[1e-3, 0, 1e-3, 0, 1e-3],
+        lasalle="M11",
+        equilibrium_label=lambda e: f"(x1*, x3*) = {np.round(e['x1'] + e['x3'], 6).tolist()}",
+        error_labels=["x1 = ql − qd (link)", "x3 (motor)", "σ (estimate of x3)"], error_of=lambda tr: tr.x[:, [0, 2, 4]],
+        title="elastic joint, motor-position feedback (3.16)", V_label="V^σ(t)",
+        assumptions={"start": "spec §8: hanging at rest", "sigma0": ctx.gains["variants.sigma0"],
+                     "model": "spec §5 single link (D1 = 1, D2 = 0.5, K = 100, mgl = 10 unless set)"})
 
 
 def _sym(name):

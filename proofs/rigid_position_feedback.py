@@ -15,7 +15,7 @@ from lyapcert.checks.generic import (
     all_of, eigenvalue_exceeds_constant, identity, implication, logic, matrix_bound_at_vertices,
     negative_at_witness, vertex_lambda_min, vertex_spectral_norm,
 )
-from lyapcert.engine.confirmation import RunSpec, SimulationPlan, simulation_claim
+from lyapcert.engine.confirmation import setpoint_plan, simulation_claim
 from lyapcert.core.gainfile import Choice, Matrix, Scalar, Schema, Vector
 from lyapcert.models.mechanics import PLANAR_TWO_LINK_PLANTS, planar_two_link
 from lyapcert.core.obligation import Kind, Obligation, Proof
@@ -75,32 +75,22 @@ def symbolic_instance():
 
 
 def _plan(ctx):
-    setpoint, injection = ctx.setpoint, ctx.injection
-    loop, V = injection.closed_loop, injection.lyapunov
-    qd = np.array([float(v) for v in setpoint.qd])
+    loop, V = ctx.injection.closed_loop, ctx.injection.lyapunov
+    qd = np.array([float(v) for v in ctx.setpoint.qd])
     n = len(qd)
-    target = np.zeros(3 * n)
 
     def start(x1):
         sigma = x1 if ctx.gains["simulation.sigma0"] == "output" else np.zeros(n)
         return np.concatenate([x1, np.zeros(n), sigma])
 
     q0 = np.array([float(v) for v in ctx.gains["simulation.q0"]])
-    t_final = ctx.gains["simulation.t_final"]
-    t_final = float(t_final) if t_final is not None else None
-    runs = [RunSpec(f"q(0) = {q0.round(4).tolist()}", loop, start(q0 - qd), target, V, t_final),
-            RunSpec("within 1e-3 of the target", loop, start(np.full(n, 1e-3)), target, V, t_final)]
-    equilibria = []
-    r13 = ctx.results.get("R13")
-    if r13 is not None and r13.verdict is Verdict.REFUTED:
-        for e in r13.witness["equilibria"]:
-            equilibria.append((f"q* = {np.round(e['q'], 6).tolist()}", loop, np.array(e["state"]), V))
-    return SimulationPlan(
-        runs, [f"q{i + 1} − qd{i + 1}" for i in range(n)], lambda tr: tr.x[:, :n],
-        "rigid arm, position feedback (3.16)", "V^σ(t)", equilibria,
-        assumptions={"targets/ICs": "spec §8: start at rest", "sigma0": ctx.gains["simulation.sigma0"],
-                     "integrator": f"{ctx.tolerances.sim_method}, rtol/atol from tolerances (spec: 1e-9, 1e-11)"},
-    )
+    return setpoint_plan(
+        ctx, loop=loop, V=V, start=(f"q(0) = {q0.round(4).tolist()}", start(q0 - qd)),
+        near_target=start(np.full(n, 1e-3)), lasalle="R13",
+        equilibrium_label=lambda e: f"q* = {np.round(e['q'], 6).tolist()}",
+        error_labels=[f"q{i + 1} − qd{i + 1}" for i in range(n)], error_of=lambda tr: tr.x[:, :n],
+        title="rigid arm, position feedback (3.16)", V_label="V^σ(t)",
+        assumptions={"targets/ICs": "spec §8: start at rest", "sigma0": ctx.gains["simulation.sigma0"]})
 
 
 sym = lambda ctx: ctx.symbolic  # noqa: E731 - getters keep the declarations below on one line each

@@ -28,7 +28,7 @@ from lyapcert.core.results import Verdict
 from lyapcert.papers.vobcde.sim_checks import (
     assumption2_along_runs, initial_state_in_region, simulation_claims, simulation_report,
 )
-from lyapcert.papers.vobcde.simulation import INITIAL_CONDITIONS, TrackingSimulator
+from lyapcert.papers.vobcde.simulation import INITIAL_CONDITIONS, LazySimulator
 from lyapcert.models.trajectory import paper_two_link_trajectory
 
 PROOF_ID = "vobcde"
@@ -106,23 +106,8 @@ def build(gains, tolerances):
             "controls": "friction off; constant d = (1, −1) N m",
         },
     }
-    objects["simulator"] = _LazySimulator(loops["p26"], trajectory, friction, variants["Tr"])
+    objects["simulator"] = LazySimulator(loops["p26"], TEMPLATE, trajectory, friction, variants["Tr"])
     return objects
-
-
-class _LazySimulator:
-    """Builds the lambdified simulation loop only when a simulation obligation runs."""
-
-    def __init__(self, controller, trajectory, friction, stiction):
-        self.args, self._sim = (controller, TEMPLATE, trajectory, friction, stiction), None
-
-    def ensure(self) -> TrackingSimulator:
-        if self._sim is None:
-            self._sim = TrackingSimulator(*self.args)
-        return self._sim
-
-    def run(self, *args, **kwargs):
-        return self.ensure().run(*args, **kwargs)
 
 
 def loop(reading="p45"):

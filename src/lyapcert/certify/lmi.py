@@ -20,6 +20,7 @@ from fractions import Fraction
 import numpy as np
 import sympy
 
+from lyapcert.core.errors import ModelError
 from lyapcert.core.offline import has_solve_log, note_unrecorded, record_solve, recorded_certificates, recorded_solve
 from lyapcert.exact.rational import (
     fraction_text, frobenius_inner, parse_fraction, positive_definite_certificate, to_fraction,
@@ -47,13 +48,13 @@ class AffineMatrix:
         """
         matrix = sympy.Matrix(matrix)
         if matrix != matrix.T and sympy.simplify(matrix - matrix.T) != sympy.zeros(*matrix.shape):
-            raise ValueError(f"LMI {label}: matrix is not symmetric")
+            raise ModelError(f"LMI {label}: matrix is not symmetric")
         zero = {v: 0 for v in variables}
         coefficients = {}
         for v in variables:
             d = matrix.diff(v)
             if d.free_symbols & set(variables):
-                raise ValueError(f"LMI {label}: not affine in {v}")
+                raise ModelError(f"LMI {label}: not affine in {v}")
             coefficients[str(v)] = _fraction_rows(d.subs(zero), label)
         return AffineMatrix(label, _fraction_rows(matrix.subs(zero), label), coefficients)
 
@@ -89,7 +90,7 @@ def _fraction_rows(matrix, label):
     try:
         return tuple(tuple(to_fraction(matrix[i, j]) for j in range(matrix.cols)) for i in range(matrix.rows))
     except ValueError as exc:
-        raise ValueError(f"LMI {label}: coefficient is not rational ({exc})") from None
+        raise ModelError(f"LMI {label}: coefficient is not rational ({exc})") from None
 
 
 @dataclass

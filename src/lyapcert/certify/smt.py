@@ -15,7 +15,7 @@ from fractions import Fraction
 import sympy
 from lyapcert.core.expression_reader import as_sympy
 
-__all__ = ["cvc5_available", "cross_check_below", "dreal_available", "dreal_check_below", "translate"]
+__all__ = ["Translator", "cvc5_available", "cross_check_below", "dreal_available", "dreal_check_below", "translate"]
 
 
 def cvc5_available() -> bool:
@@ -26,7 +26,7 @@ def cvc5_available() -> bool:
     return True
 
 
-class _Translator:
+class Translator:
     def __init__(self, solver, variables):
         import cvc5
 
@@ -72,7 +72,7 @@ def cross_check_below(expr, box, threshold, *, strict: bool = True, timeout_ms: 
     solver.setOption("tlimit-per", str(int(timeout_ms)))
     real = solver.getRealSort()
     variables = {s: solver.mkConst(real, str(s)) for s in box.symbols}
-    translate = _Translator(solver, variables)
+    translate = Translator(solver, variables)
     k = cvc5.Kind
     for s, lo, hi in zip(box.symbols, box.lower, box.upper):
         solver.assertFormula(solver.mkTerm(k.LEQ, translate(as_sympy(lo)), variables[s]))

@@ -15,6 +15,8 @@ from dataclasses import dataclass
 
 import sympy
 
+from lyapcert.core.errors import ModelError
+
 __all__ = ["Vertex", "VertexReduction", "reduce_to_vertices"]
 
 
@@ -45,7 +47,7 @@ class VertexReduction:
 def _linear_form(argument, coordinates):
     row = [sympy.diff(argument, q) for q in coordinates]
     if any(not c.is_Rational for c in row) or sympy.simplify(argument - sum(c * q for c, q in zip(row, coordinates))) != 0:
-        raise ValueError(f"feature argument {argument} is not a rational linear form in {coordinates}")
+        raise ModelError(f"feature argument {argument} is not a rational linear form in {coordinates}")
     return row
 
 
@@ -55,17 +57,17 @@ def reduce_to_vertices(matrix, coordinates, features) -> VertexReduction:
     rows, placeholders = [], sympy.symbols(f"w0:{len(features)}")
     for feature in features:
         if feature.func not in (sympy.sin, sympy.cos):
-            raise ValueError(f"feature {feature} is not sin or cos of a linear form")
+            raise ModelError(f"feature {feature} is not sin or cos of a linear form")
         rows.append(_linear_form(feature.args[0], coordinates))
     if sympy.Matrix(rows).rank() != len(features):
-        raise ValueError("feature arguments are linearly dependent; their ranges are not independent")
+        raise ModelError("feature arguments are linearly dependent; their ranges are not independent")
     replaced = matrix.xreplace(dict(zip(features, placeholders)))
     left = replaced.free_symbols & set(coordinates)
     if left:
-        raise ValueError(f"matrix depends on {sorted(map(str, left))} outside the features {features}")
+        raise ModelError(f"matrix depends on {sorted(map(str, left))} outside the features {features}")
     for w in placeholders:
         if any(sympy.diff(e, w, 2) != 0 for e in replaced):
-            raise ValueError(f"matrix is not affine in the feature {w}")
+            raise ModelError(f"matrix is not affine in the feature {w}")
     vertices = []
     for signs in itertools.product((-1, 1), repeat=len(features)):
         targets = []

@@ -14,7 +14,7 @@ from lyapcert.certify import pointwise
 
 from lyapcert.certify import region
 from lyapcert.exact.eigen import lambda_min_bracket, spectral_norm_bracket
-from lyapcert.core.errors import InternalInconsistency
+from lyapcert.core.errors import InternalInconsistency, ModelError
 from lyapcert.exact.identities import check_zero
 from lyapcert.certify.lmi import AffineMatrix, LmiProblem, solve_lmi
 from lyapcert.exact.rational import positive_definite_certificate, to_fraction
@@ -111,7 +111,7 @@ def vertex_spectral_norm(get_matrix, get_coordinates, get_features, get_box):
     def check(ctx) -> Result:
         A, coords, features = get_matrix(ctx), get_coordinates(ctx), get_features(ctx)
         if A != A.T:
-            raise ValueError("matrix is not symmetric; the spectral-norm vertex reduction assumes symmetry")
+            raise ModelError("matrix is not symmetric; the spectral-norm vertex reduction assumes symmetry")
         reduction = reduce_to_vertices(A, coords, features)
         brackets = [spectral_norm_bracket(v.matrix, label=f"vertex {v.features}") for v in reduction.vertices]
         best = max(range(len(brackets)), key=lambda i: brackets[i].upper)

@@ -53,6 +53,12 @@ class Tolerances:
     #: Simulation: a run whose state leaves this max-norm bound has diverged; it stops there (an event),
     #: and the divergence is its evidence.
     sim_divergence_bound: float = 1e6
+    #: Simulation: runs that record what happens and claim nothing (paper 000's O38 sensitivity runs) stop when
+    #: an error passes this bound: a diverging loop turns stiff long before 1e6 and would spend its step budget.
+    sim_record_divergence_bound: float = 1e3
+    #: Simulation: in an envelope test, per-window maxima below this are at integration accuracy; no further
+    #: decrease is asked of them.
+    sim_window_floor: float = 1e-7
 
     def with_(self, **changes) -> "Tolerances":
         return replace(self, **changes)

@@ -16,7 +16,8 @@ from lyapcert.core.errors import IntegrationError
 from lyapcert.core.results import Result, Verdict
 from lyapcert.engine.simulate import horizon_from_linearisation, monotonicity, simulate
 
-__all__ = ["RunSpec", "SimulationPlan", "run_plan", "simulation_claim", "summarise_runs"]
+__all__ = ["RunSpec", "SimulationPlan", "integrator_text", "lasalle_equilibria", "run_plan", "setpoint_plan",
+           "simulation_claim", "summarise_runs"]
 
 
 @dataclass
@@ -38,6 +39,36 @@ class SimulationPlan:
     V_label: str = "V(t)"
     equilibria: list = field(default_factory=list)  # (label, loop, state, V) to confirm
     assumptions: dict = field(default_factory=dict)  # echoed in every report
+
+
+def integrator_text(tolerances) -> str:
+    """The integrator settings every run uses, as a report echoes them (all read from Tolerances)."""
+    return (f"{tolerances.sim_method}, rtol {tolerances.sim_rtol:g}, atol {tolerances.sim_atol:g}, "
+            f"divergence at |x| > {tolerances.sim_divergence_bound:g} (from Tolerances)")
+
+
+def lasalle_equilibria(ctx, obligation_id: str) -> list:
+    """The closed-loop equilibria other than the target that a refuted LaSalle step certified (its witness)."""
+    result = ctx.results.get(obligation_id)
+    if result is None or result.verdict is not Verdict.REFUTED:
+        return []
+    return list((result.witness or {}).get("equilibria", []))
+
+
+def setpoint_plan(ctx, *, loop, V, start: tuple, near_target, lasalle: str, equilibrium_label, error_labels,
+                  error_of, title: str, V_label: str, assumptions: dict) -> SimulationPlan:
+    """The confirmation runs of a set-point theorem: from the gain set's start (``start`` = (label, x0)) and from
+    1e-3 of the target, to the horizon the gain set gives (or the linearisation's), plus a run from every
+    spurious equilibrium the LaSalle obligation ``lasalle`` certified."""
+    t_final = ctx.gains["simulation.t_final"]
+    t_final = float(t_final) if t_final is not None else None
+    label, x0 = start
+    target = np.zeros(len(x0))
+    runs = [RunSpec(label, loop, np.asarray(x0, dtype=float), target, V, t_final),
+            RunSpec("within 1e-3 of the target", loop, np.asarray(near_target, dtype=float), target, V, t_final)]
+    equilibria = [(equilibrium_label(e), loop, np.array(e["state"]), V) for e in lasalle_equilibria(ctx, lasalle)]
+    return SimulationPlan(runs, error_labels, error_of, title, V_label, equilibria,
+                          assumptions={**assumptions, "integrator": integrator_text(ctx.tolerances)})
 
 
 def _eigenvalues(loop, point):

@@ -11,6 +11,7 @@ from functools import cached_property
 
 import numpy as np
 import sympy
+from lyapcert.core.errors import ModelError
 from lyapcert.core.expression_reader import as_sympy
 
 __all__ = ["ClosedLoop", "InputAffine"]
@@ -78,7 +79,7 @@ class InputAffine:
         rhs = sympy.Matrix(rhs)
         g = rhs.jacobian(inputs).applyfunc(sympy.cancel)
         if any(sympy.cancel(sympy.diff(e, u)) != 0 for e in g for u in inputs):
-            raise ValueError("the dynamics are not affine in the input")
+            raise ModelError("the dynamics are not affine in the input")
         f = rhs.subs({u: 0 for u in inputs}).applyfunc(sympy.cancel)
         return InputAffine(tuple(states), tuple(inputs), f, g, sympy.Matrix(output))
 

@@ -14,6 +14,7 @@ from dataclasses import dataclass
 import numpy as np
 import sympy
 
+from lyapcert.core.errors import InputError
 from lyapcert.certify import region
 from lyapcert.core.tolerances import DEFAULT_TOLERANCES, Tolerances
 
@@ -49,7 +50,7 @@ def paper_two_link_trajectory(qd1_sign: int = 1) -> DesiredTrajectory:
     ``qd1_sign`` = −1 reads a leading minus the OCR cannot show (spec §3.2, variant qd1_sign).
     """
     if qd1_sign not in (1, -1):
-        raise ValueError(f"qd1_sign: expected +1 or -1, found {qd1_sign}")
+        raise InputError(f"qd1_sign: expected +1 or -1, found {qd1_sign}")
     t = sympy.Symbol("t", real=True)
     c, s = sympy.cos(4 * sympy.pi * t / 3), sympy.sin(2 * sympy.pi * t / 3)
     qd = sympy.Matrix([qd1_sign * 2 * c + s, 1 - 2 * c - s])

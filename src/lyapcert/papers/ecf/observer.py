@@ -14,6 +14,7 @@ from functools import lru_cache
 
 import sympy
 
+from lyapcert.core.errors import ModelError
 from lyapcert.papers.ecf.example import GAIN_SIGNS, S, EcfGains, ObserverReading, printed_controller, printed_observer
 
 __all__ = ["CBAR", "theorem1_observer", "error_dynamics", "condition2_matrix", "assumption1", "LoopCoefficients",
@@ -65,7 +66,7 @@ def error_dynamics(g: EcfGains, reading: ObserverReading = ObserverReading()) ->
     wbar_of_state = (S.v ** 2 + S.v * S.vh + S.vh ** 2) / 3
     cubic = sympy.expand(edot[0]).coeff(S.v, 3)
     if sympy.expand(edot[0]).coeff(S.vh, 3) != -cubic:
-        raise ValueError("the observer's cubic does not mirror the plant's: no exact factorisation")
+        raise ModelError("the observer's cubic does not mirror the plant's: no exact factorisation")
     linear0 = sympy.expand(edot[0] - cubic * (S.v ** 3 - S.vh ** 3)) + cubic * 3 * S.w * (S.v - S.vh)
     linear = sympy.Matrix([linear0, edot[1]])
     in_e = linear.subs({S.v: S.vh + ev, S.x2: S.xh + ex}, simultaneous=True).applyfunc(sympy.expand)
@@ -140,7 +141,7 @@ def loop_coefficients(g: EcfGains, reading: ObserverReading = ObserverReading())
     residual = sympy.expand(S.u1 - ctl["u1"].subs(S.lamhat, lamhat))
     for var in (S.u1, S.abs_u):
         if sympy.diff(residual, var, 2) != 0:
-            raise ValueError("the loop is not affine in u1 and |u1| under this reading")
+            raise ModelError("the loop is not affine in u1 and |u1| under this reading")
     a = sympy.expand(sympy.diff(residual, S.u1))
     beta = sympy.expand(-sympy.diff(residual, S.abs_u))
     r = sympy.expand(-residual.subs({S.u1: 0, S.abs_u: 0}))

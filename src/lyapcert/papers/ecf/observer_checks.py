@@ -8,6 +8,7 @@ from fractions import Fraction
 
 import sympy
 
+from lyapcert.core.errors import ModelError
 from lyapcert.papers.ecf.example import GAIN_SIGNS, S, ObserverReading, example_reduction, printed_controller, printed_observer
 from lyapcert.papers.ecf.observer import CBAR, assumption1, condition2_matrix, error_dynamics, loop_coefficients, theorem1_observer
 from lyapcert.exact.hurwitz import hurwitz_verdict
@@ -167,7 +168,7 @@ def condition2_global(structure_name: str):
         for sign in GAIN_SIGNS:
             c2 = condition2_matrix(ctx.model, ctx.g, sign)
             if not c2["affine_in_w"]:
-                raise ValueError("A(X) is not affine in w = ẋ2²; the recession reduction does not apply")
+                raise ModelError("A(X) is not affine in w = ẋ2²; the recession reduction does not apply")
             hw = pointwise_hurwitz(c2["A_w"], S.w)
             entry = {"A(w)": str(c2["A_w"].tolist()), "trace": str(hw["trace_poly"]), "det": str(hw["det_poly"])}
             if not hw["holds"]:

@@ -21,12 +21,6 @@ from lyapcert.engine.simulate import envelope_test
 __all__ = ["loop_along_runs", "a_posteriori", "initial_values", "figures_claim",
            "dae_cross_check", "sensitivity", "basin", "ecf_simulation_report"]
 
-TOLERANCE = 1e-3  # O36: last-window error
-FLOOR = 1e-7  # window maxima below this are at integration accuracy; no further decrease is asked of them
-#: O38's runs record what happens and claim nothing: a run whose tracking or observer error passes this bound
-#: has diverged, and stops there with that event (a diverging loop turns stiff long before 1e4, the bound
-#: of the runs that claim convergence, and would otherwise spend the whole step budget)
-SENSITIVITY_DIVERGENCE = 1e3
 
 
 def _accepted(ctx):
@@ -170,10 +164,11 @@ def _errors(run, k=0):
             "λ̂ − λ": sg["lamhat"][:, k] - sg["lam"][:, k], "λ − λd": sg["lam"][:, k] - sg["lamd"][:, k]}
 
 
-def _envelope(t, values):
-    test = envelope_test(t, np.maximum(np.abs(values), 0), TOLERANCE)
+def _envelope(t, values, tolerances):
+    test = envelope_test(t, np.maximum(np.abs(values), 0), tolerances.sim_converged_error)
     maxima = test["window_maxima"]
-    decreasing = all(b < a or (a < FLOOR and b < FLOOR) for a, b in zip(maxima[:-1], maxima[1:]))
+    floor = tolerances.sim_window_floor
+    decreasing = all(b < a or (a < floor and b < floor) for a, b in zip(maxima[:-1], maxima[1:]))
     return {**test, "decreasing": decreasing, "passes": decreasing and test["below_tolerance"]}
 
 
@@ -183,7 +178,7 @@ def figures_claim(ctx) -> Result:
     t = run.t
     parts, ok = {}, run.events[0] is None
     for name, values in _errors(run).items():
-        env = _envelope(t, values)
+        env = _envelope(t, values, ctx.tolerances)
         big = np.flatnonzero(np.abs(values) > 0.02 * max(1e-12, float(np.abs(values).max())))
         parts[name] = {"passes": env["passes"], "last window max": env["last"],
                        "settling time (2 %)": float(t[big[-1]]) if big.size else 0.0}
@@ -256,7 +251,7 @@ def _sensitivity_runs(ctx):
     for label, k, options in cases:
         ctx.progress(f"sensitivity run: {label}")
         try:
-            run = cached_run(k, **options, divergence=SENSITIVITY_DIVERGENCE)
+            run = cached_run(k, **options, divergence=ctx.tolerances.sim_record_divergence_bound)
             errs = _errors(run)
             final = {name: float(abs(v[-1])) for name, v in errs.items()}
             out.append({"case": label, "event": run.events[0], "final |errors|": final,
@@ -328,7 +323,7 @@ def ecf_simulation_report(ctx) -> dict:
     lines = [f"paper run ({run.settings['plant']}), reference {ctx.reference}, λd = {float(ctx.lamd):g}: "
              f"{'no event' if run.events[0] is None else run.events[0]}  ({run.seconds:.1f} s)"]
     for name, values in _errors(run).items():
-        env = _envelope(run.t, values)
+        env = _envelope(run.t, values, ctx.tolerances)
         lines.append(f"  {name:10s} final {abs(values[-1]):.3e}  envelope {'passes' if env['passes'] else 'fails'}")
     daes = []
     for pair in _accepted(ctx):
@@ -343,7 +338,7 @@ def ecf_simulation_report(ctx) -> dict:
                      if "integration failed" in row else
                      f"event {row['event']}, final |x2 − x2d| = {row['final |errors|']['x2 − x2d']:.2e}, "
                      f"|λ − λd| = {row['final |errors|']['λ − λd']:.2e}"))
-    ok = run.events[0] is None and all(_envelope(run.t, v)["passes"] for v in _errors(run).values())
+    ok = run.events[0] is None and all(_envelope(run.t, v, ctx.tolerances)["passes"] for v in _errors(run).values())
 
     def plot(directory, title):
         from lyapcert.papers.ecf.plots import paper_figures

@@ -23,6 +23,7 @@ from functools import lru_cache
 import numpy as np
 import sympy
 
+from lyapcert.core.errors import ModelError
 from lyapcert.papers.ecf.example import (
     S, EcfGains, ObserverReading, example_reduction, printed_controller, printed_observer, printed_reduced,
 )
@@ -77,7 +78,7 @@ def measured(expr):
     """Rewrite a controller expression in the measured innovation: x2 = s + x̂2 + v̂ − ẋ2 (ẋ2 must cancel)."""
     out = sympy.expand(as_sympy(expr).subs(S.x2, SIGMA + S.xh + S.vh - S.v))
     if S.v in out.free_symbols or S.x2 in out.free_symbols:
-        raise ValueError("the controller reads the state beyond the innovation s")
+        raise ModelError("the controller reads the state beyond the innovation s")
     return out
 
 

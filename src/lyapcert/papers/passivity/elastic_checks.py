@@ -9,6 +9,7 @@ from fractions import Fraction
 
 import sympy
 
+from lyapcert.core.errors import InputError, ModelError
 from lyapcert.certify import pointwise
 
 from lyapcert.certify import region
@@ -26,7 +27,7 @@ def matrix_positive_at(get_matrix, get_point, get_level, claim: str):
         level = to_fraction(get_level(ctx))
         A = A.applyfunc(lambda e: sympy.nsimplify(sympy.simplify(e)))
         if any(not e.is_Rational for e in A):
-            raise ValueError(f"{claim}: the matrix at the point is not rational ({A})")
+            raise ModelError(f"{claim}: the matrix at the point is not rational ({A})")
         holds, cert = positive_definite_certificate(A, level, label=claim)
         if holds:
             return Result(Verdict.PROVED, "EXACT (LDLᵀ)", f"{claim}: holds with level {level}", certificates=[cert],
@@ -109,7 +110,7 @@ def equilibrium_box_radius(ej, Kp, tolerances) -> float:
     sup_tau = configuration_sup_norm(ej.link.tau_g, ej.link.q, tolerances)
     lam = float(lambda_min_bracket(Kp).lower)
     if lam <= 0:
-        raise ValueError("Kp must be positive definite for the a-priori root box")
+        raise InputError("Kp must be positive definite for the a-priori root box")
     r3 = 2 * sup_tau / lam
     gain = float(np.linalg.norm(np.array((ej.K.inv() * (ej.K + Kp)).evalf(30), dtype=float), 2))
     return max(r3, gain * r3) * (1 + 1e-9) + 1e-9

@@ -13,6 +13,7 @@ from functools import cached_property
 
 import sympy
 
+from lyapcert.core.errors import InputError
 from lyapcert.models.dynamics import ClosedLoop
 from lyapcert.papers.passivity.elastic_joint import ElasticJoint
 from lyapcert.models.mechanics import Manipulator, planar_two_link
@@ -174,7 +175,7 @@ class LinkFeedback:
             q1 = sympy.Matrix(sympy.BlockMatrix([[-self.Kp, -self.Kd]]))
             c = (r1 + r1.T) * self.sigma_vector - q1.T * g2.T * (self.P_SF * self.sigma_vector + self.zeta_SF)
             return f21 * self.sigma_vector + f22 + g2 * u + lam * self.P_m.inv() * c
-        raise ValueError(f"eta: expected one of {', '.join(ETA_READINGS)}, found {reading!r}")
+        raise InputError(f"eta: expected one of {', '.join(ETA_READINGS)}, found {reading!r}")
 
     @cached_property
     def closed_loop(self) -> ClosedLoop:

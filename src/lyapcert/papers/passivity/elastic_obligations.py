@@ -8,18 +8,24 @@ A proof using them provides, in its context: ``ej`` (ElasticJoint), ``Kp``
 
 from __future__ import annotations
 
+from fractions import Fraction
+
 import sympy
 
-from lyapcert.checks.generic import all_of, identity, matrix_bound_at_vertices
-from lyapcert.papers.passivity.elastic_checks import equilibrium_box_radius, matrix_positive_at, scalar_field_positive
+from lyapcert.checks.generic import all_of, identity, matrix_bound_at_vertices, negative_at_witness
+from lyapcert.papers.passivity.elastic_checks import (
+    equilibrium_box_radius, matrix_positive_at, scalar_field_positive, storage_positive,
+)
 from lyapcert.papers.passivity.elastic_joint import ELASTIC_SINGLE_LINK, ElasticJoint, single_link
 from lyapcert.core.gainfile import Scalar
 from lyapcert.core.obligation import Kind, Obligation
+from lyapcert.core.results import Result, Verdict
+from lyapcert.exact.rational import positive_definite_certificate, to_fraction
 from lyapcert.checks.potential import unique_critical_point
 from lyapcert.certify.region import Box
 
 __all__ = ["MODEL_FIELDS", "elastic_schema_sections", "elastic_instance", "positivity_obligations", "unique_root_obligation",
-           "potential_quadratic_part", "schur_condition"]
+           "potential_quadratic_part", "schur_condition", "link_pm_check", "link_storage_positive"]
 
 MODEL_FIELDS = {p: Scalar(f"{doc} (single-link example of the spec, an assumption)", sign="positive", default=v)
                 for p, doc, v in (("D1", "link inertia D1 [kg m²]", ELASTIC_SINGLE_LINK["D1"]),
@@ -125,3 +131,50 @@ def unique_root_obligation(sigma_at_equilibrium) -> Obligation:
                                      describe),
                depends_on=("M4",))
     )
+
+
+# ---------------------------------------------------------------- Theorem 3 (link feedback): L8, L9
+
+
+def link_pm_check(ctx):
+    """L8: P_m ⪰ εI (exact) and the admissible interval of λ for the gains (per-joint scalars)."""
+    lf, ej = ctx.link, ctx.ej
+    eps = to_fraction(ctx.gains["constants.epsilon"])
+    K, Kp, D2 = (to_fraction(M[0, 0]) for M in (ej.K, ctx.Kp, ej.D2))
+    lam = to_fraction(lf.lam)
+    upper = min(K / (K + Kp), Fraction(1))
+    margin_upper = min((K - eps) / (K + Kp), 1 - eps / D2)
+    holds, cert = positive_definite_certificate(lf.P_m, eps, label="P_m − εI")
+    value = {"lambda": lam, "admissible_lambda": [0, upper], "admissible_with_margin": [0, margin_upper]}
+    text = f"λ = {lam} ∈ (0, {float(upper):.6g}) is required (K/(K + Kp) and 1); with margin ε: λ < {float(margin_upper):.6g}"
+    if holds:
+        return Result(Verdict.PROVED, "EXACT (LDLᵀ)", f"P_m ⪰ εI: {text}", margin=upper - lam, value=value,
+                      certificates=[cert])
+    return Result(Verdict.REFUTED, "EXACT (direction)", f"P_m is not ⪰ εI: {text}", margin=upper - lam, value=value,
+                  witness={"direction": cert["x"], "value": cert["value"]}, certificates=[cert])
+
+
+def _ve_negative_at_pm_direction(ctx):
+    """L8's direction d with dᵀP_m d ≤ 0 gives the state x = 0, σ = −d where V^e = ½dᵀP_m d (50 digits)."""
+
+    def point(ctx, witness):
+        d = [Fraction(v) for v in witness.get("direction", [])]
+        if not d:
+            return None
+        return [0.0] * len(ctx.ej.states) + [-float(v) for v in d]
+
+    return negative_at_witness(lambda c: c.link.lyapunov, lambda c: c.link.closed_loop.states, point, "L8",
+                               "V^e positive definite")(ctx)
+
+
+def link_storage_positive(ctx):
+    """L9: V^e positive definite and proper; refuted directly at L8's direction when L8 is refuted."""
+    if ctx.results["L8"].verdict is Verdict.REFUTED:
+        direct = _ve_negative_at_pm_direction(ctx)
+        if direct is not None:
+            direct.caused_by = ("L8",)
+            return direct
+    return storage_positive("M4", "M11", potential_quadratic_part,
+                            lambda c: (c.link.lam > 0 and c.results["L8"].verdict is Verdict.PROVED,
+                                       f"λ = {c.link.lam}, L8 {c.results['L8'].verdict.value}"),
+                            "V^e positive definite and proper")(ctx)

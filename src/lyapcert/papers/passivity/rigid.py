@@ -9,6 +9,7 @@ import math
 import numpy as np
 import sympy
 
+from lyapcert.core.errors import InputError
 from lyapcert.certify import region
 from lyapcert.exact.eigen import lambda_min_bracket
 from lyapcert.papers.passivity.output_injection import OutputInjection
@@ -48,7 +49,7 @@ def gravity_bound_radius(ctx) -> float:
     """Every root of Kp x1 + τg(x1+qd) − τg(qd) has ‖x1‖ ≤ 2 sup‖τg‖ / λmin(Kp)."""
     lower = lambda_min_bracket(ctx.setpoint.Kp).lower
     if lower <= 0:
-        raise ValueError("Kp must be positive definite")
+        raise InputError("Kp must be positive definite")
     return 2 * configuration_sup_norm(ctx.model.tau_g, ctx.model.q, ctx.tolerances) / float(lower) * (1 + 1e-9)
 
 

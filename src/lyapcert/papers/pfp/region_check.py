@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from lyapcert.core.errors import ModelError
 from lyapcert.papers.pfp.lyapunov import lyapunov_rate, lyapunov_value
 from lyapcert.papers.pfp.setting import cached_exact
 from lyapcert.models.quaternion import from_axis_angle, qmul
@@ -44,7 +45,7 @@ def sample_box(loop, box, n: int, rng, boundary: bool):
     I_w = sr @ U.T - loop.offset(q_hat[:, 0])
     parts = [q, p, nu, I_w]
     if loop.env.has_state:
-        raise ValueError("O22 samples M of E1/E2; with E3 M is all of R²⁴")
+        raise ModelError("O22 samples M of E1/E2; with E3 M is all of R²⁴")
     return np.concatenate(parts, -1)
 
 

@@ -9,6 +9,7 @@ from fractions import Fraction
 
 import sympy
 
+from lyapcert.core.errors import InputError
 from lyapcert.exact.eigen import lambda_max_bracket, lambda_min_bracket
 from lyapcert.exact.rational_interval import RationalInterval
 
@@ -46,7 +47,7 @@ def radius(constants: dict, scalars: dict, reading: str, root_gain: str = "Kvm")
     elif reading == "literal":
         rbar = (root - 2 * c["Vm"]) / c["Cm"]
     else:
-        raise ValueError(f"region: expected one of {', '.join(REGION_READINGS)}, found {reading!r}")
+        raise InputError(f"region: expected one of {', '.join(REGION_READINGS)}, found {reading!r}")
     out["rbar"] = rbar
     out["nonempty"] = {1: True, -1: False, None: None}[rbar.sign()]
     return out

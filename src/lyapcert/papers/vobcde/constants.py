@@ -13,6 +13,7 @@ from fractions import Fraction
 
 import sympy
 
+from lyapcert.core.errors import ModelError
 from lyapcert.certify import region
 from lyapcert.exact.eigen import lambda_max_bracket, lambda_min_bracket
 from lyapcert.exact.rational import positive_definite_certificate, to_fraction
@@ -124,7 +125,7 @@ def coriolis_constants(get_model, get_claimed_Cm):
         model = get_model(ctx)
         q, n = list(model.q), model.n
         if n != 2:
-            raise ValueError("the tight Coriolis constant is implemented for n = 2 (unit circle of x)")
+            raise ModelError("the tight Coriolis constant is implemented for n = 2 (unit circle of x)")
         box = region.Box.of({qi: (0, 2 * sympy.pi) for qi in q})
         symbols = christoffel_symbols(model)
         nonzero = {k: v for k, v in symbols.items() if v != 0}

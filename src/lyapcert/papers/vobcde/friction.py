@@ -9,6 +9,8 @@ from __future__ import annotations
 
 import sympy
 
+from lyapcert.core.errors import InputError
+
 __all__ = ["STICTION_READINGS", "joint_friction"]
 
 #: T_r readings: 'sat' T_r = τ clipped to ±c1 (an assumption), 'zero' T_r = 0.
@@ -17,7 +19,7 @@ STICTION_READINGS = ("sat", "zero")
 
 def joint_friction(qdot, tau, c1, c2, mu_f, reading: str = "sat") -> sympy.Matrix:
     if reading not in STICTION_READINGS:
-        raise ValueError(f"Tr: expected one of {', '.join(STICTION_READINGS)}, found {reading!r}")
+        raise InputError(f"Tr: expected one of {', '.join(STICTION_READINGS)}, found {reading!r}")
     out = []
     for v, u, a, b in zip(qdot, tau, c1, c2):
         d_f = a * sympy.sign(v) + b * v

@@ -20,7 +20,7 @@ import sympy
 from scipy.integrate import solve_ivp
 
 from lyapcert.engine.compiled import compile_batch
-from lyapcert.core.errors import IntegrationError
+from lyapcert.core.errors import InputError, IntegrationError
 from lyapcert.core.offline import require_online
 from lyapcert.papers.vobcde.friction import joint_friction
 from lyapcert.models.mechanics import Manipulator
@@ -28,7 +28,7 @@ from lyapcert.papers.vobcde.tracking import ObserverTracking, pdot_parameters
 from lyapcert.models.trajectory import DesiredTrajectory
 from lyapcert.core.expression_reader import as_sympy
 
-__all__ = ["RunCase", "TrackingSimulator", "INITIAL_CONDITIONS"]
+__all__ = ["RunCase", "TrackingSimulator", "LazySimulator", "INITIAL_CONDITIONS"]
 
 #: Initial conditions of spec §8 (not given in the paper).
 INITIAL_CONDITIONS = ("matched", "rest", "zero")
@@ -107,7 +107,7 @@ class TrackingSimulator:
     def exact_initial_state(self, case: RunCase) -> list:
         """(q, q̇, z, p) at t = 0 as exact sympy numbers (spec §8): q̂̇(0) = q̇(0), d̂(0) = 0."""
         if case.ic not in INITIAL_CONDITIONS:
-            raise ValueError(f"ic: expected one of {', '.join(INITIAL_CONDITIONS)}, found {case.ic!r}")
+            raise InputError(f"ic: expected one of {', '.join(INITIAL_CONDITIONS)}, found {case.ic!r}")
         g, t = self.controller.gains, self.trajectory.time
         zero = sympy.zeros(self.n, 1)
         q0 = self.trajectory.derivative(0).subs(t, 0) if case.ic in ("matched", "rest") else zero
@@ -191,3 +191,18 @@ class TrackingSimulator:
                 "qhat_dot": out["qhat_dot"], "dhat": out["dhat"], "lumped_d": out["lumped_d"], "Ed": Ed,
                 "d_rate": d_rate, "tau": out["tau"], "speed": np.linalg.norm(qdot, axis=1),
                 "H": np.broadcast_to(np.asarray(H, dtype=float), t.shape)}
+
+
+class LazySimulator:
+    """A TrackingSimulator built (and its loop compiled) only when a simulation obligation first runs."""
+
+    def __init__(self, controller, plant_template, trajectory, friction, stiction):
+        self.args, self._sim = (controller, plant_template, trajectory, friction, stiction), None
+
+    def ensure(self) -> TrackingSimulator:
+        if self._sim is None:
+            self._sim = TrackingSimulator(*self.args)
+        return self._sim
+
+    def run(self, *args, **kwargs):
+        return self.ensure().run(*args, **kwargs)

@@ -16,6 +16,7 @@ from functools import cached_property
 
 import sympy
 
+from lyapcert.core.errors import InputError
 from lyapcert.models.dynamics import ClosedLoop
 from lyapcert.models.mechanics import Manipulator
 from lyapcert.core.expression_reader import as_sympy
@@ -53,7 +54,7 @@ def pdot_gain(reading: str, gains: ObserverGains, Mn_inv) -> sympy.Matrix:
         return gains.mu.inv() * gains.psi
     if reading == "p45-paren":
         return gains.phi * gains.mu.inv() * gains.psi
-    raise ValueError(f"pdot: expected one of {', '.join(PDOT_READINGS)}, found {reading!r}")
+    raise InputError(f"pdot: expected one of {', '.join(PDOT_READINGS)}, found {reading!r}")
 
 
 def pdot_parameters(reading: str, gains: ObserverGains):
