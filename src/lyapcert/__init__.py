@@ -6,7 +6,7 @@ checked against a gain set; every check returns a :class:`Result` carrying a
 evidence (margins, exact certificates, witnesses, solver status, timing).
 """
 
-__version__ = "0.1.0"
+from lyapcert.core.version import __version__  # noqa: E402
 
 from lyapcert.core.errors import (  # noqa: E402
     GainFileError, InputError, IntegrationError, InternalInconsistency, LyapcertError, ModelError, RecheckError,

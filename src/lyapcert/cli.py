@@ -9,7 +9,8 @@ import sys
 import time
 from pathlib import Path
 
-from lyapcert import __version__
+from lyapcert.core import interrupt
+from lyapcert.core.version import __version__
 from lyapcert.core.errors import InputError, IntegrationError, LyapcertError, RecheckError
 from lyapcert.core.outputs import check_output_directory, check_output_file, write_atomic
 from lyapcert.core.results import jsonable
@@ -491,6 +492,7 @@ def build_parser() -> argparse.ArgumentParser:
 def main(argv=None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
+    interrupt.install()
     try:
         if hasattr(args, "no_cache"):
             _configure_cache(args)

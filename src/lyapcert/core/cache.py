@@ -39,18 +39,13 @@ _PACKAGES = ("sympy", "numpy", "scipy", "mpmath", "cvxpy", "clarabel", "numba", 
 @lru_cache(maxsize=1)
 def code_fingerprint() -> str:
     """SHA-256 over the bytes of every .py file of lyapcert (library and proofs), and the package versions."""
-    from importlib import metadata
-
-    import lyapcert
+    from importlib import metadata, util
 
     digest = hashlib.sha256()
-    roots = [Path(lyapcert.__file__).parent]
-    try:
-        import lyapcert.proofs
-
-        roots += [Path(p) for p in lyapcert.proofs.__path__]
-    except ImportError:
-        pass
+    roots = [Path(__file__).resolve().parents[1]]  # the lyapcert package
+    proofs = util.find_spec("lyapcert.proofs")  # located, not imported
+    if proofs is not None and proofs.submodule_search_locations:
+        roots += [Path(p) for p in proofs.submodule_search_locations]
     for root in roots:
         for path in sorted(root.rglob("*.py")):
             digest.update(str(path.relative_to(root)).encode() + b"\0" + path.read_bytes() + b"\0")

@@ -17,6 +17,7 @@ from dataclasses import dataclass, field
 from lyapcert.core.errors import InternalInconsistency, LyapcertError
 from lyapcert.core.gainfile import GainSet
 from lyapcert.core.obligation import Context, Proof, consequence_of
+from lyapcert.core.interrupt import raise_if_requested
 from lyapcert.core.offline import recording
 from lyapcert.core.results import Result, Verdict, jsonable
 from lyapcert.core.tolerances import DEFAULT_TOLERANCES, Tolerances
@@ -32,7 +33,7 @@ def versions() -> dict:
     import scipy
     import sympy
 
-    from lyapcert import __version__
+    from lyapcert.core.version import __version__
 
     return {
         "lyapcert": __version__,
@@ -179,6 +180,7 @@ def run_obligations(ctx: Context, only: set | None = None, on_result=None) -> No
 
 def check_one(ctx: Context, obligation) -> Result:
     """One obligation's check, timed; an error becomes an inconclusive result that says so, never a pass."""
+    raise_if_requested()  # a Ctrl-C swallowed inside the previous check still stops the run here
     t0 = time.perf_counter()
     log: list = []
     try:
