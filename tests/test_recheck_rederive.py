@@ -1,7 +1,6 @@
 """Forgeries that pass the digest, the structure and every certificate's own algebra, and that only a
 re-derivation from the embedded gain document catches: recheck must reject each one."""
 
-import copy
 import hashlib
 import json
 import tomllib
@@ -14,7 +13,8 @@ from lyapcert.exact.rational import positive_definite_certificate
 from lyapcert.recheck import recheck_body, rerun
 from lyapcert.registry import gains_dir, get_proof
 from lyapcert.core.results import jsonable
-from lyapcert.engine.runner import digest_of, verify
+from lyapcert.engine.runner import verify
+from result_edits import by_id as _by_id, resealed as _resealed
 
 PROOF = get_proof("rigid-position-feedback")
 
@@ -23,17 +23,6 @@ PROOF = get_proof("rigid-position-feedback")
 def body():
     gains = load_gain_file(gains_dir() / "rigid-position-feedback.refuted.toml", PROOF.schema, PROOF.id)
     return json.loads(json.dumps(verify(PROOF, gains).to_dict()))
-
-
-def _resealed(body, edit):
-    tampered = copy.deepcopy(body)
-    edit(tampered)
-    tampered["digest"] = digest_of(tampered)
-    return tampered
-
-
-def _by_id(b, obligation_id):
-    return next(o for o in b["obligations"] if o["id"] == obligation_id)
 
 
 def _failed_ids(outcome):

@@ -12,7 +12,8 @@ import pytest
 from lyapcert.core.gainfile import load_gain_file
 from lyapcert.recheck import recheck_body
 from lyapcert.registry import gains_dir, get_proof
-from lyapcert.engine.runner import digest_of, verify
+from lyapcert.engine.runner import verify
+from result_edits import by_id as _by_id, resealed as _resealed
 
 PROOF = get_proof("rigid-position-feedback")
 GAIN_FILE = gains_dir() / "rigid-position-feedback.refuted.toml"
@@ -22,17 +23,6 @@ GAIN_FILE = gains_dir() / "rigid-position-feedback.refuted.toml"
 def body():
     report = verify(PROOF, load_gain_file(GAIN_FILE, PROOF.schema, PROOF.id))
     return json.loads(json.dumps(report.to_dict()))
-
-
-def _resealed(body, edit):
-    tampered = copy.deepcopy(body)
-    edit(tampered)
-    tampered["digest"] = digest_of(tampered)
-    return tampered
-
-
-def _by_id(b, obligation_id):
-    return next(o for o in b["obligations"] if o["id"] == obligation_id)
 
 
 def _first_certificate(b, kind):

@@ -308,13 +308,20 @@ def _replay_logged(problem: LmiProblem, entry: dict) -> LmiSolution:
         return LmiSolution("malformed record (offline replay)", False, False, {}, None, None, [], [], stats)
     if set(values) != set(names) | set(problem.fixed) or any(values[k] != to_fraction(v) for k, v in problem.fixed.items()):
         return LmiSolution("malformed record (offline replay)", False, False, {}, None, None, [], [], stats)
+    certificates, failures = _exact_check(problem, values, margin)
+    exact_ok = not failures
+    return LmiSolution(status, exact_ok, exact_ok, values, margin, float_margin, certificates, failures, stats)
+
+
+def _exact_check(problem: LmiProblem, values: dict, margin: Fraction) -> tuple[list, list]:
+    """Every F_j(values) ⪰ margin·I decided exactly by LDLᵀ: (certificates of those that hold, witnesses of those
+    that do not). A live solve and an offline replay of one both end here."""
     certificates, failures = [], []
     for F in problem.inequalities:
         holds, cert = positive_definite_certificate(F.exact(values), margin, label=F.label)
         cert["variables"] = {k: fraction_text(v) for k, v in values.items()}
         (certificates if holds else failures).append(cert)
-    exact_ok = not failures
-    return LmiSolution(status, exact_ok, exact_ok, values, margin, float_margin, certificates, failures, stats)
+    return certificates, failures
 
 
 def _farkas_with(problem: LmiProblem, names: list, shift: Fraction, Zs) -> dict | None:
@@ -428,11 +435,7 @@ def _solve(problem: LmiProblem, tolerances: Tolerances) -> LmiSolution:
     else:
         float_margin = None
         margin = to_fraction(problem.margin)
-    certificates, failures = [], []
-    for F in problem.inequalities:
-        holds, cert = positive_definite_certificate(F.exact(values), margin, label=F.label)
-        cert["variables"] = {k: fraction_text(v) for k, v in values.items()}
-        (certificates if holds else failures).append(cert)
+    certificates, failures = _exact_check(problem, values, margin)
     exact_ok = not failures
     stats["margin_scale"] = scale
     return LmiSolution(status, exact_ok, exact_ok, values, margin, float_margin, certificates, failures, stats)
