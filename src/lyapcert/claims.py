@@ -20,6 +20,9 @@ from lyapcert.core.gainfile import exact_number
 from lyapcert.certify.region import Box, certify_below, certify_matrix_lower_bound
 from lyapcert.core.results import Result, Verdict
 from lyapcert.core.tolerances import DEFAULT_TOLERANCES, Tolerances
+from lyapcert.certify.interval import Interval, compile_interval, interval_constant
+from lyapcert.certify.pointwise import high_precision_value
+from lyapcert.certify.smt import cross_check_below, cvc5_available, dreal_available, dreal_check_below
 
 __all__ = ["check_bound", "check_matrix", "parse_claim_expression"]
 
@@ -118,7 +121,6 @@ def domain_conditions(expr) -> list:
 
 def _enclosure_lower(expr, box) -> float:
     """A rigorous lower bound of expr over the whole box (one interval evaluation, rounding outward)."""
-    from lyapcert.certify.interval import Interval, compile_interval, interval_constant
 
     inputs = [Interval(interval_constant(lo).lo, interval_constant(hi).hi) for lo, hi in zip(box.lower, box.upper)]
     try:
@@ -180,7 +182,6 @@ def _domain_failure(f, box, claim: str, tolerances) -> Result | None:
 
 def _dreal_cross_check(g, box, c, outcome, ball) -> dict:
     """dReal's answer where it imports; δ-sat counts only once lyapcert re-evaluates the model."""
-    from lyapcert.certify.smt import dreal_available, dreal_check_below
 
     available, reason = dreal_available()
     if not available:
@@ -193,8 +194,6 @@ def _dreal_cross_check(g, box, c, outcome, ball) -> dict:
 
 def _smt_cross_check(g, box, c, strict, outcome, tolerances, ball, equilibrium) -> dict:
     """cvc5's answer on the same claim, and whether it agrees with lyapcert's verdict."""
-    from lyapcert.certify.pointwise import high_precision_value
-    from lyapcert.certify.smt import cross_check_below, cvc5_available
 
     if not cvc5_available():
         return {"solver": "cvc5", "answer": "not installed (pip install lyapcert[smt])", "agrees": None}

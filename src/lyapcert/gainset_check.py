@@ -11,6 +11,12 @@ import time
 
 from lyapcert.engine.execution import emit
 from lyapcert.core.tolerances import DEFAULT_TOLERANCES
+from lyapcert.core import cache
+from lyapcert.core.cache import active_cache
+from lyapcert.core.gainfile import load_gain_file
+from lyapcert.core.outputs import write_atomic
+from lyapcert.engine.runner import verify
+from lyapcert.registry import gains_dir, get_proof
 
 __all__ = ["check_gain_set", "check_gain_sets", "SLOW_OBLIGATION_SECONDS"]
 
@@ -20,10 +26,6 @@ SLOW_OBLIGATION_SECONDS = 5.0
 
 def check_gain_set(proof_id: str, path: str, cache_enabled: bool = True) -> dict:
     """Verify the gain file ``path`` of ``proof_id``; returns the result document and the table rows."""
-    from lyapcert.core import cache
-    from lyapcert.core.gainfile import load_gain_file
-    from lyapcert.registry import get_proof
-    from lyapcert.engine.runner import verify
 
     cache.configure(cache_enabled)
     started = time.perf_counter()
@@ -74,7 +76,6 @@ def check_gain_sets(sets: list, cache_enabled: bool = True) -> list[dict]:
 
 
 def _hints_path():
-    from lyapcert.core.cache import active_cache
 
     cache = active_cache()
     return None if cache is None else cache.directory / "set-seconds.json"
@@ -94,7 +95,6 @@ def cost_hints() -> dict:
     """Seconds each gain set took last time (unit -> seconds): the order in which sets are handed to the
     workers (longest first). This machine's last run (in the cache directory) over the times shipped with the
     gain sets. A scheduling hint only: it never changes a result."""
-    from lyapcert.registry import gains_dir
 
     return _read_hints(gains_dir() / "set-seconds.json") | _read_hints(_hints_path())
 
@@ -102,7 +102,6 @@ def cost_hints() -> dict:
 def record_costs(outcomes: list[dict]) -> None:
     import json
 
-    from lyapcert.core.outputs import write_atomic
 
     path = _hints_path()
     if path is None:

@@ -23,6 +23,12 @@ from lyapcert.exact.identities import check_zero
 from lyapcert.exact.rational import verify_infeasibility_certificate, verify_psd_certificate
 from lyapcert.rederive import rederive as rederive_offline
 from lyapcert.engine.runner import RESULT_FORMAT, digest_of
+from lyapcert.core.cache import bypassed
+from lyapcert.core.gainfile import parse_gain_text
+from lyapcert.core.results import Verdict
+from lyapcert.engine.runner import verify
+from lyapcert.rederive import recorded_tolerances
+from lyapcert.registry import get_proof, proof_ids
 
 __all__ = ["RecheckOutcome", "read_result", "recheck_file", "recheck_body", "rerun"]
 
@@ -127,8 +133,6 @@ def _certificate_verifies(cert, symbolic: bool) -> bool:
 
 def _check_structure(body: dict, obligations: list, outcome: RecheckOutcome):
     """The proof the result names (None if unknown), after checking the result against its declaration."""
-    from lyapcert.registry import get_proof, proof_ids
-    from lyapcert.core.results import Verdict
 
     proof_id = body.get("proof")
     if proof_id not in proof_ids():
@@ -220,11 +224,6 @@ def _check_gain_file(body: dict, outcome: RecheckOutcome) -> None:
 def rerun(body: dict, outcome: RecheckOutcome, *, progress=None) -> None:
     """Re-run, with the solver and the simulations, what the offline re-derivation could not (and what it
     reads), from the embedded gain document; a verdict that comes out differently is a failure."""
-    from lyapcert.core.cache import bypassed
-    from lyapcert.core.gainfile import parse_gain_text
-    from lyapcert.registry import get_proof
-    from lyapcert.rederive import recorded_tolerances
-    from lyapcert.engine.runner import verify
 
     wanted = sorted({obligation_id for obligation_id, _, _ in outcome.not_rechecked})
     if not wanted:

@@ -13,6 +13,7 @@ from pathlib import Path
 
 from lyapcert.core.errors import InputError
 from lyapcert.core.obligation import Proof
+from lyapcert.core.cache import cached
 
 __all__ = ["all_proofs", "get_proof", "proof_ids", "proof_listing", "gains_dir", "shipped_gain_files"]
 
@@ -60,7 +61,6 @@ def get_proof(proof_id: str, *, option: str | None = None) -> Proof:
 def proof_listing() -> list[dict]:
     """What ``lyapcert list`` prints, as plain data; kept in the on-disk cache under the code's fingerprint,
     so a listing costs the imports of every proof only once per code version."""
-    from lyapcert.core.cache import cached
 
     def compute():
         return [{"id": proof.id, "title": proof.title, "obligations": [o.id for o in proof.obligations],

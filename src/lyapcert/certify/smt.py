@@ -14,6 +14,7 @@ from fractions import Fraction
 
 import sympy
 from lyapcert.core.expression_reader import as_sympy
+from lyapcert.certify.pointwise import confirms
 
 __all__ = ["Translator", "cvc5_available", "cross_check_below", "dreal_available", "dreal_check_below", "translate"]
 
@@ -158,7 +159,6 @@ def dreal_check_below(expr, bounds: dict, threshold, *, inner_radius=0, delta: f
     """
     import dreal
 
-    from lyapcert.certify.pointwise import confirms
 
     variables = {s: dreal.Variable(str(s)) for s in bounds}
     constraints = []

@@ -15,6 +15,7 @@ from lyapcert.models.dynamics import ClosedLoop
 from lyapcert.core.errors import IntegrationError
 from lyapcert.core.results import Result, Verdict
 from lyapcert.engine.simulate import horizon_from_linearisation, monotonicity, simulate
+from lyapcert.exact.hurwitz import hurwitz_verdict
 
 __all__ = ["RunSpec", "SimulationPlan", "integrator_text", "lasalle_equilibria", "run_plan", "setpoint_plan",
            "simulation_claim", "summarise_runs"]
@@ -130,7 +131,6 @@ def _exactly_unstable_target(plan) -> Result | None:
     """An exact Routh–Hurwitz sign change of the linearisation at the target refutes GAS outright."""
     import sympy
 
-    from lyapcert.exact.hurwitz import hurwitz_verdict
 
     if not plan.runs:
         return None

@@ -21,6 +21,7 @@ from lyapcert.core.interrupt import raise_if_requested
 from lyapcert.core.offline import recording
 from lyapcert.core.results import Result, Verdict, jsonable
 from lyapcert.core.tolerances import DEFAULT_TOLERANCES, Tolerances
+from lyapcert.core.version import __version__
 
 __all__ = ["ProofReport", "build_context", "check_one", "run_obligations", "verify", "exit_status", "versions", "digest_of"]
 
@@ -33,7 +34,6 @@ def versions() -> dict:
     import scipy
     import sympy
 
-    from lyapcert.core.version import __version__
 
     return {
         "lyapcert": __version__,

@@ -16,6 +16,7 @@ from lyapcert.exact.identities import check_zero
 from lyapcert.certify.observer_lmi import max_decay_certificate, observer_certificate, pointwise_hurwitz
 from lyapcert.exact.rational import to_fraction
 from lyapcert.core.results import Result, Verdict
+from lyapcert.papers.ecf.simulation import reference_range
 
 __all__ = ["structured", "output_map", "observer_instance", "controller_rows", "u1_cancellation", "assumption_1_1",
            "assumption_1_2", "error_factorisation", "condition2_global", "condition2_box", "refined_certificate",
@@ -338,7 +339,6 @@ def loop_condition(ctx) -> Result:
     """O10 (region part): |κ| = |8GfH x̂2 s/(1 + Gf)| < 1 − 1e-3 on the Theorem-3 region, exactly."""
     loop = loop_coefficients(ctx.g, ctx.reading)
     kappa = sympy.factor(loop.kappa)
-    from lyapcert.papers.ecf.simulation import reference_range
 
     horizon, rho = ctx.gains["region.horizon"], ctx.gains["region.rho"]
     rr = reference_range(ctx.reference, horizon)

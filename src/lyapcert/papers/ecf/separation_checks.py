@@ -16,6 +16,9 @@ from lyapcert.exact.hurwitz import hurwitz_verdict
 from lyapcert.exact.rational import to_fraction
 from lyapcert.exact.rational_interval import RationalInterval
 from lyapcert.core.results import Result, Verdict, weakest
+from lyapcert.certify.observer_lmi import observer_certificate
+from lyapcert.papers.ecf.observer import error_dynamics, loop_coefficients
+from lyapcert.papers.ecf.observer_checks import refined_vertices
 
 __all__ = ["condition1", "assumption2", "nominal_loop", "reference_model", "lyapunov_v1", "gradient_bounds",
            "uniformity", "input_bound", "observer_v2", "input_ball", "input_ball_repair", "delta_chain", "v1_identity",
@@ -187,7 +190,6 @@ def gradient_bounds(ctx) -> Result:
 def input_bound(ctx) -> Result:
     """O26-U: a certified bound U on |u1| over the region the δ chain keeps trajectories in (O29, O32:
     ‖e2‖ ≤ ε1 + δ2, ‖e‖ ≤ δ2), from the loop (O10): a·u1 − β|u1| = r gives |u1| ≤ sup|r| / (a − sup|β|)."""
-    from lyapcert.papers.ecf.observer import loop_coefficients
 
     o29 = ctx.result("O29")
     if o29.verdict is not Verdict.PROVED:
@@ -245,9 +247,6 @@ def uniformity(ctx) -> Result:
 
 def observer_v2(ctx) -> Result:
     """O27: V2 = eᵀPoe from the refined certificate with W ≥ sup|ẋ2d| + 2ρ and |u1| ≤ U; does ė depend on u?"""
-    from lyapcert.papers.ecf.observer_checks import refined_vertices
-    from lyapcert.certify.observer_lmi import observer_certificate
-    from lyapcert.papers.ecf.observer import error_dynamics
 
     ranges, off = _region(ctx)
     W = sympy.nsimplify(max(abs(ranges[S.v2d][0]), abs(ranges[S.v2d][1])) + off)

@@ -17,6 +17,13 @@ from lyapcert.papers.ecf.simulation import (
 )
 from lyapcert.core.results import Result, Verdict
 from lyapcert.engine.simulate import envelope_test
+from lyapcert.certify.observer_lmi import max_decay_certificate, observer_certificate
+from lyapcert.exact.hurwitz import hurwitz_verdict
+from lyapcert.papers.ecf.example import S
+from lyapcert.papers.ecf.observer import error_dynamics
+from lyapcert.papers.ecf.observer_checks import refined_vertices
+from lyapcert.papers.ecf.plots import paper_figures
+from lyapcert.papers.ecf.transform_checks import reductions_match
 
 __all__ = ["loop_along_runs", "a_posteriori", "initial_values", "figures_claim",
            "dae_cross_check", "sensitivity", "basin", "ecf_simulation_report"]
@@ -27,7 +34,6 @@ def _accepted(ctx):
     """Readings O1 accepts (computed here when the simulation runs without the proof's obligations)."""
     o1 = ctx.results.get("O1")
     if o1 is None:
-        from lyapcert.papers.ecf.transform_checks import reductions_match
 
         o1 = reductions_match(ctx)
     return [tuple(p) for p in o1.value["accepted"]]
@@ -52,8 +58,6 @@ def loop_along_runs(ctx) -> Result:
 
 def a_posteriori(ctx) -> Result:
     """O19: the box of (ẋ2, v̂, u1) the paper run visits on [t*, T]; earliest t* with a refined certificate."""
-    from lyapcert.papers.ecf.observer_checks import refined_vertices
-    from lyapcert.certify.observer_lmi import max_decay_certificate, observer_certificate
 
     run = paper_run(ctx)
     t = run.t
@@ -196,8 +200,6 @@ def figures_claim(ctx) -> Result:
 def _observer_decay(ctx, run):
     """Observed decay rate of ‖e‖ (log-linear fit where 1e-9 < ‖e‖, after 2 s) against the linearised prediction:
     −max Re λ of M(w̄, u1, |u1|) at the run's final state."""
-    from lyapcert.papers.ecf.example import S
-    from lyapcert.papers.ecf.observer import error_dynamics
 
     st = run.states
     ev, ex = st["x2dot"][:, 0] - st["vhat"][:, 0], st["x2"][:, 0] - st["xhat2"][:, 0]
@@ -280,7 +282,6 @@ def basin(ctx) -> Result:
     delta = float(o29.value["delta"]) if o29 is not None and o29.value and o29.value.get("delta") else None
     radii = ([delta / 2] if delta else []) + [0.25, 0.5, 1.0, 2.0, 4.0]
     rng = np.random.default_rng(20261212)
-    from lyapcert.papers.ecf.simulation import REFERENCES
     x2d0, v2d0, _ = (float(np.asarray(r)) for r in REFERENCES[ctx.reference][0](0.0))
     x0, labels = [], []
     for r in radii:
@@ -341,8 +342,6 @@ def ecf_simulation_report(ctx) -> dict:
     ok = run.events[0] is None and all(_envelope(run.t, v, ctx.tolerances)["passes"] for v in _errors(run).values())
 
     def plot(directory, title):
-        from lyapcert.papers.ecf.plots import paper_figures
-        from lyapcert.exact.hurwitz import hurwitz_verdict
 
         P1 = tracking_lyapunov_matrix(ctx.g).evalf() if hurwitz_verdict(tracking_matrix(ctx.g))["stable"] else None
         return paper_figures(run, daes, directory, title, P1=None if P1 is None else P1.tolist())

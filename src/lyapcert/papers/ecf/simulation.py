@@ -30,6 +30,8 @@ from lyapcert.papers.ecf.example import (
 from lyapcert.papers.ecf.observer import loop_coefficients
 from lyapcert.core.expression_reader import as_sympy
 from lyapcert.core.offline import require_online
+from lyapcert.core.errors import IntegrationError
+from lyapcert.papers.ecf.observer import solve_loop
 
 __all__ = ["REFERENCES", "SIM_DEFAULTS", "EcfController", "EcfRun", "simulate_reduced", "simulate_dae",
            "initial_algebraic_values", "measured", "plant_reduced", "run_key", "cached_controller", "cached_run",
@@ -202,7 +204,6 @@ def _integrate(rhs, y0, t_final, settings):
     require_online("a closed-loop simulation of the reduced or DAE loop")
     from scipy.integrate import DOP853, RK45, Radau
 
-    from lyapcert.core.errors import IntegrationError
 
     t_eval = np.linspace(0.0, t_final, int(settings["samples"]))
     solver_class = {"DOP853": DOP853, "RK45": RK45, "Radau": Radau}[settings["method"]]
@@ -403,7 +404,6 @@ def simulate_dae(controller: EcfController, reduction, x0, *, reference="ramp", 
 
 def initial_algebraic_values(controller: EcfController, x0, *, reference="ramp", lamd=10.0) -> dict:
     """λ(0), λ̂(0), u1(0) from the differential state alone, with every loop root (not only a unique one)."""
-    from lyapcert.papers.ecf.observer import solve_loop
 
     x2, v, xh, vh = (float(c) for c in x0)
     ref = [float(np.asarray(r)) for r in _reference(reference)(0.0)]

@@ -15,6 +15,13 @@ from fractions import Fraction
 
 from lyapcert.core.gainfile import parse_gain_document
 from lyapcert.engine.synthesis import Synthesis, SynthesisFailed
+from lyapcert.certify.observer_lmi import max_decay_certificate, observer_certificate, pointwise_hurwitz
+from lyapcert.core.results import Verdict
+from lyapcert.engine.runner import build_context, verify
+from lyapcert.exact.hurwitz import hurwitz_verdict
+from lyapcert.papers.ecf.example import S
+from lyapcert.papers.ecf.observer import condition2_matrix
+from lyapcert.papers.ecf.observer_checks import refined_vertices
 
 __all__ = ["ECF_OBSERVER_SYNTHESIS", "ECF_SEPARATION_SYNTHESIS"]
 
@@ -44,12 +51,6 @@ def _finished(base, description, **gains):
 
 
 def search_observer(proof, base, objective, options, tolerances, progress):
-    from lyapcert.papers.ecf.observer_checks import refined_vertices
-    from lyapcert.exact.hurwitz import hurwitz_verdict
-    from lyapcert.papers.ecf.example import S
-    from lyapcert.papers.ecf.observer import condition2_matrix
-    from lyapcert.certify.observer_lmi import max_decay_certificate, observer_certificate, pointwise_hurwitz
-    from lyapcert.engine.runner import build_context
 
     budget = int(options["budget"])
     h_base = Fraction(str(base.get("gains", {}).get("H", "3/20")))
@@ -82,8 +83,6 @@ def search_observer(proof, base, objective, options, tolerances, progress):
 
 
 def search_separation(proof, base, objective, options, tolerances, progress):
-    from lyapcert.core.results import Verdict
-    from lyapcert.engine.runner import verify
 
     grid = [(gv, gd, gf) for gv in (4, 7, 10) for gd in (6, 12) for gf in (Fraction(1, 2), Fraction(1))]
     progress(f"synthesis: {len(grid)} controller candidates (Gv, Gd, Gf)")

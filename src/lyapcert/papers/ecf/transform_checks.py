@@ -9,6 +9,7 @@ from lyapcert.models.constrained import ConstrainedManipulator
 from lyapcert.papers.ecf.example import CONSTRAINTS, INERTIAS, example_reduction, printed_reduced
 from lyapcert.exact.identities import check_zero
 from lyapcert.core.results import Result, Verdict
+from lyapcert.papers.ecf.simulation import reference_range
 
 __all__ = ["PAIRS", "reductions_match", "output_match", "constraint_jacobian", "euler_lagrange", "inertia_regions"]
 
@@ -113,7 +114,6 @@ def euler_lagrange(ctx) -> Result:
 
 def inertia_regions(ctx) -> tuple[Result, Result]:
     """O5: where M(q) ≻ 0, E2M̄E2ᵀ ≻ 0 and [[M, −Jᵀ],[J, 0]] is regular, against the q2 range the reference visits."""
-    from lyapcert.papers.ecf.simulation import reference_range
 
     lo, hi = (sympy.nsimplify(v) for v in reference_range(ctx.reference, ctx.gains["region.horizon"])["x2d"])
     m_parts, r_parts, m_ok, r_ok, witness = {}, {}, True, True, None

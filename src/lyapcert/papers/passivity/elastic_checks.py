@@ -15,6 +15,8 @@ from lyapcert.certify import pointwise
 from lyapcert.certify import region
 from lyapcert.exact.rational import positive_definite_certificate, to_fraction
 from lyapcert.core.results import Result, Verdict
+from lyapcert.exact.eigen import lambda_min_bracket
+from lyapcert.papers.passivity.rigid import configuration_sup_norm
 
 __all__ = ["matrix_positive_at", "scalar_field_positive", "storage_positive"]
 
@@ -103,9 +105,7 @@ def equilibrium_box_radius(ej, Kp, tolerances) -> float:
     Kp x3 = −(τg(x1+qd) − τg(qd)), so ‖x3‖ ≤ 2 sup‖τg‖/λmin(Kp) and ‖x1‖ ≤ ‖K⁻¹(K+Kp)‖‖x3‖."""
     import numpy as np
 
-    from lyapcert.exact.eigen import lambda_min_bracket
 
-    from lyapcert.papers.passivity.rigid import configuration_sup_norm
 
     sup_tau = configuration_sup_norm(ej.link.tau_g, ej.link.q, tolerances)
     lam = float(lambda_min_bracket(Kp).lower)

@@ -19,6 +19,8 @@ import sympy
 from lyapcert.core.gainfile import exact_number
 from lyapcert.exact.rational import positive_definite_certificate
 from lyapcert.engine.synthesis import Synthesis, SynthesisFailed
+from lyapcert.papers.passivity.elastic_feedback import LinkFeedback, motor_feedback
+from lyapcert.papers.passivity.elastic_joint import ELASTIC_SINGLE_LINK, ElasticJoint, single_link
 
 __all__ = ["MOTOR_SYNTHESIS", "LINK_SYNTHESIS", "smallest_kp"]
 
@@ -26,7 +28,6 @@ _DEFAULT_BASE = {"model": {}, "target": {"qd": "pi"}}
 
 
 def _model_numbers(base):
-    from lyapcert.papers.passivity.elastic_joint import ELASTIC_SINGLE_LINK
 
     model = dict(base.get("model", {}))
     values = {k: Fraction(str(model.get(k, ELASTIC_SINGLE_LINK[k]))) for k in ("D1", "D2", "K", "mgl")}
@@ -60,7 +61,6 @@ def _number(v: Fraction):
 
 def _prepare(base, options):
     """The single-link instance of the base document and the Kp meeting M4 with the chosen factor."""
-    from lyapcert.papers.passivity.elastic_joint import ElasticJoint, single_link
 
     m = _model_numbers(base)
     epsilon = Fraction(str(options["epsilon"]))
@@ -91,7 +91,6 @@ def _document(base, objective, gains, epsilon, description, rate):
 
 
 def search_motor(proof, base, objective, options, tolerances, progress):
-    from lyapcert.papers.passivity.elastic_feedback import motor_feedback
 
     ej, kp, epsilon, factor, _ = _prepare(base, options)
     grid = [(lam, k) for lam in (Fraction(1, 10), Fraction(1, 4), Fraction(1, 2), Fraction(1), Fraction(2))
@@ -103,7 +102,6 @@ def search_motor(proof, base, objective, options, tolerances, progress):
 
 
 def search_link(proof, base, objective, options, tolerances, progress):
-    from lyapcert.papers.passivity.elastic_feedback import LinkFeedback
 
     ej, kp, epsilon, _, m = _prepare(base, options)
     lam_max = min(m["K"] / (m["K"] + kp), Fraction(1))

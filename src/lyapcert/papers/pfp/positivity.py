@@ -16,6 +16,11 @@ from lyapcert.models.quaternion import from_axis_angle, rotation, skew
 from lyapcert.exact.rational import positive_definite_certificate
 from lyapcert.core.results import Result, Verdict
 from lyapcert.core.timing import timed
+from lyapcert.certify.region import Box, certify_matrix_lower_bound
+from lyapcert.models.contact_env import Environment
+from lyapcert.models.quaternion import sym_rotation
+from lyapcert.models.rigid_body import RigidBody
+from lyapcert.papers.pfp.loop import PfpGains, PfpLoop
 
 __all__ = ["eta_term_identity", "eta_sign", "condition11_implies_P", "condition11_satisfiable", "direct_positivity",
            "condition11", "satisfiability"]
@@ -196,9 +201,6 @@ def _P_batch(s, Lambda):
 
 def _exact_witness(s, k, Lambda):
     """Round sample k to rationals, re-check (11) and P ⊁ 0 exactly; None if rounding lost either."""
-    from lyapcert.models.contact_env import Environment
-    from lyapcert.papers.pfp.loop import PfpGains, PfpLoop
-    from lyapcert.models.rigid_body import RigidBody
     f = lambda x: Fraction(float(x)).limit_denominator(10**6)  # noqa: E731
     q_rot = _rational_quaternion(s["qR"][k])
     q_t = _rational_quaternion(s["q"][k])
@@ -208,7 +210,6 @@ def _exact_witness(s, k, Lambda):
     beta, rho, delta, gamma = (f(s[n][k]) for n in ("beta", "rho", "delta", "gamma"))
     if not condition11_exact(body.lambda_max, gains, beta, delta, rho):
         return None
-    from lyapcert.models.quaternion import sym_rotation
 
     D = body.sym_inertia(sym_rotation([rat(v) for v in q_rot]))
     P = sym_P(loop, printed_params(beta, gamma, delta, rho, Lambda), D)
@@ -325,7 +326,6 @@ def orientation_cover(loop, params, *, on_M: bool, tolerances, progress=None):
     """Certify λmin(P(D(R))) ≥ level for every orientation R: the rotational block J_s = RJ_bRᵀ of D is the only
     configuration dependence of P, and ZYX Euler angles (ψ, θ, φ) ∈ [−π, π] × [−π/2, π/2] × [−π, π] reach every R,
     so a matrix cover of that 3-box (region engine: eigenvalues at cell centres plus Weyl's bound) covers SO(3)."""
-    from lyapcert.certify.region import Box, certify_matrix_lower_bound
 
     phi, theta, psi = sympy.symbols("phi theta psi", real=True)
     c, s = sympy.cos, sympy.sin

@@ -25,6 +25,8 @@ from lyapcert.core.gainfile import Choice, Scalar, Schema, Vector
 from lyapcert.papers.pfp.loop import GAIN_NAMES, PfpGains, PfpLoop, Readings
 from lyapcert.papers.pfp.lyapunov import PParams, printed_params
 from lyapcert.models.quaternion import rational_axis_rotation
+from lyapcert.models.rigid_body import RigidBody
+from lyapcert.papers.pfp.lyapunov import reduced_matrix, tangent_basis
 
 __all__ = ["pfp_schema", "pfp_build", "PfpSetting", "equilibrium_configuration", "fractions"]
 
@@ -143,7 +145,6 @@ class PfpSetting:
 
 def setting_from(gains) -> PfpSetting:
     body_J = fractions(gains["body.J_b"])
-    from lyapcert.models.rigid_body import RigidBody
 
     body = RigidBody(body_J, fractions([gains["body.m"]])[0])
     env = make_environment(gains["environment.name"], gains["environment.k_n"], gains["environment.k_t"],
@@ -167,7 +168,6 @@ def pfp_build(gains, tolerances):
 @lru_cache(maxsize=64)
 def cached_exact(loop: PfpLoop, H_form: str = "eps_hat"):
     """F0, B0, U_K, A_r and the F0B0 − B0A_r residual of a loop (derived once per loop)."""
-    from lyapcert.papers.pfp.lyapunov import reduced_matrix, tangent_basis
 
     F0 = loop.F0(H_form)
     B0, U = tangent_basis(loop)

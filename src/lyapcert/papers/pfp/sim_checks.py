@@ -13,6 +13,7 @@ from lyapcert.models.quaternion import qconj, qmul
 from lyapcert.core.results import Result, Verdict
 from lyapcert.core.timing import timed
 from lyapcert.engine.simulate import monotonicity
+from lyapcert.papers.pfp.plots import run_figures
 
 __all__ = ["e3_equilibria", "convergence", "scan_convergence", "certificate_along_runs", "pfp_simulation_report",
            "run_summary"]
@@ -183,7 +184,6 @@ def pfp_simulation_report(ctx, certificate=None) -> dict:
     ok = all(r["converged"] for r in rows)
 
     def plot(directory, title):
-        from lyapcert.papers.pfp.plots import run_figures
 
         return run_figures(main, curves, directory, title)
 

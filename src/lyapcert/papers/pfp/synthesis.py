@@ -17,6 +17,11 @@ from fractions import Fraction
 
 from lyapcert.core.gainfile import parse_gain_document
 from lyapcert.engine.synthesis import Synthesis, SynthesisFailed
+from lyapcert.certify.lmi import AffineMatrix, LmiProblem, solve_lmi
+from lyapcert.papers.pfp.local_lmi import BETA, DELTA, RHO, condition11_blocks, gamma_grid
+from lyapcert.papers.pfp.lyapunov import printed_params, sym_P
+from lyapcert.papers.pfp.negativity import candidate_quick, exact_hurwitz
+from lyapcert.papers.pfp.positivity import satisfiability
 
 __all__ = ["PFP_THEOREM_SYNTHESIS", "PFP_CANDIDATE_SYNTHESIS"]
 
@@ -46,11 +51,6 @@ def _loop(proof, document, tolerances):
 def search_theorem(proof, base, objective, options, tolerances, progress):
     import sympy
 
-    from lyapcert.certify.lmi import AffineMatrix, LmiProblem, solve_lmi
-    from lyapcert.papers.pfp.local_lmi import BETA, DELTA, RHO, condition11_blocks, gamma_grid
-    from lyapcert.papers.pfp.lyapunov import printed_params, sym_P
-    from lyapcert.papers.pfp.negativity import exact_hurwitz
-    from lyapcert.papers.pfp.positivity import satisfiability
 
     loop, _ = _loop(proof, _document(base), tolerances)
     g, lam = loop.gains, loop.body.lambda_max
@@ -97,7 +97,6 @@ def search_theorem(proof, base, objective, options, tolerances, progress):
 
 
 def search_candidate(proof, base, objective, options, tolerances, progress):
-    from lyapcert.papers.pfp.negativity import candidate_quick, exact_hurwitz
 
     loop, _ = _loop(proof, _document(base), tolerances)
     g = loop.gains

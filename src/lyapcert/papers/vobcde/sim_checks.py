@@ -21,6 +21,7 @@ from lyapcert.core.results import Result, Verdict
 from lyapcert.engine.simulate import monotonicity, simulate
 from lyapcert.engine.simulate import envelope_test
 from lyapcert.papers.vobcde.simulation import INITIAL_CONDITIONS, RunCase
+from lyapcert.models.dynamics import ClosedLoop
 
 __all__ = ["simulation_outcome", "assumption2_along_runs", "initial_state_in_region", "simulation_claims",
            "known_robot_simulation", "plot_figures", "simulation_report"]
@@ -279,7 +280,6 @@ def known_robot_simulation(get_tracking, get_trajectory, get_plant, ics=("rest",
     E and Ė envelopes."""
 
     def check(ctx) -> Result:
-        from lyapcert.models.dynamics import ClosedLoop
 
         k, trajectory = get_tracking(ctx), get_trajectory(ctx)
         n = k.n

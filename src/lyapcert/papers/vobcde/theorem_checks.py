@@ -24,6 +24,7 @@ from lyapcert.papers.vobcde.constants import vertex_extremes, trig_features
 from lyapcert.exact.rational import positive_definite_certificate, to_fraction
 from lyapcert.exact.rational_interval import RationalInterval
 from lyapcert.core.results import Result, Verdict
+from lyapcert.models.trajectory import sup_norm
 
 __all__ = [
     "joint_satisfiability", "realises_43b", "hdot_sign", "inertia_term_bound", "implications_52_54",
@@ -513,7 +514,6 @@ def known_robot_limit_premises(get_tracking, get_trajectory):
     """Side conditions of the repaired Sec. 3.1 argument: Kp, Kv ≻ 0 and bounded q̇d, q̈d, q⃛d (for all t ≥ 0:
     the trajectory is periodic, so one period suffices). Then V̇ = −ĖᵀKvĖ bounds E, Ė; Ė ∈ L₂ and Ë bounded
     give Ė → 0 (Barbalat); E⃛ bounded makes Ë uniformly continuous, so Ë → 0; (17) then gives KpE → 0."""
-    from lyapcert.models.trajectory import sup_norm
 
     def check(ctx) -> Result:
         k, trajectory = get_tracking(ctx), get_trajectory(ctx)
