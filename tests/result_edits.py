@@ -1,8 +1,17 @@
 """Edits of a saved result as a forger makes them: the change, then the digest recomputed."""
 
 import copy
+import json
 
-from lyapcert.engine.runner import digest_of
+from lyapcert.core.gainfile import load_gain_file
+from lyapcert.engine.runner import digest_of, verify
+from lyapcert.registry import gains_dir
+
+
+def saved_result(proof, gain_set: str) -> dict:
+    """The JSON a user would save for a shipped gain set (``gain_set``: the name after the proof id)."""
+    gains = load_gain_file(gains_dir() / f"{proof.id}.{gain_set}.toml", proof.schema, proof.id)
+    return json.loads(json.dumps(verify(proof, gains).to_dict()))
 
 
 def resealed(body: dict, edit) -> dict:

@@ -2,27 +2,23 @@
 re-derivation from the embedded gain document catches: recheck must reject each one."""
 
 import hashlib
-import json
 import tomllib
 from fractions import Fraction
 
 import pytest
 
-from lyapcert.core.gainfile import load_gain_file
 from lyapcert.exact.rational import positive_definite_certificate
 from lyapcert.recheck import recheck_body, rerun
-from lyapcert.registry import gains_dir, get_proof
+from lyapcert.registry import get_proof
 from lyapcert.core.results import jsonable
-from lyapcert.engine.runner import verify
-from result_edits import by_id as _by_id, resealed as _resealed
+from result_edits import by_id as _by_id, resealed as _resealed, saved_result
 
 PROOF = get_proof("rigid-position-feedback")
 
 
 @pytest.fixture(scope="module")
 def body():
-    gains = load_gain_file(gains_dir() / "rigid-position-feedback.refuted.toml", PROOF.schema, PROOF.id)
-    return json.loads(json.dumps(verify(PROOF, gains).to_dict()))
+    return saved_result(PROOF, "refuted")
 
 
 def _failed_ids(outcome):
@@ -115,8 +111,7 @@ ECF = get_proof("ecf-observer")
 
 @pytest.fixture(scope="module")
 def ecf_body():
-    gains = load_gain_file(gains_dir() / "ecf-observer.synthesized.toml", ECF.schema, ECF.id)
-    return json.loads(json.dumps(verify(ECF, gains).to_dict()))
+    return saved_result(ECF, "synthesized")
 
 
 def test_a_bisection_replays_every_solve_it_made(ecf_body):
@@ -137,8 +132,7 @@ def test_a_forged_point_in_the_solve_log_is_rejected(ecf_body):
 
 
 def test_a_refutation_by_farkas_certificate_replays_and_a_forged_dual_is_rejected():
-    gains = load_gain_file(gains_dir() / "ecf-observer.paper.toml", ECF.schema, ECF.id)
-    body = json.loads(json.dumps(verify(ECF, gains).to_dict()))
+    body = saved_result(ECF, "paper")
     o16 = _by_id(body, "O16")
     assert o16["verdict"] == "refuted" and any(c["type"] == "lmi-infeasibility" for c in o16["certificates"])
     assert "O16" in recheck_body(body).rederived
