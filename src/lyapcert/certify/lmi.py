@@ -43,20 +43,28 @@ class AffineMatrix:
     def from_sympy(label: str, matrix, variables) -> "AffineMatrix":
         """Extract exact affine data from a sympy matrix affine in ``variables``.
 
-        Raises ValueError when the matrix is not symmetric, not affine in the
+        Raises ModelError when the matrix is not symmetric, not affine in the
         variables, or has non-rational coefficients (the premise of exactness).
         """
         matrix = sympy.Matrix(matrix)
         if matrix != matrix.T and sympy.simplify(matrix - matrix.T) != sympy.zeros(*matrix.shape):
             raise ModelError(f"LMI {label}: matrix is not symmetric")
-        zero = {v: 0 for v in variables}
-        coefficients = {}
-        for v in variables:
-            d = matrix.diff(v)
-            if d.free_symbols & set(variables):
-                raise ModelError(f"LMI {label}: not affine in {v}")
-            coefficients[str(v)] = _fraction_rows(d.subs(zero), label)
-        return AffineMatrix(label, _fraction_rows(matrix.subs(zero), label), coefficients)
+        variables = tuple(variables)
+        n, m = matrix.shape
+        zero_row = (Fraction(0),) * m
+        constant = [list(zero_row) for _ in range(n)]
+        coefficients = {str(v): [list(zero_row) for _ in range(n)] for v in variables}
+        for i in range(n):
+            for j in range(m):
+                entry = matrix[i, j]
+                if entry == 0:
+                    continue
+                const, coefs = _affine_entry(label, entry, variables)
+                constant[i][j] = const
+                for name, value in coefs.items():
+                    coefficients[name][i][j] = value
+        freeze = lambda rows: tuple(tuple(row) for row in rows)  # noqa: E731
+        return AffineMatrix(label, freeze(constant), {name: freeze(rows) for name, rows in coefficients.items()})
 
     @property
     def size(self) -> int:
@@ -86,9 +94,60 @@ class AffineMatrix:
         return total
 
 
-def _fraction_rows(matrix, label):
+def _affine_entry(label, entry, variables):
+    """One entry's exact constant and coefficients: read from its polynomial over ℚ when it has one (a fast,
+    exact expansion), else by the derivative rule, which also names the reason an entry is refused."""
+    if not entry.free_symbols & set(variables):
+        return _fraction(entry, label), {}
+    terms = _linear_terms(entry, variables)
+    if terms is not None:
+        return terms
+    poly = None
     try:
-        return tuple(tuple(to_fraction(matrix[i, j]) for j in range(matrix.cols)) for i in range(matrix.rows))
+        # a Float would be coerced to ℚ here; the derivative rule refuses it, as it must
+        if not entry.has(sympy.Float):
+            poly = sympy.Poly(entry, *variables, domain="QQ")
+    except (sympy.PolynomialError, sympy.polys.polyerrors.CoercionFailed, sympy.GeneratorsNeeded):
+        pass
+    if poly is not None and poly.total_degree() <= 1:
+        const, coefs = Fraction(0), {}
+        for monomial, coefficient in poly.as_dict(native=True).items():
+            value = Fraction(int(coefficient.numerator), int(coefficient.denominator))
+            if sum(monomial) == 0:
+                const = value
+            else:
+                coefs[str(variables[monomial.index(1)])] = value
+        return const, coefs
+    zero = {v: 0 for v in variables}
+    coefs = {}
+    for v in variables:
+        d = entry.diff(v)
+        if d.free_symbols & set(variables):
+            raise ModelError(f"LMI {label}: not affine in {v}")
+        coefs[str(v)] = _fraction(d.subs(zero), label)
+    return _fraction(entry.subs(zero), label), coefs
+
+
+def _linear_terms(entry, variables):
+    """(constant, coefficients) of an entry whose expansion is c0 + Σ cᵢxᵢ with rational cᵢ, else None."""
+    names = {v: str(v) for v in variables}
+    const, coefs = Fraction(0), {}
+    for term, coefficient in sympy.expand(entry).as_coefficients_dict().items():
+        if not coefficient.is_Rational:
+            return None
+        value = Fraction(int(coefficient.p), int(coefficient.q))
+        if term == 1:
+            const += value
+        elif term in names:
+            coefs[names[term]] = coefs.get(names[term], Fraction(0)) + value
+        else:
+            return None
+    return const, coefs
+
+
+def _fraction(value, label):
+    try:
+        return to_fraction(value)
     except ValueError as exc:
         raise ModelError(f"LMI {label}: coefficient is not rational ({exc})") from None
 

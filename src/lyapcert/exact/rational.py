@@ -67,23 +67,32 @@ class LdlOutcome:
 
 
 def ldl(Q: Sequence[Sequence[Fraction]]) -> LdlOutcome:
-    """Exact LDLᵀ of a symmetric rational matrix; stops at the first pivot <= 0."""
+    """Exact LDLᵀ of a symmetric rational matrix; stops at the first pivot <= 0.
+
+    W[i][m] = L[i][m]·D[m] is kept beside L, and zero entries are skipped: the LMI blocks are sparse, and
+    exact rational sums do not depend on the order or grouping of their terms, so the factors are the ones
+    the textbook recurrence gives."""
     n = len(Q)
     L = [[Fraction(int(i == j)) for j in range(n)] for i in range(n)]
+    W = [[None] * n for _ in range(n)]
     D: list[Fraction] = []
     for k in range(n):
-        pivot = Q[k][k] - sum(L[k][m] * L[k][m] * D[m] for m in range(k))
+        row_k = [(m, L[k][m]) for m in range(k) if L[k][m]]
+        pivot = Q[k][k] - sum((W[k][m] * l_km for m, l_km in row_k), Fraction(0))
         if pivot <= 0:
             # x = L^{-T} e_k restricted to the leading (k+1) block gives xᵀQx = pivot.
             x = [Fraction(0)] * n
             x[k] = Fraction(1)
             for i in range(k - 1, -1, -1):
-                x[i] = -sum(L[m][i] * x[m] for m in range(i + 1, k + 1))
+                x[i] = -sum((L[m][i] * x[m] for m in range(i + 1, k + 1) if L[m][i] and x[m]), Fraction(0))
             D.append(pivot)
             return LdlOutcome(False, L, D, k, x)
         D.append(pivot)
         for i in range(k + 1, n):
-            L[i][k] = (Q[i][k] - sum(L[i][m] * L[k][m] * D[m] for m in range(k))) / pivot
+            total = Q[i][k] - sum((W[i][m] * l_km for m, l_km in row_k if L[i][m]), Fraction(0))
+            if total:
+                L[i][k] = total / pivot
+                W[i][k] = total
     return LdlOutcome(True, L, D, None, None)
 
 
