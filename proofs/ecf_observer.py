@@ -15,7 +15,7 @@ from lyapcert.papers.ecf.schema import ecf_build, ecf_schema
 from lyapcert.papers.ecf.synthesis import ECF_OBSERVER_SYNTHESIS
 from lyapcert.papers.ecf.sim_checks import a_posteriori, ecf_simulation_report, loop_along_runs
 from lyapcert.papers.ecf.transform_checks import reductions_match
-from lyapcert.core.obligation import Kind, Obligation, Proof
+from lyapcert.core.obligation import Kind, Obligation, Proof, Simulation
 from lyapcert.core.results import Verdict
 
 PROOF_ID = "ecf-observer"
@@ -76,6 +76,6 @@ PROOF = Proof(
     build=ecf_build,
     obligations=OBLIGATIONS,
     synthesis=ECF_OBSERVER_SYNTHESIS,
-    simulation_report=ecf_simulation_report,
+    simulation=Simulation(ecf_simulation_report),
     conclusion="the observer (48)–(50) is an asymptotic observer: (13) and λ̂ → λ",
 )

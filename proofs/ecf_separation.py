@@ -17,7 +17,7 @@ from lyapcert.papers.ecf.sim_checks import (
     basin, dae_cross_check, ecf_simulation_report, figures_claim, initial_values, sensitivity,
 )
 from lyapcert.papers.ecf.transform_checks import reductions_match
-from lyapcert.core.obligation import Kind, Obligation, Proof
+from lyapcert.core.obligation import Kind, Obligation, Proof, Simulation
 from lyapcert.core.results import Verdict
 
 PROOF_ID = "ecf-separation"
@@ -92,6 +92,6 @@ PROOF = Proof(
     build=ecf_build,
     obligations=OBLIGATIONS,
     synthesis=ECF_SEPARATION_SYNTHESIS,
-    simulation_report=ecf_simulation_report,
+    simulation=Simulation(ecf_simulation_report),
     conclusion="for ‖X(t0) − Xd(t0)‖ < δ, x2 → x2d, ẋ2 → ẋ2d and λ → λd",
 )

@@ -11,7 +11,7 @@ from lyapcert.papers.ecf.sim_checks import ecf_simulation_report
 from lyapcert.papers.ecf.transform_checks import (
     constraint_jacobian, euler_lagrange, inertia_regions, output_match, reductions_match,
 )
-from lyapcert.core.obligation import Kind, Obligation, Proof
+from lyapcert.core.obligation import Kind, Obligation, Proof, Simulation
 
 PROOF_ID = "ecf-transform"
 
@@ -57,6 +57,6 @@ PROOF = Proof(
     schema=SCHEMA,
     build=ecf_build,
     obligations=OBLIGATIONS,
-    simulation_report=ecf_simulation_report,
+    simulation=Simulation(ecf_simulation_report),
     conclusion="the printed transformed model (43)–(46) follows from (39)–(42) under the accepted reading(s)",
 )

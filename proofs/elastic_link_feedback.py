@@ -12,7 +12,7 @@ import numpy as np
 import sympy
 
 from lyapcert.checks.generic import all_of, identity, implication, matrix_bound_at_vertices
-from lyapcert.engine.confirmation import setpoint_plan, simulation_claim
+from lyapcert.engine.confirmation import plan_simulation, setpoint_plan, simulation_claim
 from lyapcert.papers.passivity.elastic_checks import matrix_positive_at
 from lyapcert.papers.passivity.elastic_obligations import (
     elastic_instance, elastic_schema_sections, link_pm_check, link_storage_positive, positivity_obligations,
@@ -265,7 +265,6 @@ PROOF = Proof(
     build=build,
     obligations=OBLIGATIONS,
     synthesis=LINK_SYNTHESIS,
-    simulation=_plan,
-    simulation_needs=("M11",),
+    simulation=plan_simulation(_plan, needs=("M11",)),
     conclusion="with u = u_SF(y, σ) and σ̇ = η(y, σ), the closed loop is globally asymptotically stable",
 )

@@ -13,7 +13,7 @@ import numpy as np
 import sympy
 
 from lyapcert.checks.generic import identity
-from lyapcert.engine.confirmation import setpoint_plan, simulation_claim
+from lyapcert.engine.confirmation import plan_simulation, setpoint_plan, simulation_claim
 from lyapcert.papers.passivity.elastic_checks import storage_positive
 from lyapcert.papers.passivity.elastic_obligations import (
     elastic_instance, elastic_schema_sections, positivity_obligations, potential_quadratic_part, unique_root_obligation,
@@ -161,7 +161,6 @@ PROOF = Proof(
     build=build,
     obligations=OBLIGATIONS,
     synthesis=MOTOR_SYNTHESIS,
-    simulation=_plan,
-    simulation_needs=("M11",),
+    simulation=plan_simulation(_plan, needs=("M11",)),
     conclusion="for every λ > 0 and k > 0 the point (x, σ) = 0 is globally asymptotically stable",
 )

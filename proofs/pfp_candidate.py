@@ -4,7 +4,7 @@ Spec: shared/spec/parallel-force-position.md §5, §6 (pfp-candidate, O23–O24)
 check O22 and the runs O25 for the candidate's certificate.
 """
 
-from lyapcert.core.obligation import Kind, Obligation, Proof
+from lyapcert.core.obligation import Kind, Obligation, Proof, Simulation
 from lyapcert.papers.pfp.candidate import best_candidate, candidate_logic, candidate_params, candidate_region, candidate_sdp
 from lyapcert.papers.pfp.model_checks import consistent_set
 from lyapcert.papers.pfp.negativity import exact_hurwitz, gains_meet_counterparts
@@ -62,6 +62,6 @@ PROOF = Proof(
     build=pfp_build,
     obligations=OBLIGATIONS,
     synthesis=PFP_CANDIDATE_SYNTHESIS,
-    simulation_report=_report,
+    simulation=Simulation(_report),
     conclusion="T∞ is locally asymptotically stable relative to M, with V_c as certificate",
 )

@@ -5,7 +5,7 @@ Spec: shared/spec/parallel-force-position.md §2–§3, §6 (pfp-model, O1–O10
 obligation per reading or environment, named after it.
 """
 
-from lyapcert.core.obligation import Kind, Obligation, Proof
+from lyapcert.core.obligation import Kind, Obligation, Proof, Simulation
 from lyapcert.papers.pfp.model_checks import (
     O3_COMBINATIONS, closed_loop_form, consistent_set, environment_model, equilibrium_configuration_check,
     equilibrium_set, equilibrium_uniqueness, linearisation, plant_structure, quaternion_identities, wrench_order,
@@ -55,6 +55,6 @@ PROOF = Proof(
     schema=SCHEMA,
     build=pfp_build,
     obligations=OBLIGATIONS,
-    simulation_report=pfp_simulation_report,
+    simulation=Simulation(pfp_simulation_report),
     conclusion="(7)–(8) describe the closed loop (3), (5), (6) with an equilibrium T∞ at z = 0",
 )

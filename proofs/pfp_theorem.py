@@ -6,7 +6,7 @@ O14 carry one obligation per Λ reading or space; O17's gamma-neg variant, O19's
 questions are separate obligations.
 """
 
-from lyapcert.core.obligation import Kind, Obligation, Proof
+from lyapcert.core.obligation import Kind, Obligation, Proof, Simulation
 from lyapcert.papers.pfp.model_checks import consistent_set, equilibrium_configuration_check, equilibrium_set, linearisation
 from lyapcert.papers.pfp.negativity import (
     conclusion_M, conclusion_R24, gain_scans, gains_meet_counterparts, local_M, local_R24, obstruction,
@@ -101,6 +101,6 @@ PROOF = Proof(
     build=pfp_build,
     obligations=OBLIGATIONS,
     synthesis=PFP_THEOREM_SYNTHESIS,
-    simulation_report=pfp_simulation_report,
+    simulation=Simulation(pfp_simulation_report),
     conclusion="some constant gains make the origin of ż = F(z)z asymptotically stable",
 )

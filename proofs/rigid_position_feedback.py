@@ -15,7 +15,7 @@ from lyapcert.checks.generic import (
     all_of, eigenvalue_exceeds_constant, identity, implication, logic, matrix_bound_at_vertices,
     negative_at_witness, vertex_lambda_min, vertex_spectral_norm,
 )
-from lyapcert.engine.confirmation import setpoint_plan, simulation_claim
+from lyapcert.engine.confirmation import plan_simulation, setpoint_plan, simulation_claim
 from lyapcert.core.gainfile import Choice, Matrix, Scalar, Schema, Vector
 from lyapcert.models.mechanics import PLANAR_TWO_LINK_PLANTS, planar_two_link
 from lyapcert.core.obligation import Kind, Obligation, Proof
@@ -194,7 +194,6 @@ PROOF = Proof(
     build=build,
     obligations=OBLIGATIONS,
     synthesis=RIGID_SYNTHESIS,
-    simulation=_plan,
-    simulation_needs=("R13",),
+    simulation=plan_simulation(_plan, needs=("R13",)),
     conclusion="for every λ > 0 and k > 0 the point (x, σ) = 0 is globally asymptotically stable",
 )

@@ -14,7 +14,7 @@ import sympy
 from lyapcert.checks.generic import identity, implication
 from lyapcert.core.gainfile import Choice, Matrix, Scalar, Schema, Vector
 from lyapcert.models.mechanics import PLANAR_TWO_LINK_PLANTS, planar_two_link, two_link_printed_coriolis, with_coriolis
-from lyapcert.core.obligation import Kind, Obligation, Proof
+from lyapcert.core.obligation import Kind, Obligation, Proof, Simulation
 from lyapcert.papers.vobcde.tracking import PDOT_READINGS, ObserverGains, ObserverTracking, one_dof_model
 from lyapcert.papers.vobcde.theorem_checks import (
     assumption1_on_region, condition_margins, hdot_sign, implications_52_54, inertia_term_bound, joint_satisfiability,
@@ -355,6 +355,6 @@ PROOF = Proof(
     build=build,
     obligations=OBLIGATIONS,
     synthesis=VOBCDE_SYNTHESIS,
-    simulation_report=simulation_report,
+    simulation=Simulation(simulation_report),
     conclusion="E → 0, Ė → 0, q̃̇ → 0 and Ed → 0 for every y(0) ∈ B (semi-global asymptotic stability)",
 )

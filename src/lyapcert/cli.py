@@ -105,80 +105,45 @@ def cmd_verify(args) -> int:
 
 
 def cmd_simulate(args) -> int:
-    from lyapcert.engine.confirmation import run_plan
-    from lyapcert.plotting import plot_runs
-    from lyapcert.engine.runner import build_context, run_obligations
-
+    from lyapcert.engine.runner import build_context
 
     check_output_file(args.json, "--json")
     proof, gains = _load(args.proof, args.gains)
-    if proof.simulation_report is not None:
-        check_output_directory(args.plot, "--plot")
-        return _simulate_report(proof, gains, args)
-    check_output_file(args.plot, "--plot")
     if proof.simulation is None:
         raise InputError(f"proof '{proof.id}' declares no simulation")
-    if args.plot and Path(args.plot).suffix.lower() != ".png":
-        raise InputError(f"--plot: expected a file name ending in .png, found {args.plot}")
+    if proof.simulation.figures == "file":
+        check_output_file(args.plot, "--plot")
+        if args.plot and Path(args.plot).suffix.lower() != ".png":
+            raise InputError(f"--plot: expected a file name ending in .png, found {args.plot}")
+    else:
+        check_output_directory(args.plot, "--plot")
+        if args.plot and Path(args.plot).suffix.lower() == ".png":
+            raise InputError(f"--plot: proof '{proof.id}' writes one PNG per figure group; expected a directory, "
+                             f"found {args.plot}")
+        if args.plot and Path(args.plot).exists() and not Path(args.plot).is_dir():
+            raise InputError(f"--plot: {args.plot} exists and is not a directory")
     say = _progress(True)
     ctx = build_context(proof, gains, progress=say)
-    run_obligations(ctx, set(proof.simulation_needs))
-    plan = proof.simulation(ctx)
-    if say:
-        say("integrating")
-    outcome = run_plan(plan, ctx.tolerances)
+    report = proof.simulation.report(ctx)
     _clear_progress(say)
-    print(f"{proof.id}: {plan.title} — gain set {gains.name}")
-    for key, value in plan.assumptions.items():
-        print(f"  assumption: {key}: {value}")
-    print(f"\n{'run':<34} {'horizon':>8} {'final error':>12} {'converged':>10} {'V non-incr.':>12} {'slowest Re s':>13}")
-    for run in outcome["runs"]:
-        slow = max(e.real for e in run["linearisation_at_target"])
-        print(f"{run['label'][:34]:<34} {run['horizon']:8.1f} {run['final_error']:12.3e} {str(run['converged']):>10} "
-              f"{str(run['monotonicity']['non_increasing']):>12} {slow:13.4g}")
-    if outcome["equilibria"]:
-        print(f"\n{'spurious equilibrium':<34} {'drift (5 s)':>12} {'stays':>6} {'stable':>7}  linearisation")
-        for e in outcome["equilibria"]:
-            eig = ", ".join(f"{z.real:.3g}{z.imag:+.3g}j" for z in e["linearisation"])
-            print(f"{e['label'][:34]:<34} {e['drift_over_horizon']:12.2e} {str(e['stays']):>6} {str(e['stable']):>7}  {eig}")
-    if args.plot:
-        path = plot_runs(outcome["trajectories"], args.plot, title=f"{proof.id} — {gains.name}",
-                         error_labels=plan.error_labels, error_of=plan.error_of, V_label=plan.V_label)
-        print(f"\nplot written to {path}")
-    if args.json:
-        from lyapcert.engine.confirmation import summarise_runs
-
-        write_atomic(args.json, json.dumps(summarise_runs(outcome), indent=2) + "\n")
-        print(f"runs written to {args.json}")
-    ok = all(r["converged"] and r["monotonicity"]["non_increasing"] for r in outcome["runs"])
-    return EXIT_OK if ok and not any(e["stays"] for e in outcome["equilibria"]) else EXIT_REFUTED
-
-
-def _simulate_report(proof, gains, args) -> int:
-    """Proofs with several runs and paper-style figures: --plot names a directory."""
-    from lyapcert.engine.runner import build_context
-
-    if args.plot and Path(args.plot).suffix.lower() == ".png":
-        raise InputError(f"--plot: proof '{proof.id}' writes one PNG per figure group; expected a directory, "
-                         f"found {args.plot}")
-    if args.plot and Path(args.plot).exists() and not Path(args.plot).is_dir():
-        raise InputError(f"--plot: {args.plot} exists and is not a directory")
-    say = _progress(True)
-    ctx = build_context(proof, gains, progress=say)
-    report = proof.simulation_report(ctx)
-    _clear_progress(say)
-    print(f"{proof.id}: simulation — gain set {gains.name}")
+    print(f"{proof.id}: {report.get('title', 'simulation')} — gain set {gains.name}")
     for key, value in report["assumptions"].items():
         print(f"  assumption: {key}: {value}")
     print()
     print("\n".join(report["lines"]))
     if args.plot:
         paths = report["plot"](Path(args.plot), f"{proof.id} — {gains.name}")
-        print(f"\nfigures written: {', '.join(str(p) for p in paths)}")
+        print(f"\n{'plot' if proof.simulation.figures == 'file' else 'figures'} written: "
+              f"{', '.join(str(p) for p in paths)}")
     if args.json:
         write_atomic(args.json, json.dumps(jsonable(report["summary"]), indent=2) + "\n")
         print(f"runs written to {args.json}")
-    return EXIT_OK if report["ok"] else EXIT_REFUTED
+    if report["ok"]:
+        print("\nconfirmed: every run behaves as the theorem claims (exit 0)")
+        return EXIT_OK
+    reasons = report.get("why") or ["a run contradicts the theorem's claim (see the table above)"]
+    print("\nnot confirmed (exit 1): " + "; ".join(reasons))
+    return EXIT_REFUTED
 
 
 def _parse_options(items):
@@ -259,9 +224,10 @@ def cmd_check(args) -> int:
     junit_path = check_output_file(args.junit, "--junit")
     json_dir = check_output_directory(args.json, "--json")
     if args.proof:
-        if args.proof not in proof_ids():
-            get_proof(args.proof, option="--proof")  # raises, naming the known proofs
-        selected = [args.proof]
+        for proof_id in args.proof:
+            if proof_id not in proof_ids():
+                get_proof(proof_id, option="--proof")  # raises, naming the known proofs
+        selected = list(dict.fromkeys(args.proof))
     else:
         selected = proof_ids()
     units = [(proof_id, str(path)) for proof_id in selected for path in shipped_gain_files(proof_id)]
@@ -454,7 +420,7 @@ def build_parser() -> argparse.ArgumentParser:
     _cache_option(p)
     p.set_defaults(run=cmd_synthesize)
     p = sub.add_parser("check", help="verify every shipped gain set of every proof against its expected verdicts")
-    p.add_argument("--proof", help="only this proof")
+    p.add_argument("--proof", action="append", metavar="ID", help="only this proof (repeat for several)")
     p.add_argument("--junit", metavar="FILE", help="write a JUnit XML report")
     p.add_argument("--json", metavar="DIR", help="write each result as DIR/<proof>.<gain set>.json")
     _execution_options(p)

@@ -15,7 +15,7 @@ from typing import Any, Callable
 from lyapcert.core.results import Result, Verdict
 from lyapcert.core.tolerances import DEFAULT_TOLERANCES, Tolerances
 
-__all__ = ["Kind", "Obligation", "Proof", "Context", "consequence_of"]
+__all__ = ["Kind", "Obligation", "Proof", "Simulation", "Context", "consequence_of"]
 
 
 class Kind(str, enum.Enum):
@@ -85,6 +85,23 @@ class Context:
 
 
 @dataclass(frozen=True)
+class Simulation:
+    """The one simulation hook of a proof.
+
+    ``report(ctx)`` integrates the proof's closed loop and returns a dict: ``lines`` (text for the terminal),
+    ``summary`` (plain data for --json), ``assumptions`` (name -> text), ``plot(target, title) -> [paths]``,
+    ``ok`` (every run confirms the claim) and optionally ``title``. ``figures`` says what --plot names: one
+    PNG ``"file"``, or a ``"directory"`` for one PNG per figure group."""
+
+    report: Callable
+    figures: str = "directory"
+
+    def __post_init__(self):
+        if self.figures not in ("file", "directory"):
+            raise ValueError(f"Simulation.figures: expected 'file' or 'directory', found {self.figures!r}")
+
+
+@dataclass(frozen=True)
 class Proof:
     id: str
     title: str
@@ -94,11 +111,8 @@ class Proof:
     build: Callable  # (GainSet, Tolerances) -> dict of model objects
     obligations: tuple[Obligation, ...]
     synthesis: Any = None  # lyapcert.engine.synthesis.Synthesis or None
-    simulation: Callable | None = None  # Context -> lyapcert.engine.confirmation.SimulationPlan
-    simulation_needs: tuple = ()  # obligations the simulation plan reads (e.g. equilibria found)
-    #: alternative to ``simulation`` for proofs with their own runs and figures:
-    #: Context -> {"lines", "summary", "assumptions", "plot"(directory, title) -> paths, "ok"}
-    simulation_report: Callable | None = None
+    #: how `lyapcert simulate` runs this proof's closed loop (None: the proof declares no simulation)
+    simulation: "Simulation | None" = None
     conclusion: str = ""
     #: proofs that name the same group reuse each other's in-process results (a shared run, an exact
     #: derivation of the same loop), so ``lyapcert check`` runs their gain sets one after another on one worker

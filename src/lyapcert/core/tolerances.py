@@ -60,6 +60,28 @@ class Tolerances:
     #: decrease is asked of them.
     sim_window_floor: float = 1e-7
 
+    #: Simulation, paper 000's reduced and DAE runs and paper 001's 6-DOF runs: scipy's explicit 8th-order
+    #: method with tight tolerances (those loops are smooth between events, and their claims read small errors).
+    sim_precise_method: str = "DOP853"
+    sim_precise_rtol: float = 1e-10
+    sim_precise_atol: float = 1e-12
+    #: Simulation, paper 000: the largest step, the output samples of a run, and the step budget after which a
+    #: run is stopped and reported as turned stiff (steps, not seconds, so the cut is reproducible).
+    sim_reduced_max_step: float = 5e-3
+    sim_reduced_samples: int = 4001
+    sim_reduced_step_budget: int = 30000
+    #: Simulation, paper 000: a member whose tracking or observer error passes this bound is frozen and flagged.
+    sim_reduced_error_bound: float = 1e4
+    #: Simulation, paper 000: the loop a·u1 − β|u1| = r is taken as uniquely solvable only where |β/a| < 1 − this.
+    sim_loop_solvability_margin: float = 1e-3
+    #: Simulation, paper 000's DAE runs: the Baumgarte stabilisation rate α of the constraint (φ̈ + 2αφ̇ + α²φ = 0).
+    sim_baumgarte_alpha: float = 20.0
+    #: Simulation, paper 001: the largest step and the output samples of a 6-DOF run, and the state norm at which a
+    #: run counts as diverged.
+    sim_rigid_body_max_step: float = 2e-3
+    sim_rigid_body_samples: int = 2001
+    sim_rigid_body_divergence: float = 50.0
+
     def with_(self, **changes) -> "Tolerances":
         return replace(self, **changes)
 

@@ -13,12 +13,15 @@ import numpy as np
 
 from lyapcert.models.dynamics import ClosedLoop
 from lyapcert.core.errors import IntegrationError
+from lyapcert.core.obligation import Simulation
 from lyapcert.core.results import Result, Verdict
+from lyapcert.engine.run_plots import plot_runs
+from lyapcert.engine.runner import run_obligations
 from lyapcert.engine.simulate import horizon_from_linearisation, monotonicity, simulate
 from lyapcert.exact.hurwitz import hurwitz_verdict
 
-__all__ = ["RunSpec", "SimulationPlan", "integrator_text", "lasalle_equilibria", "run_plan", "setpoint_plan",
-           "simulation_claim", "summarise_runs"]
+__all__ = ["RunSpec", "SimulationPlan", "integrator_text", "lasalle_equilibria", "plan_simulation", "run_plan",
+           "setpoint_plan", "simulation_claim", "summarise_runs"]
 
 
 @dataclass
@@ -125,6 +128,43 @@ def summarise_runs(outcome):
 
     return {"runs": fix(outcome["runs"]), "equilibria": fix(outcome["equilibria"]),
             "assumptions": outcome["assumptions"], "errors": outcome.get("errors", [])}
+
+
+def plan_simulation(build_plan, needs: tuple = ()) -> Simulation:
+    """The simulation hook of a proof confirmed by one SimulationPlan: the obligations in ``needs`` run first
+    (the plan reads their results, e.g. the equilibria a LaSalle step found), then every run of the plan; the
+    figure is one PNG."""
+
+    def report(ctx) -> dict:
+        run_obligations(ctx, set(needs))
+        plan = build_plan(ctx)
+        ctx.progress("integrating")
+        outcome = run_plan(plan, ctx.tolerances)
+        lines = [f"{'run':<34} {'horizon':>8} {'final error':>12} {'converged':>10} {'V non-incr.':>12} "
+                 f"{'slowest Re s':>13}"]
+        for run in outcome["runs"]:
+            slow = max(e.real for e in run["linearisation_at_target"])
+            lines.append(f"{run['label'][:34]:<34} {run['horizon']:8.1f} {run['final_error']:12.3e} "
+                         f"{str(run['converged']):>10} {str(run['monotonicity']['non_increasing']):>12} {slow:13.4g}")
+        if outcome["equilibria"]:
+            lines += ["", f"{'spurious equilibrium':<34} {'drift (5 s)':>12} {'stays':>6} {'stable':>7}  linearisation"]
+            for e in outcome["equilibria"]:
+                eig = ", ".join(f"{z.real:.3g}{z.imag:+.3g}j" for z in e["linearisation"])
+                lines.append(f"{e['label'][:34]:<34} {e['drift_over_horizon']:12.2e} {str(e['stays']):>6} "
+                             f"{str(e['stable']):>7}  {eig}")
+        why = [f"run '{r['label']}' did not converge" for r in outcome["runs"] if not r["converged"]]
+        why += [f"V increased along run '{r['label']}'" for r in outcome["runs"]
+                if not r["monotonicity"]["non_increasing"]]
+        why += [f"the spurious equilibrium {e['label']} stays put" for e in outcome["equilibria"] if e["stays"]]
+
+        def plot(path, title):
+            return [plot_runs(outcome["trajectories"], path, title=title, error_labels=plan.error_labels,
+                              error_of=plan.error_of, V_label=plan.V_label)]
+
+        return {"title": plan.title, "lines": lines, "summary": summarise_runs(outcome),
+                "assumptions": plan.assumptions, "plot": plot, "ok": not why, "why": why}
+
+    return Simulation(report, figures="file")
 
 
 def _exactly_unstable_target(plan) -> Result | None:

@@ -12,8 +12,8 @@ import sympy
 
 from lyapcert.papers.ecf.example import ObserverReading, tracking_lyapunov_matrix, tracking_matrix
 from lyapcert.papers.ecf.simulation import (
-    REFERENCES, SIM_DEFAULTS, cached_controller, cached_run, dae_run, initial_algebraic_values, paper_run,
-    plant_reduced, run_key, simulate_reduced,
+    REFERENCES, cached_controller, cached_run, dae_run, initial_algebraic_values, paper_run,
+    plant_reduced, run_key, run_settings, simulate_reduced,
 )
 from lyapcert.core.results import Result, Verdict
 from lyapcert.engine.simulate import envelope_test
@@ -39,8 +39,8 @@ def _accepted(ctx):
     return [tuple(p) for p in o1.value["accepted"]]
 
 
-def _settings_text():
-    d = SIM_DEFAULTS
+def _settings_text(tolerances):
+    d = run_settings(tolerances)
     return (f"{d['method']}, rtol {d['rtol']}, atol {d['atol']}, max_step {d['max_step']}, {d['samples']} samples; "
             f"loop margin {d['loop_margin']}; Baumgarte α = {d['baumgarte_alpha']}")
 
@@ -53,7 +53,7 @@ def loop_along_runs(ctx) -> Result:
     return Result(Verdict.HOLDS_NUMERICALLY if ok else Verdict.REFUTED, "SIM",
                   f"max |κ| along the paper run = {kmax:.4g}" + ("" if ok else f"; event {run.events[0]}"),
                   value={"max_abs_kappa": kmax}, witness=None if ok else run.events[0],
-                  details={"integrator": _settings_text()})
+                  details={"integrator": _settings_text(ctx.tolerances)})
 
 
 def a_posteriori(ctx) -> Result:
@@ -193,7 +193,7 @@ def figures_claim(ctx) -> Result:
     failing = [k for k, v in parts.items() if not v["passes"]]
     return Result(verdict, "SIM", "every error's per-second maximum decreases and ends below 1e-3" if ok else
                   f"envelope fails for {failing}", details={"errors": parts, "ranges": ranges, "observer decay": decay,
-                                                           "integrator": _settings_text()},
+                                                           "integrator": _settings_text(ctx.tolerances)},
                   witness=None if ok else {"errors": failing, "event": run.events[0]})
 
 
@@ -253,7 +253,8 @@ def _sensitivity_runs(ctx):
     for label, k, options in cases:
         ctx.progress(f"sensitivity run: {label}")
         try:
-            run = cached_run(k, **options, divergence=ctx.tolerances.sim_record_divergence_bound)
+            run = cached_run(k, **options, divergence=ctx.tolerances.sim_record_divergence_bound,
+                             tolerances=ctx.tolerances)
             errs = _errors(run)
             final = {name: float(abs(v[-1])) for name, v in errs.items()}
             out.append({"case": label, "event": run.events[0], "final |errors|": final,
@@ -293,7 +294,8 @@ def basin(ctx) -> Result:
             x0.append([x2, v, x2 - e[1], v - e[0]])
             labels.append(r)
     run = simulate_reduced(cached_controller(run_key(ctx)[0]), np.array(x0), reference=ctx.reference, lamd=float(ctx.lamd),
-                           settings={"t_final": float(ctx.gains["simulation.t_final"])}, label="basin")
+                           settings={"t_final": float(ctx.gains["simulation.t_final"])}, label="basin",
+                           tolerances=ctx.tolerances)
     rows = []
     certified_ok = True
     for r in radii:
@@ -339,7 +341,10 @@ def ecf_simulation_report(ctx) -> dict:
                      if "integration failed" in row else
                      f"event {row['event']}, final |x2 − x2d| = {row['final |errors|']['x2 − x2d']:.2e}, "
                      f"|λ − λd| = {row['final |errors|']['λ − λd']:.2e}"))
-    ok = run.events[0] is None and all(_envelope(run.t, v, ctx.tolerances)["passes"] for v in _errors(run).values())
+    why = [] if run.events[0] is None else [f"the paper run stopped: {run.events[0]['kind']} at t = {run.events[0]['t']:.4g}"]
+    why += [f"{name} leaves the envelope" for name, values in _errors(run).items()
+            if not _envelope(run.t, values, ctx.tolerances)["passes"]]
+    ok = not why
 
     def plot(directory, title):
 
@@ -348,7 +353,7 @@ def ecf_simulation_report(ctx) -> dict:
 
     return {"lines": lines, "summary": {"paper_run": {"events": run.events, "settings": run.settings},
                                          "sensitivity": sens},
-            "assumptions": {"integrator": _settings_text(), "readings": "u2_cubic = matched (O8), Habs = abs-u1, "
+            "assumptions": {"integrator": _settings_text(ctx.tolerances), "readings": "u2_cubic = matched (O8), Habs = abs-u1, "
                             "gain_sign = printed, G3o factor as printed, λ̂ algebraic",
                             "initial state": str(run_key(ctx)[4])},
-            "plot": plot, "ok": ok}
+            "plot": plot, "ok": ok, "why": why}

@@ -30,15 +30,25 @@ from lyapcert.papers.ecf.example import (
 from lyapcert.papers.ecf.observer import loop_coefficients
 from lyapcert.core.expression_reader import as_sympy
 from lyapcert.core.offline import require_online
+from lyapcert.core.tolerances import DEFAULT_TOLERANCES, Tolerances
 from lyapcert.core.errors import IntegrationError
 from lyapcert.papers.ecf.observer import solve_loop
 
-__all__ = ["REFERENCES", "SIM_DEFAULTS", "EcfController", "EcfRun", "simulate_reduced", "simulate_dae",
+__all__ = ["REFERENCES", "run_settings", "EcfController", "EcfRun", "simulate_reduced", "simulate_dae",
            "initial_algebraic_values", "measured", "plant_reduced", "run_key", "cached_controller", "cached_run",
            "cached_dae", "paper_run", "dae_run"]
 
-SIM_DEFAULTS = {"method": "DOP853", "rtol": 1e-10, "atol": 1e-12, "max_step": 5e-3, "t_final": 20.0, "samples": 4001,
-                "loop_margin": 1e-3, "divergence": 1e4, "baumgarte_alpha": 20.0, "max_steps": 30000}
+#: the horizon of a run whose caller names none (the gain sets name theirs)
+DEFAULT_HORIZON = 20.0
+
+
+def run_settings(tolerances: Tolerances = DEFAULT_TOLERANCES) -> dict:
+    """A run's integrator settings and thresholds, read from Tolerances (a run records them with its samples)."""
+    d = tolerances
+    return {"method": d.sim_precise_method, "rtol": d.sim_precise_rtol, "atol": d.sim_precise_atol,
+            "max_step": d.sim_reduced_max_step, "t_final": DEFAULT_HORIZON, "samples": d.sim_reduced_samples,
+            "loop_margin": d.sim_loop_solvability_margin, "divergence": d.sim_reduced_error_bound,
+            "baumgarte_alpha": d.sim_baumgarte_alpha, "max_steps": d.sim_reduced_step_budget}
 
 
 def _ramp(t):
@@ -115,8 +125,9 @@ class EcfController:
             loop.lamhat_of_u1, ctl["u2"], obs["xhat2_dot"], obs["vhat_dot"].subs(S.u2, ctl["u2"]))],
             modules="numpy", cse=True)
 
-    def evaluate(self, xh, vh, s, ref, lamd, lamhat_filtered=None):
-        """Returns dict of u1, u2, λ̂, d/dt x̂2, d/dt v̂, κ, unique (bool array)."""
+    def evaluate(self, xh, vh, s, ref, lamd, lamhat_filtered=None,
+                 loop_margin: float = DEFAULT_TOLERANCES.sim_loop_solvability_margin):
+        """Returns dict of u1, u2, λ̂, d/dt x̂2, d/dt v̂, κ, unique (bool array: |κ| < 1 − loop_margin)."""
         x2d, v2d, a2d = ref
         base = (xh, vh, s, x2d, v2d, a2d, lamd)
         zero = np.zeros_like(np.asarray(xh, float))
@@ -125,7 +136,7 @@ class EcfController:
             with np.errstate(all="ignore"):
                 kappa = np.where(a != 0, beta / a, np.inf)
                 u1 = np.where(r >= 0, r / (a - beta), r / (a + beta))
-            unique = np.abs(kappa) < 1 - SIM_DEFAULTS["loop_margin"]
+            unique = np.abs(kappa) < 1 - loop_margin
         else:
             u1 = self._u1_given_lamhat(*base, zero, zero, lamhat_filtered) + zero
             kappa, unique = zero, np.ones_like(zero, bool)
@@ -135,7 +146,8 @@ class EcfController:
                 "unique": unique}
 
 
-    def evaluate_float(self, xh, vh, s, ref, lamd, lamhat_filtered=None):
+    def evaluate_float(self, xh, vh, s, ref, lamd, lamhat_filtered=None,
+                       loop_margin: float = DEFAULT_TOLERANCES.sim_loop_solvability_margin):
         """evaluate() for one member on Python floats: (u1, u2, λ̂, d/dt x̂2, d/dt v̂, unique).
 
         Arithmetic that overflows or divides by zero raises here where numpy returns inf or nan; the caller
@@ -145,7 +157,7 @@ class EcfController:
             a, beta, r = self._loop_terms_float(*base, 0.0, 0.0, 0.0)
             kappa = beta / a if a != 0 else math.inf
             u1 = r / (a - beta) if r >= 0 else r / (a + beta)
-            unique = abs(kappa) < 1 - SIM_DEFAULTS["loop_margin"]
+            unique = abs(kappa) < 1 - loop_margin
         else:
             u1 = self._u1_given_lamhat_float(*base, 0.0, 0.0, lamhat_filtered)
             unique = True
@@ -232,9 +244,10 @@ def _integrate(rhs, y0, t_final, settings):
 
 
 def simulate_reduced(controller: EcfController, x0, *, reference="ramp", lamd=10.0, label="run", settings=None,
-                     lamhat0=None) -> EcfRun:
+                     lamhat0=None, tolerances: Tolerances = DEFAULT_TOLERANCES) -> EcfRun:
     """x0: array (4,) or (N, 4) of (x2, ẋ2, x̂2, v̂); with a lag, lamhat0 is the filter's initial state."""
-    settings = {**SIM_DEFAULTS, **(settings or {})}
+    settings = {**run_settings(tolerances), **(settings or {})}
+    margin = settings["loop_margin"]
     x0 = np.atleast_2d(np.asarray(x0, float))
     N = x0.shape[0]
     ref_of = _reference(reference)
@@ -255,7 +268,7 @@ def simulate_reduced(controller: EcfController, x0, *, reference="ramp", lamd=10
         ref = ref_float(t)
         try:
             u1, u2, lamhat, xh_dot, vh_dot, unique = controller.evaluate_float(
-                xh, vh, x2 + v - xh - vh, ref, lamd, float(y[4]) if lag is not None else None)
+                xh, vh, x2 + v - xh - vh, ref, lamd, float(y[4]) if lag is not None else None, margin)
             d = [v, acc_float(x2, v, u1, u2), xh_dot, vh_dot] + ([(lamhat - float(y[4])) / lag] if lag is not None else [])
             finite = all(math.isfinite(c) for c in d)
         except (OverflowError, ZeroDivisionError, ValueError):
@@ -272,7 +285,7 @@ def simulate_reduced(controller: EcfController, x0, *, reference="ramp", lamd=10
         x2, v, xh, vh = Y[:4]
         ref = ref_of(t)
         s = x2 + v - xh - vh
-        out = controller.evaluate(xh, vh, s, ref, lamd, Y[4] if lag is not None else None)
+        out = controller.evaluate(xh, vh, s, ref, lamd, Y[4] if lag is not None else None, margin)
         a = acc(x2, v, out["u1"], out["u2"])
         d = [v, a, out["xh_dot"], out["vh_dot"]]
         if lag is not None:
@@ -296,7 +309,7 @@ def simulate_reduced(controller: EcfController, x0, *, reference="ramp", lamd=10
     x2, v, xh, vh = Y[:4]
     ref = [np.broadcast_to(np.asarray(r, float)[:, None] if np.ndim(r) else r, x2.shape) for r in ref_of(t)]
     s = x2 + v - xh - vh
-    out = controller.evaluate(xh, vh, s, ref, lamd, Y[4] if lag is not None else None)
+    out = controller.evaluate(xh, vh, s, ref, lamd, Y[4] if lag is not None else None, margin)
     a = acc(x2, v, out["u1"], out["u2"])
     lam = lam_of(x2, v, out["u1"], out["u2"], a)
     events = _events(t, out["unique"], _spread(x2, v, xh, vh, ref) > settings["divergence"], sol.stopped,
@@ -311,7 +324,7 @@ def simulate_reduced(controller: EcfController, x0, *, reference="ramp", lamd=10
 
 
 def _spread(x2, v, xh, vh, ref):
-    """Largest tracking or observer error; a member above SIM_DEFAULTS['divergence'] is frozen and flagged."""
+    """Largest tracking or observer error; a member above the run's error bound is frozen and flagged."""
     return np.maximum.reduce([np.abs(x2 - ref[0]), np.abs(v - ref[1]), np.abs(xh - x2), np.abs(vh - v)])
 
 
@@ -323,7 +336,7 @@ def _freeze_kind(not_unique: bool, far: bool, bound: float) -> str:
     return "non-finite derivative"
 
 
-def _events(t, unique, diverged, stopped=None, bound=SIM_DEFAULTS["divergence"], frozen_at=None):
+def _events(t, unique, diverged, stopped=None, bound=DEFAULT_TOLERANCES.sim_reduced_error_bound, frozen_at=None):
     """Per member: the first sampled event, else the integrator's freeze (between samples), else the stop."""
     events = []
     for k in range(unique.shape[1]):
@@ -343,9 +356,10 @@ def _events(t, unique, diverged, stopped=None, bound=SIM_DEFAULTS["divergence"],
 
 
 def simulate_dae(controller: EcfController, reduction, x0, *, reference="ramp", lamd=10.0, label="DAE",
-                 settings=None) -> EcfRun:
+                 settings=None, tolerances: Tolerances = DEFAULT_TOLERANCES) -> EcfRun:
     """The constrained robot in q with the same controller; q(0) = Q(0, x2(0)), q̇(0) = Tẋ(0)."""
-    settings = {**SIM_DEFAULTS, **(settings or {})}
+    settings = {**run_settings(tolerances), **(settings or {})}
+    margin = settings["loop_margin"]
     robot = reduction.robot
     alpha = settings["baumgarte_alpha"]
     qs, qds, us = list(robot.q), list(robot.qdot), list(robot.u)
@@ -366,7 +380,7 @@ def simulate_dae(controller: EcfController, reduction, x0, *, reference="ramp", 
         q, qd, xh, vh = y[:2], y[2:4], y[4], y[5]
         s = y_fn(*q, *qd) - xh - vh
         out = controller.evaluate(np.array([xh]), np.array([vh]), np.array([s]), [np.array([r]) for r in ref_of(t)],
-                                  lamd)
+                                  lamd, None, margin)
         u = (float(out["u1"][0]), float(out["u2"][0]))
         sol = np.linalg.solve(np.asarray(A_fn(*q, *qd), float), np.asarray(b_fn(*q, *qd, *u), float).ravel())
         return sol, out
@@ -377,7 +391,7 @@ def simulate_dae(controller: EcfController, reduction, x0, *, reference="ramp", 
         q, qd, xh, vh = y[:2], y[2:4], float(y[4]), float(y[5])
         try:
             u1, u2, _, xh_dot, vh_dot, _ = controller.evaluate_float(
-                xh, vh, float(y_fn(*q, *qd)) - xh - vh, ref_float(t), lamd)
+                xh, vh, float(y_fn(*q, *qd)) - xh - vh, ref_float(t), lamd, None, margin)
         except (OverflowError, ZeroDivisionError, ValueError):  # numpy's inf/nan, as the solver would see them
             sol, out = algebra(t, y)
             return np.concatenate([y[2:4], sol[:2], out["xh_dot"], out["vh_dot"]])
@@ -437,24 +451,27 @@ def cached_controller(gains_key, reading=ObserverReading(), lag=None):
 
 
 @lru_cache(maxsize=16)
-def cached_run(key, reading=ObserverReading(), lag=None, reference=None, lamd=None, t_final=None, divergence=None):
+def cached_run(key, reading=ObserverReading(), lag=None, reference=None, lamd=None, t_final=None, divergence=None,
+               tolerances: Tolerances = DEFAULT_TOLERANCES):
     gains_key, ref, lamd0, t0, x0 = key
     settings = {"t_final": t_final or t0} | ({"divergence": divergence} if divergence is not None else {})
     return simulate_reduced(cached_controller(gains_key, reading, lag), np.array(x0), reference=reference or ref,
-                            lamd=float(lamd0 if lamd is None else lamd), settings=settings, label="paper run")
+                            lamd=float(lamd0 if lamd is None else lamd), settings=settings, label="paper run",
+                            tolerances=tolerances)
 
 
 @lru_cache(maxsize=4)
-def cached_dae(key, pair):
+def cached_dae(key, pair, tolerances: Tolerances = DEFAULT_TOLERANCES):
     gains_key, ref, lamd0, t0, x0 = key
     return simulate_dae(cached_controller(gains_key), example_reduction(*pair), np.array(x0), reference=ref,
-                        lamd=float(lamd0), settings={"t_final": t0}, label=f"DAE {pair[0]}/{pair[1]}")
+                        lamd=float(lamd0), settings={"t_final": t0}, label=f"DAE {pair[0]}/{pair[1]}",
+                        tolerances=tolerances)
 
 
 def paper_run(ctx):
     """The gain set's paper run, integrated once per process and shared by the three proofs of paper 000."""
-    return cached_run(run_key(ctx))
+    return cached_run(run_key(ctx), tolerances=ctx.tolerances)
 
 
 def dae_run(ctx, pair):
-    return cached_dae(run_key(ctx), tuple(pair))
+    return cached_dae(run_key(ctx), tuple(pair), ctx.tolerances)

@@ -33,7 +33,7 @@ __all__ = ["candidate_quick", "rate_along_loop", "local_R24", "local_M", "obstru
 @timed
 def rate_along_loop(ctx) -> Result:
     loop, setting = ctx.loop, ctx.setting
-    main, _ = main_runs(loop, float(ctx.gains["simulation.t_final"]))
+    main, _ = main_runs(loop, float(ctx.gains["simulation.t_final"]), ctx.tolerances)
     X = main.X[::50]
     params = setting.params
     z, eta, R = loop.z_of(X)

@@ -25,7 +25,7 @@ __all__ = ["e3_equilibria", "convergence", "scan_convergence", "certificate_alon
 @timed
 def e3_equilibria(ctx) -> Result:
     loop = loop_for_environment(ctx.loop, "E3")
-    runs = e3_runs(loop)
+    runs = e3_runs(loop, tolerances=ctx.tolerances)
     finals = []
     for run in runs:
         e = errors(run)
@@ -41,7 +41,7 @@ def e3_equilibria(ctx) -> Result:
     exact_a = physical_equilibrium(loop, loop.q_inf, loop.p_inf)
     exact_b = physical_equilibrium(loop, loop.q_inf, p_shift)
     details = {"runs": finals, "largest angle between final orientations [rad]": float(spread),
-               "integrator": settings_text(), "exact equilibria (T_d and T_d + 0.1 m e1)": [exact_a, exact_b]}
+               "integrator": settings_text(ctx.tolerances), "exact equilibria (T_d and T_d + 0.1 m e1)": [exact_a, exact_b]}
     if exact_a["w(T) = w_d"] and exact_b["w(T) = w_d"] and settled:
         return Result(Verdict.REFUTED, "EXACT + SIM",
                       f"with full-rank E3, 'an equilibrium T∞ exists' does not pick out a point: every T with δ = K⁻¹w_d "
@@ -93,13 +93,13 @@ def _along(run, params):
 @timed
 def convergence(ctx) -> Result:
     loop = ctx.loop
-    main, small = main_runs(loop, float(ctx.gains["simulation.t_final"]))
+    main, small = main_runs(loop, float(ctx.gains["simulation.t_final"]), ctx.tolerances)
     rate = exact_hurwitz(loop)["max_real_part"]
     rows = [run_summary(r, rate) for r in (main, small)]
     for r, run in zip(rows, (main, small)):
         r["V of the gain set's Π (not a certificate, O17)"] = _along(run, ctx.setting.params)[2]
     ok = all(r["converged"] and r["status"] == "ok" for r in rows)
-    details = {"runs": rows, "integrator": settings_text(), "initial conditions": "spec §7 (main: 0.4 rad about "
+    details = {"runs": rows, "integrator": settings_text(ctx.tolerances), "initial conditions": "spec §7 (main: 0.4 rad about "
                "(0.3, 1, 0.2), p(0) = p∞ − (0.05, −0.04, 0.02); small: 0.05 rad, p∞ − (0.005, −0.004, 0.002))"}
     msg = ("; ".join(f"{r['run']}: |z| {r['|z(0)|']:.3g} → {r['|z(T)|']:.2e} in {r['horizon']:g} s, fitted rate "
                      f"{r['fitted decay rate of |z| (second half)']:.3g}/s (max Re eig A_r {rate:.3g})" if r[
@@ -110,7 +110,7 @@ def convergence(ctx) -> Result:
                for r, run in zip(rows, (main, small)) if not (r["converged"] and r["status"] == "ok")]
     return Result(Verdict.HOLDS_NUMERICALLY if ok else Verdict.REFUTED, "SIM",
                   ("q → q∞, p → p∞, w → w_d: " if ok else "a run does not converge: ") + msg,
-                  witness=None if ok else {"runs that do not converge": failing, "integrator": settings_text()},
+                  witness=None if ok else {"runs that do not converge": failing, "integrator": settings_text(ctx.tolerances)},
                   details=details)
 
 
@@ -123,7 +123,7 @@ def scan_convergence(ctx) -> Result:
     tilts = tilt_table(loop, int(ctx.gains["scan.tilt_points"]), ctx.tolerances)
     entries = [(f"{name} = {e['value']:.4g}", e) for name, es in rows.items() for e in es] + \
         [(f"tilt = {t['tilt']:.3g}", t) for t in tilts]
-    runs = scan_runs([e["loop"] for _, e in entries], [label for label, _ in entries])
+    runs = scan_runs([e["loop"] for _, e in entries], [label for label, _ in entries], tolerances=ctx.tolerances)
     table, disagree = [], []
     for (label, entry), run in zip(entries, runs):
         z, _, _ = run.loop.z_of(run.X)
@@ -141,7 +141,7 @@ def scan_convergence(ctx) -> Result:
     return Result(Verdict.HOLDS_NUMERICALLY if not disagree else Verdict.REFUTED, "SIM",
                   f"{len(table)} scan runs from the small initial condition (8 s): the sign of the fitted rate of |z| on "
                   f"[4, 8] s matches the sign of max Re eig(A_r) wherever |max Re eig| > 0.05" if not disagree else f"runs disagree with A_r: {disagree[:5]}",
-                  details={"runs": table, "integrator": settings_text(), "seconds": runs[0].seconds})
+                  details={"runs": table, "integrator": settings_text(ctx.tolerances), "seconds": runs[0].seconds})
 
 
 def certificate_along_runs(params_of, label: str):
@@ -151,7 +151,7 @@ def certificate_along_runs(params_of, label: str):
         params = params_of(ctx)
         if params is None:
             return Result(Verdict.INCONCLUSIVE, "SIM", f"no {label} to evaluate")
-        main, small = main_runs(ctx.loop, float(ctx.gains["simulation.t_final"]))
+        main, small = main_runs(ctx.loop, float(ctx.gains["simulation.t_final"]), ctx.tolerances)
         rows = {}
         for run in (main, small):
             _, _, info = _along(run, params)
@@ -169,7 +169,7 @@ def certificate_along_runs(params_of, label: str):
 
 def pfp_simulation_report(ctx, certificate=None) -> dict:
     loop = ctx.loop
-    main, small = main_runs(loop, float(ctx.gains["simulation.t_final"]))
+    main, small = main_runs(loop, float(ctx.gains["simulation.t_final"]), ctx.tolerances)
     rate = exact_hurwitz(loop)["max_real_part"]
     rows = [run_summary(r, rate) for r in (main, small)]
     lines = []
@@ -188,5 +188,5 @@ def pfp_simulation_report(ctx, certificate=None) -> dict:
         return run_figures(main, curves, directory, title)
 
     return {"lines": lines, "summary": {"runs": rows}, "assumptions": {
-        "integrator": settings_text(), "readings": loop.readings.describe(), "setting": "; ".join(ctx.setting.describe())},
-        "plot": plot, "ok": ok}
+        "integrator": settings_text(ctx.tolerances), "readings": loop.readings.describe(), "setting": "; ".join(ctx.setting.describe())},
+        "plot": plot, "ok": ok, "why": [f"run {r['run']} did not converge" for r in rows if not r["converged"]]}

@@ -16,23 +16,23 @@ from scipy.integrate import solve_ivp
 
 from lyapcert.core.errors import IntegrationError
 from lyapcert.core.offline import require_online
+from lyapcert.core.tolerances import DEFAULT_TOLERANCES, Tolerances
 from lyapcert.papers.pfp.compiled import AGREEMENT_TOLERANCE, compiled_physical_rhs, numpy_agreement, parameter_rows
 from lyapcert.papers.pfp.loop import PfpLoop
 from lyapcert.models.quaternion import from_axis_angle, qconj, qmul, rotation
 
-__all__ = ["SIM_DEFAULTS", "Run", "simulate_batch", "main_runs", "e3_runs", "scan_runs", "settings_text",
+__all__ = ["Run", "simulate_batch", "main_runs", "e3_runs", "scan_runs", "settings_text",
            "MAIN_AXIS"]
 
-SIM_DEFAULTS = {"method": "DOP853", "rtol": 1e-10, "atol": 1e-12, "max_step": 2e-3, "samples": 2001,
-                "divergence": 50.0}
 MAIN_AXIS = (0.3, 1.0, 0.2)
 E3_OMEGAS = ((0.0, 0.0, 0.0), (0.0, 0.0, 2.0), (1.5, -1.0, 0.0))
 
 
-def settings_text() -> str:
-    d = SIM_DEFAULTS
-    return (f"{d['method']}, rtol {d['rtol']:g}, atol {d['atol']:g}, max_step {d['max_step']:g}, "
-            f"{d['samples']} output points, q normalised inside the right-hand side")
+def settings_text(tolerances: Tolerances = DEFAULT_TOLERANCES) -> str:
+    d = tolerances
+    return (f"{d.sim_precise_method}, rtol {d.sim_precise_rtol:g}, atol {d.sim_precise_atol:g}, max_step "
+            f"{d.sim_rigid_body_max_step:g}, {d.sim_rigid_body_samples} output points, q normalised inside the "
+            "right-hand side")
 
 
 @dataclass
@@ -57,7 +57,8 @@ def _stack(loops):
     return {k: np.stack([a[k] for a in arrays]) for k in arrays[0]}
 
 
-def simulate_batch(loops, X0, t_final: float, labels, *, qsign=None) -> list:
+def simulate_batch(loops, X0, t_final: float, labels, *, qsign=None,
+                   tolerances: Tolerances = DEFAULT_TOLERANCES) -> list:
     """Integrate N runs (one environment and body) as one system; returns one Run per member."""
     require_online("6-DOF closed-loop simulations")
     loops = list(loops)
@@ -67,8 +68,7 @@ def simulate_batch(loops, X0, t_final: float, labels, *, qsign=None) -> list:
     X0 = np.atleast_2d(np.asarray(X0, float))
     N, n = X0.shape
 
-    d = SIM_DEFAULTS
-    limit = d["divergence"]
+    limit = tolerances.sim_rigid_body_divergence
 
     kernel, rows = compiled_physical_rhs(body, env, qsign), parameter_rows(arrays)
     disagreement = numpy_agreement(body, env, arrays, X0, qsign)
@@ -85,10 +85,11 @@ def simulate_batch(loops, X0, t_final: float, labels, *, qsign=None) -> list:
         dX[frozen] = 0.0
         return dX.ravel()
 
-    t_eval = np.linspace(0.0, float(t_final), d["samples"])
+    t_eval = np.linspace(0.0, float(t_final), tolerances.sim_rigid_body_samples)
     started = time.perf_counter()
-    sol = solve_ivp(rhs, (0.0, float(t_final)), X0.ravel(), method=d["method"], rtol=d["rtol"], atol=d["atol"],
-                    max_step=d["max_step"], t_eval=t_eval)
+    sol = solve_ivp(rhs, (0.0, float(t_final)), X0.ravel(), method=tolerances.sim_precise_method,
+                    rtol=tolerances.sim_precise_rtol, atol=tolerances.sim_precise_atol,
+                    max_step=tolerances.sim_rigid_body_max_step, t_eval=t_eval)
     seconds = time.perf_counter() - started
     Y = sol.y.T.reshape(len(sol.t), N, n)
     status = "ok" if sol.status == 0 else f"integration stopped: {sol.message}"
@@ -112,29 +113,29 @@ def initial_state(loop: PfpLoop, angle: float, offset, axis=MAIN_AXIS):
 
 
 @lru_cache(maxsize=8)
-def main_runs(loop: PfpLoop, t_final: float = 15.0):
+def main_runs(loop: PfpLoop, t_final: float = 15.0, tolerances: Tolerances = DEFAULT_TOLERANCES):
     """The main run (0.4 rad, T = t_final) and the small run (0.05 rad, T = 8 s), batched."""
     X0 = [initial_state(loop, 0.4, (0.05, -0.04, 0.02)), initial_state(loop, 0.05, (0.005, -0.004, 0.002))]
-    main, small = simulate_batch([loop, loop], X0, t_final, ["main run", "small run"])
+    main, small = simulate_batch([loop, loop], X0, t_final, ["main run", "small run"], tolerances=tolerances)
     keep = small.t <= 8.0 + 1e-12
     small.t, small.X = small.t[keep], small.X[keep]
     return main, small
 
 
 @lru_cache(maxsize=4)
-def e3_runs(loop: PfpLoop, t_final: float = 20.0):
+def e3_runs(loop: PfpLoop, t_final: float = 20.0, tolerances: Tolerances = DEFAULT_TOLERANCES):
     """O10: E3 from R(0) = I, p(0) = (0.1, −0.05, 0.02), δ(0) = K⁻¹w_d, I_w(0) = 0, v(0) = 0, three ω(0)."""
     X0 = []
     for omega in E3_OMEGAS:
         X0.append(np.concatenate([[1.0, 0, 0, 0], [0.1, -0.05, 0.02], omega, [0, 0, 0], np.zeros(6),
                                   [float(w / k) for w, k in zip(loop.w_d, loop.env.K_diag)]]))
-    return simulate_batch([loop] * 3, X0, t_final, [f"E3, ω(0) = {w}" for w in E3_OMEGAS])
+    return simulate_batch([loop] * 3, X0, t_final, [f"E3, ω(0) = {w}" for w in E3_OMEGAS], tolerances=tolerances)
 
 
-def scan_runs(loops, labels, t_final: float = 8.0):
+def scan_runs(loops, labels, t_final: float = 8.0, tolerances: Tolerances = DEFAULT_TOLERANCES):
     """O26: the small initial condition for every loop of a scan (one environment), batched."""
     X0 = [initial_state(lp, 0.05, (0.005, -0.004, 0.002)) for lp in loops]
-    return simulate_batch(loops, X0, t_final, labels)
+    return simulate_batch(loops, X0, t_final, labels, tolerances=tolerances)
 
 
 def errors(run: Run) -> dict:

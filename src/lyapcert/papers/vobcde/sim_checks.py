@@ -392,11 +392,13 @@ def simulation_report(ctx) -> dict:
                  + "; ".join(f"{label}: |E| {v['E']['DOP853']:.6g} vs {v['E']['Radau']:.6g}"
                              for label, v in outcome["cross_check"].items()))
     main = [s for s in outcome["summaries"] if not s["label"].startswith("control")]
-    ok = all(s["envelope"][k]["passes"] for s in main for k in ("E", "Edot", "qtilde_dot")) and all(
-        s["H"]["non_increasing"] for s in main)
+    why = [f"{s['label']}: {k} leaves the figure's envelope" for s in main for k in ("E", "Edot", "qtilde_dot")
+           if not s["envelope"][k]["passes"]]
+    why += [f"{s['label']}: H increases" for s in main if not s["H"]["non_increasing"]]
+    ok = not why
     return {"lines": lines, "summary": {"runs": outcome["summaries"], "cross_check": outcome["cross_check"],
                                         "integrators_agree": outcome["integrators_agree"],
                                         "assumptions": outcome["assumptions"], "seconds": outcome["seconds"]},
             "assumptions": outcome["assumptions"],
             "plot": lambda directory, title: plot_figures(outcome, Path(directory), ic=ctx.variants["ic"], title=title),
-            "ok": ok}
+            "ok": ok, "why": why}
