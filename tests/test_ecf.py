@@ -11,7 +11,11 @@ from hypothesis import strategies as st
 
 from lyapcert.papers.ecf.example import S, EcfGains, example_reduction, printed_reduced
 from lyapcert.papers.ecf.observer import loop_coefficients, solve_loop
-from lyapcert.papers.ecf.simulation import EcfController, simulate_dae, simulate_reduced
+from lyapcert.papers.ecf.compiled import FROZEN_FAR, FROZEN_NOT_UNIQUE
+from lyapcert.papers.ecf.example import ObserverReading
+from lyapcert.papers.ecf.simulation import (
+    FIELD_AGREEMENT, REFERENCE_CODES, REFERENCES, EcfController, numpy_field, reading_field, simulate_dae, simulate_reduced,
+)
 from lyapcert.core.gainfile import load_gain_file
 from lyapcert.certify.observer_lmi import observer_certificate, pointwise_hurwitz
 from lyapcert.exact.rational import verify_infeasibility_certificate
@@ -39,6 +43,35 @@ def test_only_the_swapped_constraint_with_configuration_inertia_reproduces_43_44
     neg = example_reduction("swap-neg", "pos").solved()
     assert sympy.simplify(neg["lambda"][0] - printed["lambda"][0]) != 0  # λ's sign flips
     assert sympy.simplify(example_reduction("ocr", "pos").reduced_inertia[0] - 100) != 0
+
+
+@pytest.mark.parametrize("reading", [ObserverReading(), ObserverReading(u2_cubic="printed")], ids=["matched", "printed"])
+def test_the_compiled_field_is_the_numpy_evaluation_of_the_controller(reading):
+    """At seeded states (with members at events among them), for every reference, with and without the lag:
+    the same derivative (to the agreement a run asks before it starts) and the same members stopped."""
+    field = reading_field(reading)
+    rng = np.random.default_rng(20261217)
+    stopped = {FROZEN_NOT_UNIQUE: 0, FROZEN_FAR: 0}
+    for lag in (None, 0.01):
+        controller = EcfController(PAPER, reading, lag)
+        width = 5 if lag else 4
+        for reference in REFERENCE_CODES:
+            for _ in range(40):
+                t, n = float(rng.uniform(0, 40)), 6
+                centre = np.array([t, 1.0, t, 1.0, 3.0][:width])[:, None]
+                y = (centre + rng.normal(size=(width, n)) * rng.choice([0.5, 5.0, 3e4], size=(1, n))).ravel()
+                frozen, kind, when = np.zeros(n, bool), np.zeros(n, np.int64), np.zeros(n)
+                p = controller.field_parameters(10.0, 1e-3, 1e4)
+                out = field(t, y, n, p, REFERENCE_CODES.index(reference), lag is not None, frozen, kind, when)
+                D, event = numpy_field(controller, t, y, n, REFERENCES[reference][0], 10.0, 1e-3, 1e4)
+                assert np.array_equal(frozen, event)
+                assert np.all(out.reshape(width, n)[:, frozen] == 0) and np.all(when[frozen] == t)
+                live = ~event
+                scale = np.maximum(1.0, np.abs(D[:, live]))
+                assert np.all(np.abs(out.reshape(width, n)[:, live] - D[:, live]) <= FIELD_AGREEMENT * scale)
+                for code in stopped:
+                    stopped[code] += int(np.sum(kind == code))
+    assert all(count > 0 for count in stopped.values())  # both kinds of event were exercised
 
 
 def test_dae_and_reduced_runs_agree_and_stay_on_the_constraint():

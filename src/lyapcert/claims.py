@@ -23,6 +23,7 @@ from lyapcert.core.tolerances import DEFAULT_TOLERANCES, Tolerances
 from lyapcert.certify.interval import Interval, compile_interval, interval_constant
 from lyapcert.certify.pointwise import high_precision_value
 from lyapcert.certify.smt import cross_check_below, cvc5_available, dreal_available, dreal_check_below
+from itertools import islice, product
 
 __all__ = ["check_bound", "check_matrix", "parse_claim_expression"]
 
@@ -132,8 +133,6 @@ def _enclosure_lower(expr, box) -> float:
 def _exact_corner_outside(argument, box, strict: bool, max_corners: int = 1024):
     """A corner of the box (or its centre) where the argument is exactly < 0 (strict: <= 0), decided in exact
     arithmetic; None if there is none among them."""
-    from itertools import islice, product
-
     symbols = list(box.symbols)
     centre = [tuple((lo + hi) / 2 for lo, hi in zip(box.lower, box.upper))]
     corners = islice(product(*[(lo, hi) for lo, hi in zip(box.lower, box.upper)]), max_corners)

@@ -17,6 +17,7 @@ from lyapcert.core.gainfile import load_gain_file
 from lyapcert.core.outputs import write_atomic
 from lyapcert.engine.runner import verify
 from lyapcert.registry import gains_dir, get_proof
+import json
 
 __all__ = ["check_gain_set", "check_gain_sets", "SLOW_OBLIGATION_SECONDS"]
 
@@ -82,8 +83,6 @@ def _hints_path():
 
 
 def _read_hints(path) -> dict:
-    import json
-
     try:
         hints = json.loads(path.read_text(encoding="utf-8")) if path else {}
     except (OSError, ValueError):
@@ -100,8 +99,6 @@ def cost_hints() -> dict:
 
 
 def record_costs(outcomes: list[dict]) -> None:
-    import json
-
 
     path = _hints_path()
     if path is None:

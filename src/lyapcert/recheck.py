@@ -29,6 +29,7 @@ from lyapcert.core.results import Verdict
 from lyapcert.engine.runner import verify
 from lyapcert.rederive import recorded_tolerances
 from lyapcert.registry import get_proof, proof_ids
+import hashlib
 
 __all__ = ["RecheckOutcome", "read_result", "recheck_file", "recheck_body", "rerun"]
 
@@ -202,8 +203,6 @@ def _evidence_missing(entry: dict) -> list[str]:
 
 
 def _check_gain_file(body: dict, outcome: RecheckOutcome) -> None:
-    import hashlib
-
     gain_set = body.get("gain_set") or {}
     recorded, path = gain_set.get("sha256"), gain_set.get("path")
     text = gain_set.get("text")

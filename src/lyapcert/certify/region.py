@@ -21,6 +21,7 @@ from lyapcert.certify.interval import Interval, compile_float, compile_interval,
 from lyapcert.certify.local import local_negativity
 from lyapcert.certify.pointwise import confirms, high_precision_value, rational_point, rigorous_enclosure  # noqa: F401 (re-exported)
 from lyapcert.core.tolerances import DEFAULT_TOLERANCES, Tolerances
+from concurrent.futures import ProcessPoolExecutor
 
 __all__ = [
     "Box",
@@ -476,8 +477,6 @@ def certify_below_parallel(expr, box: Box, threshold, *, workers: int = 2, piece
     same pieces serially). The per-piece budget is the global one divided by
     the number of pieces.
     """
-    from concurrent.futures import ProcessPoolExecutor
-
     parts = split_box(box, pieces)
     piece_tolerances = tolerances.with_(region_max_cells=max(1, tolerances.region_max_cells // len(parts)))
     jobs = [(expr, p, threshold, strict, piece_tolerances, outside_ball) for p in parts]

@@ -27,6 +27,7 @@ from dataclasses import dataclass, field
 from functools import lru_cache
 from pathlib import Path
 from typing import Any, Callable
+from importlib import metadata, util
 
 __all__ = ["DiskCache", "active_cache", "bypassed", "configure", "cached", "code_fingerprint", "CACHE_DIR_ENV", "NO_CACHE_ENV"]
 
@@ -39,8 +40,6 @@ _PACKAGES = ("sympy", "numpy", "scipy", "mpmath", "cvxpy", "clarabel", "numba", 
 @lru_cache(maxsize=1)
 def code_fingerprint() -> str:
     """SHA-256 over the bytes of every .py file of lyapcert (library and proofs), and the package versions."""
-    from importlib import metadata, util
-
     digest = hashlib.sha256()
     roots = [Path(__file__).resolve().parents[1]]  # the lyapcert package
     proofs = util.find_spec("lyapcert.proofs")  # located, not imported

@@ -24,7 +24,7 @@ from sympy.printing.pycode import PythonCodePrinter
 
 from lyapcert.core.expression_reader import as_sympy
 
-__all__ = ["BatchFunction", "compile_batch"]
+__all__ = ["BatchFunction", "assignments", "compile_batch", "compile_source"]
 
 _MATH_NAMES = ("acos", "acosh", "asin", "asinh", "atan", "atan2", "atanh", "ceil", "copysign", "cos", "cosh", "exp",
                "floor", "log", "pi", "sin", "sinh", "sqrt", "tan", "tanh", "e")
@@ -67,19 +67,52 @@ def _source(time_symbol, states, parameters, expressions) -> str:
     return "\n".join(lines) + "\n"
 
 
+def assignments(targets: Sequence[str], expressions: Sequence[sympy.Expr], names: dict, *, indent: str,
+                prefix: str = "c_") -> list[str]:
+    """Source lines that set each of ``targets`` to its expression, common subexpressions computed once.
+
+    ``names`` maps every free symbol of the expressions to the variable that holds it in the generated code;
+    a symbol outside it, an undefined function or a function without a compiled form is an error, named."""
+    exprs = [as_sympy(e) for e in expressions]
+    undefined = {f.func for e in exprs for f in e.atoms(AppliedUndef)}
+    if undefined:
+        raise ValueError(f"compiled source: undefined function(s) {', '.join(sorted(map(str, undefined)))}")
+    stray = set().union(*(e.free_symbols for e in exprs)) - set(names) if exprs else set()
+    if stray:
+        raise ValueError(f"compiled source: free symbols without a variable: {', '.join(sorted(map(str, stray)))}")
+    renamed = {symbol: sympy.Symbol(name, real=True) for symbol, name in names.items()}
+    shared, reduced = sympy.cse([e.xreplace(renamed) for e in exprs], symbols=sympy.numbered_symbols(prefix))
+    printer = PythonCodePrinter({"fully_qualified_modules": False, "standard": "python3"})
+    lines = [f"{indent}{symbol} = {printer.doprint(value)}" for symbol, value in shared]
+    lines += [f"{indent}{target} = {printer.doprint(value)}" for target, value in zip(targets, reduced)]
+    unknown = set().union(*printer.module_imports.values()) - set(_MATH_NAMES) if printer.module_imports else set()
+    if unknown:
+        raise ValueError(f"compiled source: no compiled form for {', '.join(sorted(unknown))}")
+    return lines
+
+
+def compile_source(source: str, function: str, signature: str):
+    """numba-compile ``function`` of our own generated source (the model's expressions, never outside text),
+    with the project's settings: IEEE arithmetic (no fast-math) and numpy's error model. Returns the compiled
+    function and the seconds numba took."""
+    return _compile(source, function, signature)
+
+
 @functools.lru_cache(maxsize=64)
-def _compile(source: str):
+def _compile(source: str, function: str = "kernel",
+             signature: str = "(float64, float64[:, ::1], float64[:, ::1], float64[:, ::1])"):
     import math
 
     import numba
 
     namespace = {name: getattr(math, name) for name in _MATH_NAMES}
+    namespace.update(isfinite=math.isfinite, inf=math.inf, np=np)
     code = compile(source, "<lyapcert.engine.compiled kernel>", "exec")
     exec(code, namespace)  # our own generated source (the model's expressions), never outside text
     started = time.perf_counter()
-    # C-contiguous arrays only, compiled once here: a call with another layout would compile again
-    kernel = numba.njit(cache=False, fastmath=False, error_model="numpy")(namespace["kernel"])
-    kernel.compile("(float64, float64[:, ::1], float64[:, ::1], float64[:, ::1])")
+    # one signature, compiled here: a call with other types or layouts would compile again
+    kernel = numba.njit(cache=False, fastmath=False, error_model="numpy")(namespace[function])
+    kernel.compile(signature)
     return kernel, time.perf_counter() - started
 
 

@@ -19,6 +19,7 @@ from lyapcert.engine.run_plots import plot_runs
 from lyapcert.engine.runner import run_obligations
 from lyapcert.engine.simulate import horizon_from_linearisation, monotonicity, simulate
 from lyapcert.exact.hurwitz import hurwitz_verdict
+import sympy
 
 __all__ = ["RunSpec", "SimulationPlan", "integrator_text", "lasalle_equilibria", "plan_simulation", "run_plan",
            "setpoint_plan", "simulation_claim", "summarise_runs"]
@@ -169,8 +170,6 @@ def plan_simulation(build_plan, needs: tuple = ()) -> Simulation:
 
 def _exactly_unstable_target(plan) -> Result | None:
     """An exact Routh–Hurwitz sign change of the linearisation at the target refutes GAS outright."""
-    import sympy
-
 
     if not plan.runs:
         return None

@@ -19,6 +19,7 @@ from lyapcert.core.results import Result, Verdict, weakest
 from lyapcert.certify.observer_lmi import observer_certificate
 from lyapcert.papers.ecf.observer import error_dynamics, loop_coefficients
 from lyapcert.papers.ecf.observer_checks import refined_vertices
+import numpy as np
 
 __all__ = ["condition1", "assumption2", "nominal_loop", "reference_model", "lyapunov_v1", "gradient_bounds",
            "uniformity", "input_bound", "observer_v2", "input_ball", "input_ball_repair", "delta_chain", "v1_identity",
@@ -359,8 +360,6 @@ def v1_identity(ctx) -> Result:
 
 def _perturbation_along_run(ctx, B):
     """|∇V1·[f̄(X, h(X̂)) − f̄(X, h(X))]| ≤ Lθ1θ2‖e‖ at the paper run's samples inside the region ‖e1‖ < ρ, ‖e2‖ ≤ 2ρ."""
-    import numpy as np
-
 
     if ctx.results.get("O24") is None or ctx.results["O24"].verdict is not Verdict.PROVED or \
             ctx.results.get("O25") is None or ctx.results["O25"].verdict is not Verdict.PROVED:

@@ -24,6 +24,7 @@ from lyapcert.papers.ecf.observer import error_dynamics
 from lyapcert.papers.ecf.observer_checks import refined_vertices
 from lyapcert.papers.ecf.plots import paper_figures
 from lyapcert.papers.ecf.transform_checks import reductions_match
+from scipy.optimize import brentq
 
 __all__ = ["loop_along_runs", "a_posteriori", "initial_values", "figures_claim",
            "dae_cross_check", "sensitivity", "basin", "ecf_simulation_report"]
@@ -136,8 +137,6 @@ def initial_values(ctx) -> Result:
 def _norm_u_roots(key, x0, ctx):
     """Habs = norm-u at t = 0: a·u1 − β‖u‖ = r with ‖u‖ = √(u1² + u2(u1)²) is nonlinear in u1; every sign change
     on a grid over [−1e4, 1e4] is refined by brentq and each root reported."""
-    from scipy.optimize import brentq
-
 
     c = cached_controller(key[0])
     xh, vh, s = x0[2], x0[3], x0[0] + x0[1] - x0[2] - x0[3]

@@ -31,8 +31,12 @@ from lyapcert.papers.ecf.observer import loop_coefficients
 from lyapcert.core.expression_reader import as_sympy
 from lyapcert.core.offline import require_online
 from lyapcert.core.tolerances import DEFAULT_TOLERANCES, Tolerances
+from lyapcert.papers.ecf.compiled import (
+    FROZEN_FAR, FROZEN_NOT_UNIQUE, GAIN_SYMBOLS, PARAMETERS, compiled_field, field_source,
+)
 from lyapcert.core.errors import IntegrationError
 from lyapcert.papers.ecf.observer import solve_loop
+from scipy.integrate import DOP853, RK45, Radau
 
 __all__ = ["REFERENCES", "run_settings", "EcfController", "EcfRun", "simulate_reduced", "simulate_dae",
            "initial_algebraic_values", "measured", "plant_reduced", "run_key", "cached_controller", "cached_run",
@@ -71,6 +75,8 @@ _t = sympy.Symbol("t", real=True)
 REFERENCES = {"ramp": (_ramp, _t), "const": (_const, sympy.Integer(1)),
               "sin": (_sin, 1 + sympy.sin(_t) / 2)}
 SIGMA = sympy.Symbol("s_meas", real=True)
+#: the compiled field's reference codes
+REFERENCE_CODES = tuple(REFERENCES)
 
 
 def reference_range(name: str, horizon) -> dict:
@@ -125,6 +131,12 @@ class EcfController:
             loop.lamhat_of_u1, ctl["u2"], obs["xhat2_dot"], obs["vhat_dot"].subs(S.u2, ctl["u2"]))],
             modules="numpy", cse=True)
 
+    def field_parameters(self, lamd: float, margin: float, divergence: float) -> np.ndarray:
+        """The compiled field's parameter vector (``ecf.compiled.PARAMETERS``) for this controller."""
+        gains = [float(getattr(self.g, name)) for name in PARAMETERS[:7]]
+        return np.array(gains + [float(lamd), float(self.lag) if self.lag is not None else 1.0, float(margin),
+                                 float(divergence)])
+
     def evaluate(self, xh, vh, s, ref, lamd, lamhat_filtered=None,
                  loop_margin: float = DEFAULT_TOLERANCES.sim_loop_solvability_margin):
         """Returns dict of u1, u2, λ̂, d/dt x̂2, d/dt v̂, κ, unique (bool array: |κ| < 1 − loop_margin)."""
@@ -165,6 +177,21 @@ class EcfController:
         return u1, u2, lamhat, xh_dot, vh_dot, unique
 
 
+@lru_cache(maxsize=8)
+def reading_field(reading: ObserverReading):
+    """The compiled reduced-loop field for an observer reading: the controller's expressions with the gains as
+    symbols, compiled once and shared by every gain set, reference and lag."""
+    g = EcfGains(*GAIN_SYMBOLS)
+    obs, ctl = printed_observer(g, reading), printed_controller(g, reading)
+    loop = loop_coefficients(g, reading)
+    outputs = [measured(e) for e in (loop.lamhat_of_u1, ctl["u2"], obs["xhat2_dot"],
+                                     obs["vhat_dot"].subs(S.u2, ctl["u2"]))]
+    source = field_source([REFERENCES[name][1] for name in REFERENCE_CODES], _t, SIGMA,
+                          [measured(e) for e in (loop.a, loop.beta, loop.r)], measured(ctl["u1"]), outputs,
+                          printed_reduced()["x2ddot"][0])
+    return compiled_field(source)[0]
+
+
 @dataclass
 class EcfRun:
     label: str
@@ -194,12 +221,6 @@ def plant_reduced():
             sympy.lambdify(args + [S.a], sympy.solve(pr["(43)"], S.lam)[0], modules="numpy"))
 
 
-@lru_cache(maxsize=1)
-def _acceleration_float():
-    """ẍ2 of the reduced plant (44) on Python floats (one-member runs)."""
-    return sympy.lambdify([S.x2, S.v, S.u1, S.u2], printed_reduced()["x2ddot"][0], modules="math")
-
-
 @dataclass
 class _Solution:
     t: np.ndarray
@@ -214,8 +235,6 @@ def _integrate(rhs, y0, t_final, settings):
     and returned up to that time with the reason; the budget counts steps, so the cut is reproducible.
     Solver failure raises IntegrationError."""
     require_online("a closed-loop simulation of the reduced or DAE loop")
-    from scipy.integrate import DOP853, RK45, Radau
-
 
     t_eval = np.linspace(0.0, t_final, int(settings["samples"]))
     solver_class = {"DOP853": DOP853, "RK45": RK45, "Radau": Radau}[settings["method"]]
@@ -252,58 +271,26 @@ def simulate_reduced(controller: EcfController, x0, *, reference="ramp", lamd=10
     N = x0.shape[0]
     ref_of = _reference(reference)
     acc, lam_of = plant_reduced()
-    acc_float = _acceleration_float()
     lag = controller.lag
     width = 5 if lag is not None else 4
     frozen = np.zeros(N, bool)
-    frozen_at = [None] * N  # why and when a member was frozen inside the integrator (it may fall between samples)
-    ref_float = _REFERENCES_FLOAT[reference]
-    divergence = settings["divergence"]
-
-    def rhs_one(t, y):
-        """rhs for N = 1 on floats: the same model, controller and events as rhs."""
-        if frozen[0]:
-            return np.zeros(width)
-        x2, v, xh, vh = (float(c) for c in y[:4])
-        ref = ref_float(t)
-        try:
-            u1, u2, lamhat, xh_dot, vh_dot, unique = controller.evaluate_float(
-                xh, vh, x2 + v - xh - vh, ref, lamd, float(y[4]) if lag is not None else None, margin)
-            d = [v, acc_float(x2, v, u1, u2), xh_dot, vh_dot] + ([(lamhat - float(y[4])) / lag] if lag is not None else [])
-            finite = all(math.isfinite(c) for c in d)
-        except (OverflowError, ZeroDivisionError, ValueError):
-            unique, finite = True, False
-        spread = max(abs(x2 - ref[0]), abs(v - ref[1]), abs(xh - x2), abs(vh - v))
-        if spread > divergence or not finite or not unique:
-            frozen[0] = True
-            frozen_at[0] = {"kind": _freeze_kind(not unique, spread > divergence, divergence), "t": float(t)}
-            return np.zeros(width)
-        return np.array(d)
+    kind, when = np.zeros(N, np.int64), np.zeros(N)  # why and when a member was frozen (it may fall between samples)
+    divergence = float(settings["divergence"])
+    field = reading_field(controller.reading)
+    p = controller.field_parameters(lamd, margin, divergence)
+    code, lagged = REFERENCE_CODES.index(reference), lag is not None
 
     def rhs(t, y):
-        Y = y.reshape(width, N)
-        x2, v, xh, vh = Y[:4]
-        ref = ref_of(t)
-        s = x2 + v - xh - vh
-        out = controller.evaluate(xh, vh, s, ref, lamd, Y[4] if lag is not None else None, margin)
-        a = acc(x2, v, out["u1"], out["u2"])
-        d = [v, a, out["xh_dot"], out["vh_dot"]]
-        if lag is not None:
-            d.append((out["lamhat"] - Y[4]) / lag)
-        D = np.vstack(d)
-        # a member stops at its event: loop not uniquely solvable (u1 would jump), or an error above the threshold
-        spread = _spread(x2, v, xh, vh, ref)
-        far = (spread > settings["divergence"]) | ~np.isfinite(D).all(axis=0) | ~out["unique"]
-        for k in np.flatnonzero(far & ~frozen):
-            frozen_at[k] = {"kind": _freeze_kind(not out["unique"][k], spread[k] > divergence, divergence), "t": float(t)}
-        frozen[far] = True
-        D[:, frozen] = 0.0
-        return D.ravel()
+        return field(float(t), np.ascontiguousarray(y, dtype=float), N, p, code, lagged, frozen, kind, when)
 
     started = time.perf_counter()
     y0 = np.vstack([x0.T] + ([np.full((1, N), 3.0 if lamhat0 is None else lamhat0)] if lag is not None else [])).ravel()
+    _hold_to_numpy(lambda *state: field(0.0, np.ascontiguousarray(y0, dtype=float), N, p, code, lagged, *state),
+                   controller, y0, N, width, ref_of, float(lamd), margin, divergence)
     # a frozen member integrates on at zero derivative to t_final, so every run of a horizon has the same samples
-    sol = _integrate(rhs_one if N == 1 else rhs, y0, float(settings["t_final"]), settings)
+    sol = _integrate(rhs, y0, float(settings["t_final"]), settings)
+    frozen_at = [{"kind": _freeze_kind(kind[k] == FROZEN_NOT_UNIQUE, kind[k] == FROZEN_FAR, divergence),
+                  "t": float(when[k])} if frozen[k] else None for k in range(N)]
     Y = sol.y.reshape(width, N, -1).transpose(0, 2, 1)  # (width, T, N)
     t = sol.t
     x2, v, xh, vh = Y[:4]
@@ -321,6 +308,45 @@ def simulate_reduced(controller: EcfController, x0, *, reference="ramp", lamd=10
     return EcfRun(label, t, {"x2": x2, "x2dot": v, "xhat2": xh, "vhat": vh}, signals, events,
                   {**settings, "reference": reference, "lambda_d": lamd, "lag": lag, "plant": "reduced (43)–(44)"},
                   time.perf_counter() - started)
+
+
+def numpy_field(controller: EcfController, t: float, y, N: int, ref_of, lamd: float, margin: float,
+                divergence: float):
+    """The reduced loop's derivative by the numpy evaluation of the controller's expressions, and which members
+    are at an event (loop not uniquely solvable, error above ``divergence``, non-finite derivative): the
+    reference the compiled field is held to."""
+    lag = controller.lag
+    Y = np.asarray(y, float).reshape(5 if lag is not None else 4, N)
+    x2, v, xh, vh = Y[:4]
+    ref = ref_of(t)
+    out = controller.evaluate(xh, vh, x2 + v - xh - vh, ref, lamd, Y[4] if lag is not None else None, margin)
+    acc, _ = plant_reduced()
+    d = [v, acc(x2, v, out["u1"], out["u2"]), out["xh_dot"], out["vh_dot"]]
+    if lag is not None:
+        d.append((out["lamhat"] - Y[4]) / lag)
+    with np.errstate(all="ignore"):
+        D = np.vstack([np.broadcast_to(np.asarray(c, float), (N,)) for c in d])
+        event = (_spread(x2, v, xh, vh, ref) > divergence) | ~np.isfinite(D).all(axis=0) | ~out["unique"]
+    return D, event
+
+
+#: relative agreement the compiled field must show with the numpy evaluation before a run may start
+FIELD_AGREEMENT = 1e-9
+
+
+def _hold_to_numpy(field_at_start, controller, y0, N, width, ref_of, lamd, margin, divergence):
+    frozen, kind, when = np.zeros(N, bool), np.zeros(N, np.int64), np.zeros(N)
+    compiled = field_at_start(frozen, kind, when).reshape(width, N)
+    reference, event = numpy_field(controller, 0.0, y0, N, ref_of, lamd, margin, divergence)
+    if not np.array_equal(frozen, event):
+        raise IntegrationError("the compiled field of the reduced loop and its numpy evaluation disagree on which "
+                               "members start at an event")
+    live = ~event
+    scale = np.maximum(1.0, np.abs(reference[:, live]))
+    gap = float(np.max(np.abs(compiled[:, live] - reference[:, live]) / scale)) if live.any() else 0.0
+    if not gap <= FIELD_AGREEMENT:
+        raise IntegrationError(f"the compiled field of the reduced loop differs from its numpy evaluation by {gap:.3g} "
+                               "(relative) at an initial state")
 
 
 def _spread(x2, v, xh, vh, ref):

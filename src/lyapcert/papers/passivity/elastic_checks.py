@@ -17,6 +17,7 @@ from lyapcert.exact.rational import positive_definite_certificate, to_fraction
 from lyapcert.core.results import Result, Verdict
 from lyapcert.exact.eigen import lambda_min_bracket
 from lyapcert.papers.passivity.rigid import configuration_sup_norm
+import numpy as np
 
 __all__ = ["matrix_positive_at", "scalar_field_positive", "storage_positive"]
 
@@ -103,8 +104,6 @@ def storage_positive(uniform_id: str, unique_root_id: str, get_quadratic_part, g
 def equilibrium_box_radius(ej, Kp, tolerances) -> float:
     """Every root of (4.2) lies in |x1|, |x3| ≤ R: (4.2b) gives x1 = K⁻¹(K + Kp)x3, then (4.2a) gives
     Kp x3 = −(τg(x1+qd) − τg(qd)), so ‖x3‖ ≤ 2 sup‖τg‖/λmin(Kp) and ‖x1‖ ≤ ‖K⁻¹(K+Kp)‖‖x3‖."""
-    import numpy as np
-
 
 
     sup_tau = configuration_sup_norm(ej.link.tau_g, ej.link.q, tolerances)

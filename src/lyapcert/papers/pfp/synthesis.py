@@ -22,6 +22,7 @@ from lyapcert.papers.pfp.local_lmi import BETA, DELTA, RHO, condition11_blocks, 
 from lyapcert.papers.pfp.lyapunov import printed_params, sym_P
 from lyapcert.papers.pfp.negativity import candidate_quick, exact_hurwitz
 from lyapcert.papers.pfp.positivity import satisfiability
+import sympy
 
 __all__ = ["PFP_THEOREM_SYNTHESIS", "PFP_CANDIDATE_SYNTHESIS"]
 
@@ -49,8 +50,6 @@ def _loop(proof, document, tolerances):
 
 
 def search_theorem(proof, base, objective, options, tolerances, progress):
-    import sympy
-
 
     loop, _ = _loop(proof, _document(base), tolerances)
     g, lam = loop.gains, loop.body.lambda_max

@@ -22,6 +22,8 @@ from lyapcert.engine.simulate import monotonicity, simulate
 from lyapcert.engine.simulate import envelope_test
 from lyapcert.papers.vobcde.simulation import INITIAL_CONDITIONS, RunCase
 from lyapcert.models.dynamics import ClosedLoop
+import multiprocessing
+from concurrent.futures import ProcessPoolExecutor
 
 __all__ = ["simulation_outcome", "assumption2_along_runs", "initial_state_in_region", "simulation_claims",
            "known_robot_simulation", "plot_figures", "simulation_report"]
@@ -90,9 +92,6 @@ def _groups(cases, controls, selected_ic):
 def simulation_outcome(ctx) -> dict:
     """All runs, integrated once per context (DOP853, max_step 2e-4) plus a Radau cross-check of the
     proof's reading (p45) at the selected initial condition; groups run on up to two processes."""
-    import multiprocessing
-    from concurrent.futures import ProcessPoolExecutor
-
     cache = ctx.objects.setdefault("_simulation_cache", {})
     if "outcome" in cache:
         return cache["outcome"]

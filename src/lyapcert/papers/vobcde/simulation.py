@@ -27,6 +27,8 @@ from lyapcert.models.mechanics import Manipulator
 from lyapcert.papers.vobcde.tracking import ObserverTracking, pdot_parameters
 from lyapcert.models.trajectory import DesiredTrajectory
 from lyapcert.core.expression_reader import as_sympy
+import mpmath
+from scipy.sparse import block_diag
 
 __all__ = ["RunCase", "TrackingSimulator", "LazySimulator", "INITIAL_CONDITIONS"]
 
@@ -122,8 +124,6 @@ class TrackingSimulator:
     def initial_error_norm(self, case: RunCase, digits: int = 50):
         """‖y(0)‖ = ‖(Ė, q̃̇, E, φĖ − Ed)(0)‖ from the sympy model at the exact initial state, to ``digits``
         digits (Ed(0) = d̂(0) − d(0), with the lumped d(0) of the run's plant and friction)."""
-        import mpmath
-
         n, g, t = self.n, self.controller.gains, self.trajectory.time
         x0 = self.exact_initial_state(case)
         if self._lumped_mp is None:  # the same sympy expression as the simulation, evaluated by mpmath
@@ -158,8 +158,6 @@ class TrackingSimulator:
         t_eval = np.linspace(0.0, t_final, int(round(t_final * samples_per_second)) + 1)
         options = {"rtol": rtol / shrink, "atol": atol / shrink, "t_eval": t_eval, "dense_output": False}
         if method == "Radau":
-            from scipy.sparse import block_diag
-
             options["jac_sparsity"] = block_diag([np.ones((m, m))] * k)
         else:
             options["max_step"] = max_step
