@@ -100,6 +100,16 @@ def test_unreachable_scheduler_and_bad_worker_count_are_input_errors():
         assert result.returncode == 2 and "Traceback" not in result.stderr and bad[0] in result.stderr
 
 
+def test_by_default_one_proof_runs_in_process_and_several_on_one_worker_per_core_at_most():
+    one = lyapcert("check", "--proof", "ecf-transform")
+    assert one.returncode == 0 and "(in process)" in one.stderr.splitlines()[0]
+    two = lyapcert("check", "--proof", "ecf-transform", "--proof", "rigid-position-feedback")
+    cores = len(os.sched_getaffinity(0))
+    expected = "(in process)" if cores == 1 else "(2 local worker processes)"
+    assert two.returncode == 0 and expected in two.stderr.splitlines()[0]
+    assert "rigid-position-feedback" in two.stdout and "ecf-transform" in two.stdout
+
+
 def test_progress_lines_in_a_log_and_no_output_after_ctrl_c(tmp_path):
     log = lyapcert("check", "--no-cache", "--proof", "ecf-transform", "--workers", "1")
     assert log.returncode == 0

@@ -215,7 +215,7 @@ def _share_groups(units: list) -> list[list]:
 
 
 def cmd_check(args) -> int:
-    from lyapcert.engine.execution import executor
+    from lyapcert.engine.execution import default_workers, executor
     from lyapcert.gainset_check import check_gain_sets, cost_hints, record_costs
     from lyapcert.progress import CheckProgress
     from lyapcert.registry import get_proof, proof_ids, shipped_gain_files
@@ -240,9 +240,10 @@ def cmd_check(args) -> int:
     names = [", ".join(_unit_name(*u) for u in group) for group in groups]
     # unknown cost first, then longest first: a hint for the queue, never for the results
     priorities = [sum(hints.get(_unit_name(*u), 1e9) for u in group) for group in groups]
-    # one process by default: there the sets share their derivations and runs, which measured faster on two
-    # cores than two workers each deriving everything again (see the README)
-    with executor(1 if args.workers is None else args.workers, args.scheduler) as pool:
+    # by default one worker per core, but no more workers than proofs: the sets of one proof share their
+    # derivations in one process, which measured faster than two workers each deriving everything again
+    workers = args.workers if args.workers is not None else min(default_workers(), len(selected))
+    with executor(workers, args.scheduler) as pool:
         progress = CheckProgress(len(units), where=pool.where)
         try:
             done = pool.map(check_gain_sets, [(group, cache_enabled) for group in groups], names=names,
@@ -372,7 +373,7 @@ def _cache_option(p) -> None:
 
 def _execution_options(p) -> None:
     p.add_argument("--workers", type=int, metavar="N", help="run the gain sets on N local Dask worker processes "
-                   "(default 1: everything in this process, where the sets share derivations and runs)")
+                   "(default: one per core, at most one per proof checked; 1: everything in this process)")
     p.add_argument("--scheduler", metavar="tcp://HOST:PORT", help="run on this Dask cluster instead "
                    "(default: $LYAPCERT_SCHEDULER if set)")
     _cache_option(p)
