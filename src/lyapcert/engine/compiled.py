@@ -22,6 +22,7 @@ import sympy
 from sympy.core.function import AppliedUndef
 from sympy.printing.pycode import PythonCodePrinter
 
+from lyapcert.core.errors import ModelError
 from lyapcert.core.expression_reader import as_sympy
 
 __all__ = ["BatchFunction", "assignments", "compile_batch", "compile_source"]
@@ -46,24 +47,13 @@ class BatchFunction:
         return out
 
 
-def _identifier_map(symbols: Sequence[sympy.Symbol], prefix: str) -> dict:
-    return {s: sympy.Symbol(f"{prefix}{i}", real=True) for i, s in enumerate(symbols)}
-
-
 def _source(time_symbol, states, parameters, expressions) -> str:
-    renamed = {time_symbol: sympy.Symbol("t", real=True), **_identifier_map(states, "x_"),
-               **_identifier_map(parameters, "p_")}
-    exprs = [as_sympy(e).xreplace(renamed) for e in expressions]
-    shared, reduced = sympy.cse(exprs, symbols=sympy.numbered_symbols("c_"))
-    printer = PythonCodePrinter({"fully_qualified_modules": False, "standard": "python3"})
+    names = {time_symbol: "t", **{s: f"x_{i}" for i, s in enumerate(states)},
+             **{p: f"p_{j}" for j, p in enumerate(parameters)}}
     lines = ["def kernel(t, X, P, out):", "    for i in range(X.shape[0]):"]
     lines += [f"        x_{j} = X[i, {j}]" for j in range(len(states))]
     lines += [f"        p_{j} = P[i, {j}]" for j in range(len(parameters))]
-    lines += [f"        {symbol} = {printer.doprint(value)}" for symbol, value in shared]
-    lines += [f"        out[i, {j}] = {printer.doprint(value)}" for j, value in enumerate(reduced)]
-    unknown = set().union(*printer.module_imports.values()) - set(_MATH_NAMES) if printer.module_imports else set()
-    if unknown:
-        raise ValueError(f"compile_batch: no compiled form for {', '.join(sorted(unknown))}")
+    lines += assignments([f"out[i, {j}]" for j in range(len(expressions))], expressions, names, indent="        ")
     return "\n".join(lines) + "\n"
 
 
@@ -76,10 +66,10 @@ def assignments(targets: Sequence[str], expressions: Sequence[sympy.Expr], names
     exprs = [as_sympy(e) for e in expressions]
     undefined = {f.func for e in exprs for f in e.atoms(AppliedUndef)}
     if undefined:
-        raise ValueError(f"compiled source: undefined function(s) {', '.join(sorted(map(str, undefined)))}")
+        raise ModelError(f"compiled source: undefined function(s) {', '.join(sorted(map(str, undefined)))}")
     stray = set().union(*(e.free_symbols for e in exprs)) - set(names) if exprs else set()
     if stray:
-        raise ValueError(f"compiled source: free symbols without a variable: {', '.join(sorted(map(str, stray)))}")
+        raise ModelError(f"compiled source: free symbols without a variable: {', '.join(sorted(map(str, stray)))}")
     renamed = {symbol: sympy.Symbol(name, real=True) for symbol, name in names.items()}
     shared, reduced = sympy.cse([e.xreplace(renamed) for e in exprs], symbols=sympy.numbered_symbols(prefix))
     printer = PythonCodePrinter({"fully_qualified_modules": False, "standard": "python3"})
@@ -87,7 +77,7 @@ def assignments(targets: Sequence[str], expressions: Sequence[sympy.Expr], names
     lines += [f"{indent}{target} = {printer.doprint(value)}" for target, value in zip(targets, reduced)]
     unknown = set().union(*printer.module_imports.values()) - set(_MATH_NAMES) if printer.module_imports else set()
     if unknown:
-        raise ValueError(f"compiled source: no compiled form for {', '.join(sorted(unknown))}")
+        raise ModelError(f"compiled source: no compiled form for {', '.join(sorted(unknown))}")
     return lines
 
 
@@ -122,11 +112,11 @@ def compile_batch(time_symbol: sympy.Symbol, states: Sequence[sympy.Symbol], par
     lists is an error, named, since a compiled kernel cannot look it up at call time."""
     undefined = {f.func for e in expressions for f in as_sympy(e).atoms(AppliedUndef)}
     if undefined:  # the generated source may name only math functions, states and parameters
-        raise ValueError(f"compile_batch: undefined function(s) {', '.join(sorted(map(str, undefined)))}")
+        raise ModelError(f"compile_batch: undefined function(s) {', '.join(sorted(map(str, undefined)))}")
     free = set().union(*(as_sympy(e).free_symbols for e in expressions)) if expressions else set()
     stray = free - {time_symbol, *states, *parameters}
     if stray:
-        raise ValueError(f"compile_batch: free symbols not among the time, states or parameters: "
+        raise ModelError(f"compile_batch: free symbols not among the time, states or parameters: "
                          f"{', '.join(sorted(map(str, stray)))}")
     source = _source(time_symbol, list(states), list(parameters), list(expressions))
     kernel, seconds = _compile(source)

@@ -14,7 +14,7 @@ from dataclasses import dataclass
 import numpy as np
 import sympy
 
-from lyapcert.core.errors import InputError
+from lyapcert.core.errors import InputError, ModelError
 from lyapcert.certify import region
 from lyapcert.core.tolerances import DEFAULT_TOLERANCES, Tolerances
 
@@ -66,7 +66,7 @@ def sup_norm(trajectory: DesiredTrajectory, order: int, *, over_period: bool = F
     t = trajectory.time
     lo, hi = (0, trajectory.period) if over_period else (trajectory.start, trajectory.end)
     if over_period and trajectory.period is None:
-        raise ValueError(f"trajectory {trajectory.name} declares no period")
+        raise ModelError(f"trajectory {trajectory.name} declares no period")
     box = region.Box.of({t: (lo, hi)})
     signal = trajectory.derivative(order)
     norm = region.enclose_max(sympy.sqrt(sum(v**2 for v in signal)), box, tolerances=tolerances)

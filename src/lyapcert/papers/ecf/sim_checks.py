@@ -143,7 +143,7 @@ def _norm_u_roots(key, x0, ctx):
     ref = [float(np.asarray(r)) for r in REFERENCES[ctx.reference][0](0.0)]
     base = (xh, vh, s, *ref, float(ctx.lamd))
     a, beta, r = (float(np.asarray(f(*base, 0, 0, 0))) for f in (c._a, c._beta, c._r))
-    norm = lambda u: float(np.hypot(u, float(np.asarray(c._u2(*base, u, 0, 0)))))  # noqa: E731  (u2 has no |u1|)
+    norm = lambda u: float(np.hypot(u, float(np.asarray(c.u2_given_u1(*base, u, 0, 0)))))  # noqa: E731  (u2 has no |u1|)
     g = lambda u: a * u - beta * norm(u) - r  # noqa: E731
     grid = np.concatenate([-np.logspace(4, -4, 400), [0.0], np.logspace(-4, 4, 400)])
     values = [g(u) for u in grid]
@@ -152,10 +152,10 @@ def _norm_u_roots(key, x0, ctx):
     for u_lo, u_hi, g_lo, g_hi in zip(grid[:-1], grid[1:], values[:-1], values[1:]):
         if g_lo == 0 or g_lo * g_hi < 0:
             u1 = brentq(g, u_lo, u_hi, xtol=1e-14) if g_lo != 0 else u_lo
-            u2 = float(np.asarray(c._u2(*base, u1, 0, 0)))
+            u2 = float(np.asarray(c.u2_given_u1(*base, u1, 0, 0)))
             acc_value = float(acc(x0[0], x0[1], u1, u2))
             out.append({"lamhat0": "algebraic", "u2_cubic": "matched", "Habs": "norm-u", "G3o factor": 1, "u1": u1,
-                        "u2": u2, "lambdahat": float(np.asarray(c._lamhat(*base, u1, norm(u1), 0))),
+                        "u2": u2, "lambdahat": float(np.asarray(c.lamhat_given_u1(*base, u1, norm(u1), 0))),
                         "lambda": float(lam_of(x0[0], x0[1], u1, u2, acc_value))})
     return out
 

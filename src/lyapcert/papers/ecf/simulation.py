@@ -110,11 +110,11 @@ class EcfController:
         args = [S.xh, S.vh, SIGMA, S.x2d, S.v2d, S.a2d, S.lamd, S.u1, S.abs_u, S.lamhat]
         lam = lambda e: sympy.lambdify(args, measured(e), modules="numpy")  # noqa: E731
         self._a, self._beta, self._r = lam(loop.a), lam(loop.beta), lam(loop.r)
-        self._lamhat = lam(loop.lamhat_of_u1)
+        self.lamhat_given_u1 = lam(loop.lamhat_of_u1)
         self._vh_dot = lam(obs["vhat_dot"].subs(S.u2, ctl["u2"]))
         self._xh_dot = lam(obs["xhat2_dot"])
         self._u1_given_lamhat = lam(ctl["u1"])
-        self._u2 = lam(ctl["u2"])
+        self.u2_given_u1 = lam(ctl["u2"])
         self.kappa_expr = loop.kappa
         # the simulator's right-hand side: the same expressions, lambdified together so that their common
         # subexpressions are computed once per evaluation (two calls instead of seven)
@@ -453,9 +453,9 @@ def initial_algebraic_values(controller: EcfController, x0, *, reference="ramp",
     roots = solve_loop(one(controller._a, 0, 0, 0), one(controller._beta, 0, 0, 0), one(controller._r, 0, 0, 0))
     out = []
     for u1 in roots:
-        u2 = one(controller._u2, u1, abs(u1), 0)
+        u2 = one(controller.u2_given_u1, u1, abs(u1), 0)
         a = float(acc(x2, v, u1, u2))
-        out.append({"u1": u1, "u2": u2, "lambdahat": one(controller._lamhat, u1, abs(u1), 0),
+        out.append({"u1": u1, "u2": u2, "lambdahat": one(controller.lamhat_given_u1, u1, abs(u1), 0),
                     "lambda": float(lam_of(x2, v, u1, u2, a))})
     return {"roots": out, "s": s}
 
