@@ -10,6 +10,7 @@ reduction is refused (ValueError) when they fail.
 
 from __future__ import annotations
 
+import functools
 import itertools
 from dataclasses import dataclass
 
@@ -51,24 +52,18 @@ def _linear_form(argument, coordinates):
     return row
 
 
-def reduce_to_vertices(matrix, coordinates, features) -> VertexReduction:
-    matrix = sympy.Matrix(matrix)
-    coordinates = list(coordinates)
-    rows, placeholders = [], sympy.symbols(f"w0:{len(features)}")
+@functools.lru_cache(maxsize=64)
+def _vertex_configurations(coordinates: tuple, features: tuple) -> tuple:
+    """For each sign pattern of the features, an exact configuration attaining it. This depends on the features
+    alone (not on the matrix), so a sweep over gains finds it once."""
+    rows = []
     for feature in features:
         if feature.func not in (sympy.sin, sympy.cos):
             raise ModelError(f"feature {feature} is not sin or cos of a linear form")
-        rows.append(_linear_form(feature.args[0], coordinates))
+        rows.append(_linear_form(feature.args[0], list(coordinates)))
     if sympy.Matrix(rows).rank() != len(features):
         raise ModelError("feature arguments are linearly dependent; their ranges are not independent")
-    replaced = matrix.xreplace(dict(zip(features, placeholders)))
-    left = replaced.free_symbols & set(coordinates)
-    if left:
-        raise ModelError(f"matrix depends on {sorted(map(str, left))} outside the features {features}")
-    for w in placeholders:
-        if any(sympy.diff(e, w, 2) != 0 for e in replaced):
-            raise ModelError(f"matrix is not affine in the feature {w}")
-    vertices = []
+    out = []
     for signs in itertools.product((-1, 1), repeat=len(features)):
         targets = []
         for feature, s in zip(features, signs):
@@ -83,12 +78,30 @@ def reduce_to_vertices(matrix, coordinates, features) -> VertexReduction:
         check = [sympy.simplify(f.subs(dict(zip(coordinates, configuration))) - s) for f, s in zip(features, signs)]
         if any(c != 0 for c in check):
             raise ValueError("internal: vertex configuration does not attain the feature values")
+        out.append((tuple(signs), configuration))
+    return tuple(out)
+
+
+def reduce_to_vertices(matrix, coordinates, features) -> VertexReduction:
+    matrix = sympy.Matrix(matrix)
+    coordinates, features = tuple(coordinates), tuple(features)
+    placeholders = sympy.symbols(f"w0:{len(features)}")
+    configurations = _vertex_configurations(coordinates, features)
+    replaced = matrix.xreplace(dict(zip(features, placeholders)))
+    left = replaced.free_symbols & set(coordinates)
+    if left:
+        raise ModelError(f"matrix depends on {sorted(map(str, left))} outside the features {features}")
+    for w in placeholders:
+        if any(sympy.diff(e, w, 2) != 0 for e in replaced):
+            raise ModelError(f"matrix is not affine in the feature {w}")
+    vertices = []
+    for signs, configuration in configurations:
         vertex_matrix = sympy.Matrix(replaced.subs(dict(zip(placeholders, signs))))
-        vertices.append(Vertex(tuple(signs), configuration, sympy.simplify(vertex_matrix)))
+        vertices.append(Vertex(signs, configuration, sympy.simplify(vertex_matrix)))
     premises = (
         f"features {', '.join(map(str, features))} are sin/cos of linearly independent rational linear forms "
         f"in {', '.join(map(str, coordinates))}, so they range independently over [-1, 1]; the matrix is "
         "affine in them (verified symbolically): convex functions of it (λmax, ‖·‖₂) and concave ones (λmin) "
         "take their extreme values at the vertices"
     )
-    return VertexReduction(tuple(features), tuple(vertices), premises)
+    return VertexReduction(features, tuple(vertices), premises)

@@ -6,6 +6,8 @@ Proof modules wire these to their model objects through small getters
 
 from __future__ import annotations
 
+import functools
+
 from fractions import Fraction
 
 import sympy
@@ -42,6 +44,21 @@ _STATUS = {
 }
 
 
+def _srepr(expr) -> str:
+    """The certificate text of an identity; a sweep over gains meets the same gain-free identities at every point.
+    Matrices are mutable (unhashable), so they are printed afresh."""
+    try:
+        hash(expr)
+    except TypeError:
+        return sympy.srepr(expr)
+    return _srepr_of_hashable(expr)
+
+
+@functools.lru_cache(maxsize=1024)
+def _srepr_of_hashable(expr) -> str:
+    return sympy.srepr(expr)
+
+
 def identity(get_expr, claim: str):
     """``get_expr(ctx)`` returns an expression (or matrix, or dict name -> expr)
     that the claim says is identically zero."""
@@ -58,7 +75,7 @@ def identity(get_expr, claim: str):
             parts[name] = {"verdict": verdict.value, "residual": outcome.residual}
             if verdict is Verdict.PROVED:
                 certificates.append({"type": "symbolic-identity", "label": name, "claim": "expression == 0",
-                                     "expression": sympy.srepr(expr)})
+                                     "expression": _srepr(expr)})
             if verdict is Verdict.REFUTED and witness is None:
                 witness = {"identity": name, "entry": outcome.entry, **outcome.witness}
         verdict = weakest(verdicts)
