@@ -17,7 +17,7 @@ from lyapcert.certify import pointwise
 from lyapcert.certify import region
 from lyapcert.exact.eigen import lambda_min_bracket, spectral_norm_bracket
 from lyapcert.core.errors import InternalInconsistency, ModelError
-from lyapcert.exact.identities import check_zero
+from lyapcert.exact.identities import canonical_srepr, check_zero
 from lyapcert.certify.lmi import AffineMatrix, LmiProblem, solve_lmi
 from lyapcert.exact.rational import positive_definite_certificate, to_fraction
 from lyapcert.core.results import Result, Verdict, weakest
@@ -50,13 +50,13 @@ def _srepr(expr) -> str:
     try:
         hash(expr)
     except TypeError:
-        return sympy.srepr(expr)
+        return canonical_srepr(expr)
     return _srepr_of_hashable(expr)
 
 
 @functools.lru_cache(maxsize=1024)
 def _srepr_of_hashable(expr) -> str:
-    return sympy.srepr(expr)
+    return canonical_srepr(expr)
 
 
 def identity(get_expr, claim: str):

@@ -247,8 +247,14 @@ def read_srepr(text, *, field: str = "certificate expression"):
                 refuse(f"{name}(...) with arguments other than a name and assumptions")
             options = {k.arg: literal(k.value, (bool, int)) for k in keywords if k.arg != "dummy_index"}
             label = literal(args[0], (str,))
-            # a Dummy becomes a plain symbol of its own name: an identity holds for any value of it
-            return sympy.Symbol(f"_dummy_{label}" if name == "Dummy" else label, **options)
+            index = [literal(k.value, (int,)) for k in keywords if k.arg == "dummy_index"]
+            if name == "Symbol" and index:
+                refuse("Symbol(...) with a dummy_index")
+            # a Dummy becomes a plain symbol named by its name and index (an identity holds for any value of it);
+            # two Dummies of one name but different indices stay two symbols
+            if name == "Dummy":
+                label = f"_dummy_{label}" + (f"_{index[0]}" if index else "")
+            return sympy.Symbol(label, **options)
         if keywords:
             refuse(f"{name}(...) with keyword arguments")
         if name == "Integer":

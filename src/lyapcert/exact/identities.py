@@ -23,7 +23,7 @@ from lyapcert.core.cache import cached
 from lyapcert.core.tolerances import DEFAULT_TOLERANCES, Tolerances
 from lyapcert.core.expression_reader import as_sympy
 
-__all__ = ["IdentityOutcome", "check_zero", "canonical_trig_form"]
+__all__ = ["IdentityOutcome", "canonical_srepr", "check_zero", "canonical_trig_form"]
 
 
 @dataclass
@@ -67,6 +67,25 @@ def _probe(expr, tolerances: Tolerances, seed: int, points: int | None = None):
     return None, None
 
 
+def canonical_srepr(expr) -> str:
+    """``srepr`` with every Dummy renumbered by its name and first appearance.
+
+    sympy numbers a Dummy (the bound variable of a Subs, say) at random in each process, so the plain srepr of an
+    identity differs from run to run and a cache keyed by it never meets the same key twice. Dummies are bound
+    variables: renaming them, each to its own new index, changes nothing the expression states."""
+    entries = list(expr) if isinstance(expr, sympy.MatrixBase) else [expr]
+    dummies = []
+    for entry in entries:
+        for node in sympy.preorder_traversal(sympy.sympify(entry)):
+            if isinstance(node, sympy.Dummy) and node not in dummies:
+                dummies.append(node)
+    if not dummies:
+        return sympy.srepr(expr)
+    dummies.sort(key=lambda d: d.name)  # stable: dummies of one name keep their order of appearance
+    renamed = {d: sympy.Dummy(d.name, dummy_index=i, **d.assumptions0) for i, d in enumerate(dummies)}
+    return sympy.srepr(expr.xreplace(renamed))
+
+
 def check_zero(expr, *, tolerances: Tolerances = DEFAULT_TOLERANCES) -> IdentityOutcome:
     """Decide whether a sympy expression or matrix is identically zero.
 
@@ -75,7 +94,7 @@ def check_zero(expr, *, tolerances: Tolerances = DEFAULT_TOLERANCES) -> Identity
     decided once per model and code version."""
     settings = (tolerances.seed, tolerances.identity_probe_points, tolerances.identity_probe_digits,
                 tolerances.identity_probe_threshold)
-    key = (repr(settings) + "\0" + sympy.srepr(expr)).encode()
+    key = (repr(settings) + "\0" + canonical_srepr(expr)).encode()
     return cached("identity", key, lambda: _decide_zero(expr, tolerances))
 
 

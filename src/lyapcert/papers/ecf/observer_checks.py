@@ -12,7 +12,7 @@ from lyapcert.core.errors import ModelError
 from lyapcert.papers.ecf.example import GAIN_SIGNS, S, ObserverReading, example_reduction, printed_controller, printed_observer
 from lyapcert.papers.ecf.observer import CBAR, assumption1, condition2_matrix, error_dynamics, loop_coefficients, theorem1_observer
 from lyapcert.exact.hurwitz import hurwitz_verdict
-from lyapcert.exact.identities import check_zero
+from lyapcert.exact.identities import canonical_srepr, check_zero
 from lyapcert.certify.observer_lmi import max_decay_certificate, observer_certificate, pointwise_hurwitz
 from lyapcert.exact.rational import to_fraction
 from lyapcert.core.results import Result, Verdict
@@ -153,7 +153,7 @@ def error_factorisation(ctx) -> Result:
                   details={"exact residual": str(ed["exact_residual"].T.tolist()), "affine": affine,
                            "u2 cancels": u2_free, "3w̄ − SOS": str(sos), "m": str(m)},
                   certificates=[{"type": "symbolic-identity", "label": "ė − M(w̄, u1, |u1|)e ≡ 0", "claim": "expression == 0",
-                                 "expression": sympy.srepr(ed["edot"] - M.subs(S.w, ed["wbar"])
+                                 "expression": canonical_srepr(ed["edot"] - M.subs(S.w, ed["wbar"])
                                                            * sympy.Matrix([S.v - S.vh, S.x2 - S.xh]))}] if ok else [])
 
 

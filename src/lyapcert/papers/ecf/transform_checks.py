@@ -7,7 +7,7 @@ import sympy
 
 from lyapcert.models.constrained import ConstrainedManipulator
 from lyapcert.papers.ecf.example import CONSTRAINTS, INERTIAS, example_reduction, printed_reduced
-from lyapcert.exact.identities import check_zero
+from lyapcert.exact.identities import canonical_srepr, check_zero
 from lyapcert.core.results import Result, Verdict
 from lyapcert.papers.ecf.simulation import reference_range
 
@@ -44,7 +44,7 @@ def reductions_match(ctx) -> Result:
         return Result(Verdict.PROVED, "EXACT (sympy)", f"(43)–(44) reproduced exactly by {accepted} of the 6 readings",
                       value={"accepted": accepted}, details={"pairs": parts},
                       certificates=[{"type": "symbolic-identity", "label": f"{c}/{i}: derived (4)–(5) = (43)–(44)",
-                                     "claim": "expression == 0", "expression": sympy.srepr(differences[f"{c}/{i}"])}
+                                     "claim": "expression == 0", "expression": canonical_srepr(differences[f"{c}/{i}"])}
                                     for c, i in accepted])
     return Result(Verdict.REFUTED, "EXACT (sympy)", "no (constraint, inertia) reading reproduces (43)–(44)",
                   value={"accepted": []}, witness={"residuals": {k: v.get("residual (44) ẍ2") for k, v in parts.items()}},

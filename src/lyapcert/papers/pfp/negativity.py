@@ -11,6 +11,7 @@ from functools import lru_cache
 import numpy as np
 import sympy
 
+from lyapcert.exact.identities import canonical_srepr
 from lyapcert.exact.hurwitz import hurwitz_verdict
 from lyapcert.papers.pfp.local_lmi import BETA, DELTA, RHO, candidate_problem, gamma_grid, grid_search, printed_problem
 from lyapcert.papers.pfp.lyapunov import lyapunov_rate, lyapunov_value, printed_params, sym_P
@@ -169,7 +170,7 @@ def obstruction(ctx) -> Result:
         stated = -kI ** 2 * ((SYM["delta"] * SYM["k_D"] + SYM["gamma"] * kappa - 2) ** 2 + 8 * SYM["gamma"] * kappa
                              + ident["remainder"])
         certificates.append({"type": "symbolic-identity", "label": f"{red.name}: the minor equals the stated form",
-                             "claim": "expression == 0", "expression": sympy.srepr(ident["minor"] - stated)})
+                             "claim": "expression == 0", "expression": canonical_srepr(ident["minor"] - stated)})
         details[red.name] = {"−Sym(P_rA_r)": [[str(v) for v in row] for row in red.Q.tolist()],
                              "principal minors": {str(tuple(red.state[i] for i in k)): str(v) for k, v in minors.items()},
                              "obstruction": ident["identity"],
