@@ -1,6 +1,7 @@
 """`lyapcert check` of a baseline commit and of this checkout, side by side on this machine.
 
     python benchmarks/check_speed.py [--baseline REF] [--proof ID ...] [--workers N] [--skip-baseline DIR]
+    python benchmarks/check_speed.py --whole [--baseline REF]
 
 The baseline is checked out into a temporary git worktree with a virtual environment of its own
 (``pip install -e``; the packages come from pip's cache after the first time). Both sides run
@@ -9,6 +10,10 @@ own; this checkout then runs the same checks once more with the cache warm. The 
 seconds per proof, the ratio baseline / new, and whether every obligation's verdict is the same on both
 sides (it must be). ``--skip-baseline DIR`` reuses the JSON results and times of an earlier baseline run
 saved in DIR (``baseline-times.json`` beside them). Quote ratios, not seconds: the machine is shared.
+
+``--whole`` times the main job as a user runs it instead: ``lyapcert check`` of every shipped set, each side
+with its own default execution (one process, or one worker per core) and a cold cache of its own, baseline
+first, then this checkout, then this checkout again with the cache warm.
 """
 
 from __future__ import annotations
@@ -63,6 +68,40 @@ def _check_each(lyapcert: Path, proofs, out: Path, extra, env) -> dict:
     return times
 
 
+def _whole(args, new: Path) -> int:
+    with tempfile.TemporaryDirectory(prefix="lyapcert-bench-") as tmp:
+        work = Path(args.keep) if args.keep else Path(tmp)
+        work.mkdir(parents=True, exist_ok=True)
+        print(f"baseline {args.baseline}: installing into a worktree", flush=True)
+        base_bin = _baseline_env(args.baseline, Path(tmp))
+        sides = {}
+        for name, lyapcert in (("baseline", base_bin), ("new", new)):
+            out = work / f"{name}-json"
+            print(f"{name}: lyapcert check (every shipped set, cold cache)", flush=True)
+            seconds, result = _run([str(lyapcert), "check", "--json", str(out)],
+                                   env={"LYAPCERT_CACHE_DIR": str(Path(tmp) / f"cache-{name}")})
+            if result.returncode not in (0, 1):
+                sys.exit(f"{lyapcert} check failed ({result.returncode}): {result.stderr[-2000:]}")
+            where = next((line for line in result.stderr.splitlines() if "checking" in line), "")
+            sides[name] = (seconds, _verdicts(out), where.split("(")[-1].rstrip(")") if "(" in where else "")
+            print(f"  {seconds:8.1f} s  {sides[name][2]}", flush=True)
+        warm, _ = _run([str(new), "check"], env={"LYAPCERT_CACHE_DIR": str(Path(tmp) / "cache-new")})
+        (tb, vb, wb), (tn, vn, wn) = sides["baseline"], sides["new"]
+        mismatched = sorted(k for k in set(vb) | set(vn) if vb.get(k) != vn.get(k))
+        checks = sum(len(v) for v in vn.values())
+        print(f"\n{'whole check':<28} {'baseline s':>11} {'new s':>9} {'ratio':>7}  verdicts")
+        print(f"{'cold cache':<28} {tb:11.1f} {tn:9.1f} {tb / tn:6.1f}x  "
+              f"{'identical' if not mismatched else 'DIFFERENT: ' + ', '.join(mismatched)} "
+              f"({len(vn)} sets, {checks} obligation checks)")
+        print(f"{'new again, warm cache':<28} {'':>11} {warm:9.1f} {tb / warm:6.1f}x")
+        print(f"baseline ran {wb or 'in its default mode'}; this checkout ran {wn or 'in its default mode'}")
+        if args.keep:
+            print(f"\nresults kept in {work}")
+        subprocess.run(["git", "-C", str(ROOT), "worktree", "remove", "--force", str(Path(tmp) / "baseline")],
+                       capture_output=True)
+    return 0 if not mismatched else 1
+
+
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--baseline", default=DEFAULT_BASELINE, help=f"git ref of the baseline (default {DEFAULT_BASELINE})")
@@ -70,8 +109,11 @@ def main(argv=None) -> int:
     parser.add_argument("--workers", type=int, help="--workers for this checkout's check (default: its own)")
     parser.add_argument("--skip-baseline", metavar="DIR", help="reuse an earlier baseline run's results in DIR")
     parser.add_argument("--keep", metavar="DIR", help="keep both sides' JSON results in DIR")
+    parser.add_argument("--whole", action="store_true", help="time the whole check on both sides, as a user runs it")
     args = parser.parse_args(argv)
     new = Path(sys.executable).parent / "lyapcert"
+    if args.whole:
+        return _whole(args, new)
     proofs = args.proof or _proofs(new)
     extra = ["--workers", str(args.workers)] if args.workers else []
     with tempfile.TemporaryDirectory(prefix="lyapcert-bench-") as tmp:
@@ -92,9 +134,9 @@ def main(argv=None) -> int:
         print("this checkout: lyapcert check, proof by proof, cold cache", flush=True)
         new_times = _check_each(new, proofs, new_out, extra, {"LYAPCERT_CACHE_DIR": cache_dir})
         print("this checkout: the same checks again, warm cache", flush=True)
-        if args.proof:  # check takes one --proof: time each again and add them up
-            warm = sum(_run([str(new), "check", "--proof", p, *extra], env={"LYAPCERT_CACHE_DIR": cache_dir})[0]
-                       for p in proofs)
+        if args.proof:
+            warm, _ = _run([str(new), "check", *[a for p in proofs for a in ("--proof", p)], *extra],
+                           env={"LYAPCERT_CACHE_DIR": cache_dir})
         else:
             warm, _ = _run([str(new), "check", *extra], env={"LYAPCERT_CACHE_DIR": cache_dir})
         base_v, new_v = _verdicts(base_out), _verdicts(new_out)
