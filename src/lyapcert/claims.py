@@ -11,6 +11,7 @@ Both return a :class:`Result` whose verdict maps to the exit status of `verify`.
 from __future__ import annotations
 
 import time
+from itertools import islice, product
 
 import numpy as np
 import sympy
@@ -23,7 +24,6 @@ from lyapcert.core.tolerances import DEFAULT_TOLERANCES, Tolerances
 from lyapcert.certify.interval import Interval, compile_interval, interval_constant
 from lyapcert.certify.pointwise import high_precision_value
 from lyapcert.certify.smt import cross_check_below, cvc5_available, dreal_available, dreal_check_below
-from itertools import islice, product
 
 __all__ = ["check_bound", "check_matrix", "parse_claim_expression"]
 

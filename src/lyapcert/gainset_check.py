@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import hashlib
 import time
+import json
 
 from lyapcert.engine.execution import emit
 from lyapcert.core.tolerances import DEFAULT_TOLERANCES
@@ -17,7 +18,6 @@ from lyapcert.core.gainfile import load_gain_file
 from lyapcert.core.outputs import write_atomic
 from lyapcert.engine.runner import verify
 from lyapcert.registry import gains_dir, get_proof
-import json
 
 __all__ = ["check_gain_set", "check_gain_sets", "SLOW_OBLIGATION_SECONDS"]
 

@@ -16,6 +16,7 @@ from __future__ import annotations
 import json
 from dataclasses import dataclass, field
 from pathlib import Path
+import hashlib
 
 from lyapcert.core.errors import LyapcertError, RecheckError
 from lyapcert.core.expression_reader import read_srepr
@@ -29,7 +30,6 @@ from lyapcert.core.results import Verdict
 from lyapcert.engine.runner import verify
 from lyapcert.rederive import recorded_tolerances
 from lyapcert.registry import get_proof, proof_ids
-import hashlib
 
 __all__ = ["RecheckOutcome", "read_result", "recheck_file", "recheck_body", "rerun"]
 

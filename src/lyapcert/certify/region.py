@@ -11,6 +11,7 @@ from __future__ import annotations
 import time
 from dataclasses import dataclass, field
 from fractions import Fraction
+from concurrent.futures import ProcessPoolExecutor
 
 import numpy as np
 import sympy
@@ -21,7 +22,6 @@ from lyapcert.certify.interval import Interval, compile_float, compile_interval,
 from lyapcert.certify.local import local_negativity
 from lyapcert.certify.pointwise import confirms, high_precision_value, rational_point, rigorous_enclosure  # noqa: F401 (re-exported)
 from lyapcert.core.tolerances import DEFAULT_TOLERANCES, Tolerances
-from concurrent.futures import ProcessPoolExecutor
 
 __all__ = [
     "Box",

@@ -10,6 +10,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import numpy as np
+import sympy
 
 from lyapcert.models.dynamics import ClosedLoop
 from lyapcert.core.errors import IntegrationError
@@ -19,7 +20,6 @@ from lyapcert.engine.run_plots import plot_runs
 from lyapcert.engine.runner import run_obligations
 from lyapcert.engine.simulate import horizon_from_linearisation, monotonicity, simulate
 from lyapcert.exact.hurwitz import hurwitz_verdict
-import sympy
 
 __all__ = ["RunSpec", "SimulationPlan", "integrator_text", "lasalle_equilibria", "plan_simulation", "run_plan",
            "setpoint_plan", "simulation_claim", "summarise_runs"]

@@ -8,6 +8,7 @@ import math
 from fractions import Fraction
 
 import sympy
+import numpy as np
 
 from lyapcert.certify import region
 from lyapcert.papers.ecf.example import S, ObserverReading, printed_controller, printed_reduced, tracking_lyapunov_matrix, tracking_matrix
@@ -19,7 +20,6 @@ from lyapcert.core.results import Result, Verdict, weakest
 from lyapcert.certify.observer_lmi import observer_certificate
 from lyapcert.papers.ecf.observer import error_dynamics, loop_coefficients
 from lyapcert.papers.ecf.observer_checks import refined_vertices
-import numpy as np
 
 __all__ = ["condition1", "assumption2", "nominal_loop", "reference_model", "lyapunov_v1", "gradient_bounds",
            "uniformity", "input_bound", "observer_v2", "input_ball", "input_ball_repair", "delta_chain", "v1_identity",

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 import sympy
+from scipy.optimize import brentq
 
 from lyapcert.papers.ecf.example import ObserverReading, tracking_lyapunov_matrix, tracking_matrix
 from lyapcert.papers.ecf.simulation import (
@@ -24,7 +25,6 @@ from lyapcert.papers.ecf.observer import error_dynamics
 from lyapcert.papers.ecf.observer_checks import refined_vertices
 from lyapcert.papers.ecf.plots import paper_figures
 from lyapcert.papers.ecf.transform_checks import reductions_match
-from scipy.optimize import brentq
 
 __all__ = ["loop_along_runs", "a_posteriori", "initial_values", "figures_claim",
            "dae_cross_check", "sensitivity", "basin", "ecf_simulation_report"]

@@ -9,8 +9,10 @@ sign branches at every evaluation; a run stops being trusted (event) where
 [[M, −Jᵀ],[J, 0]][q̈; λ] = [u − F; −J̇q̇ − 2αφ̇ − α²φ].
 
 Runs are vectorised: N initial states integrate as one system (shared steps),
-so the basin scan costs about as much as one run. A member whose error leaves
-1e4 is frozen and flagged.
+so the basin scan costs about as much as one run. A reduced run integrates the
+compiled field of papers.ecf.compiled, held at the start to the numpy
+evaluation of the same expressions. A member whose error leaves the bound of
+Tolerances.sim_reduced_error_bound is frozen and flagged.
 """
 
 from __future__ import annotations
@@ -22,6 +24,7 @@ from functools import lru_cache
 
 import numpy as np
 import sympy
+from scipy.integrate import DOP853, RK45, Radau
 
 from lyapcert.core.errors import ModelError
 from lyapcert.papers.ecf.example import (
@@ -36,7 +39,6 @@ from lyapcert.papers.ecf.compiled import (
 )
 from lyapcert.core.errors import IntegrationError
 from lyapcert.papers.ecf.observer import solve_loop
-from scipy.integrate import DOP853, RK45, Radau
 
 __all__ = ["REFERENCES", "run_settings", "EcfController", "EcfRun", "simulate_reduced", "simulate_dae",
            "initial_algebraic_values", "measured", "plant_reduced", "run_key", "cached_controller", "cached_run",

@@ -8,6 +8,7 @@ from __future__ import annotations
 from fractions import Fraction
 
 import sympy
+import numpy as np
 
 from lyapcert.core.errors import InputError, ModelError
 from lyapcert.certify import pointwise
@@ -17,7 +18,6 @@ from lyapcert.exact.rational import positive_definite_certificate, to_fraction
 from lyapcert.core.results import Result, Verdict
 from lyapcert.exact.eigen import lambda_min_bracket
 from lyapcert.papers.passivity.rigid import configuration_sup_norm
-import numpy as np
 
 __all__ = ["matrix_positive_at", "scalar_field_positive", "storage_positive"]
 

@@ -14,6 +14,7 @@ from __future__ import annotations
 
 from dataclasses import replace
 from fractions import Fraction
+import sympy
 
 from lyapcert.core.gainfile import parse_gain_document
 from lyapcert.engine.synthesis import Synthesis, SynthesisFailed
@@ -22,7 +23,6 @@ from lyapcert.papers.pfp.local_lmi import BETA, DELTA, RHO, condition11_blocks, 
 from lyapcert.papers.pfp.lyapunov import printed_params, sym_P
 from lyapcert.papers.pfp.negativity import candidate_quick, exact_hurwitz
 from lyapcert.papers.pfp.positivity import satisfiability
-import sympy
 
 __all__ = ["PFP_THEOREM_SYNTHESIS", "PFP_CANDIDATE_SYNTHESIS"]
 

@@ -11,6 +11,8 @@ from __future__ import annotations
 
 import time
 from pathlib import Path
+import multiprocessing
+from concurrent.futures import ProcessPoolExecutor
 
 import numpy as np
 import sympy
@@ -22,8 +24,6 @@ from lyapcert.engine.simulate import monotonicity, simulate
 from lyapcert.engine.simulate import envelope_test
 from lyapcert.papers.vobcde.simulation import INITIAL_CONDITIONS, RunCase
 from lyapcert.models.dynamics import ClosedLoop
-import multiprocessing
-from concurrent.futures import ProcessPoolExecutor
 
 __all__ = ["simulation_outcome", "assumption2_along_runs", "initial_state_in_region", "simulation_claims",
            "known_robot_simulation", "plot_figures", "simulation_report"]

@@ -18,6 +18,8 @@ from dataclasses import dataclass, field
 import numpy as np
 import sympy
 from scipy.integrate import solve_ivp
+import mpmath
+from scipy.sparse import block_diag
 
 from lyapcert.engine.compiled import compile_batch
 from lyapcert.core.errors import InputError, IntegrationError
@@ -27,8 +29,6 @@ from lyapcert.models.mechanics import Manipulator
 from lyapcert.papers.vobcde.tracking import ObserverTracking, pdot_parameters
 from lyapcert.models.trajectory import DesiredTrajectory
 from lyapcert.core.expression_reader import as_sympy
-import mpmath
-from scipy.sparse import block_diag
 
 __all__ = ["RunCase", "TrackingSimulator", "LazySimulator", "INITIAL_CONDITIONS"]
 
