@@ -8,10 +8,8 @@ evidence (margins, exact certificates, witnesses, solver status, timing).
 
 from lyapcert.core.version import __version__  # noqa: E402
 
-from lyapcert.core.errors import (  # noqa: E402
-    GainFileError, InputError, IntegrationError, InternalInconsistency, LyapcertError, ModelError, RecheckError,
-    SolverError,
-)
+from lyapcert.core import errors as _errors  # noqa: E402
+from lyapcert.core.errors import *  # noqa: E402,F401,F403 - the error tree, named once in core.errors.__all__
 from lyapcert.core.results import Result, Verdict  # noqa: E402
 from lyapcert.core.tolerances import DEFAULT_TOLERANCES, Tolerances  # noqa: E402
 
@@ -21,12 +19,5 @@ __all__ = [
     "Result",
     "Tolerances",
     "DEFAULT_TOLERANCES",
-    "LyapcertError",
-    "InputError",
-    "GainFileError",
-    "ModelError",
-    "SolverError",
-    "IntegrationError",
-    "RecheckError",
-    "InternalInconsistency",
+    *_errors.__all__,
 ]

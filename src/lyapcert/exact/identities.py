@@ -76,7 +76,7 @@ def canonical_srepr(expr) -> str:
     entries = list(expr) if isinstance(expr, sympy.MatrixBase) else [expr]
     dummies = []
     for entry in entries:
-        for node in sympy.preorder_traversal(sympy.sympify(entry)):
+        for node in sympy.preorder_traversal(as_sympy(entry)):
             if isinstance(node, sympy.Dummy) and node not in dummies:
                 dummies.append(node)
     if not dummies:

@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import sympy
 
+from lyapcert.core.expression_reader import as_sympy
 from lyapcert.engine.compiled import assignments, compile_source
 from lyapcert.papers.ecf.example import S
 
@@ -46,7 +47,7 @@ def field_source(references, time_symbol, sigma, loop_terms, u1_given_lamhat, ou
     lines += [f"    {name} = p[{i}]" for i, name in enumerate(list(gains.values()) + ["lamd", "lag", "margin",
                                                                                     "divergence"])]
     for code, x2d in enumerate(references):
-        x2d = sympy.sympify(x2d)
+        x2d = as_sympy(x2d)
         ref = [x2d, sympy.diff(x2d, time_symbol), sympy.diff(x2d, time_symbol, 2)]
         lines.append(f"    {'if' if code == 0 else 'elif'} reference == {code}:")
         lines += assignments(["x2d", "v2d", "a2d"], ref, {time_symbol: "t"}, indent="        ", prefix=f"cr{code}_")
