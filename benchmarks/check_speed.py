@@ -87,12 +87,19 @@ def _whole(args, new: Path) -> int:
             print(f"  {seconds:8.1f} s  {sides[name][2]}", flush=True)
         warm, _ = _run([str(new), "check"], env={"LYAPCERT_CACHE_DIR": str(Path(tmp) / "cache-new")})
         (tb, vb, wb), (tn, vn, wn) = sides["baseline"], sides["new"]
-        mismatched = sorted(k for k in set(vb) | set(vn) if vb.get(k) != vn.get(k))
+        common = sorted(set(vb) & set(vn))
+        mismatched = [k for k in common if vb[k] != vn[k]]
         checks = sum(len(v) for v in vn.values())
         print(f"\n{'whole check':<28} {'baseline s':>11} {'new s':>9} {'ratio':>7}  verdicts")
         print(f"{'cold cache':<28} {tb:11.1f} {tn:9.1f} {tb / tn:6.1f}x  "
               f"{'identical' if not mismatched else 'DIFFERENT: ' + ', '.join(mismatched)} "
-              f"({len(vn)} sets, {checks} obligation checks)")
+              f"on the {len(common)} sets both sides ship ({checks} obligation checks on this side)")
+        for side, only in (("baseline", sorted(set(vb) - set(vn))), ("this checkout", sorted(set(vn) - set(vb)))):
+            if only:
+                print(f"  only {side} ships: {', '.join(only)}")
+        for k in mismatched:
+            changed = sorted(o for o in set(vb[k]) | set(vn[k]) if vb[k].get(o) != vn[k].get(o))
+            print(f"  {k}: " + "; ".join(f"{o} {vb[k].get(o, '-')} -> {vn[k].get(o, '-')}" for o in changed))
         print(f"{'new again, warm cache':<28} {'':>11} {warm:9.1f} {tb / warm:6.1f}x")
         print(f"baseline ran {wb or 'in its default mode'}; this checkout ran {wn or 'in its default mode'}")
         if args.keep:
