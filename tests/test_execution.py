@@ -140,8 +140,10 @@ def test_progress_lines_in_a_log_and_no_output_after_ctrl_c(tmp_path):
 def test_list_version_and_help_import_no_proof_machinery():
     code = ("import sys; from lyapcert.cli import main; main(['list']); main(['list']); "
             "print('sympy' in sys.modules, 'cvxpy' in sys.modules)")
-    first = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    first = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                           env={**os.environ, "LYAPCERT_NO_CACHE": "1"})
     assert first.returncode == 0, first.stderr
-    second = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
-    assert second.stdout.strip().endswith("False False")  # the listing came from the cache: nothing heavy imported
+    assert first.stdout.strip().endswith("False False")  # the shipped listing: nothing heavy imported, no cache
     assert lyapcert("--version").stdout.startswith("lyapcert ")
+    as_module = subprocess.run([sys.executable, "-m", "lyapcert", "--version"], capture_output=True, text=True)
+    assert as_module.returncode == 0 and as_module.stdout.startswith("lyapcert "), as_module.stderr
