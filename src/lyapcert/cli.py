@@ -90,7 +90,8 @@ def cmd_verify(args) -> int:
         if unknown:
             raise InputError(f"--only: unknown obligation(s) {', '.join(sorted(unknown))} of {proof.id}")
     say = _progress(not args.quiet)
-    report = verify(proof, gains, progress=say, only=only)
+    with _verify_pool(args, proof, only) as pool:
+        report = verify(proof, gains, progress=say, only=only, pool=pool)
     _clear_progress(say)
     status = exit_status(report)
     print(format_report(report, exit_code=status))
@@ -102,6 +103,18 @@ def cmd_verify(args) -> int:
         for obligation_id, result in report.results.items():
             print(f'{obligation_id} = "{result.verdict.value}"')
     return status
+
+
+def _verify_pool(args, proof, only):
+    """The executor of one gain set's check: --scheduler, --workers, or by default one worker per core when the
+    obligations are expected to take long enough to be worth a cluster."""
+    from lyapcert.engine.execution import default_workers, executor
+    from lyapcert.engine.obligation_units import default_verify_workers
+
+    workers = args.workers
+    if workers is None and not (args.scheduler or os.environ.get("LYAPCERT_SCHEDULER")):
+        workers = default_verify_workers(proof, only, default_workers())
+    return executor(workers, args.scheduler)
 
 
 def cmd_simulate(args) -> int:
@@ -174,8 +187,9 @@ def cmd_synthesize(args) -> int:
             raise InputError(f"--base: {args.base}: not valid TOML ({exc})") from None
     out = check_output_file(args.out, "--out")
     say = _progress(True)
-    report, document, evidence = synthesize(proof, base, args.objective, _parse_options(args.option), out,
-                                            force=args.force, progress=say)
+    with _verify_pool(args, proof, None) as pool:
+        report, document, evidence = synthesize(proof, base, args.objective, _parse_options(args.option), out,
+                                                force=args.force, progress=say, pool=pool)
     _clear_progress(say)
     print(format_report(report))
     print(f"\nsynthesized: {document['description']}")
@@ -371,12 +385,16 @@ def _cache_option(p) -> None:
                    "(nothing read, nothing written)")
 
 
-def _execution_options(p) -> None:
-    p.add_argument("--workers", type=int, metavar="N", help="run the gain sets on N local Dask worker processes "
-                   "(default: one per core, at most one per proof checked; 1: everything in this process)")
+def _execution_options(p, workers_help: str) -> None:
+    p.add_argument("--workers", type=int, metavar="N", help=workers_help)
     p.add_argument("--scheduler", metavar="tcp://HOST:PORT", help="run on this Dask cluster instead "
                    "(default: $LYAPCERT_SCHEDULER if set)")
     _cache_option(p)
+
+
+_VERIFY_WORKERS_HELP = ("split the obligations over N local Dask worker processes (default: one per core when "
+                        "they are expected to take over 30 s and split into several units, else 1: in this "
+                        "process); the verdicts are the same either way")
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -401,7 +419,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--quiet", action="store_true", help="no progress display")
     p.add_argument("--print-expected", action="store_true",
                    help="print the verdicts as an [expected] table to record in the gain file")
-    _cache_option(p)
+    _execution_options(p, _VERIFY_WORKERS_HELP)
     p.set_defaults(run=cmd_verify)
     p = sub.add_parser("simulate", help="simulate the proof's closed loop (same symbolic model as the proof)")
     p.add_argument("proof")
@@ -418,13 +436,15 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--option", action="append", metavar="NAME=VALUE", help="synthesis option (repeatable)")
     p.add_argument("--out", metavar="FILE", help="where to write the synthesized gain file")
     p.add_argument("--force", action="store_true", help="overwrite --out if it exists")
-    _cache_option(p)
+    _execution_options(p, "re-verify the synthesized set's obligations on N local Dask worker processes "
+                          "(default as for verify)")
     p.set_defaults(run=cmd_synthesize)
     p = sub.add_parser("check", help="verify every shipped gain set of every proof against its expected verdicts")
     p.add_argument("--proof", action="append", metavar="ID", help="only this proof (repeat for several)")
     p.add_argument("--junit", metavar="FILE", help="write a JUnit XML report")
     p.add_argument("--json", metavar="DIR", help="write each result as DIR/<proof>.<gain set>.json")
-    _execution_options(p)
+    _execution_options(p, "run the gain sets on N local Dask worker processes (default: one per core, at most "
+                          "one per proof checked; 1: everything in this process)")
     p.set_defaults(run=cmd_check)
     p = sub.add_parser("bound", help="decide a claim of your own over a box: f < C, f > C, or a matrix ⪰ / ⪯ 0",
                        description="Examples: lyapcert bound 'x**2 + y**2 - 3' --var x=-1:1 --var y=-1:1 --below 0 ; "

@@ -76,6 +76,13 @@ class Executor:
     where: str
     client: Any = None  # distributed.Client, or None in process
 
+    @property
+    def size(self) -> int:
+        """How many units can run at once: the cluster's worker threads, 1 in process."""
+        if self.client is None:
+            return 1
+        return max(1, sum(w.get("nthreads", 1) for w in self.client.scheduler_info()["workers"].values()))
+
     def map(self, function: Callable, argument_lists: Iterable[tuple], *, names: list[str],
             on_event: Callable[[dict], None] | None = None, on_result: Callable[[int, Any], None] | None = None,
             priorities: list[float] | None = None) -> list:
@@ -173,8 +180,10 @@ def executor(workers: int | None = None, scheduler: str | None = None, *, worker
                 client.close()
             return
         n = workers or default_workers()
-        cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None,
-                               env=worker_env or {}, silence_logs=50)
+        # no dashboard, and the scheduler's HTTP routes on a free port: a second cluster on this machine
+        # (another lyapcert, a notebook's) must not collide on Dask's default port 8787
+        cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=":0",
+                               scheduler_kwargs={"dashboard": False}, env=worker_env or {}, silence_logs=50)
         client = Client(cluster)
         try:
             yield Executor(f"{n} local worker processes", client)

@@ -35,7 +35,8 @@ class Synthesis:
 
 
 def synthesize(proof, base_document: dict | None, objective: str | None, options: dict, out: Path | None,
-               *, force: bool = False, tolerances: Tolerances = DEFAULT_TOLERANCES, progress=None):
+               *, force: bool = False, tolerances: Tolerances = DEFAULT_TOLERANCES, progress=None, pool=None):
+    """Search, re-verify through every obligation (on ``pool``'s workers when given) and write ``out``."""
     if proof.synthesis is None:
         raise InputError(f"proof '{proof.id}' declares no synthesis")
     spec = proof.synthesis
@@ -52,7 +53,7 @@ def synthesize(proof, base_document: dict | None, objective: str | None, options
     base["proof"] = proof.id
     document, evidence = spec.search(proof, base, objective, merged, tolerances, progress or (lambda m: None))
     gains = parse_gain_document(document, proof.schema, proof.id, str(out or "<synthesized>"))
-    report = verify(proof, gains, tolerances=tolerances, progress=progress)
+    report = verify(proof, gains, tolerances=tolerances, progress=progress, pool=pool)
     targets = spec.targets if spec.targets is not None else tuple(report.results)
     failing = [i for i in targets if not report.meets_requirement(i)]
     if spec.targets is None and exit_status(report) != 0 or failing:

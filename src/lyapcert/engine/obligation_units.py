@@ -1,0 +1,213 @@
+"""One gain set's obligations split into units that run on several workers, with the serial verdicts.
+
+``verify`` checks obligations in declaration order, each seeing the results of the earlier ones. A unit here
+is a set of obligations closed under ``depends_on``: a worker builds the model and checks the unit's
+obligations in that same order. Most checks read only their declared dependencies, so a unit gives each of
+them exactly the result a serial run gives. Some checks also look at whether an undeclared earlier
+obligation has a result (``"O9" in ctx.results``). Every unit therefore records each lookup of
+``ctx.results``. An obligation that looked up an earlier one its unit did not hold, but a serial run
+would have held, is checked again in this process, in declaration order, from the first such obligation
+on, with the merged results before it. The merged report is the serial report whatever the split, the
+number of workers or the scheduler. The split only decides how long that takes.
+"""
+
+from __future__ import annotations
+
+import json
+import time
+
+from lyapcert.core.cache import active_cache
+from lyapcert.core.outputs import write_atomic
+from lyapcert.engine.execution import emit
+
+__all__ = ["ReadTrackingResults", "selected_ids", "plan_units", "proof_reference", "check_unit", "faithful_results",
+           "estimated_seconds", "record_seconds", "default_verify_workers", "PRIOR_SECONDS", "EVERY_EARLIER",
+           "PARALLEL_WORTH_SECONDS"]
+
+#: the cost assumed for an obligation never timed on this machine: simulation claims and obligations
+#: marked slow are assumed long, the rest short (a scheduling hint only)
+PRIOR_SECONDS = {"long": 20.0, "short": 1.0}
+#: a gain set expected to take less than this runs in process by default: starting a cluster and building the
+#: model on each worker costs seconds of their own
+PARALLEL_WORTH_SECONDS = 30.0
+#: the lookup recorded when a check reads all of ctx.results (iterates, counts, copies it)
+EVERY_EARLIER = "*"
+
+
+class ReadTrackingResults(dict):
+    """ctx.results that remembers, per reading obligation, which obligation ids it looked up."""
+
+    def __init__(self, *args, **kwargs):
+        super().__init__(*args, **kwargs)
+        self.reader: str | None = None
+        self.lookups: dict[str, set] = {}
+
+    def _note(self, key):
+        if self.reader is not None:
+            self.lookups.setdefault(self.reader, set()).add(key)
+
+    def __getitem__(self, key):
+        self._note(key)
+        return super().__getitem__(key)
+
+    def __contains__(self, key):
+        self._note(key)
+        return super().__contains__(key)
+
+    def get(self, key, default=None):
+        self._note(key)
+        return super().get(key, default)
+
+    # reading the whole mapping counts as looking up every earlier obligation
+    def __iter__(self):
+        self._note(EVERY_EARLIER)
+        return super().__iter__()
+
+    def __len__(self):
+        self._note(EVERY_EARLIER)
+        return super().__len__()
+
+    def keys(self):
+        self._note(EVERY_EARLIER)
+        return super().keys()
+
+    def values(self):
+        self._note(EVERY_EARLIER)
+        return super().values()
+
+    def items(self):
+        self._note(EVERY_EARLIER)
+        return super().items()
+
+
+def selected_ids(proof, only: set | None) -> list[str]:
+    """The obligations a run checks (``only`` and their dependencies), in declaration order."""
+    if only is None:
+        return [o.id for o in proof.obligations]
+    wanted = set(only)
+    for obligation in reversed(proof.obligations):
+        if obligation.id in wanted:
+            wanted.update(obligation.depends_on)
+    return [o.id for o in proof.obligations if o.id in wanted]
+
+
+def _closure(proof, obligation_id: str) -> set:
+    by_id = {o.id: o for o in proof.obligations}
+    closed, todo = set(), [obligation_id]
+    while todo:
+        current = todo.pop()
+        if current not in closed:
+            closed.add(current)
+            todo.extend(by_id[current].depends_on)
+    return closed
+
+
+def _hints_path():
+    cache = active_cache()
+    return None if cache is None else cache.directory / "obligation-seconds.json"
+
+
+def _read_hints() -> dict:
+    path = _hints_path()
+    try:
+        hints = json.loads(path.read_text(encoding="utf-8")) if path else {}
+    except (OSError, ValueError):
+        return {}
+    return {k: float(v) for k, v in hints.items() if isinstance(v, (int, float))} if isinstance(hints, dict) else {}
+
+
+def estimated_seconds(proof, ids: list[str]) -> dict:
+    """Seconds each obligation took last time on this machine, or the prior for its kind."""
+    hints = _read_hints()
+    by_id = {o.id: o for o in proof.obligations}
+    prior = {i: PRIOR_SECONDS["long" if by_id[i].slow or by_id[i].method == "SIM" else "short"] for i in ids}
+    return {i: hints.get(f"{proof.id}/{i}", prior[i]) for i in ids}
+
+
+def record_seconds(proof, results: dict) -> None:
+    path = _hints_path()
+    if path is None:
+        return
+    hints = _read_hints() | {f"{proof.id}/{i}": round(r.seconds, 2) for i, r in results.items()}
+    try:
+        write_atomic(path, json.dumps(hints, indent=1, sort_keys=True) + "\n")
+    except OSError:
+        pass
+
+
+def plan_units(proof, ids: list[str], workers: int, costs: dict) -> list[list[str]]:
+    """At most ``workers`` units, each closed under depends_on, balanced by estimated seconds (longest
+    first, each to the unit that stays lightest). A unit repeats the dependencies it shares with another."""
+    order = {i: n for n, i in enumerate(ids)}
+    units: list[set] = [set() for _ in range(max(1, workers))]
+    for obligation_id in sorted(ids, key=lambda i: (-costs[i], order[i])):
+        if any(obligation_id in unit for unit in units):
+            continue
+        needed = _closure(proof, obligation_id) & set(ids)
+
+        def load_with(unit):
+            return sum(costs[i] for i in unit | needed)
+
+        min(units, key=load_with).update(needed)
+    return [sorted(unit, key=order.get) for unit in units if unit]
+
+
+def proof_reference(proof):
+    """What a unit is handed: a shipped proof's id (the worker imports only its module), else the proof."""
+    from lyapcert.registry import get_proof, proof_ids
+
+    return proof.id if proof.id in proof_ids() and get_proof(proof.id) is proof else proof
+
+
+def check_unit(proof_ref, gains, tolerances, ids: list[str], cache_enabled: bool) -> dict:
+    """Runs on a worker: build the model and check ``ids`` in declaration order. Returns the results and
+    what each obligation looked up in ctx.results."""
+    from lyapcert.core import cache
+    from lyapcert.engine.runner import build_context, check_one
+    from lyapcert.registry import get_proof
+
+    if (cache.active_cache() is not None) != cache_enabled:
+        cache.configure(cache_enabled)
+    started = time.perf_counter()
+    proof = get_proof(proof_ref) if isinstance(proof_ref, str) else proof_ref
+    ctx = build_context(proof, gains, tolerances=tolerances)
+    ctx.results = ReadTrackingResults()
+    wanted = set(ids)
+    for obligation in proof.obligations:
+        if obligation.id not in wanted:
+            continue
+        ctx.results.reader = obligation.id
+        result = check_one(ctx, obligation)
+        ctx.results.reader = None
+        ctx.results[obligation.id] = result
+        emit({"event": "obligation", "id": obligation.id, "seconds": result.seconds, "verdict": result.verdict.value})
+    return {"results": {i: dict.__getitem__(ctx.results, i) for i in ids}, "lookups": {k: sorted(v) for k, v in ctx.results.lookups.items()},
+            "seconds": time.perf_counter() - started}
+
+
+def faithful_results(ids: list[str], units: list[list[str]], outs: list[dict]) -> dict:
+    """For each obligation, a result from a unit where every earlier obligation it looked up was in the unit
+    and itself faithful there: the result a serial run gives. Obligations with none are left out."""
+    position = {i: n for n, i in enumerate(ids)}
+    trusted: dict = {}
+    for unit, out in zip(units, outs):
+        sound: set = set()
+        for obligation_id in unit:  # declaration order
+            looked_up = set(out["lookups"].get(obligation_id, ()))
+            if EVERY_EARLIER in looked_up:
+                looked_up |= set(ids)
+            earlier = [k for k in looked_up if position.get(k, len(ids)) < position[obligation_id]]
+            if all(k in sound for k in earlier):
+                sound.add(obligation_id)
+                trusted.setdefault(obligation_id, out["results"][obligation_id])
+    return trusted
+
+
+def default_verify_workers(proof, only: set | None, cores: int) -> int:
+    """One worker per core when the obligations are expected to take long enough and split into several
+    units; else 1 (in process). A choice of speed only: the report is the same either way."""
+    ids = selected_ids(proof, only)
+    costs = estimated_seconds(proof, ids)
+    if cores < 2 or sum(costs.values()) < PARALLEL_WORTH_SECONDS or len(plan_units(proof, ids, cores, costs)) < 2:
+        return 1
+    return cores
