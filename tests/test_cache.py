@@ -31,12 +31,32 @@ def _verdicts(proof_id, name):
 def test_verdicts_and_margins_identical_cold_warm_and_bypassed(fresh_cache, tmp_path):
     cold = _verdicts("ecf-transform", "bounded-reference")
     assert fresh_cache.stats.written > 0 and fresh_cache.stats.rejected == 0
+    remembered = _verdicts("ecf-transform", "bounded-reference")  # the identities decided in this process
+    cache.forget_memos()
     warm_cache = cache.configure(True, tmp_path / "cache")
     warm = _verdicts("ecf-transform", "bounded-reference")
     assert warm_cache.stats.hits > 0 and warm_cache.stats.written == 0
     cache.configure(False)
     bypassed = _verdicts("ecf-transform", "bounded-reference")
-    assert cold == warm == bypassed
+    assert cold == remembered == warm == bypassed
+
+
+def test_identity_decisions_remembered_in_process_are_the_decisions_and_are_forgotten_with_the_cache(fresh_cache):
+    x, y = sympy.symbols("x y")
+    true = sympy.sin(x + y) - sympy.sin(x) * sympy.cos(y) - sympy.cos(x) * sympy.sin(y)
+    false = sympy.sin(x + y) - sympy.sin(x) * sympy.cos(y)
+    first = [check_zero(e) for e in (true, false, sympy.Matrix([[true, 0], [0, false]]))]
+    written = fresh_cache.stats.written
+    again = [check_zero(e) for e in (sympy.sin(x + y) - sympy.sin(x) * sympy.cos(y) - sympy.cos(x) * sympy.sin(y),
+                                     false, sympy.Matrix([[true, 0], [0, false]]))]
+    assert [o.status for o in first] == [o.status for o in again] == ["proved", "refuted", "refuted"]
+    assert [vars(o) for o in first] == [vars(o) for o in again]
+    assert fresh_cache.stats.hits == 0 and fresh_cache.stats.written == written  # not even the disk was asked
+    again[1].witness["point"].clear()  # a caller's copy: the remembered outcome is not changed through it
+    assert check_zero(false).witness["point"]
+    cache.configure(False)  # another cache (none): nothing remembered from before is used
+    with_none = check_zero(false)
+    assert vars(with_none) == vars(first[1])
 
 
 def test_corrupted_entries_are_detected_and_recomputed(fresh_cache, tmp_path):
@@ -50,6 +70,7 @@ def test_corrupted_entries_are_detected_and_recomputed(fresh_cache, tmp_path):
         else:
             data = data[: len(data) // 2]  # truncated
         path.write_bytes(bytes(data))
+    cache.forget_memos()
     again = cache.configure(True, tmp_path / "cache")
     assert _verdicts("ecf-transform", "paper") == cold
     assert again.stats.rejected == len(entries)  # every damaged entry was refused, then rewritten
@@ -63,6 +84,7 @@ def test_a_forged_entry_with_a_valid_layout_is_not_trusted(fresh_cache):
     forged = pickle.loads(data[len(b"lyapcert-cache/1\n") + 32:])
     forged.status = "refuted"
     path.write_bytes(data[: len(b"lyapcert-cache/1\n") + 32] + pickle.dumps(forged))  # old tag, new payload
+    cache.forget_memos()  # the disk entry, not this process's memory, is what is tested here
     assert check_zero(expr).status == "proved"
     assert fresh_cache.stats.rejected == 1
 
@@ -114,3 +136,15 @@ def test_an_unchanged_gain_file_reuses_its_outcome_and_a_changed_one_is_checked_
     copy.write_bytes(source.read_bytes() + b"\n# an edit: the file is no longer the one checked\n")
     assert not check_gain_set("ecf-transform", str(copy)).get("from_cache")
     assert not check_gain_set("ecf-transform", str(copy), cache_enabled=False).get("from_cache")
+
+
+def test_the_christoffel_derivation_is_shared_but_each_caller_gets_its_own_matrix():
+    from lyapcert.models.mechanics import christoffel_coriolis, planar_two_link
+
+    arm = planar_two_link()
+    first = christoffel_coriolis(arm.D, arm.q, arm.qdot)
+    first[0, 0] = sympy.Symbol("scribbled")
+    second = christoffel_coriolis(sympy.Matrix(arm.D), list(arm.q), list(arm.qdot))
+    assert second[0, 0] != sympy.Symbol("scribbled") and isinstance(second, sympy.MutableDenseMatrix)
+    skew = arm.D_dot - 2 * second
+    assert (skew + skew.T).applyfunc(sympy.simplify) == sympy.zeros(2, 2)

@@ -29,7 +29,7 @@ from pathlib import Path
 from typing import Any, Callable
 from importlib import metadata, util
 
-__all__ = ["DiskCache", "active_cache", "bypassed", "configure", "cached", "code_fingerprint", "CACHE_DIR_ENV", "NO_CACHE_ENV"]
+__all__ = ["DiskCache", "active_cache", "bypassed", "configure", "register_memo", "forget_memos", "cached", "code_fingerprint", "CACHE_DIR_ENV", "NO_CACHE_ENV"]
 
 CACHE_DIR_ENV = "LYAPCERT_CACHE_DIR"
 NO_CACHE_ENV = "LYAPCERT_NO_CACHE"
@@ -159,18 +159,37 @@ class DiskCache:
 _ACTIVE: DiskCache | None | bool = True  # True: not configured yet, use the environment
 
 
+_MEMO_CLEARERS: list[Callable[[], None]] = []
+
+
+def register_memo(clear: Callable[[], None]) -> None:
+    """An in-process memo of decisions (such as the identity decisions) to forget whenever this process's cache
+    changes: a run with another cache, or none, then starts from nothing remembered."""
+    _MEMO_CLEARERS.append(clear)
+
+
+def forget_memos() -> None:
+    for clear in _MEMO_CLEARERS:
+        clear()
+
+
 def configure(enabled: bool = True, directory: Path | str | None = None) -> DiskCache | None:
     """Set this process's cache (``enabled=False``: bypass). Returns it."""
     global _ACTIVE
+    before = _ACTIVE.directory if isinstance(_ACTIVE, DiskCache) else _ACTIVE
     _ACTIVE = DiskCache(Path(directory) if directory else default_directory()) if enabled else None
+    if (_ACTIVE.directory if _ACTIVE is not None else None) != before:
+        forget_memos()
     return _ACTIVE
 
 
 @contextmanager
 def bypassed():
-    """Nothing read from or written to the disk cache inside this block (recheck trusts no stored value)."""
+    """Nothing read from or written to the disk cache inside this block, and nothing remembered in this process
+    from before it used (recheck trusts no stored value)."""
     global _ACTIVE
     previous, _ACTIVE = _ACTIVE, None
+    forget_memos()
     try:
         yield
     finally:

@@ -14,12 +14,14 @@ Decision procedure, cheapest first:
 
 from __future__ import annotations
 
+import copy
 import random
+from collections import OrderedDict
 from dataclasses import dataclass
 
 import sympy
 
-from lyapcert.core.cache import cached
+from lyapcert.core.cache import cached, register_memo
 from lyapcert.core.tolerances import DEFAULT_TOLERANCES, Tolerances
 from lyapcert.core.expression_reader import as_sympy
 
@@ -94,8 +96,25 @@ def check_zero(expr, *, tolerances: Tolerances = DEFAULT_TOLERANCES) -> Identity
     decided once per model and code version."""
     settings = (tolerances.seed, tolerances.identity_probe_points, tolerances.identity_probe_digits,
                 tolerances.identity_probe_threshold)
+    # in this process first, under the expression itself: sympy's equality is structural, so an equal
+    # expression is the same identity, and hashing it costs far less than printing the srepr below
+    structural = (settings, sympy.ImmutableMatrix(expr) if isinstance(expr, sympy.MatrixBase) else as_sympy(expr))
+    known = _DECIDED.get(structural)
+    if known is not None:
+        _DECIDED.move_to_end(structural)
+        return copy.deepcopy(known)
     key = (repr(settings) + "\0" + canonical_srepr(expr)).encode()
-    return cached("identity", key, lambda: _decide_zero(expr, tolerances))
+    outcome = cached("identity", key, lambda: _decide_zero(expr, tolerances))
+    _DECIDED[structural] = copy.deepcopy(outcome)
+    if len(_DECIDED) > _DECIDED_LIMIT:
+        _DECIDED.popitem(last=False)
+    return outcome
+
+
+#: identities decided in this process (settings, expression) -> outcome, least recently used first
+_DECIDED: OrderedDict = OrderedDict()
+_DECIDED_LIMIT = 1024
+register_memo(_DECIDED.clear)
 
 
 def _decide_zero(expr, tolerances: Tolerances) -> IdentityOutcome:

@@ -9,6 +9,7 @@ substitutes exact numbers.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from functools import lru_cache
 
 import sympy
 from lyapcert.core.expression_reader import as_sympy
@@ -18,6 +19,12 @@ __all__ = ["Manipulator", "christoffel_coriolis", "planar_two_link", "PLANAR_TWO
 
 
 def christoffel_coriolis(D, q, qdot):
+    """C(q, q̇) from the Christoffel symbols of D; derived once per (D, q, q̇) in a process (a fresh copy each call)."""
+    return _christoffel_coriolis(sympy.ImmutableMatrix(D), tuple(q), tuple(qdot)).as_mutable()
+
+
+@lru_cache(maxsize=64)
+def _christoffel_coriolis(D, q, qdot):
     n = len(q)
     C = sympy.zeros(n, n)
     for k in range(n):
@@ -26,7 +33,7 @@ def christoffel_coriolis(D, q, qdot):
                 sympy.Rational(1, 2) * (sympy.diff(D[k, j], q[i]) + sympy.diff(D[k, i], q[j]) - sympy.diff(D[i, j], q[k])) * qdot[i]
                 for i in range(n)
             )
-    return C.applyfunc(sympy.simplify)
+    return sympy.ImmutableMatrix(C.applyfunc(sympy.simplify))
 
 
 @dataclass(frozen=True)
