@@ -8,6 +8,7 @@ from lyapcert.core.obligation import Kind, Obligation, Proof
 from lyapcert.core.results import Result, Verdict
 from lyapcert.engine import obligation_units as units_
 from lyapcert.engine.execution import Executor, executor
+from lyapcert.engine.obligation_units import verify_on
 from lyapcert.engine.runner import verify
 from lyapcert.registry import get_proof, shipped_gain_files
 from lyapcert.core.gainfile import load_gain_file
@@ -81,7 +82,7 @@ def test_split_report_is_the_serial_report(workers):
     gains = _gains(proof)
     serial = verify(proof, gains)
     CALLS.clear()
-    split = verify(proof, gains, pool=InProcessPool(workers))
+    split = verify_on(InProcessPool(workers), proof, gains)
     assert _report_text(split) == _report_text(serial)
     assert split.results["D"].message == "B seen: True"
     assert split.verdict is serial.verdict is Verdict.REFUTED
@@ -99,7 +100,7 @@ def test_a_check_that_peeks_outside_its_unit_is_checked_again_in_order():
             for u in units]
     assert units_.faithful_results(ids, units, outs).keys() == {"A"}  # B's unit result is not trusted
     CALLS.clear()
-    split = verify(proof, _gains(proof), pool=InProcessPool(2))
+    split = verify_on(InProcessPool(2), proof, _gains(proof))
     assert split.results["B"].message == "A seen: True"
     assert CALLS[-1] == "peek A"  # B checked again here, after A
 
@@ -140,7 +141,7 @@ def test_two_dask_workers_give_the_serial_report_of_a_shipped_set(tmp_path):
     gains = load_gain_file(shipped_gain_files(proof.id)[-1], proof.schema, proof.id)
     serial = verify(proof, gains).to_dict()
     with executor(2) as pool:
-        split = verify(proof, gains, pool=pool).to_dict()
+        split = verify_on(pool, proof, gains, load_proof=get_proof).to_dict()
     strip = lambda body: json.dumps([{k: v for k, v in o.items() if k != "seconds"} for o in body["obligations"]],  # noqa: E731
                                     sort_keys=True, default=str)
     assert strip(split) == strip(serial)

@@ -78,8 +78,10 @@ def cmd_show(args) -> int:
 
 
 def cmd_verify(args) -> int:
+    from lyapcert.engine.obligation_units import verify_on
+    from lyapcert.engine.runner import exit_status
+    from lyapcert.registry import get_proof
     from lyapcert.report import format_report, write_json
-    from lyapcert.engine.runner import exit_status, verify
 
 
     json_path = check_output_file(args.json, "--json")
@@ -91,7 +93,7 @@ def cmd_verify(args) -> int:
             raise InputError(f"--only: unknown obligation(s) {', '.join(sorted(unknown))} of {proof.id}")
     say = _progress(not args.quiet)
     with _verify_pool(args, proof, only) as pool:
-        report = verify(proof, gains, progress=say, only=only, pool=pool)
+        report = verify_on(pool, proof, gains, progress=say, only=only, load_proof=get_proof)
     _clear_progress(say)
     status = exit_status(report)
     print(format_report(report, exit_code=status))
@@ -189,7 +191,7 @@ def cmd_synthesize(args) -> int:
     say = _progress(True)
     with _verify_pool(args, proof, None) as pool:
         report, document, evidence = synthesize(proof, base, args.objective, _parse_options(args.option), out,
-                                                force=args.force, progress=say, pool=pool)
+                                                force=args.force, progress=say, pool=pool, load_proof=get_proof)
     _clear_progress(say)
     print(format_report(report))
     print(f"\nsynthesized: {document['description']}")

@@ -16,11 +16,13 @@ from __future__ import annotations
 import json
 import time
 
-from lyapcert.core.cache import active_cache
+from lyapcert.core.cache import active_cache, configure
 from lyapcert.core.outputs import write_atomic
+from lyapcert.core.tolerances import DEFAULT_TOLERANCES
 from lyapcert.engine.execution import emit
+from lyapcert.engine.runner import ProofReport, build_context, check_one, run_obligations, verify
 
-__all__ = ["ReadTrackingResults", "selected_ids", "plan_units", "proof_reference", "check_unit", "faithful_results",
+__all__ = ["ReadTrackingResults", "selected_ids", "plan_units", "verify_on", "check_unit", "faithful_results",
            "estimated_seconds", "record_seconds", "default_verify_workers", "PRIOR_SECONDS", "EVERY_EARLIER",
            "PARALLEL_WORTH_SECONDS"]
 
@@ -152,24 +154,14 @@ def plan_units(proof, ids: list[str], workers: int, costs: dict) -> list[list[st
     return [sorted(unit, key=order.get) for unit in units if unit]
 
 
-def proof_reference(proof):
-    """What a unit is handed: a shipped proof's id (the worker imports only its module), else the proof."""
-    from lyapcert.registry import get_proof, proof_ids
-
-    return proof.id if proof.id in proof_ids() and get_proof(proof.id) is proof else proof
-
-
 def check_unit(proof_ref, gains, tolerances, ids: list[str], cache_enabled: bool) -> dict:
     """Runs on a worker: build the model and check ``ids`` in declaration order. Returns the results and
-    what each obligation looked up in ctx.results."""
-    from lyapcert.core import cache
-    from lyapcert.engine.runner import build_context, check_one
-    from lyapcert.registry import get_proof
-
-    if (cache.active_cache() is not None) != cache_enabled:
-        cache.configure(cache_enabled)
+    what each obligation looked up in ctx.results. ``proof_ref``: the proof, or (loader, proof id), so that
+    a worker imports only the module of a shipped proof."""
+    if (active_cache() is not None) != cache_enabled:
+        configure(cache_enabled)
     started = time.perf_counter()
-    proof = get_proof(proof_ref) if isinstance(proof_ref, str) else proof_ref
+    proof = proof_ref[0](proof_ref[1]) if isinstance(proof_ref, tuple) else proof_ref
     ctx = build_context(proof, gains, tolerances=tolerances)
     ctx.results = ReadTrackingResults()
     wanted = set(ids)
@@ -181,8 +173,8 @@ def check_unit(proof_ref, gains, tolerances, ids: list[str], cache_enabled: bool
         ctx.results.reader = None
         ctx.results[obligation.id] = result
         emit({"event": "obligation", "id": obligation.id, "seconds": result.seconds, "verdict": result.verdict.value})
-    return {"results": {i: dict.__getitem__(ctx.results, i) for i in ids}, "lookups": {k: sorted(v) for k, v in ctx.results.lookups.items()},
-            "seconds": time.perf_counter() - started}
+    return {"results": {i: dict.__getitem__(ctx.results, i) for i in ids},
+            "lookups": {k: sorted(v) for k, v in ctx.results.lookups.items()}, "seconds": time.perf_counter() - started}
 
 
 def faithful_results(ids: list[str], units: list[list[str]], outs: list[dict]) -> dict:
@@ -211,3 +203,51 @@ def default_verify_workers(proof, only: set | None, cores: int) -> int:
     if cores < 2 or sum(costs.values()) < PARALLEL_WORTH_SECONDS or len(plan_units(proof, ids, cores, costs)) < 2:
         return 1
     return cores
+
+
+def verify_on(pool, proof, gains, *, tolerances=DEFAULT_TOLERANCES, progress=None, only: set | None = None,
+              on_result=None, load_proof=None) -> ProofReport:
+    """``runner.verify``, with the obligations split over ``pool``'s workers when it has several.
+
+    ``load_proof``: a function id -> proof that a worker can call (the registry's get_proof) to import only
+    the proof's own module; without it the proof itself is sent. The report is the serial report."""
+    if pool is None or pool.client is None or pool.size < 2:
+        return verify(proof, gains, tolerances=tolerances, progress=progress, only=only, on_result=on_result)
+    started = time.perf_counter()
+    say = progress or (lambda message: None)
+    ids = selected_ids(proof, only)
+    units = plan_units(proof, ids, pool.size, estimated_seconds(proof, ids))
+    say(f"{proof.id}: {len(ids)} obligations in {len(units)} units on {pool.where}")
+
+    def on_event(event):
+        if event.get("event") == "obligation":
+            say(f"{event['id']}: {event['verdict']} ({event['seconds']:.1f} s)")
+
+    reference = (load_proof, proof.id) if load_proof is not None else proof
+    outs = pool.map(check_unit, [(reference, gains, tolerances, unit, active_cache() is not None) for unit in units],
+                    names=[f"{proof.id} [{', '.join(unit)}]" for unit in units], on_event=on_event,
+                    priorities=[float(len(unit)) for unit in units])
+    results = _merged(proof, gains, tolerances, progress, ids, faithful_results(ids, units, outs))
+    if load_proof is not None:  # a shipped proof: its times are this machine's hints for the next split
+        record_seconds(proof, results)
+    if on_result is not None:
+        for obligation_id, result in results.items():
+            on_result(proof.obligation(obligation_id), result)
+    return ProofReport(proof, gains, results, tolerances, time.perf_counter() - started,
+                       selection=sorted(only) if only else None)
+
+
+def _merged(proof, gains, tolerances, progress, ids, trusted) -> dict:
+    """The trusted results in declaration order; from the first obligation without one, the serial run here."""
+    results = {}
+    for n, obligation_id in enumerate(ids):
+        if obligation_id not in trusted:
+            (progress or (lambda message: None))(
+                f"{proof.id}: {obligation_id} looked up an obligation its unit did not check; "
+                f"checking it and the {len(ids) - n - 1} after it here, in order")
+            ctx = build_context(proof, gains, tolerances=tolerances, progress=progress)
+            ctx.results.update(results)
+            run_obligations(ctx, set(ids))
+            return {i: ctx.results[i] for i in ids}
+        results[obligation_id] = trusted[obligation_id]
+    return results

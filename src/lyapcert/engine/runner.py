@@ -201,57 +201,14 @@ def check_one(ctx: Context, obligation) -> Result:
 
 
 def verify(proof: Proof, gains: GainSet, *, tolerances: Tolerances = DEFAULT_TOLERANCES, progress=None,
-           only: set | None = None, on_result=None, pool=None) -> ProofReport:
-    """Check every obligation of ``proof`` (or ``only`` these and their dependencies) against ``gains``.
-
-    ``pool``: an :class:`~lyapcert.engine.execution.Executor` with workers; the obligations are then split
-    into units checked side by side (``engine.obligation_units``), with the same report as a serial run."""
+           only: set | None = None, on_result=None) -> ProofReport:
+    """Check every obligation of ``proof`` (or ``only`` these and their dependencies) against ``gains``, in
+    this process (``engine.obligation_units.verify_on`` splits them over workers)."""
     started = time.perf_counter()
-    if pool is not None and pool.client is not None and pool.size > 1:
-        results = _verify_in_units(proof, gains, tolerances, progress, only, pool)
-        if on_result is not None:
-            for obligation_id, result in results.items():
-                on_result(proof.obligation(obligation_id), result)
-    else:
-        ctx = build_context(proof, gains, tolerances=tolerances, progress=progress)
-        run_obligations(ctx, only, on_result)
-        results = ctx.results
-    return ProofReport(proof, gains, results, tolerances, time.perf_counter() - started,
+    ctx = build_context(proof, gains, tolerances=tolerances, progress=progress)
+    run_obligations(ctx, only, on_result)
+    return ProofReport(proof, gains, ctx.results, tolerances, time.perf_counter() - started,
                        selection=sorted(only) if only else None)
-
-
-def _verify_in_units(proof, gains, tolerances, progress, only, pool) -> dict:
-    from lyapcert.core.cache import active_cache
-    from lyapcert.engine import obligation_units as units_
-
-    say = progress or (lambda message: None)
-    ids = units_.selected_ids(proof, only)
-    units = units_.plan_units(proof, ids, pool.size, units_.estimated_seconds(proof, ids))
-    say(f"{proof.id}: {len(ids)} obligations in {len(units)} units on {pool.where}")
-
-    def on_event(event):
-        if event.get("event") == "obligation":
-            say(f"{event['id']}: {event['verdict']} ({event['seconds']:.1f} s)")
-
-    reference = units_.proof_reference(proof)
-    outs = pool.map(units_.check_unit, [(reference, gains, tolerances, unit, active_cache() is not None)
-                                        for unit in units],
-                    names=[f"{proof.id} [{', '.join(unit)}]" for unit in units], on_event=on_event,
-                    priorities=[float(len(unit)) for unit in units])
-    trusted = units_.faithful_results(ids, units, outs)
-    results = {}
-    for n, obligation_id in enumerate(ids):
-        if obligation_id not in trusted:  # from here on, the serial order in this process
-            say(f"{proof.id}: {obligation_id} looked up an obligation its unit did not check; "
-                f"checking it and the {len(ids) - n - 1} after it here, in order")
-            ctx = build_context(proof, gains, tolerances=tolerances, progress=progress)
-            ctx.results.update(results)
-            run_obligations(ctx, set(ids))
-            return {i: ctx.results[i] for i in ids}
-        results[obligation_id] = trusted[obligation_id]
-    if isinstance(reference, str):  # a shipped proof: its times are this machine's hints for the next split
-        units_.record_seconds(proof, results)
-    return results
 
 
 def _needed(proof: Proof, obligation_id: str, only: set) -> bool:

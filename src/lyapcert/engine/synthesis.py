@@ -11,7 +11,8 @@ from typing import Callable
 
 from lyapcert.core.errors import InputError, LyapcertError
 from lyapcert.core.gainfile import dump_gain_document, parse_gain_document
-from lyapcert.engine.runner import exit_status, verify
+from lyapcert.engine.obligation_units import verify_on
+from lyapcert.engine.runner import exit_status
 from lyapcert.core.tolerances import DEFAULT_TOLERANCES, Tolerances
 from lyapcert.core.outputs import write_atomic
 
@@ -35,8 +36,10 @@ class Synthesis:
 
 
 def synthesize(proof, base_document: dict | None, objective: str | None, options: dict, out: Path | None,
-               *, force: bool = False, tolerances: Tolerances = DEFAULT_TOLERANCES, progress=None, pool=None):
-    """Search, re-verify through every obligation (on ``pool``'s workers when given) and write ``out``."""
+               *, force: bool = False, tolerances: Tolerances = DEFAULT_TOLERANCES, progress=None, pool=None,
+               load_proof=None):
+    """Search, re-verify through every obligation (on ``pool``'s workers when given, see
+    ``obligation_units.verify_on``) and write ``out``."""
     if proof.synthesis is None:
         raise InputError(f"proof '{proof.id}' declares no synthesis")
     spec = proof.synthesis
@@ -53,7 +56,7 @@ def synthesize(proof, base_document: dict | None, objective: str | None, options
     base["proof"] = proof.id
     document, evidence = spec.search(proof, base, objective, merged, tolerances, progress or (lambda m: None))
     gains = parse_gain_document(document, proof.schema, proof.id, str(out or "<synthesized>"))
-    report = verify(proof, gains, tolerances=tolerances, progress=progress, pool=pool)
+    report = verify_on(pool, proof, gains, tolerances=tolerances, progress=progress, load_proof=load_proof)
     targets = spec.targets if spec.targets is not None else tuple(report.results)
     failing = [i for i in targets if not report.meets_requirement(i)]
     if spec.targets is None and exit_status(report) != 0 or failing:
