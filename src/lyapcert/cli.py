@@ -79,12 +79,14 @@ def cmd_show(args) -> int:
 
 def cmd_verify(args) -> int:
     from lyapcert.engine.obligation_units import verify_on
+    from lyapcert.junit import junit_xml
     from lyapcert.engine.runner import exit_status
     from lyapcert.registry import get_proof
     from lyapcert.report import format_report, write_json
 
 
     json_path = check_output_file(args.json, "--json")
+    junit_path = check_output_file(args.junit, "--junit")
     proof, gains = _load(args.proof, args.gains)
     only = set(args.only.split(",")) if args.only else None
     if only:
@@ -100,6 +102,9 @@ def cmd_verify(args) -> int:
     if json_path is not None:
         write_json(report, json_path)
         print(f"result written to {json_path}")
+    if junit_path is not None:
+        write_atomic(junit_path, junit_xml([report.to_dict()]))
+        print(f"JUnit report written to {junit_path}")
     if args.print_expected:
         print("\n[expected]")
         for obligation_id, result in report.results.items():
@@ -209,7 +214,8 @@ def _configure_cache(args) -> bool:
 
 
 def _unit_name(proof_id: str, path: str) -> str:
-    return f"{proof_id}.{Path(path).stem.split('.', 1)[1]}"
+    stem = Path(path).stem
+    return f"{proof_id}.{stem.split('.', 1)[1] if stem.startswith(proof_id + '.') else stem}"
 
 
 def _share_groups(units: list) -> list[list]:
@@ -232,10 +238,11 @@ def _share_groups(units: list) -> list[list]:
 
 def cmd_check(args) -> int:
     from lyapcert.engine.execution import default_workers, executor
-    from lyapcert.gainset_check import check_gain_sets, cost_hints, record_costs
+    from lyapcert.gainset_check import check_gain_sets, cost_hints, record_costs, user_gain_units
     from lyapcert.progress import CheckProgress
     from lyapcert.registry import get_proof, proof_ids, shipped_gain_files
-    from lyapcert.report import format_check_table, junit_xml, write_json
+    from lyapcert.junit import junit_xml
+    from lyapcert.report import format_check_table, write_json
 
     junit_path = check_output_file(args.junit, "--junit")
     json_dir = check_output_directory(args.json, "--json")
@@ -243,10 +250,14 @@ def cmd_check(args) -> int:
         for proof_id in args.proof:
             if proof_id not in proof_ids():
                 get_proof(proof_id, option="--proof")  # raises, naming the known proofs
-        selected = list(dict.fromkeys(args.proof))
+    if args.gains:  # the user's own files (with --proof: only those of these proofs)
+        units = [u for u in user_gain_units(args.gains) if not args.proof or u[0] in args.proof]
+        selected = list(dict.fromkeys(u[0] for u in units))
     else:
-        selected = proof_ids()
-    units = [(proof_id, str(path)) for proof_id in selected for path in shipped_gain_files(proof_id)]
+        selected = list(dict.fromkeys(args.proof)) if args.proof else proof_ids()
+        units = [(proof_id, str(path)) for proof_id in selected for path in shipped_gain_files(proof_id)]
+    if not units and args.gains:
+        raise InputError("--gains: no gain file of the proofs named by --proof")
     if not units:
         print("no shipped gain sets found: nothing was checked", file=sys.stderr)
         return EXIT_REFUTED
@@ -270,7 +281,6 @@ def cmd_check(args) -> int:
     outcomes = [by_unit[u] for u in units]  # the table in proof and gain-set order
     record_costs(outcomes)
     rows = [row for outcome in outcomes for row in outcome["rows"]]
-    cases = [case for outcome in outcomes for case in outcome["cases"]]
     failures = sum(outcome["failures"] for outcome in outcomes)
     print(format_check_table(rows))
     reused = sum(1 for outcome in outcomes if outcome.get("from_cache"))
@@ -282,7 +292,7 @@ def cmd_check(args) -> int:
             write_json(outcome["body"], json_dir / f"{outcome['unit']}.json")
         print(f"results written to {json_dir}/")
     if junit_path is not None:
-        write_atomic(junit_path, junit_xml(cases))
+        write_atomic(junit_path, junit_xml([outcome["body"] for outcome in outcomes]))
         print(f"JUnit report written to {junit_path}")
     return EXIT_OK if failures == 0 else EXIT_REFUTED
 
@@ -417,6 +427,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("proof", help="proof id (see 'lyapcert list')")
     p.add_argument("--gains", required=True, metavar="FILE", help="gain file (TOML)")
     p.add_argument("--json", metavar="OUT", help="write the full result (evidence, certificates) as JSON")
+    p.add_argument("--junit", metavar="FILE", help="write a JUnit XML report: one test case per obligation")
     p.add_argument("--only", metavar="IDS", help="comma-separated obligation ids (their dependencies run too)")
     p.add_argument("--quiet", action="store_true", help="no progress display")
     p.add_argument("--print-expected", action="store_true",
@@ -441,8 +452,13 @@ def build_parser() -> argparse.ArgumentParser:
     _execution_options(p, "re-verify the synthesized set's obligations on N local Dask worker processes "
                           "(default as for verify)")
     p.set_defaults(run=cmd_synthesize)
-    p = sub.add_parser("check", help="verify every shipped gain set of every proof against its expected verdicts")
+    p = sub.add_parser("check", help="verify every shipped gain set of every proof (or your own gain files) against "
+                       "its expected verdicts",
+                       description="Examples: lyapcert check ; lyapcert check --proof ecf-transform ; "
+                                   "lyapcert check --gains gains/ --junit junit.xml")
     p.add_argument("--proof", action="append", metavar="ID", help="only this proof (repeat for several)")
+    p.add_argument("--gains", action="append", metavar="FILE|DIR", help="check these gain files instead of the "
+                   "shipped ones: a file, or every TOML file with a proof = key under a directory (repeatable)")
     p.add_argument("--junit", metavar="FILE", help="write a JUnit XML report")
     p.add_argument("--json", metavar="DIR", help="write each result as DIR/<proof>.<gain set>.json")
     _execution_options(p, "run the gain sets on N local Dask worker processes (default: one per core, at most "

@@ -7,19 +7,22 @@ caller assembles the table, the JSON files and the JUnit report from what it ret
 from __future__ import annotations
 
 import hashlib
-import time
 import json
+import time
+import tomllib
+from pathlib import Path
 
 from lyapcert.engine.execution import emit
 from lyapcert.core.tolerances import DEFAULT_TOLERANCES
 from lyapcert.core import cache
 from lyapcert.core.cache import active_cache
+from lyapcert.core.errors import GainFileError, InputError
 from lyapcert.core.gainfile import load_gain_file
 from lyapcert.core.outputs import write_atomic
 from lyapcert.engine.runner import verify
-from lyapcert.registry import gains_dir, get_proof
+from lyapcert.registry import gains_dir, get_proof, proof_ids
 
-__all__ = ["check_gain_set", "check_gain_sets", "SLOW_OBLIGATION_SECONDS"]
+__all__ = ["check_gain_set", "check_gain_sets", "user_gain_units", "SLOW_OBLIGATION_SECONDS"]
 
 #: obligations that take longer than this are announced in the progress log
 SLOW_OBLIGATION_SECONDS = 5.0
@@ -36,7 +39,7 @@ def check_gain_set(proof_id: str, path: str, cache_enabled: bool = True) -> dict
     emit({"event": "start", "unit": unit})
     # the whole outcome of an unchanged gain file under unchanged code (the cache key holds the code
     # fingerprint): a re-run recomputes only the sets that changed
-    key = hashlib.sha256("\0".join([proof.id, gains.sha256, repr(DEFAULT_TOLERANCES)]).encode()).digest()
+    key = hashlib.sha256("\0".join([proof.id, gains.sha256, str(path), repr(DEFAULT_TOLERANCES)]).encode()).digest()
     active = cache.active_cache()
     found, stored = active.get("gain-set-outcome", key) if active is not None else (False, None)
     if found:
@@ -52,17 +55,15 @@ def check_gain_set(proof_id: str, path: str, cache_enabled: bool = True) -> dict
 
     report = verify(proof, gains, on_result=announce)
     mismatches = {m[0] for m in report.expectation_mismatches()}
-    rows, cases = [], []
+    rows = []
     for obligation in proof.obligations:
         result = report.results[obligation.id]
         expected = gains.expected.get(obligation.id)
         expected_text = expected.value if expected else f">= {obligation.required.value}"
         ok = obligation.id not in mismatches
         rows.append((proof.id, gains.name, obligation.id, expected_text, result.verdict.value, result.margin, ok))
-        cases.append((unit, obligation.id, ok, f"expected {expected_text}, got {result.verdict.value}: {result.message}",
-                      result.seconds))
     outcome = {"unit": unit, "proof": proof.id, "gain_set": gains.name, "body": report.to_dict(), "rows": rows,
-               "cases": cases, "failures": len(mismatches), "verdict": report.verdict.value,
+               "failures": len(mismatches), "verdict": report.verdict.value,
                "seconds": time.perf_counter() - started, "cache": active.stats.to_dict() if active else None}
     if active is not None:
         active.put("gain-set-outcome", key, {k: v for k, v in outcome.items() if k != "cache"})
@@ -108,3 +109,51 @@ def record_costs(outcomes: list[dict]) -> None:
         write_atomic(path, json.dumps(hints, indent=1, sort_keys=True) + "\n")
     except OSError:
         pass
+
+
+def _declared_proof(path: Path, named: bool) -> str | None:
+    """The ``proof = "..."`` of a gain file; None for a TOML file without one found in a directory."""
+    try:
+        document = tomllib.loads(path.read_text(encoding="utf-8"))
+    except (OSError, UnicodeDecodeError) as exc:
+        raise GainFileError(path, "(file)", "a readable UTF-8 TOML file", str(exc)) from None
+    except tomllib.TOMLDecodeError as exc:
+        raise GainFileError(path, "(syntax)", "valid TOML", str(exc)) from None
+    proof_id = document.get("proof")
+    if proof_id is None and not named:
+        return None
+    if not isinstance(proof_id, str) or proof_id not in proof_ids():
+        raise GainFileError(path, "proof", f"one of {', '.join(proof_ids())}",
+                            "no proof key" if proof_id is None else repr(proof_id))
+    return proof_id
+
+
+def user_gain_units(paths: list[str]) -> list[tuple[str, str]]:
+    """(proof id, path) for ``check --gains``: each named file, and every TOML file with a ``proof =`` key under
+    each named directory (sorted). Every file is read and validated against its proof's schema here, before any
+    work starts, so a bad file is refused at once."""
+    units, named = [], {}
+    for given in paths:
+        path = Path(given)
+        if path.is_dir():
+            found = [(f, _declared_proof(f, named=False)) for f in sorted(path.rglob("*.toml")) if f.is_file()]
+            found = [(f, proof_id) for f, proof_id in found if proof_id is not None]
+            if not found:
+                raise InputError(f"--gains: {given}: no TOML file with a proof = key under this directory")
+        elif path.is_file():
+            found = [(path, _declared_proof(path, named=True))]
+        else:
+            raise InputError(f"--gains: {given}: no such file or directory")
+        for file, proof_id in found:
+            proof = get_proof(proof_id)
+            gains = load_gain_file(file, proof.schema, proof.id)  # raises GainFileError naming the file and field
+            unit = (proof_id, str(file.resolve()))
+            if unit in units:
+                continue
+            name = f"{proof_id}.{gains.name}"
+            if name in named:  # the reports and JSON files are named PROOF.SET: two files must not share one
+                raise InputError(f"--gains: {named[name]} and {file} both name gain set '{gains.name}' of "
+                                 f"{proof_id}; give one of them another name = \"...\"")
+            named[name] = file
+            units.append(unit)
+    return units

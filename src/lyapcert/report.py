@@ -4,12 +4,11 @@ from __future__ import annotations
 
 import json
 from fractions import Fraction
-from xml.sax.saxutils import escape
 
 from lyapcert.core.obligation import consequence_of
 from lyapcert.core.outputs import write_atomic
 
-__all__ = ["witness_text", "format_report", "format_margin", "write_json", "junit_xml", "format_check_table"]
+__all__ = ["witness_text", "format_report", "format_margin", "write_json", "format_check_table"]
 
 
 def format_margin(margin) -> str:
@@ -107,22 +106,3 @@ def format_check_table(rows) -> str:
         lines.append(f"{proof_id:<{wp}} {gain_set:<{wg}} {obligation_id:<{wi}} {expected:<18} {actual:<18} "
                      f"{format_margin(margin):>10}  {'yes' if ok else 'NO'}")
     return "\n".join(lines)
-
-
-def junit_xml(cases) -> str:
-    """cases: (suite, name, ok, message, seconds)."""
-    suites: dict = {}
-    for suite, name, ok, message, seconds in cases:
-        suites.setdefault(suite, []).append((name, ok, message, seconds))
-    out = ['<?xml version="1.0" encoding="UTF-8"?>', "<testsuites>"]
-    for suite, entries in suites.items():
-        failures = sum(1 for e in entries if not e[1])
-        out.append(f'  <testsuite name="{escape(suite)}" tests="{len(entries)}" failures="{failures}">')
-        for name, ok, message, seconds in entries:
-            out.append(f'    <testcase classname="{escape(suite)}" name="{escape(name)}" time="{seconds:.3f}">')
-            if not ok:
-                out.append(f'      <failure message="{escape(message, {chr(34): "&quot;"})}"/>')
-            out.append("    </testcase>")
-        out.append("  </testsuite>")
-    out.append("</testsuites>")
-    return "\n".join(out) + "\n"
