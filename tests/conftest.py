@@ -1,6 +1,8 @@
 import os
 import tempfile
 
+pytest_plugins = ["pytester"]  # tests/test_pytest_plugin.py runs pytest on a repository of its own
+
 os.environ.setdefault("MPLBACKEND", "Agg")
 # the tests never read or fill the user's own cache: one fresh cache directory per test session
 os.environ.setdefault("LYAPCERT_CACHE_DIR", tempfile.mkdtemp(prefix="lyapcert-test-cache-"))

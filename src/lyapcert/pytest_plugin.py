@@ -1,0 +1,157 @@
+"""pytest plugin: gain files collected as tests, one test item per obligation.
+
+Registered through the ``pytest11`` entry point, so it is active wherever lyapcert is installed. A TOML file
+with a top-level ``proof = "..."`` key is a gain file; it becomes a collector ``PROOF.SET`` holding one item
+per obligation, so a node id reads ``path/to/set.toml::PROOF.SET::ID``. An item passes when its obligation's
+verdict is the one the file's ``[expected]`` table records (or, with none recorded, reaches the obligation's
+required strength), and fails with the message, the margin and the witness.
+
+Obligations are checked in declaration order, each gain set once per test process: an item first checks
+every obligation declared before it that is not checked yet. So an item's verdict is the one ``lyapcert
+verify`` gives, whatever ``-k`` selects and however pytest-xdist shares the items out.
+
+The ini option ``lyapcert_gains`` (paths, relative to the rootdir) restricts collection to gain files
+under those paths; without it, every gain file that pytest's collection visits is collected.
+"""
+
+from __future__ import annotations
+
+import tomllib
+from pathlib import Path
+
+import pytest
+
+from lyapcert.core.errors import LyapcertError
+
+__all__ = ["GainFile", "GainSet", "ObligationItem"]
+
+
+def pytest_addoption(parser):
+    parser.addini("lyapcert_gains", type="paths", default=[],
+                  help="lyapcert: collect gain files (TOML with a proof = key) only under these paths")
+
+
+def _configured(config, path: Path) -> bool | None:
+    """True: under a configured path; False: outside them; None: nothing configured."""
+    roots = config.getini("lyapcert_gains")
+    if not roots:
+        return None
+    return any(path == Path(root) or Path(root) in path.parents for root in roots)
+
+
+def _declared_proof(path: Path, required: bool):
+    try:
+        document = tomllib.loads(path.read_text(encoding="utf-8"))
+    except (OSError, UnicodeDecodeError, tomllib.TOMLDecodeError):
+        if required:
+            raise
+        return None
+    return document.get("proof") if isinstance(document, dict) else None
+
+
+def pytest_collect_file(parent, file_path: Path):
+    if file_path.suffix != ".toml":
+        return None
+    configured = _configured(parent.config, file_path)
+    if configured is False:
+        return None
+    try:
+        proof_id = _declared_proof(file_path, required=bool(configured))
+    except (OSError, UnicodeDecodeError, tomllib.TOMLDecodeError) as exc:
+        return BrokenGainFile.from_parent(parent, path=file_path, reason=f"{file_path}: not a readable TOML file ({exc})")
+    if proof_id is None:
+        return None
+    return GainFile.from_parent(parent, path=file_path, proof_id=proof_id)
+
+
+class BrokenGainFile(pytest.File):
+    """A file under the configured paths that cannot be read: a collection error naming it."""
+
+    def __init__(self, *, reason: str, **kwargs):
+        super().__init__(**kwargs)
+        self.reason = reason
+
+    def collect(self):
+        raise self.CollectError(self.reason)
+
+
+class GainFile(pytest.File):
+    """A gain file: holds the one collector ``PROOF.SET`` of its obligations."""
+
+    def __init__(self, *, proof_id, **kwargs):
+        super().__init__(**kwargs)
+        self.proof_id = proof_id
+
+    def collect(self):
+        from lyapcert.core.gainfile import load_gain_file
+        from lyapcert.registry import get_proof
+
+        try:
+            if not isinstance(self.proof_id, str):
+                raise LyapcertError(f"{self.path}: proof: expected a proof id (a string), found {self.proof_id!r}")
+            proof = get_proof(self.proof_id)
+            gains = load_gain_file(self.path, proof.schema, proof.id)
+        except LyapcertError as exc:
+            raise self.CollectError(str(exc)) from None
+        yield GainSet.from_parent(self, name=f"{proof.id}.{gains.name}", proof=proof, gains=gains)
+
+
+class GainSet(pytest.Collector):
+    """One gain set: an item per obligation, and the run they share in this process."""
+
+    def __init__(self, *, proof, gains, **kwargs):
+        super().__init__(**kwargs)
+        self.proof, self.gains, self._context = proof, gains, None
+
+    def collect(self):
+        for obligation in self.proof.obligations:
+            yield ObligationItem.from_parent(self, name=obligation.id, obligation=obligation)
+
+    def result_of(self, obligation):
+        """Check, in declaration order, every obligation up to this one not checked yet; return its result."""
+        from lyapcert.engine.runner import build_context, check_one
+
+        if self._context is None:
+            self._context = build_context(self.proof, self.gains)
+        ctx = self._context
+        for earlier in self.proof.obligations:
+            if earlier.id not in ctx.results:
+                ctx.results[earlier.id] = check_one(ctx, earlier)
+            if earlier.id == obligation.id:
+                return ctx.results[earlier.id]
+        raise KeyError(obligation.id)
+
+
+class ObligationFailed(Exception):
+    """An obligation whose verdict is not the one its gain file expects."""
+
+
+class ObligationItem(pytest.Item):
+    def __init__(self, *, obligation, **kwargs):
+        super().__init__(**kwargs)
+        self.obligation = obligation
+        self.user_properties.append(("method", obligation.method))
+        self.user_properties.append(("label", obligation.label))
+
+    def runtest(self):
+        result = self.parent.result_of(self.obligation)
+        expected = self.parent.gains.expected.get(self.obligation.id)
+        self.user_properties.append(("verdict", result.verdict.value))
+        self.user_properties.append(("margin", "" if result.margin is None else str(result.margin)))
+        wanted = expected.value if expected is not None else f"at least {self.obligation.required.value}"
+        ok = result.verdict is expected if expected is not None else result.verdict.at_least(self.obligation.required)
+        if not ok:
+            raise ObligationFailed(
+                f"{self.obligation.id} {self.obligation.label}: expected {wanted}, got {result.verdict.value}\n"
+                f"  statement: {self.obligation.statement}\n  message: {result.message}\n"
+                f"  margin: {result.margin}\n  witness: {result.witness}")
+
+    def repr_failure(self, excinfo):
+        if isinstance(excinfo.value, ObligationFailed):
+            return str(excinfo.value)
+        return super().repr_failure(excinfo)
+
+    def reportinfo(self):
+        # no domain: pytest would print the dots of PROOF.SET as "::"; the node id says it all
+        return self.path, None, ""
+
