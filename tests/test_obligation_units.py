@@ -128,14 +128,6 @@ def test_units_are_closed_under_dependencies_and_cover_every_obligation():
     assert units_.selected_ids(proof, {"D"}) == ["A", "B", "C", "D"]
 
 
-def test_a_short_gain_set_runs_in_process_by_default():
-    proof = _toy([_obligation("A", _plain()), _obligation("B", _plain())])
-    assert units_.default_verify_workers(proof, None, 2) == 1
-    long = _toy([_obligation("A", _plain(), slow=True), _obligation("B", _plain(), slow=True)])
-    assert units_.default_verify_workers(long, None, 2) == 2
-    assert units_.default_verify_workers(long, None, 1) == 1
-
-
 def test_two_dask_workers_give_the_serial_report_of_a_shipped_set(tmp_path):
     proof = get_proof("ecf-transform")
     gains = load_gain_file(shipped_gain_files(proof.id)[-1], proof.schema, proof.id)

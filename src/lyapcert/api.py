@@ -170,7 +170,7 @@ class Report:
                 f"</tr></thead><tbody>{rows}</tbody></table>")
 
 
-def verify(proof, gains, *, only=None, workers: int | None = 1, scheduler: str | None = None,
+def verify(proof, gains, *, only=None, workers: int = 1, scheduler: str | None = None,
            progress=None) -> Report:
     """Check every obligation of a proof against a gain set.
 
@@ -182,9 +182,9 @@ def verify(proof, gains, *, only=None, workers: int | None = 1, scheduler: str |
         As for :func:`load_gains`.
     only : iterable of str, optional
         Check only these obligations (and what they depend on).
-    workers : int or None, default 1
-        Split the obligations over this many local Dask worker processes; None chooses as ``lyapcert
-        verify`` does. The verdicts are the same either way.
+    workers : int, default 1
+        Split the obligations over this many local Dask worker processes (1: in this process). The
+        verdicts are the same either way.
     scheduler : str, optional
         The address of a running Dask cluster (``tcp://HOST:PORT``) to use instead.
     progress : callable, optional
@@ -203,8 +203,8 @@ def verify(proof, gains, *, only=None, workers: int | None = 1, scheduler: str |
     >>> [o["id"] for o in report.obligations if o["verdict"] == "refuted"]
     ['O5-M']
     """
-    from lyapcert.engine.execution import default_workers, executor
-    from lyapcert.engine.obligation_units import default_verify_workers, verify_on
+    from lyapcert.engine.execution import executor
+    from lyapcert.engine.obligation_units import verify_on
     from lyapcert.registry import get_proof
 
     resolved = _proof(proof, "proof")
@@ -214,8 +214,6 @@ def verify(proof, gains, *, only=None, workers: int | None = 1, scheduler: str |
         unknown = selection - {o.id for o in resolved.obligations}
         if unknown:
             raise InputError(f"only: unknown obligation(s) {', '.join(sorted(unknown))} of {resolved.id}")
-    if workers is None and scheduler is None:
-        workers = default_verify_workers(resolved, selection, default_workers())
     with executor(workers, scheduler) as pool:
         report = verify_on(pool, resolved, gain_set, progress=progress, only=selection, load_proof=get_proof)
     return Report(report)

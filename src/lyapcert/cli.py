@@ -94,7 +94,7 @@ def cmd_verify(args) -> int:
         if unknown:
             raise InputError(f"--only: unknown obligation(s) {', '.join(sorted(unknown))} of {proof.id}")
     say = _progress(not args.quiet)
-    with _verify_pool(args, proof, only) as pool:
+    with _verify_pool(args) as pool:
         report = verify_on(pool, proof, gains, progress=say, only=only, load_proof=get_proof)
     _clear_progress(say)
     status = exit_status(report)
@@ -112,16 +112,13 @@ def cmd_verify(args) -> int:
     return status
 
 
-def _verify_pool(args, proof, only):
-    """The executor of one gain set's check: --scheduler, --workers, or by default one worker per core when the
-    obligations are expected to take long enough to be worth a cluster."""
-    from lyapcert.engine.execution import default_workers, executor
-    from lyapcert.engine.obligation_units import default_verify_workers
+def _verify_pool(args):
+    """The executor of one gain set's check: --scheduler, or --workers N; by default this process (splitting one
+    set over two workers measured no faster: each worker derives the model's shared work again)."""
+    from lyapcert.engine.execution import executor
 
-    workers = args.workers
-    if workers is None and not (args.scheduler or os.environ.get("LYAPCERT_SCHEDULER")):
-        workers = default_verify_workers(proof, only, default_workers())
-    return executor(workers, args.scheduler)
+    use_cluster = args.scheduler or os.environ.get("LYAPCERT_SCHEDULER")
+    return executor(args.workers if args.workers is not None else (None if use_cluster else 1), args.scheduler)
 
 
 def cmd_simulate(args) -> int:
@@ -194,7 +191,7 @@ def cmd_synthesize(args) -> int:
             raise InputError(f"--base: {args.base}: not valid TOML ({exc})") from None
     out = check_output_file(args.out, "--out")
     say = _progress(True)
-    with _verify_pool(args, proof, None) as pool:
+    with _verify_pool(args) as pool:
         report, document, evidence = synthesize(proof, base, args.objective, _parse_options(args.option), out,
                                                 force=args.force, progress=say, pool=pool, load_proof=get_proof)
     _clear_progress(say)
@@ -404,9 +401,8 @@ def _execution_options(p, workers_help: str) -> None:
     _cache_option(p)
 
 
-_VERIFY_WORKERS_HELP = ("split the obligations over N local Dask worker processes (default: one per core when "
-                        "they are expected to take over 30 s and split into several units, else 1: in this "
-                        "process); the verdicts are the same either way")
+_VERIFY_WORKERS_HELP = ("split the obligations over N local Dask worker processes (default 1: in this process); "
+                        "the verdicts are the same either way")
 
 
 def build_parser() -> argparse.ArgumentParser:

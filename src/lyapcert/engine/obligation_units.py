@@ -23,15 +23,11 @@ from lyapcert.engine.execution import emit
 from lyapcert.engine.runner import ProofReport, build_context, check_one, run_obligations, verify
 
 __all__ = ["ReadTrackingResults", "selected_ids", "plan_units", "verify_on", "check_unit", "faithful_results",
-           "estimated_seconds", "record_seconds", "default_verify_workers", "PRIOR_SECONDS", "EVERY_EARLIER",
-           "PARALLEL_WORTH_SECONDS"]
+           "estimated_seconds", "record_seconds", "PRIOR_SECONDS", "EVERY_EARLIER"]
 
 #: the cost assumed for an obligation never timed on this machine: simulation claims and obligations
 #: marked slow are assumed long, the rest short (a scheduling hint only)
 PRIOR_SECONDS = {"long": 20.0, "short": 1.0}
-#: a gain set expected to take less than this runs in process by default: starting a cluster and building the
-#: model on each worker costs seconds of their own
-PARALLEL_WORTH_SECONDS = 30.0
 #: the lookup recorded when a check reads all of ctx.results (iterates, counts, copies it)
 EVERY_EARLIER = "*"
 
@@ -193,16 +189,6 @@ def faithful_results(ids: list[str], units: list[list[str]], outs: list[dict]) -
                 sound.add(obligation_id)
                 trusted.setdefault(obligation_id, out["results"][obligation_id])
     return trusted
-
-
-def default_verify_workers(proof, only: set | None, cores: int) -> int:
-    """One worker per core when the obligations are expected to take long enough and split into several
-    units; else 1 (in process). A choice of speed only: the report is the same either way."""
-    ids = selected_ids(proof, only)
-    costs = estimated_seconds(proof, ids)
-    if cores < 2 or sum(costs.values()) < PARALLEL_WORTH_SECONDS or len(plan_units(proof, ids, cores, costs)) < 2:
-        return 1
-    return cores
 
 
 def verify_on(pool, proof, gains, *, tolerances=DEFAULT_TOLERANCES, progress=None, only: set | None = None,
