@@ -115,3 +115,13 @@ def test_check_passes_on_every_shipped_gain_set(tmp_path):
         again = run("recheck", str(tmp_path / "json" / f"{name}.json"))
         assert again.returncode == 0 and " 0 failure(s)" in again.stdout, (name, again.stdout[-1500:])
         assert "re-derived offline" in again.stdout
+
+
+def test_every_command_help_gives_an_example():
+    from lyapcert.cli import build_parser
+
+    parser = build_parser()
+    commands = parser._subparsers._group_actions[0].choices
+    assert set(commands) >= {"list", "show", "verify", "simulate", "synthesize", "check", "bound", "recheck"}
+    for name, sub in commands.items():
+        assert "Example" in sub.format_help(), name

@@ -414,12 +414,15 @@ def build_parser() -> argparse.ArgumentParser:
     )
     parser.add_argument("--version", action="version", version=f"lyapcert {__version__}")
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
-    p = sub.add_parser("list", help="list the shipped proofs and gain sets")
+    p = sub.add_parser("list", help="list the shipped proofs and gain sets", description="Example: lyapcert list")
     p.set_defaults(run=cmd_list)
-    p = sub.add_parser("show", help="show a proof's obligations, gain-file fields and synthesis objectives")
+    p = sub.add_parser("show", help="show a proof's obligations, gain-file fields and synthesis objectives",
+                       description="Example: lyapcert show rigid-position-feedback")
     p.add_argument("proof", help="proof id, e.g. rigid-position-feedback")
     p.set_defaults(run=cmd_show)
-    p = sub.add_parser("verify", help="check every obligation of a proof against a gain set")
+    p = sub.add_parser("verify", help="check every obligation of a proof against a gain set",
+                       description="Example: lyapcert verify rigid-position-feedback --gains proofs/gains/rigid-position-feedback.refuted.toml "
+                                   "--json out.json --junit junit.xml")
     p.add_argument("proof", help="proof id (see 'lyapcert list')")
     p.add_argument("--gains", required=True, metavar="FILE", help="gain file (TOML)")
     p.add_argument("--json", metavar="OUT", help="write the full result (evidence, certificates) as JSON")
@@ -430,7 +433,8 @@ def build_parser() -> argparse.ArgumentParser:
                    help="print the verdicts as an [expected] table to record in the gain file")
     _execution_options(p, _VERIFY_WORKERS_HELP)
     p.set_defaults(run=cmd_verify)
-    p = sub.add_parser("simulate", help="simulate the proof's closed loop (same symbolic model as the proof)")
+    p = sub.add_parser("simulate", help="simulate the proof's closed loop (same symbolic model as the proof)",
+                       description="Example: lyapcert simulate rigid-position-feedback --gains proofs/gains/rigid-position-feedback.refuted.toml --plot run.png")
     p.add_argument("proof")
     p.add_argument("--gains", required=True, metavar="FILE")
     p.add_argument("--plot", metavar="OUT", help="save plots: a .png file, or a directory for proofs with several "
@@ -438,7 +442,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--json", metavar="OUT", help="write the run summary as JSON")
     _cache_option(p)
     p.set_defaults(run=cmd_simulate)
-    p = sub.add_parser("synthesize", help="search gains meeting every obligation; re-verified before writing")
+    p = sub.add_parser("synthesize", help="search gains meeting every obligation; re-verified before writing",
+                       description="Example: lyapcert synthesize rigid-position-feedback --objective min-gain "
+                                   "--option margin=1 --out mine.toml")
     p.add_argument("proof")
     p.add_argument("--objective", help="objective (see 'lyapcert show PROOF')")
     p.add_argument("--base", metavar="FILE", help="gain file supplying model, target and simulation settings")
@@ -479,7 +485,9 @@ def build_parser() -> argparse.ArgumentParser:
                    "works (δ-sat counts only after re-evaluation); a one-line skip message elsewhere")
     p.add_argument("--json", metavar="OUT", help="write the result as JSON")
     p.set_defaults(run=cmd_bound)
-    p = sub.add_parser("recheck", help="re-derive a saved result's verdicts offline, without any solver, from the "
+    p = sub.add_parser("recheck", description="Example: lyapcert verify ecf-transform --gains "
+                       "proofs/gains/ecf-transform.paper.toml --json out.json; lyapcert recheck out.json",
+                       help="re-derive a saved result's verdicts offline, without any solver, from the "
                        "gain document it embeds")
     p.add_argument("result", metavar="RESULT.json")
     p.add_argument("--quick", action="store_true", help="check the digest, the structure and the certificates only; "
