@@ -125,3 +125,20 @@ def test_every_command_help_gives_an_example():
     assert set(commands) >= {"list", "show", "verify", "simulate", "synthesize", "check", "bound", "recheck"}
     for name, sub in commands.items():
         assert "Example" in sub.format_help(), name
+
+
+def test_the_v_axis_says_negative_only_when_v_goes_negative():
+    from types import SimpleNamespace
+
+    import numpy as np
+
+    from lyapcert.engine.run_plots import v_axis
+
+    def runs(*lows):
+        return [(f"r{i}", SimpleNamespace(V=np.array([1.0, 0.5, low]))) for i, low in enumerate(lows)]
+
+    assert v_axis(runs(1e-9, 0.2), "V(t)") == (True, "V(t)")
+    assert v_axis(runs(0.0, 0.2), "V(t)") == (False, "V(t)")  # a healthy V that reaches 0: no remark
+    log, label = v_axis(runs(0.1, -0.25), "V(t)")
+    assert not log and label == "V(t) (goes negative: least value -0.25)"
+    assert v_axis([("r", SimpleNamespace(V=None))], "V(t)") == (True, "V(t)")
