@@ -7,7 +7,6 @@ caller assembles the table, the JSON files and the JUnit report from what it ret
 from __future__ import annotations
 
 import hashlib
-import json
 import time
 import tomllib
 from pathlib import Path
@@ -15,15 +14,16 @@ from pathlib import Path
 from lyapcert.engine.execution import emit
 from lyapcert.core.tolerances import DEFAULT_TOLERANCES
 from lyapcert.core import cache
-from lyapcert.core.cache import active_cache
+from lyapcert.core.hints import hints_path, read_hints, record_hints
 from lyapcert.core.errors import GainFileError, InputError
 from lyapcert.core.gainfile import load_gain_file
-from lyapcert.core.outputs import write_atomic
 from lyapcert.engine.runner import verify
 from lyapcert.registry import gains_dir, get_proof, proof_ids
 
 __all__ = ["check_gain_set", "check_gain_sets", "user_gain_units", "SLOW_OBLIGATION_SECONDS"]
 
+#: the seconds per gain set: shipped beside the gain files, and this machine's own in the cache directory
+SET_HINTS = "set-seconds.json"
 #: obligations that take longer than this are announced in the progress log
 SLOW_OBLIGATION_SECONDS = 5.0
 
@@ -77,38 +77,16 @@ def check_gain_sets(sets: list, cache_enabled: bool = True) -> list[dict]:
     return [check_gain_set(proof_id, path, cache_enabled) for proof_id, path in sets]
 
 
-def _hints_path():
-
-    cache = active_cache()
-    return None if cache is None else cache.directory / "set-seconds.json"
-
-
-def _read_hints(path) -> dict:
-    try:
-        hints = json.loads(path.read_text(encoding="utf-8")) if path else {}
-    except (OSError, ValueError):
-        return {}
-    return {k: float(v) for k, v in hints.items() if isinstance(v, (int, float))} if isinstance(hints, dict) else {}
-
-
 def cost_hints() -> dict:
     """Seconds each gain set took last time (unit -> seconds): the order in which sets are handed to the
     workers (longest first). This machine's last run (in the cache directory) over the times shipped with the
     gain sets. A scheduling hint only: it never changes a result."""
 
-    return _read_hints(gains_dir() / "set-seconds.json") | _read_hints(_hints_path())
+    return read_hints(gains_dir() / SET_HINTS) | read_hints(hints_path(SET_HINTS))
 
 
 def record_costs(outcomes: list[dict]) -> None:
-
-    path = _hints_path()
-    if path is None:
-        return
-    hints = cost_hints() | {o["unit"]: round(o["seconds"], 2) for o in outcomes if not o.get("from_cache")}
-    try:
-        write_atomic(path, json.dumps(hints, indent=1, sort_keys=True) + "\n")
-    except OSError:
-        pass
+    record_hints(SET_HINTS, {o["unit"]: o["seconds"] for o in outcomes if not o.get("from_cache")}, base=cost_hints())
 
 
 def _declared_proof(path: Path, named: bool) -> str | None:

@@ -109,17 +109,13 @@ class GainSet(pytest.Collector):
 
     def result_of(self, obligation):
         """Check, in declaration order, every obligation up to this one not checked yet; return its result."""
-        from lyapcert.engine.runner import build_context, check_one
+        from lyapcert.engine.runner import build_context, run_obligations
 
         if self._context is None:
             self._context = build_context(self.proof, self.gains)
-        ctx = self._context
-        for earlier in self.proof.obligations:
-            if earlier.id not in ctx.results:
-                ctx.results[earlier.id] = check_one(ctx, earlier)
-            if earlier.id == obligation.id:
-                return ctx.results[earlier.id]
-        raise KeyError(obligation.id)
+        ids = [o.id for o in self.proof.obligations]
+        run_obligations(self._context, set(ids[: ids.index(obligation.id) + 1]))  # the prefix: serial order
+        return self._context.results[obligation.id]
 
 
 class ObligationFailed(Exception):

@@ -131,7 +131,7 @@ def proof_listing() -> list[dict]:
 
 
 def gains_dir() -> Path:
-    return Path(list(_proofs_package().__path__)[0]) / "gains"
+    return _proofs_directory() / "gains"
 
 
 def shipped_gain_files(proof_id: str) -> list[Path]:

@@ -13,14 +13,13 @@ number of workers or the scheduler. The split only decides how long that takes.
 
 from __future__ import annotations
 
-import json
 import time
 
 from lyapcert.core.cache import active_cache, configure
-from lyapcert.core.outputs import write_atomic
+from lyapcert.core.hints import hints_path, read_hints, record_hints
 from lyapcert.core.tolerances import DEFAULT_TOLERANCES
 from lyapcert.engine.execution import emit
-from lyapcert.engine.runner import ProofReport, build_context, check_one, run_obligations, verify
+from lyapcert.engine.runner import ProofReport, build_context, check_one, run_obligations, selected_ids, verify
 
 __all__ = ["ReadTrackingResults", "selected_ids", "plan_units", "verify_on", "check_unit", "faithful_results",
            "estimated_seconds", "record_seconds", "PRIOR_SECONDS", "EVERY_EARLIER"]
@@ -28,6 +27,8 @@ __all__ = ["ReadTrackingResults", "selected_ids", "plan_units", "verify_on", "ch
 #: the cost assumed for an obligation never timed on this machine: simulation claims and obligations
 #: marked slow are assumed long, the rest short (a scheduling hint only)
 PRIOR_SECONDS = {"long": 20.0, "short": 1.0}
+#: this machine's seconds per obligation (proof id/obligation id), in the cache directory
+OBLIGATION_HINTS = "obligation-seconds.json"
 #: the lookup recorded when a check reads all of ctx.results (iterates, counts, copies it)
 EVERY_EARLIER = "*"
 
@@ -78,59 +79,16 @@ class ReadTrackingResults(dict):
         return super().items()
 
 
-def selected_ids(proof, only: set | None) -> list[str]:
-    """The obligations a run checks (``only`` and their dependencies), in declaration order."""
-    if only is None:
-        return [o.id for o in proof.obligations]
-    wanted = set(only)
-    for obligation in reversed(proof.obligations):
-        if obligation.id in wanted:
-            wanted.update(obligation.depends_on)
-    return [o.id for o in proof.obligations if o.id in wanted]
-
-
-def _closure(proof, obligation_id: str) -> set:
-    by_id = {o.id: o for o in proof.obligations}
-    closed, todo = set(), [obligation_id]
-    while todo:
-        current = todo.pop()
-        if current not in closed:
-            closed.add(current)
-            todo.extend(by_id[current].depends_on)
-    return closed
-
-
-def _hints_path():
-    cache = active_cache()
-    return None if cache is None else cache.directory / "obligation-seconds.json"
-
-
-def _read_hints() -> dict:
-    path = _hints_path()
-    try:
-        hints = json.loads(path.read_text(encoding="utf-8")) if path else {}
-    except (OSError, ValueError):
-        return {}
-    return {k: float(v) for k, v in hints.items() if isinstance(v, (int, float))} if isinstance(hints, dict) else {}
-
-
 def estimated_seconds(proof, ids: list[str]) -> dict:
     """Seconds each obligation took last time on this machine, or the prior for its kind."""
-    hints = _read_hints()
+    hints = read_hints(hints_path(OBLIGATION_HINTS))
     by_id = {o.id: o for o in proof.obligations}
     prior = {i: PRIOR_SECONDS["long" if by_id[i].slow or by_id[i].method == "SIM" else "short"] for i in ids}
     return {i: hints.get(f"{proof.id}/{i}", prior[i]) for i in ids}
 
 
 def record_seconds(proof, results: dict) -> None:
-    path = _hints_path()
-    if path is None:
-        return
-    hints = _read_hints() | {f"{proof.id}/{i}": round(r.seconds, 2) for i, r in results.items()}
-    try:
-        write_atomic(path, json.dumps(hints, indent=1, sort_keys=True) + "\n")
-    except OSError:
-        pass
+    record_hints(OBLIGATION_HINTS, {f"{proof.id}/{i}": r.seconds for i, r in results.items()})
 
 
 def plan_units(proof, ids: list[str], workers: int, costs: dict) -> list[list[str]]:
@@ -141,7 +99,7 @@ def plan_units(proof, ids: list[str], workers: int, costs: dict) -> list[list[st
     for obligation_id in sorted(ids, key=lambda i: (-costs[i], order[i])):
         if any(obligation_id in unit for unit in units):
             continue
-        needed = _closure(proof, obligation_id) & set(ids)
+        needed = set(selected_ids(proof, {obligation_id}))
 
         def load_with(unit):
             return sum(costs[i] for i in unit | needed)

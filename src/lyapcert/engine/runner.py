@@ -23,7 +23,7 @@ from lyapcert.core.results import Result, Verdict, jsonable
 from lyapcert.core.tolerances import DEFAULT_TOLERANCES, Tolerances
 from lyapcert.core.version import __version__
 
-__all__ = ["ProofReport", "build_context", "check_one", "run_obligations", "verify", "exit_status", "versions", "digest_of"]
+__all__ = ["ProofReport", "build_context", "check_one", "run_obligations", "selected_ids", "verify", "exit_status", "versions", "digest_of"]
 
 RESULT_FORMAT = "lyapcert-result/1"
 
@@ -166,10 +166,9 @@ def run_obligations(ctx: Context, only: set | None = None, on_result=None) -> No
     ``on_result(obligation, result)`` is called after each check (progress reporting)."""
     proof = ctx.proof
     total = len(proof.obligations)
+    wanted = set(selected_ids(proof, only))
     for index, obligation in enumerate(proof.obligations, 1):
-        if obligation.id in ctx.results:
-            continue
-        if only is not None and obligation.id not in only and not _needed(proof, obligation.id, only):
+        if obligation.id in ctx.results or obligation.id not in wanted:
             continue
         ctx.progress(f"[{index}/{total}] {obligation.id} {obligation.label}")
         result = check_one(ctx, obligation)
@@ -211,13 +210,15 @@ def verify(proof: Proof, gains: GainSet, *, tolerances: Tolerances = DEFAULT_TOL
                        selection=sorted(only) if only else None)
 
 
-def _needed(proof: Proof, obligation_id: str, only: set) -> bool:
-    """Is obligation_id a (transitive) dependency of one of ``only``?"""
+def selected_ids(proof: Proof, only: set | None) -> list[str]:
+    """The obligations a run checks (``only`` and their transitive dependencies), in declaration order."""
+    if only is None:
+        return [o.id for o in proof.obligations]
     wanted = set(only)
-    for obligation in reversed(proof.obligations):
+    for obligation in reversed(proof.obligations):  # a dependency is declared before what needs it
         if obligation.id in wanted:
             wanted.update(obligation.depends_on)
-    return obligation_id in wanted
+    return [o.id for o in proof.obligations if o.id in wanted]
 
 
 def exit_status(report: ProofReport) -> int:

@@ -1,0 +1,42 @@
+"""Scheduling hints: the seconds units of work took last time on this machine, kept in the cache directory.
+
+A hint orders a queue or balances a split; it never changes a result. Unreadable hints read as none, and a
+hint that cannot be written is dropped: either way the run is only slower.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+from lyapcert.core.cache import active_cache
+from lyapcert.core.outputs import write_atomic
+
+__all__ = ["hints_path", "read_hints", "record_hints"]
+
+
+def hints_path(name: str) -> Path | None:
+    """The hint file ``name`` of the active cache (None when the cache is bypassed)."""
+    cache = active_cache()
+    return None if cache is None else cache.directory / name
+
+
+def read_hints(path: Path | None) -> dict:
+    """key -> seconds from a hint file; {} when there is none or it is damaged."""
+    try:
+        hints = json.loads(path.read_text(encoding="utf-8")) if path else {}
+    except (OSError, ValueError):
+        return {}
+    return {k: float(v) for k, v in hints.items() if isinstance(v, (int, float))} if isinstance(hints, dict) else {}
+
+
+def record_hints(name: str, new: dict, base: dict | None = None) -> None:
+    """Write ``base`` (by default the file's own hints) updated with ``new`` to the hint file ``name``."""
+    path = hints_path(name)
+    if path is None:
+        return
+    hints = (read_hints(path) if base is None else base) | {k: round(float(v), 2) for k, v in new.items()}
+    try:
+        write_atomic(path, json.dumps(hints, indent=1, sort_keys=True) + "\n")
+    except OSError:
+        pass
