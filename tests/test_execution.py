@@ -147,3 +147,19 @@ def test_list_version_and_help_import_no_proof_machinery():
     assert lyapcert("--version").stdout.startswith("lyapcert ")
     as_module = subprocess.run([sys.executable, "-m", "lyapcert", "--version"], capture_output=True, text=True)
     assert as_module.returncode == 0 and as_module.stdout.startswith("lyapcert "), as_module.stderr
+
+
+def test_synthesis_grid_points_on_two_workers_give_the_in_process_gains(tmp_path):
+    """The observer search evaluates its candidates as units: on two local workers it must choose, certify and
+    write exactly what the in-process search does."""
+    from lyapcert.engine.synthesis import synthesize
+    from lyapcert.registry import get_proof
+
+    proof = get_proof("ecf-observer")
+    _, here, here_evidence = synthesize(proof, None, None, {"budget": 2}, tmp_path / "here.toml")
+    with executor(2) as pool:
+        assert pool.size == 2
+        _, there, there_evidence = synthesize(proof, None, None, {"budget": 2}, tmp_path / "there.toml", pool=pool,
+                                              load_proof=get_proof)
+    assert there == here and there_evidence["alpha"] == here_evidence["alpha"]
+    assert (tmp_path / "there.toml").read_text() == (tmp_path / "here.toml").read_text()

@@ -16,18 +16,57 @@ from lyapcert.engine.runner import exit_status
 from lyapcert.core.tolerances import DEFAULT_TOLERANCES, Tolerances
 from lyapcert.core.outputs import write_atomic
 
-__all__ = ["Synthesis", "SynthesisFailed", "synthesize"]
+__all__ = ["Grid", "Synthesis", "SynthesisFailed", "synthesize"]
 
 
 class SynthesisFailed(LyapcertError, RuntimeError):
     """No gain set was found, or the one found did not re-verify (nothing was written)."""
 
 
+def _grid_point(load_proof: Callable, proof_id: str, function: Callable, point: tuple):
+    """One grid point on a worker: the proof is loaded there by id (a Proof does not travel)."""
+    return function(load_proof(proof_id), *point)
+
+
+@dataclass(frozen=True)
+class Grid:
+    """Evaluates a search's candidate points: on the pool's workers when it has more than one, else here.
+
+    ``function(proof, *point)`` must be a module-level function of plain arguments (numbers, Fractions, gain
+    documents, Tolerances) returning plain data, so that it runs the same wherever it runs; results come back
+    in the order of ``points`` whatever order they finish in."""
+
+    proof: object
+    pool: object = None  # an engine.execution.Executor, or None
+    load_proof: Callable | None = None
+    progress: Callable = lambda message: None
+
+    def map(self, function: Callable, points: list, *, what: str = "candidate") -> list:
+        points = [tuple(p) for p in points]
+        done = [0]
+
+        def arrived(index, value):
+            done[0] += 1
+            self.progress(f"synthesis: {done[0]}/{len(points)} {what}s evaluated")
+
+        names = [f"{what} {i + 1} {point}" for i, point in enumerate(points)]
+        if self.pool is None or self.pool.size <= 1 or self.load_proof is None:
+            out = []
+            for index, point in enumerate(points):
+                out.append(function(self.proof, *point))
+                arrived(index, out[-1])
+            return out
+        return self.pool.map(_grid_point, [(self.load_proof, self.proof.id, function, p) for p in points],
+                             names=names, on_result=arrived)
+
+
 @dataclass(frozen=True)
 class Synthesis:
     objectives: dict  # name -> description (with the math)
     default_objective: str
-    search: Callable  # (proof, base document, objective, options, tolerances, progress) -> (document, evidence)
+    #: (proof, base document, objective, options, tolerances, progress, grid) -> (document, evidence); ``grid``
+    #: is a Grid that evaluates candidate points, in parallel when the run has workers
+    search: Callable
     default_base: dict = field(default_factory=dict)
     options: dict = field(default_factory=dict)  # option name -> (description, default)
     #: obligations the synthesized set must meet at their required strength (None: all of them).
@@ -54,7 +93,9 @@ def synthesize(proof, base_document: dict | None, objective: str | None, options
     merged = {k: default for k, (_, default) in spec.options.items()} | options
     base = dict(base_document or spec.default_base)
     base["proof"] = proof.id
-    document, evidence = spec.search(proof, base, objective, merged, tolerances, progress or (lambda m: None))
+    progress = progress or (lambda message: None)
+    grid = Grid(proof, pool, load_proof, progress)
+    document, evidence = spec.search(proof, base, objective, merged, tolerances, progress, grid)
     gains = parse_gain_document(document, proof.schema, proof.id, str(out or "<synthesized>"))
     report = verify_on(pool, proof, gains, tolerances=tolerances, progress=progress, load_proof=load_proof)
     targets = spec.targets if spec.targets is not None else tuple(report.results)

@@ -50,56 +50,67 @@ def _finished(base, description, **gains):
     return document
 
 
-def search_observer(proof, base, objective, options, tolerances, progress):
+def _observer_alpha(proof, base, g1, g2, h, tolerances):
+    """The certified decay α* of one observer candidate, or None when it fails a filter or has no certificate."""
+    proof, gains = _gainset(proof, _with_gains(base, G1o=g1, G2o=g2, H=h))
+    ctx = build_context(proof, gains, tolerances=tolerances)
+    W, U = gains["region.W"], gains["region.u1_bound"]
+    vertices = refined_vertices(ctx, W, -U, U)
+    if not all(hurwitz_verdict(A)["stable"] is True for _, A in vertices):
+        return None
+    c2 = condition2_matrix(ctx.model, ctx.g)  # condition (2) for all X (O14-free) is checkable: require it
+    if not pointwise_hurwitz(c2["A_w"], S.w)["holds"] or not observer_certificate(
+            [("w = 0", c2["A0"])], [c2["A1"]], tolerances=tolerances).feasible:
+        return None
+    _, best = max_decay_certificate(vertices, iterations=8, tolerances=tolerances)
+    return best.alpha if best.feasible else None
+
+
+def search_observer(proof, base, objective, options, tolerances, progress, grid):
 
     budget = int(options["budget"])
     h_base = Fraction(str(base.get("gains", {}).get("H", "3/20")))
-    scored = []
-    grid = [(g1, g2, h) for g1 in range(-budget, budget + 1) for g2 in range(-budget, budget + 1)
-            for h in sorted({Fraction(0), h_base})]
-    progress(f"synthesis: {len(grid)} observer candidates (|G1o|, |G2o| ≤ {budget}, H ∈ {{0, {h_base}}})")
-    for g1, g2, h in grid:
-        proof, gains = _gainset(proof, _with_gains(base, G1o=g1, G2o=g2, H=h))
-        ctx = build_context(proof, gains, tolerances=tolerances)
-        W, U = gains["region.W"], gains["region.u1_bound"]
-        vertices = refined_vertices(ctx, W, -U, U)
-        if not all(hurwitz_verdict(A)["stable"] is True for _, A in vertices):
-            continue
-        c2 = condition2_matrix(ctx.model, ctx.g)  # condition (2) for all X (O14-free) is checkable: require it
-        if not pointwise_hurwitz(c2["A_w"], S.w)["holds"] or not observer_certificate(
-                [("w = 0", c2["A0"])], [c2["A1"]], tolerances=tolerances).feasible:
-            continue
-        _, best = max_decay_certificate(vertices, iterations=8, tolerances=tolerances)
-        if best.feasible:
-            scored.append((best.alpha, (g1, g2, h)))
+    candidates = [(g1, g2, h) for g1 in range(-budget, budget + 1) for g2 in range(-budget, budget + 1)
+                  for h in sorted({Fraction(0), h_base})]
+    progress(f"synthesis: {len(candidates)} observer candidates (|G1o|, |G2o| ≤ {budget}, H ∈ {{0, {h_base}}})")
+    alphas = grid.map(_observer_alpha, [(base, *point, tolerances) for point in candidates])
+    scored = [(alpha, point) for alpha, point in zip(alphas, candidates) if alpha is not None]
     if not scored:
         raise SynthesisFailed("no observer gains in the budget admit a certificate on the base's box; nothing was written")
     alpha, (g1, g2, h) = max(scored, key=lambda item: item[0])
     document = _finished(base, f"max-decay: G1o = {g1}, G2o = {g2}, H = {h}: certified decay α* ≥ {float(alpha):.4g}",
                          G1o=g1, G2o=g2, H=h)
     return document, {"header": f"Synthesized by 'lyapcert synthesize ecf-observer --objective {objective}' with "
-                                f"budget {budget}: {len(scored)} of {len(grid)} candidates certified; best α* ≥ "
+                                f"budget {budget}: {len(scored)} of {len(candidates)} candidates certified; best α* ≥ "
                                 f"{float(alpha):.4g} (refined certificate, O16).", "alpha": alpha}
 
 
-def search_separation(proof, base, objective, options, tolerances, progress):
+_SEPARATION_NEEDED = ("O20", "O24", "O25", "O27", "O28-repair", "O29", "O26-U", "O10", "O32")
 
-    grid = [(gv, gd, gf) for gv in (4, 7, 10) for gd in (6, 12) for gf in (Fraction(1, 2), Fraction(1))]
-    progress(f"synthesis: {len(grid)} controller candidates (Gv, Gd, Gf)")
-    scored = []
-    needed = {"O20", "O24", "O25", "O27", "O28-repair", "O29", "O26-U", "O10", "O32"}
-    for gv, gd, gf in grid:
-        proof, gains = _gainset(proof, _with_gains(base, Gv=gv, Gd=gd, Gf=gf))
-        report = verify(proof, gains, tolerances=tolerances, only=needed)
-        if all(report.results[k].verdict is Verdict.PROVED for k in needed):
-            scored.append((Fraction(report.results["O29"].value["delta"]), (gv, gd, gf)))
+
+def _separation_delta(proof, base, gv, gd, gf, tolerances):
+    """δ of (31) for one controller candidate as the proof's obligations compute it, or None unless every
+    obligation of the δ chain is proved."""
+    proof, gains = _gainset(proof, _with_gains(base, Gv=gv, Gd=gd, Gf=gf))
+    report = verify(proof, gains, tolerances=tolerances, only=set(_SEPARATION_NEEDED))
+    if all(report.results[k].verdict is Verdict.PROVED for k in _SEPARATION_NEEDED):
+        return Fraction(report.results["O29"].value["delta"])
+    return None
+
+
+def search_separation(proof, base, objective, options, tolerances, progress, grid):
+
+    candidates = [(gv, gd, gf) for gv in (4, 7, 10) for gd in (6, 12) for gf in (Fraction(1, 2), Fraction(1))]
+    progress(f"synthesis: {len(candidates)} controller candidates (Gv, Gd, Gf)")
+    deltas = grid.map(_separation_delta, [(base, *point, tolerances) for point in candidates])
+    scored = [(delta, point) for delta, point in zip(deltas, candidates) if delta is not None]
     if not scored:
         raise SynthesisFailed("no controller gains on the grid give a certified δ chain; nothing was written")
     delta, (gv, gd, gf) = max(scored, key=lambda item: item[0])
     document = _finished(base, f"max-delta: Gv = {gv}, Gd = {gd}, Gf = {gf}: certified δ = {float(delta):.4g}",
                          Gv=gv, Gd=gd, Gf=gf)
     return document, {"header": f"Synthesized by 'lyapcert synthesize ecf-separation --objective {objective}': "
-                                f"{len(scored)} of {len(grid)} candidates certified; best δ = {float(delta):.4g}.",
+                                f"{len(scored)} of {len(candidates)} candidates certified; best δ = {float(delta):.4g}.",
                       "delta": delta}
 
 

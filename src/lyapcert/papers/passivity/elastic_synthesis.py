@@ -90,7 +90,7 @@ def _document(base, objective, gains, epsilon, description, rate):
                                 f"Slowest linearised decay {rate:.4g} 1/s.", "decay": rate}
 
 
-def search_motor(proof, base, objective, options, tolerances, progress):
+def search_motor(proof, base, objective, options, tolerances, progress, grid):
 
     ej, kp, epsilon, factor, _ = _prepare(base, options)
     grid = [(lam, k) for lam in (Fraction(1, 10), Fraction(1, 4), Fraction(1, 2), Fraction(1), Fraction(2))
@@ -101,7 +101,7 @@ def search_motor(proof, base, objective, options, tolerances, progress):
                      f"Kp = {float(kp):g} ({float(factor):g} × the smallest Kp with H_SF ⪰ εI), λ = {lam}, k = {k}", rate)
 
 
-def search_link(proof, base, objective, options, tolerances, progress):
+def search_link(proof, base, objective, options, tolerances, progress, grid):
 
     ej, kp, epsilon, _, m = _prepare(base, options)
     lam_max = min(m["K"] / (m["K"] + kp), Fraction(1))

@@ -39,7 +39,7 @@ def _nice(value: Fraction, digits: int, up: bool | None, scale: Fraction | None 
     return rounded * step
 
 
-def search_rigid(proof, base: dict, objective: str, options: dict, tolerances, progress):
+def search_rigid(proof, base: dict, objective: str, options: dict, tolerances, progress, grid):
     model = planar_two_link()
     plant = base.get("model", {}).get("plant", "nominal")
     if plant not in PLANAR_TWO_LINK_PLANTS:

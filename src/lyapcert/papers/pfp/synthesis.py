@@ -49,7 +49,7 @@ def _loop(proof, document, tolerances):
     return proof.build(gains, tolerances)["loop"], gains
 
 
-def search_theorem(proof, base, objective, options, tolerances, progress):
+def search_theorem(proof, base, objective, options, tolerances, progress, grid):
 
     loop, _ = _loop(proof, _document(base), tolerances)
     g, lam = loop.gains, loop.body.lambda_max
@@ -95,7 +95,7 @@ def search_theorem(proof, base, objective, options, tolerances, progress):
                       "margin": solution.margin}
 
 
-def search_candidate(proof, base, objective, options, tolerances, progress):
+def search_candidate(proof, base, objective, options, tolerances, progress, grid):
 
     loop, _ = _loop(proof, _document(base), tolerances)
     g = loop.gains

@@ -60,7 +60,7 @@ def _hurwitz(g: ObserverGains, m_values, reading: str) -> bool:
                for v in m_values)
 
 
-def search_vobcde(proof, base, objective, options, tolerances, progress):
+def search_vobcde(proof, base, objective, options, tolerances, progress, grid):
     budget = Fraction(str(options["budget"]))
     margin = Fraction(str(options["margin"]))
     if budget <= 0:
