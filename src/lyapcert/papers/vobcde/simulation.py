@@ -32,6 +32,9 @@ from lyapcert.core.expression_reader import as_sympy
 
 __all__ = ["RunCase", "TrackingSimulator", "LazySimulator", "INITIAL_CONDITIONS"]
 
+#: Radau's Jacobian of a stack of at most this many states is dense (block-sparse above it)
+DENSE_JACOBIAN_STATES = 256
+
 #: Initial conditions of spec §8 (not given in the paper).
 INITIAL_CONDITIONS = ("matched", "rest", "zero")
 
@@ -153,11 +156,21 @@ class TrackingSimulator:
             if progress and t >= next_report[0]:
                 progress(f"integrating {k} runs with {method}: t = {t:.2f} / {t_final:g} s")
                 next_report[0] = t + 0.25
-            return self._rhs(t, x.reshape(k, m), rows).ravel()
+            if x.ndim == 1:
+                return self._rhs(t, x.reshape(k, m), rows).ravel()
+            # the finite-difference Jacobian's columns (vectorized call): every column is k runs, all of them
+            # evaluated in one kernel call, with each run's own parameter row
+            columns = x.shape[1]
+            states = x.T.reshape(columns * k, m)
+            return self._rhs(t, states, np.tile(rows, (columns, 1))).reshape(columns, k * m).T
 
         t_eval = np.linspace(0.0, t_final, int(round(t_final * samples_per_second)) + 1)
         options = {"rtol": rtol / shrink, "atol": atol / shrink, "t_eval": t_eval, "dense_output": False}
-        if method == "Radau":
+        if method == "Radau" and k * m <= DENSE_JACOBIAN_STATES:
+            # a dense Jacobian by finite differences, all columns in one vectorized kernel call: for the few
+            # runs of a cross-check, dense LU costs far less than the sparse one's per-step bookkeeping
+            options["vectorized"] = True
+        elif method == "Radau":
             options["jac_sparsity"] = block_diag([np.ones((m, m))] * k)
         else:
             options["max_step"] = max_step
