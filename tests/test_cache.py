@@ -148,3 +148,35 @@ def test_the_christoffel_derivation_is_shared_but_each_caller_gets_its_own_matri
     assert second[0, 0] != sympy.Symbol("scribbled") and isinstance(second, sympy.MutableDenseMatrix)
     skew = arm.D_dot - 2 * second
     assert (skew + skew.T).applyfunc(sympy.simplify) == sympy.zeros(2, 2)
+
+
+def test_a_model_constant_is_computed_once_per_model_and_is_the_same_result(fresh_cache):
+    """R3 (γ = sup‖∂τg/∂q‖₂) depends on the model alone: the second gain set of the same arm reuses it, gets the
+    same value and evidence, and a scribble on one report's copy reaches neither the memo nor the next report."""
+    from lyapcert.checks import generic
+    from lyapcert.core.gainfile import parse_gain_text
+    from lyapcert.registry import gains_dir
+
+    proof = get_proof("rigid-position-feedback")
+    text = (gains_dir() / "rigid-position-feedback.refuted.toml").read_text(encoding="utf-8")
+    assert "Kp = [10, 10]" in text
+
+    def r3(kp, tolerances=None):
+        gains = parse_gain_text(text.replace("Kp = [10, 10]", f"Kp = [{kp}, {kp}]"), proof.schema, proof.id)
+        options = {} if tolerances is None else {"tolerances": tolerances}
+        return verify(proof, gains, only={"R3", "R4"}, **options).results
+
+    generic._MODEL_CONSTANTS.clear()
+    first = r3(10)
+    assert len(generic._MODEL_CONSTANTS) == 1
+    first["R3"].value["argmax"].append("scribbled")
+    second = r3(50)
+    assert len(generic._MODEL_CONSTANTS) == 1  # the same model: no second entry
+    assert second["R3"].value["argmax"] and "scribbled" not in second["R3"].value["argmax"]
+    cache.forget_memos()
+    recomputed = r3(50)
+    for result in (recomputed["R3"], second["R3"]):
+        result.details["interval_cross_check"]["stats"].pop("seconds")  # the one timing inside the evidence
+    for key in ("verdict", "value", "details", "certificates", "message"):
+        assert getattr(recomputed["R3"], key) == getattr(second["R3"], key)
+    assert (first["R4"].verdict.value, second["R4"].verdict.value) == ("refuted", "proved")

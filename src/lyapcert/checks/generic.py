@@ -16,6 +16,7 @@ from lyapcert.certify import pointwise
 
 from lyapcert.certify import region
 from lyapcert.exact.eigen import lambda_min_bracket, spectral_norm_bracket
+from lyapcert.core.cache import ProcessMemo
 from lyapcert.core.errors import InternalInconsistency, ModelError
 from lyapcert.exact.identities import canonical_srepr, check_zero
 from lyapcert.certify.lmi import AffineMatrix, LmiProblem, solve_lmi
@@ -122,39 +123,53 @@ def logic(premises: tuple, argument: str, extra=None, refute_with=None):
     return check
 
 
+#: model constants computed in this process: (matrix, coordinates, features, box, tolerances) -> Result
+_MODEL_CONSTANTS = ProcessMemo(256)
+
+
 def vertex_spectral_norm(get_matrix, get_coordinates, get_features, get_box):
     """Model constant sup_q ‖A(q)‖₂: vertex reduction (exact brackets), interval cross-check."""
 
     def check(ctx) -> Result:
-        A, coords, features = get_matrix(ctx), get_coordinates(ctx), get_features(ctx)
+        A, coords, features, box = get_matrix(ctx), get_coordinates(ctx), get_features(ctx), get_box(ctx)
         if A != A.T:
             raise ModelError("matrix is not symmetric; the spectral-norm vertex reduction assumes symmetry")
-        reduction = reduce_to_vertices(A, coords, features)
-        brackets = [spectral_norm_bracket(v.matrix, label=f"vertex {v.features}") for v in reduction.vertices]
-        best = max(range(len(brackets)), key=lambda i: brackets[i].upper)
-        lower = max(b.lower for b in brackets)
-        upper = max(b.upper for b in brackets)
-        norm_expr = _symmetric_spectral_norm_expr(A)
-        cross = region.enclose_max(norm_expr, get_box(ctx), tolerances=ctx.tolerances)
-        if cross.upper < float(lower) * (1 - 1e-9) or cross.attained > float(upper) * (1 + 1e-9):
-            raise InternalInconsistency(
-                f"vertex bracket [{float(lower)}, {float(upper)}] and interval enclosure "
-                f"[{cross.attained}, {cross.upper}] disagree"
-            )
-        vertex = reduction.vertices[best]
-        return Result(
-            Verdict.PROVED, "ENCL (exact vertex reduction; interval branch and bound cross-check)",
-            f"sup ‖·‖₂ ∈ [{float(lower):.10g}, {float(upper):.10g}], attained at q = "
-            f"({', '.join(str(c) for c in vertex.configuration)})",
-            value={"lower": lower, "upper": upper, "argmax": [str(c) for c in vertex.configuration]},
-            certificates=[c for b in brackets for c in b.certificates if c["type"] == "ldl-positive-definite"],
-            details={"vertex_reduction": reduction.to_dict(),
-                     "vertex_norms": [{"features": list(v.features), "lower": br.lower, "upper": br.upper}
-                                      for v, br in zip(reduction.vertices, brackets)],
-                     "interval_cross_check": cross.to_dict()},
-        )
+        # a model constant: every gain set of one model asks for the same one, computed here once
+        key = (sympy.ImmutableMatrix(A), tuple(coords), tuple(features), box, ctx.tolerances)
+        known = _MODEL_CONSTANTS.get(key)
+        if known is None:
+            known = _spectral_norm_sup(A, coords, features, box, ctx.tolerances)
+            _MODEL_CONSTANTS.put(key, known)
+        return known
 
     return check
+
+
+def _spectral_norm_sup(A, coords, features, box, tolerances) -> Result:
+    reduction = reduce_to_vertices(A, coords, features)
+    brackets = [spectral_norm_bracket(v.matrix, label=f"vertex {v.features}") for v in reduction.vertices]
+    best = max(range(len(brackets)), key=lambda i: brackets[i].upper)
+    lower = max(b.lower for b in brackets)
+    upper = max(b.upper for b in brackets)
+    norm_expr = _symmetric_spectral_norm_expr(A)
+    cross = region.enclose_max(norm_expr, box, tolerances=tolerances)
+    if cross.upper < float(lower) * (1 - 1e-9) or cross.attained > float(upper) * (1 + 1e-9):
+        raise InternalInconsistency(
+            f"vertex bracket [{float(lower)}, {float(upper)}] and interval enclosure "
+            f"[{cross.attained}, {cross.upper}] disagree"
+        )
+    vertex = reduction.vertices[best]
+    return Result(
+        Verdict.PROVED, "ENCL (exact vertex reduction; interval branch and bound cross-check)",
+        f"sup ‖·‖₂ ∈ [{float(lower):.10g}, {float(upper):.10g}], attained at q = "
+        f"({', '.join(str(c) for c in vertex.configuration)})",
+        value={"lower": lower, "upper": upper, "argmax": [str(c) for c in vertex.configuration]},
+        certificates=[c for b in brackets for c in b.certificates if c["type"] == "ldl-positive-definite"],
+        details={"vertex_reduction": reduction.to_dict(),
+                 "vertex_norms": [{"features": list(v.features), "lower": br.lower, "upper": br.upper}
+                                  for v, br in zip(reduction.vertices, brackets)],
+                 "interval_cross_check": cross.to_dict()},
+    )
 
 
 def _symmetric_spectral_norm_expr(A):

@@ -16,12 +16,14 @@ Location: ``$LYAPCERT_CACHE_DIR``, else the user's cache directory (platformdirs
 
 from __future__ import annotations
 
+import copy
 import hashlib
 import hmac
 import os
 import pickle
 import secrets
 import tempfile
+from collections import OrderedDict
 from contextlib import contextmanager
 from dataclasses import dataclass, field
 from functools import lru_cache
@@ -29,7 +31,7 @@ from pathlib import Path
 from typing import Any, Callable
 from importlib import metadata, util
 
-__all__ = ["DiskCache", "active_cache", "bypassed", "configure", "register_memo", "forget_memos", "cached", "code_fingerprint", "CACHE_DIR_ENV", "NO_CACHE_ENV"]
+__all__ = ["DiskCache", "active_cache", "bypassed", "configure", "register_memo", "forget_memos", "ProcessMemo", "cached", "code_fingerprint", "CACHE_DIR_ENV", "NO_CACHE_ENV"]
 
 CACHE_DIR_ENV = "LYAPCERT_CACHE_DIR"
 NO_CACHE_ENV = "LYAPCERT_NO_CACHE"
@@ -171,6 +173,37 @@ def register_memo(clear: Callable[[], None]) -> None:
 def forget_memos() -> None:
     for clear in _MEMO_CLEARERS:
         clear()
+
+
+class ProcessMemo:
+    """Values computed in this process, by a key naming everything they depend on, least recently used dropped
+    first. A hit returns a deep copy, so a caller that annotates its value (a Result's seconds, say) never
+    changes what the next hit returns. Registered with :func:`register_memo`, so it is forgotten whenever the
+    process's cache changes."""
+
+    def __init__(self, limit: int = 1024):
+        self._entries: OrderedDict = OrderedDict()
+        self._limit = limit
+        register_memo(self._entries.clear)
+
+    def get(self, key) -> Any:
+        """The value kept under ``key`` (a copy), or None."""
+        value = self._entries.get(key)
+        if value is None:
+            return None
+        self._entries.move_to_end(key)
+        return copy.deepcopy(value)
+
+    def put(self, key, value) -> None:
+        self._entries[key] = copy.deepcopy(value)
+        if len(self._entries) > self._limit:
+            self._entries.popitem(last=False)
+
+    def clear(self) -> None:
+        self._entries.clear()
+
+    def __len__(self) -> int:
+        return len(self._entries)
 
 
 def configure(enabled: bool = True, directory: Path | str | None = None) -> DiskCache | None:

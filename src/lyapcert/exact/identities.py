@@ -14,14 +14,12 @@ Decision procedure, cheapest first:
 
 from __future__ import annotations
 
-import copy
 import random
-from collections import OrderedDict
 from dataclasses import dataclass
 
 import sympy
 
-from lyapcert.core.cache import cached, register_memo
+from lyapcert.core.cache import ProcessMemo, cached
 from lyapcert.core.tolerances import DEFAULT_TOLERANCES, Tolerances
 from lyapcert.core.expression_reader import as_sympy
 
@@ -101,20 +99,15 @@ def check_zero(expr, *, tolerances: Tolerances = DEFAULT_TOLERANCES) -> Identity
     structural = (settings, sympy.ImmutableMatrix(expr) if isinstance(expr, sympy.MatrixBase) else as_sympy(expr))
     known = _DECIDED.get(structural)
     if known is not None:
-        _DECIDED.move_to_end(structural)
-        return copy.deepcopy(known)
+        return known
     key = (repr(settings) + "\0" + canonical_srepr(expr)).encode()
     outcome = cached("identity", key, lambda: _decide_zero(expr, tolerances))
-    _DECIDED[structural] = copy.deepcopy(outcome)
-    if len(_DECIDED) > _DECIDED_LIMIT:
-        _DECIDED.popitem(last=False)
+    _DECIDED.put(structural, outcome)
     return outcome
 
 
-#: identities decided in this process (settings, expression) -> outcome, least recently used first
-_DECIDED: OrderedDict = OrderedDict()
-_DECIDED_LIMIT = 1024
-register_memo(_DECIDED.clear)
+#: identities decided in this process: (settings, expression) -> outcome
+_DECIDED = ProcessMemo(1024)
 
 
 def _decide_zero(expr, tolerances: Tolerances) -> IdentityOutcome:
