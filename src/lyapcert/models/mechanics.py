@@ -18,13 +18,16 @@ __all__ = ["Manipulator", "christoffel_coriolis", "planar_two_link", "PLANAR_TWO
            "two_link_printed_coriolis", "with_coriolis"]
 
 
-def christoffel_coriolis(D, q, qdot):
-    """C(q, q̇) from the Christoffel symbols of D; derived once per (D, q, q̇) in a process (a fresh copy each call)."""
-    return _christoffel_coriolis(sympy.ImmutableMatrix(D), tuple(q), tuple(qdot)).as_mutable()
+def christoffel_coriolis(D, q, qdot, simplify: bool = True):
+    """C(q, q̇) from the Christoffel symbols of D; derived once per (D, q, q̇) in a process (a fresh copy each call).
+
+    ``simplify=False`` leaves each entry as the Christoffel sum: for an arm of many joints, simplifying those
+    sums costs minutes and changes nothing they state."""
+    return _christoffel_coriolis(sympy.ImmutableMatrix(D), tuple(q), tuple(qdot), simplify).as_mutable()
 
 
 @lru_cache(maxsize=64)
-def _christoffel_coriolis(D, q, qdot):
+def _christoffel_coriolis(D, q, qdot, simplify):
     n = len(q)
     C = sympy.zeros(n, n)
     for k in range(n):
@@ -33,7 +36,7 @@ def _christoffel_coriolis(D, q, qdot):
                 sympy.Rational(1, 2) * (sympy.diff(D[k, j], q[i]) + sympy.diff(D[k, i], q[j]) - sympy.diff(D[i, j], q[k])) * qdot[i]
                 for i in range(n)
             )
-    return sympy.ImmutableMatrix(C.applyfunc(sympy.simplify))
+    return sympy.ImmutableMatrix(C.applyfunc(sympy.simplify) if simplify else C)
 
 
 @dataclass(frozen=True)
@@ -46,6 +49,7 @@ class Manipulator:
     parameters: tuple = ()  # parameter symbols
     values: dict = field(default_factory=dict)  # parameter -> exact value (empty: symbolic)
     coriolis: sympy.Matrix | None = None  # None: Christoffel
+    simplify_coriolis: bool = True  # whether the Christoffel entries are simplified (see christoffel_coriolis)
 
     @property
     def n(self) -> int:
@@ -53,7 +57,9 @@ class Manipulator:
 
     @property
     def C(self) -> sympy.Matrix:
-        return self.coriolis if self.coriolis is not None else christoffel_coriolis(self.D, self.q, self.qdot)
+        if self.coriolis is not None:
+            return self.coriolis
+        return christoffel_coriolis(self.D, self.q, self.qdot, self.simplify_coriolis)
 
     @property
     def tau_g(self) -> sympy.Matrix:
@@ -79,7 +85,7 @@ class Manipulator:
         coriolis = self.C.subs(subs)
         return Manipulator(
             self.name, self.q, self.qdot, self.D.subs(subs), self.potential.subs(subs), self.parameters,
-            {str(k): v for k, v in subs.items()}, coriolis,
+            {str(k): v for k, v in subs.items()}, coriolis, self.simplify_coriolis,
         )
 
     def forward_dynamics(self, tau) -> sympy.Matrix:
