@@ -61,3 +61,35 @@ def test_the_compiled_6dof_field_is_the_numpy_loop(env_name, qsign):
 def test_an_undefined_function_is_refused_before_any_source_is_generated():
     with pytest.raises(ValueError, match="undefined function"):
         compile_batch(t, (x,), (), [sympy.Function("system")(x)])
+
+
+def test_a_linear_solve_in_the_kernel_is_numpy_solve_and_never_an_inverse():
+    """q̈ from M(q)q̈ = b(q, q̇) solved in every row (pivoting included: M[0, 0] can vanish), then used by the rows."""
+    from lyapcert.engine.compiled import LinearSolve
+
+    q1, q2, v1, v2, m = sympy.symbols("q1 q2 v1 v2 m", real=True)
+    a1, a2 = sympy.symbols("a1 a2", real=True)
+    M = sympy.Matrix([[sympy.sin(q1), 1 + m * sympy.cos(q2)], [1 + m * sympy.cos(q2), 3 + q2 ** 2]])
+    b = sympy.Matrix([v1 * v2 - sympy.cos(q1), m * sympy.sin(q2) + t])
+    rows = [v1, v2, a1, a2 * sympy.exp(-q1 ** 2), a1 * v2 + M[0, 1]]
+    f = compile_batch(t, (q1, q2, v1, v2), (m,), rows, solve=LinearSolve((a1, a2), M, b))
+    assert ".inv" not in f.source and "solve" not in f.source
+    rng = np.random.default_rng(3)
+    X = np.vstack([rng.normal(size=(30, 4)), [[0.0, 0.4, 1.0, -1.0]]])  # sin(q1) = 0: a pivot swap
+    P = rng.uniform(-0.5, 0.5, size=(31, 1))
+    out = f(0.7, X, P)
+    for row, (x1, x2, w1, w2), (mv,) in zip(out, X, P):
+        Mv = np.array([[np.sin(x1), 1 + mv * np.cos(x2)], [1 + mv * np.cos(x2), 3 + x2 ** 2]])
+        acc = np.linalg.solve(Mv, [w1 * w2 - np.cos(x1), mv * np.sin(x2) + 0.7])
+        expected = [w1, w2, acc[0], acc[1] * np.exp(-x1 ** 2), acc[0] * w2 + Mv[0, 1]]
+        assert np.allclose(row, expected, rtol=1e-12, atol=1e-13)
+
+
+def test_a_singular_matrix_gives_non_finite_rows_not_an_exception():
+    from lyapcert.engine.compiled import LinearSolve
+
+    a = sympy.Symbol("a", real=True)
+    f = compile_batch(t, (x,), (), [a], solve=LinearSolve((a,), sympy.Matrix([[x]]), sympy.Matrix([1])))
+    assert not np.isfinite(f(0.0, np.zeros((1, 1)), np.zeros((1, 0)))[0, 0])
+    with pytest.raises(ValueError, match="must not use the unknowns"):
+        LinearSolve((a,), sympy.Matrix([[a]]), sympy.Matrix([1]))

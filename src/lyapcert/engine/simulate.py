@@ -13,12 +13,13 @@ import numpy as np
 import sympy
 from scipy.integrate import solve_ivp
 
+from lyapcert.engine.compiled import LinearSolve, compile_batch
 from lyapcert.models.dynamics import ClosedLoop
 from lyapcert.core.errors import IntegrationError
 from lyapcert.core.offline import require_online
 from lyapcert.core.tolerances import DEFAULT_TOLERANCES, Tolerances
 
-__all__ = ["Trajectory", "simulate", "monotonicity", "horizon_from_linearisation", "envelope_test"]
+__all__ = ["Trajectory", "simulate", "simulate_compiled", "monotonicity", "horizon_from_linearisation", "envelope_test"]
 
 
 @dataclass
@@ -44,10 +45,34 @@ def simulate(loop: ClosedLoop, x0, t_final: float, *, V=None, method: str | None
     """Integrate the loop from x0 over [0, t_final] (``method``: tolerances.sim_method unless given)."""
     require_online("a closed-loop simulation")
     method = method or tolerances.sim_method
-    f = loop.numeric_rhs()
-    options = {}
-    if method in ("Radau", "BDF", "LSODA"):
-        options["jac"] = loop.numeric_jacobian()
+    options = {"jac": loop.numeric_jacobian()} if method in ("Radau", "BDF", "LSODA") else {}
+    V_fn = None if V is None else sympy.lambdify(list(loop.states), V, modules="numpy", cse=True)
+    return _integrate(loop.name, loop.states, loop.numeric_rhs(), x0, t_final, method, tolerances, samples, max_step,
+                      options, V_fn)
+
+
+def simulate_compiled(name: str, time_symbol, states, rows, x0, t_final: float, *, solve: LinearSolve | None = None,
+                      V=None, method: str | None = None, tolerances: Tolerances = DEFAULT_TOLERANCES,
+                      samples: int = 2001, max_step: float = np.inf) -> Trajectory:
+    """As :func:`simulate`, for ẋ = rows(t, x) compiled into one kernel, which may solve a linear system first
+    (``solve``: q̈ from M(q)q̈ = b, numerically at every evaluation). An implicit method gets its Jacobian by
+    finite differences, all columns in one vectorized kernel call."""
+    require_online("a closed-loop simulation")
+    method = method or tolerances.sim_method
+    kernel = compile_batch(time_symbol, states, (), rows, solve=solve)
+    no_parameters = np.empty((1, 0))
+
+    def f(t, x):
+        if x.ndim == 1:
+            return kernel(t, x.reshape(1, -1), no_parameters).ravel()
+        return kernel(t, x.T, np.empty((x.shape[1], 0))).T  # the difference quotients' columns, at once
+
+    options = {"vectorized": True} if method in ("Radau", "BDF") else {}
+    V_fn = None if V is None else sympy.lambdify(list(states), V, modules="numpy", cse=True)
+    return _integrate(name, tuple(states), f, x0, t_final, method, tolerances, samples, max_step, options, V_fn)
+
+
+def _integrate(name, states, f, x0, t_final, method, tolerances, samples, max_step, options, V_fn) -> Trajectory:
     t_eval = np.linspace(0.0, float(t_final), samples)
     bound = tolerances.sim_divergence_bound
 
@@ -68,18 +93,17 @@ def simulate(loop: ClosedLoop, x0, t_final: float, *, V=None, method: str | None
         solution.t = np.append(solution.t, t_hit)
         solution.y = np.column_stack([solution.y, x_hit])
     if not solution.success:
-        raise IntegrationError(f"{loop.name}: solve_ivp ({method}) failed at t={solution.t[-1] if solution.t.size else 0.0}: {solution.message}")
+        raise IntegrationError(f"{name}: solve_ivp ({method}) failed at t={solution.t[-1] if solution.t.size else 0.0}: {solution.message}")
     x = solution.y.T
     finite = np.isfinite(x).all(axis=1)
     if not finite.all():  # some solvers step on through an overflow: a non-finite state is a failed run
-        raise IntegrationError(f"{loop.name}: solve_ivp ({method}) failed at t={solution.t[np.argmin(finite)]:.6g}: "
+        raise IntegrationError(f"{name}: solve_ivp ({method}) failed at t={solution.t[np.argmin(finite)]:.6g}: "
                                "the state is no longer finite (the run diverged)")
     values = None
-    if V is not None:
-        V_fn = sympy.lambdify(list(loop.states), V, modules="numpy", cse=True)
+    if V_fn is not None:
         with np.errstate(all="ignore"):  # a diverging run may overflow V; monotonicity reads the values as they are
             values = np.asarray(V_fn(*x.T), dtype=float) * np.ones(x.shape[0])
-    return Trajectory(loop.name, loop.states, solution.t, x, values, method, tolerances.sim_rtol, tolerances.sim_atol,
+    return Trajectory(name, states, solution.t, x, values, method, tolerances.sim_rtol, tolerances.sim_atol,
                       int(solution.nfev), seconds, extras)
 
 

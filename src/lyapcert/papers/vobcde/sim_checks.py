@@ -20,10 +20,10 @@ import sympy
 from lyapcert.engine.execution import in_worker_process
 from lyapcert.papers.vobcde.tracking import PDOT_READINGS
 from lyapcert.core.results import Result, Verdict
-from lyapcert.engine.simulate import monotonicity, simulate
+from lyapcert.engine.compiled import LinearSolve
+from lyapcert.engine.simulate import monotonicity, simulate_compiled
 from lyapcert.engine.simulate import envelope_test
 from lyapcert.papers.vobcde.simulation import INITIAL_CONDITIONS, RunCase
-from lyapcert.models.dynamics import ClosedLoop
 
 __all__ = ["simulation_outcome", "assumption2_along_runs", "initial_state_in_region", "simulation_claims",
            "known_robot_simulation", "plot_figures", "simulation_report"]
@@ -284,8 +284,10 @@ def known_robot_simulation(get_tracking, get_trajectory, get_plant, ics=("rest",
         n = k.n
         signals = {**dict(zip(k.qd, trajectory.derivative(0))), **dict(zip(k.vd, trajectory.derivative(1))),
                    **dict(zip(k.ad, trajectory.derivative(2)))}
-        rhs = sympy.Matrix.vstack(k.qdot, k.plant_acceleration(get_plant(ctx))).xreplace(signals)
-        loop = ClosedLoop("Sec. 3.1 closed loop", tuple(k.q) + tuple(k.qdot), rhs, trajectory.time)
+        M, b = k.plant_dynamics(get_plant(ctx))
+        qddot = sympy.symbols(f"qddot1:{n + 1}", real=True)
+        dynamics = LinearSolve(qddot, M, b.xreplace(signals))  # q̈ solved numerically, never through M⁻¹
+        rows = list(k.qdot) + list(qddot)
         t_final = float(ctx.gains["simulation.t_final"])
         qd, vd = trajectory.numeric(0), trajectory.numeric(1)
         runs, ok = {}, True
@@ -293,7 +295,8 @@ def known_robot_simulation(get_tracking, get_trajectory, get_plant, ics=("rest",
             x0 = np.concatenate([qd(0.0)[0] if ic == "rest" else np.zeros(n), np.zeros(n)])
             # Radau, not tolerances.sim_method: the envelope test reads window maxima down to 1e-10, where
             # LSODA's error floor makes the last windows stop decreasing
-            run = simulate(loop, x0, t_final, method="Radau", tolerances=ctx.tolerances, samples=5001)
+            run = simulate_compiled("Sec. 3.1 closed loop", trajectory.time, tuple(k.q) + tuple(k.qdot), rows, x0,
+                                    t_final, solve=dynamics, method="Radau", tolerances=ctx.tolerances, samples=5001)
             E = qd(run.t) - run.x[:, :n]
             Ed = vd(run.t) - run.x[:, n:]
             tolerance = float(ctx.gains["simulation.error_tolerance"])

@@ -21,7 +21,7 @@ from scipy.integrate import solve_ivp
 import mpmath
 from scipy.sparse import block_diag
 
-from lyapcert.engine.compiled import compile_batch
+from lyapcert.engine.compiled import LinearSolve, compile_batch
 from lyapcert.core.errors import InputError, IntegrationError
 from lyapcert.core.offline import require_online
 from lyapcert.papers.vobcde.friction import joint_friction
@@ -85,17 +85,23 @@ class TrackingSimulator:
         Cp = plant_template.C.xreplace({**plant_q, **plant_v})
         Gp = plant_template.tau_g.xreplace(plant_q)
         w = joint_friction(c.qdot, tau, friction["c1"], friction["c2"], friction["mu_f"], stiction)
-        qddot = Mp.LUsolve(tau - Cp * c.qdot - Gp - self.friction_on * w - self.dc)
+        # the plant's q̈ solves Mp(q) q̈ = τ − Cp q̇ − Gp − w − d numerically at every evaluation, never by Mp⁻¹
+        qddot = sympy.Matrix(sympy.symbols(f"qddot1:{n + 1}", real=True))
+        dynamics = LinearSolve(tuple(qddot), Mp, (tau - Cp * c.qdot - Gp - self.friction_on * w - self.dc).xreplace(signals))
         rhs = sympy.Matrix.vstack(c.qdot, qddot, c.zdot, c.pdot_with(beta)).xreplace(signals)
         self.states = tuple(c.q) + tuple(c.qdot) + tuple(c.z) + tuple(c.p)
         args = [t, *self.states, *self.parameters]
-        self._rhs = compile_batch(t, self.states, self.parameters, list(rhs))
+        self._rhs = compile_batch(t, self.states, self.parameters, list(rhs), solve=dynamics)
         outputs = {"tau": tau, "qddot": qddot, "qhat_dot": c.qhat_dot, "dhat": c.dhat,
                    "lumped_d": tau - c.Mn * qddot - c.model.C * c.qdot - c.Gn}
         self._output_exprs = {k: v.xreplace(signals) for k, v in outputs.items()}
         self._args = args
+        self._qddot = tuple(qddot)
+        self._dynamics = {"M": sympy.lambdify(args, dynamics.matrix.tolist(), modules="numpy", cse=True),
+                          "b": sympy.lambdify(args, list(dynamics.rhs), modules="numpy", cse=True)}
+        self._dynamics_exprs = dynamics
         self._lumped_mp = None
-        self._outputs = {k: sympy.lambdify(args, list(v), modules="numpy", cse=True)
+        self._outputs = {k: sympy.lambdify(args + list(qddot), list(v), modules="numpy", cse=True)
                          for k, v in self._output_exprs.items()}
         self._H = sympy.lambdify([*c.q, *c.e, *c.ed, *c.w, *c.eps], c.H, modules="numpy", cse=True)
         self.qd_fn = [trajectory.numeric(k) for k in range(3)]
@@ -129,11 +135,15 @@ class TrackingSimulator:
         digits (Ed(0) = d̂(0) − d(0), with the lumped d(0) of the run's plant and friction)."""
         n, g, t = self.n, self.controller.gains, self.trajectory.time
         x0 = self.exact_initial_state(case)
-        if self._lumped_mp is None:  # the same sympy expression as the simulation, evaluated by mpmath
-            self._lumped_mp = sympy.lambdify(self._args, list(self._output_exprs["lumped_d"]), modules="mpmath")
+        if self._lumped_mp is None:  # the same sympy expressions as the simulation, evaluated by mpmath
+            self._lumped_mp = tuple(sympy.lambdify(self._args + extra, expr, modules="mpmath") for extra, expr in (
+                ([], self._dynamics_exprs.matrix.tolist()), ([], list(self._dynamics_exprs.rhs)),
+                (list(self._qddot), list(self._output_exprs["lumped_d"]))))
+        matrix_mp, rhs_mp, lumped_mp = self._lumped_mp
         with mpmath.workdps(digits + 10):
             values = [mpmath.mpf(sympy.N(v, digits + 10)) for v in [0] + x0 + self.exact_parameters(case)]
-            d0 = sympy.Matrix([sympy.Float(str(v), digits + 10) for v in self._lumped_mp(*values)])
+            qddot0 = mpmath.lu_solve(mpmath.matrix(matrix_mp(*values)), mpmath.matrix(rhs_mp(*values)))
+            d0 = sympy.Matrix([sympy.Float(str(v), digits + 10) for v in lumped_mp(*values, *qddot0)])
         q0, v0 = sympy.Matrix(x0[:n]), sympy.Matrix(x0[n:2 * n])
         E0 = self.trajectory.derivative(0).subs(t, 0) - q0
         Edot0 = self.trajectory.derivative(1).subs(t, 0) - v0
@@ -190,8 +200,13 @@ class TrackingSimulator:
     def _signals(self, t, X, params) -> dict:
         n = self.n
         q, qdot = X[:n].T, X[n:2 * n].T
-        out = {k: np.stack([np.broadcast_to(np.asarray(v, dtype=float), t.shape) for v in fn(t, *X, *params)], axis=1)
-               for k, fn in self._outputs.items()}
+
+        def along(values):  # an expression list evaluated on the samples, constants broadcast: (len(t), k)
+            return np.stack([np.broadcast_to(np.asarray(v, dtype=float), t.shape) for v in values], axis=-1)
+
+        M = np.stack([along(row) for row in self._dynamics["M"](t, *X, *params)], axis=1)  # (len(t), n, n)
+        qddot = np.linalg.solve(M, along(self._dynamics["b"](t, *X, *params))[..., None])[..., 0]
+        out = {k: along(fn(t, *X, *params, *qddot.T)) for k, fn in self._outputs.items()}
         qd, vd = self.qd_fn[0](t), self.qd_fn[1](t)
         E, Edot = qd - q, vd - qdot
         qtilde_dot = qdot - out["qhat_dot"]

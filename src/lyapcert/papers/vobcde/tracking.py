@@ -266,11 +266,13 @@ class KnownRobotTracking:
     def acceleration(self):
         return self.model.forward_dynamics(self.tau)
 
-    def plant_acceleration(self, plant: Manipulator) -> sympy.Matrix:
-        """q̈ of a physical plant (its own Coriolis matrix) driven by the controller (16)."""
+    def plant_dynamics(self, plant: Manipulator) -> tuple:
+        """(M, b) with M(q)q̈ = b for a physical plant (its own Coriolis matrix) driven by the controller (16), in
+        the controller's coordinates: a simulation solves it numerically, never through M⁻¹."""
         to_plant = {**dict(zip(self.q, plant.q)), **dict(zip(self.qdot, plant.qdot))}
         back = {v: k for k, v in to_plant.items()}
-        return plant.forward_dynamics(self.tau.xreplace(to_plant)).xreplace(back)
+        b = self.tau.xreplace(to_plant) - plant.C * sympy.Matrix(plant.qdot) - plant.tau_g
+        return plant.D.xreplace(back), b.xreplace(back)
 
     @cached_property
     def closed_loop(self) -> ClosedLoop:
