@@ -163,12 +163,12 @@ def cmd_simulate(args) -> int:
     return EXIT_REFUTED
 
 
-def _parse_options(items):
+def _parse_options(items, flag: str = "--option"):
     options = {}
     for item in items or []:
         name, sep, value = item.partition("=")
         if not sep or not name:
-            raise InputError(f"--option: expected NAME=VALUE, found {item!r}")
+            raise InputError(f"{flag}: expected NAME=VALUE, found {item!r}")
         options[name] = value
     return options
 
@@ -338,6 +338,75 @@ def _parse_vars(items):
     return variables
 
 
+def _arm_table(args) -> tuple[dict, str]:
+    """The [model] table of ``lyapcert arm``: a URDF file with the options, or a TOML file holding [model]."""
+    import tomllib
+
+    path = Path(args.model)
+    if path.suffix.lower() == ".urdf":
+        table = {"urdf": str(path.resolve())}
+        if args.base:
+            table["base"] = args.base
+        if args.tip:
+            table["tip"] = args.tip
+        if args.lock:
+            table["lock"] = _parse_options(args.lock, "--lock")
+        if args.gravity:
+            table["gravity"] = [g.strip() for g in args.gravity.split(",")]
+        return table, str(path)
+    if path.suffix.lower() != ".toml":
+        raise InputError(f"MODEL: expected a .urdf file or a .toml file with a [model] table, found {args.model}")
+    if args.base or args.tip or args.lock or args.gravity:
+        raise InputError("--base, --tip, --lock and --gravity go with a .urdf MODEL; a .toml file's [model] table "
+                         "holds them")
+    try:
+        document = tomllib.loads(path.read_text(encoding="utf-8"))
+    except FileNotFoundError:
+        raise InputError(f"MODEL: {path}: no such file") from None
+    except tomllib.TOMLDecodeError as exc:
+        raise InputError(f"MODEL: {path}: not valid TOML ({exc})") from None
+    if "model" not in document:
+        raise InputError(f"{path}: no [model] table")
+    return document["model"], str(path)
+
+
+def cmd_arm(args) -> int:
+    from lyapcert.checks.arm_constants import arm_constants
+    from lyapcert.models.robot_table import arm_from_model_table
+
+    json_path = check_output_file(args.json, "--json")
+    if not 0 < args.gap < 1:
+        raise InputError(f"--gap: expected a relative gap between 0 and 1, found {args.gap}")
+    table, source = _arm_table(args)
+    arm = arm_from_model_table(table, source)
+    description = arm.description
+    print(f"arm {description.name}: {arm.model.n} moving joints from '{description.base}' to '{description.tip}' "
+          f"(gravity {[str(g) for g in arm.gravity]} m/s²)")
+    for line in arm.domain_text():
+        print(f"  {line}")
+    for note in description.notes:
+        print(f"  note: {note}")
+    say = _progress(True)
+    started = time.perf_counter()
+    constants = arm_constants(arm, relative_gap=args.gap, progress=say)
+    _clear_progress(say)
+    print(f"\ncertified over the domain (relative gap {args.gap:g}):")
+    for c in constants:
+        print(f"  {c.name:<6} = {c.meaning:<22} ∈ [{c.lower:.10g}, {c.upper:.10g}]  relative width "
+              f"{c.relative_width:.2e}  {c.status}  ({c.cells} cells, {c.seconds:.1f} s)")
+    if json_path is not None:
+        body = {"arm": description.name, "source": source, "base": description.base, "tip": description.tip,
+                "joints": list(description.dof), "domain": arm.domain_text(), "gravity": [str(g) for g in arm.gravity],
+                "relative_gap": args.gap, "constants": [c.to_dict() for c in constants],
+                "seconds": time.perf_counter() - started}
+        write_atomic(json_path, json.dumps(jsonable(body), indent=2) + "\n")
+        print(f"result written to {json_path}")
+    if all(c.status == "proved" for c in constants):
+        return EXIT_OK
+    print("\nnot every bracket closed to the gap within the cell budget (exit 3); the brackets shown still hold")
+    return EXIT_INCONCLUSIVE
+
+
 def cmd_bound(args) -> int:
     from lyapcert.claims import check_bound, check_matrix
     from lyapcert.report import witness_text
@@ -466,6 +535,18 @@ def build_parser() -> argparse.ArgumentParser:
     _execution_options(p, "run the gain sets on N local Dask worker processes (default: one per core, at most "
                           "one per proof checked; 1: everything in this process)")
     p.set_defaults(run=cmd_check)
+    p = sub.add_parser("arm", help="your own arm from a URDF or a DH table: its joints, domain and certified "
+                       "constants Mm, MM and γ", description="Examples: lyapcert arm examples/arm3/arm3.urdf ; "
+                       "lyapcert arm ur5.urdf --lock wrist_3_joint=0 --json ur5.json ; lyapcert arm mine.toml")
+    p.add_argument("model", metavar="MODEL", help="a .urdf file, or a .toml file with a [model] table (urdf = ... or "
+                   "dh = [...]; see docs)")
+    p.add_argument("--base", metavar="LINK", help="the base link (default: the URDF's root)")
+    p.add_argument("--tip", metavar="LINK", help="the tip link (default: the end of the one chain of moving joints)")
+    p.add_argument("--lock", action="append", metavar="JOINT=VALUE", help="hold a joint fixed (repeatable)")
+    p.add_argument("--gravity", metavar="GX,GY,GZ", help="gravity in the base frame [m/s²] (default 0,0,-981/100)")
+    p.add_argument("--gap", type=float, default=1e-4, help="relative gap each bracket is closed to (default 1e-4)")
+    p.add_argument("--json", metavar="OUT", help="write the arm and its brackets as JSON")
+    p.set_defaults(run=cmd_arm)
     p = sub.add_parser("bound", help="decide a claim of your own over a box: f < C, f > C, or a matrix ⪰ / ⪯ 0",
                        description="Examples: lyapcert bound 'x**2 + y**2 - 3' --var x=-1:1 --var y=-1:1 --below 0 ; "
                                    "lyapcert bound --matrix '[[2, sin(q)], [sin(q), 2]]' --var q=0:2*pi --psd")

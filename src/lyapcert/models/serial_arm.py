@@ -93,6 +93,11 @@ def serial_manipulator(description: RobotDescription, gravity=DEFAULT_GRAVITY, *
         body = R.T * Jw  # the angular-velocity Jacobian in the principal frame of the inertia tensor
         D += inertial.mass * (Jv.T * Jv) + body.T * sympy.Matrix(inertial.inertia) * body
         potential += -inertial.mass * (gravity.T * p)[0, 0]
+    # D does not depend on the first coordinate: moving the first joint moves the whole arm rigidly, which leaves
+    # its kinetic energy unchanged. Written at q1 = 0, D says so structurally (interval covers then need not
+    # rediscover sin²q1 + cos²q1 = 1 cell by cell)
+    D = D.xreplace({q[0]: 0})
+    D = sympy.Matrix(n, n, lambda i, j: D[min(i, j), max(i, j)])  # one expression per pair: symmetric by construction
     return Manipulator(name or description.name, tuple(q), tuple(qdot), D, potential, simplify_coriolis=False)
 
 

@@ -1,0 +1,79 @@
+"""The model constants a stability proof for an arm needs, certified over its configuration domain:
+
+* Mm = inf_q λmin(M(q)) and MM = sup_q λmax(M(q)), the inertia bounds of the tracking proofs;
+* γ = sup_q ‖∂τg/∂q(q)‖₂, the gravity constant of the set-point proofs (λmin(Kp) > γ).
+
+Each is a bracket [lower, upper] that contains the true value: the outer end from a branch-and-bound cover
+of the domain (certify.region.enclose_largest_eigenvalue), the inner end from an eigenvalue bound at a point,
+both rigorous. A cover that runs out of its cell budget still returns a valid, wider bracket, marked so.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+
+from lyapcert.certify.region import enclose_largest_eigenvalue
+from lyapcert.core.tolerances import DEFAULT_TOLERANCES, Tolerances
+
+__all__ = ["ConstantBracket", "arm_constants"]
+
+
+@dataclass(frozen=True)
+class ConstantBracket:
+    name: str
+    meaning: str
+    lower: float
+    upper: float
+    status: str  # "proved" (closed to the requested gap) or "inconclusive" (cell budget; the bracket still holds)
+    at: dict  # coordinate -> value where the inner end is attained
+    cells: int
+    seconds: float
+
+    @property
+    def relative_width(self) -> float:
+        scale = max(abs(self.lower), abs(self.upper))
+        return (self.upper - self.lower) / scale if scale > 0 else 0.0
+
+    def to_dict(self) -> dict:
+        return {"name": self.name, "meaning": self.meaning, "lower": self.lower, "upper": self.upper,
+                "relative_width": self.relative_width, "status": self.status, "at": self.at, "cells": self.cells,
+                "seconds": self.seconds}
+
+
+def _enclose(matrix, arm, gap, tolerances, progress):
+    started = time.perf_counter()
+    enclosure = enclose_largest_eigenvalue(matrix, arm.domain, relative_gap=gap, tolerances=tolerances,
+                                           progress=progress)
+    return enclosure, time.perf_counter() - started
+
+
+def arm_constants(arm, *, relative_gap: float = 1e-6, tolerances: Tolerances = DEFAULT_TOLERANCES,
+                  progress=None) -> list[ConstantBracket]:
+    """Mm, MM and γ of ``arm`` (a robot_table.Arm) over its domain, each closed to ``relative_gap`` where the
+    cell budget allows."""
+    say = progress or (lambda message: None)
+    names = [str(q) for q in arm.model.q]
+    out = []
+
+    def at(point):
+        return dict(zip(names, point))
+
+    say("Mm = inf λmin(M(q))")
+    low, seconds = _enclose(-arm.model.D, arm, relative_gap, tolerances, say)
+    out.append(ConstantBracket("Mm", "inf_q λmin(M(q))", -low.upper, -low.attained, low.status, at(low.argmax),
+                               low.stats.cells, seconds))
+    say("MM = sup λmax(M(q))")
+    high, seconds = _enclose(arm.model.D, arm, relative_gap, tolerances, say)
+    out.append(ConstantBracket("MM", "sup_q λmax(M(q))", high.attained, high.upper, high.status, at(high.argmax),
+                               high.stats.cells, seconds))
+    say("γ = sup ‖∂τg/∂q‖₂")
+    hessian = arm.model.gravity_jacobian  # the Hessian of the potential: symmetric, so ‖·‖₂ = max |λ|
+    up, seconds_up = _enclose(hessian, arm, relative_gap, tolerances, say)
+    down, seconds_down = _enclose(-hessian, arm, relative_gap, tolerances, say)
+    inner = up if up.attained >= down.attained else down
+    status = "proved" if up.status == down.status == "proved" else "inconclusive"
+    out.append(ConstantBracket("gamma", "sup_q ‖∂τg/∂q(q)‖₂", max(up.attained, down.attained, 0.0),
+                               max(up.upper, down.upper, 0.0), status, at(inner.argmax),
+                               up.stats.cells + down.stats.cells, seconds_up + seconds_down))
+    return out

@@ -1,0 +1,105 @@
+"""The ``[model]`` table that names a user's arm, in a gain file or a model file of its own.
+
+    [model]
+    urdf = "arm.urdf"            # relative to the file that holds the table
+    base = "world"               # optional: the root link
+    tip = "forearm"              # optional: the end of the one chain of moving joints
+    lock = { finger = 0 }        # optional: joints held fixed, by name
+    gravity = [0, 0, "-981/100"] # optional: in the base frame [m/s²]
+
+    [model.limits]               # optional: a coordinate's domain, overriding the file's limits
+    shoulder = ["-pi/2", "pi/2"]
+
+or, instead of ``urdf``, ``dh = [ {a = …, alpha = …, d = …, theta = …, mass = …, com = […], inertia = […]}, … ]``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+from lyapcert.certify.region import Box
+from lyapcert.core.errors import InputError
+from lyapcert.core.gainfile import exact_number
+from lyapcert.models.mechanics import Manipulator
+from lyapcert.models.robot_description import RobotDescription, dh_description, urdf_description
+from lyapcert.models.serial_arm import DEFAULT_GRAVITY, serial_manipulator
+
+__all__ = ["Arm", "MODEL_KEYS", "arm_from_model_table"]
+
+MODEL_KEYS = ("urdf", "dh", "base", "tip", "lock", "gravity", "limits")
+
+
+@dataclass(frozen=True)
+class Arm:
+    description: RobotDescription
+    model: Manipulator
+    domain: Box  # the configuration domain, coordinate by coordinate
+    gravity: tuple
+
+    def domain_text(self) -> list[str]:
+        def shown(value):  # the exact value when it reads well (2*pi, -5/2), else its decimal
+            text = str(value)
+            return text if len(text) <= 10 else f"{float(value):.12g}"
+
+        return [f"{q} ({joint}, {self.description.joint(joint).kind}): [{shown(lo)}, {shown(hi)}]"
+                for q, joint, lo, hi in zip(self.model.q, self.description.dof, self.domain.lower, self.domain.upper)]
+
+
+def arm_from_model_table(table: dict, path: str = "<input>") -> Arm:
+    """The arm a ``[model]`` table names (see the module docstring); ``path`` is the file that holds it."""
+    if not isinstance(table, dict):
+        raise InputError(f"{path}: model: expected a table")
+    unknown = sorted(set(table) - set(MODEL_KEYS))
+    if unknown:
+        raise InputError(f"{path}: model.{unknown[0]}: unknown field; expected one of {', '.join(MODEL_KEYS)}")
+    if ("urdf" in table) == ("dh" in table):
+        raise InputError(f"{path}: model: expected exactly one of 'urdf' (a file) or 'dh' (a table of rows)")
+    for key in ("base", "tip"):
+        if key in table and not isinstance(table[key], str):
+            raise InputError(f"{path}: model.{key}: expected a link name (text)")
+    if "urdf" in table:
+        if not isinstance(table["urdf"], str) or not table["urdf"]:
+            raise InputError(f"{path}: model.urdf: expected the path of a URDF file")
+        lock = table.get("lock", {})
+        if not isinstance(lock, dict):
+            raise InputError(f"{path}: model.lock: expected a table of joint = value")
+        urdf = Path(table["urdf"])
+        if not urdf.is_absolute() and path != "<input>":
+            urdf = Path(path).parent / urdf
+        description = urdf_description(urdf, base=table.get("base"), tip=table.get("tip"),
+                                       lock={k: exact_number(v, f"model.lock.{k}", path) for k, v in lock.items()})
+    else:
+        if any(k in table for k in ("base", "tip", "lock")):
+            raise InputError(f"{path}: model: base, tip and lock name links and joints of a URDF; a DH table has none")
+        description = dh_description(table["dh"], source=path)
+    gravity = DEFAULT_GRAVITY
+    if "gravity" in table:
+        given = table["gravity"]
+        if not isinstance(given, (list, tuple)) or len(given) != 3:
+            raise InputError(f"{path}: model.gravity: expected 3 numbers [gx, gy, gz] in m/s²")
+        gravity = tuple(exact_number(g, f"model.gravity[{i}]", path) for i, g in enumerate(given))
+    model = serial_manipulator(description, gravity)
+    limits = table.get("limits", {})
+    if not isinstance(limits, dict):
+        raise InputError(f"{path}: model.limits: expected a table of joint = [lower, upper]")
+    for name in limits:
+        if name not in description.dof:
+            raise InputError(f"{path}: model.limits.{name}: not a moving joint of the arm "
+                             f"(expected one of {', '.join(description.dof)})")
+    bounds = {}
+    for q, joint in zip(model.q, description.dof):
+        if joint in limits:
+            pair = limits[joint]
+            if not isinstance(pair, (list, tuple)) or len(pair) != 2:
+                raise InputError(f"{path}: model.limits.{joint}: expected [lower, upper]")
+            lo, hi = (exact_number(v, f"model.limits.{joint}[{i}]", path) for i, v in enumerate(pair))
+            if not lo < hi:
+                raise InputError(f"{path}: model.limits.{joint}: expected lower < upper, found [{lo}, {hi}]")
+            bounds[q] = (lo, hi)
+        else:
+            try:
+                bounds[q] = description.joint_domain(joint)
+            except InputError as exc:
+                raise InputError(f"{path}: model.limits: {exc}") from None
+    return Arm(description, model, Box.of(bounds), gravity)
