@@ -12,6 +12,7 @@ from lyapcert.checks.generic import conclusion_from, identity
 from lyapcert.core.gainfile import Choice, Matrix, Scalar, Schema
 from lyapcert.models.mechanics import PLANAR_TWO_LINK_PLANTS, planar_two_link, two_link_printed_coriolis, with_coriolis
 from lyapcert.core.obligation import Kind, Obligation, Proof
+from lyapcert.papers.vobcde.known_robot_synthesis import KNOWN_ROBOT_SYNTHESIS
 from lyapcert.papers.vobcde.tracking import KnownRobotTracking
 from lyapcert.papers.vobcde.theorem_checks import known_robot_limit_premises
 from lyapcert.core.results import Verdict
@@ -100,4 +101,5 @@ PROOF = Proof(
     build=build,
     obligations=OBLIGATIONS,
     conclusion="E → 0 and Ė → 0",
+    synthesis=KNOWN_ROBOT_SYNTHESIS,
 )

@@ -199,3 +199,26 @@ def test_stacked_runs_agree_with_single_runs():
     together = simulator.run(cases, 0.1)
     alone = simulator.run(cases[1:], 0.1)
     assert np.allclose(together[1].signals["q"], alone[0].signals["q"], rtol=0, atol=1e-8)
+
+
+def test_known_robot_synthesis_gives_critically_damped_gains_that_reverify(tmp_path):
+    """critical-damping at ω: every joint's linearisation m ë + kv ė + kp e = 0 with m up to the certified MM is
+    at least critically damped and its slowest root is at most −ω/2; the set passes every obligation."""
+    from fractions import Fraction
+
+    from lyapcert.engine.runner import exit_status
+    from lyapcert.engine.synthesis import synthesize
+    from lyapcert.registry import get_proof
+
+    out = tmp_path / "known.toml"
+    # ω = 3/2, not the default 2: a faster loop reaches the integrator's error floor (about 1e-10) within O10-sim's
+    # 15 s, where its window maxima stop decreasing and the envelope test reads inconclusive
+    report, document, evidence = synthesize(get_proof("vobcde-known-robot"), None, None, {"omega": "3/2"}, out)
+    assert exit_status(report) == 0 and out.exists()
+    kp, kv = (Fraction(str(document["gains"][k][0])) for k in ("Kp", "Kv"))
+    low, high = evidence["MM"]
+    assert evidence["MM_rounded"] >= Fraction(high) >= Fraction(low) > 6  # the nominal arm's sup λmax(Mn) ≈ 6.3255
+    for m in (Fraction(1, 10), Fraction(1), Fraction(low), Fraction(high)):
+        assert kv * kv - 4 * m * kp >= 0
+        slowest = (-kv + (kv * kv - 4 * m * kp) ** 0.5) / (2 * m)
+        assert slowest <= -0.75 + 1e-12
