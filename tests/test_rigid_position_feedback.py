@@ -112,3 +112,24 @@ def test_a_wrong_expectation_is_reported_as_a_mismatch(refuted):
     finally:
         refuted.gains.expected.clear()
         refuted.gains.expected.update(saved)
+
+
+def test_the_exact_condition_objectives_find_smaller_gains_than_the_sufficient_one(tmp_path):
+    """min-gain-exact and min-trace-exact impose R5 alone: their Kp is smaller (λmax, trace) than what R4 forces,
+    R4 is recorded as not met, and every other obligation still holds."""
+    from lyapcert.engine.synthesis import synthesize
+    from lyapcert.registry import get_proof
+
+    proof = get_proof("rigid-position-feedback")
+    found = {}
+    for objective in ("min-gain", "min-gain-exact", "min-trace", "min-trace-exact"):
+        report, document, _ = synthesize(proof, None, objective, {}, tmp_path / f"{objective}.toml")
+        Kp = np.array([[float(sympy.Rational(str(v))) for v in row] for row in document["gains"]["Kp"]])
+        found[objective] = (np.linalg.eigvalsh(Kp), report)
+    assert found["min-gain-exact"][0][-1] < found["min-gain"][0][-1] - 1
+    assert found["min-trace-exact"][0].sum() < found["min-trace"][0].sum() - 1
+    for objective in ("min-gain-exact", "min-trace-exact"):
+        report = found[objective][1]
+        assert report.results["R4"].verdict.value == "refuted"
+        assert all(report.meets_requirement(i) for i in report.results if i != "R4")
+        assert found[objective][0][0] < float(report.results["R3"].value["lower"])  # λmin(Kp) < γ: R4 cannot hold

@@ -69,9 +69,10 @@ class Synthesis:
     search: Callable
     default_base: dict = field(default_factory=dict)
     options: dict = field(default_factory=dict)  # option name -> (description, default)
-    #: obligations the synthesized set must meet at their required strength (None: all of them).
-    #: A proof whose steps are invalid can never meet all; its synthesized set records the rest as found.
-    targets: tuple | None = None
+    #: obligations the synthesized set must meet at their required strength (None: all of them), or a dict of
+    #: them per objective (an objective it does not name: all). A proof whose steps are invalid can never meet
+    #: all; its synthesized set records the rest as found.
+    targets: tuple | dict | None = None
 
 
 def synthesize(proof, base_document: dict | None, objective: str | None, options: dict, out: Path | None,
@@ -98,9 +99,10 @@ def synthesize(proof, base_document: dict | None, objective: str | None, options
     document, evidence = spec.search(proof, base, objective, merged, tolerances, progress, grid)
     gains = parse_gain_document(document, proof.schema, proof.id, str(out or "<synthesized>"))
     report = verify_on(pool, proof, gains, tolerances=tolerances, progress=progress, load_proof=load_proof)
-    targets = spec.targets if spec.targets is not None else tuple(report.results)
+    declared = spec.targets.get(objective) if isinstance(spec.targets, dict) else spec.targets
+    targets = declared if declared is not None else tuple(report.results)
     failing = [i for i in targets if not report.meets_requirement(i)]
-    if spec.targets is None and exit_status(report) != 0 or failing:
+    if declared is None and exit_status(report) != 0 or failing:
         raise SynthesisFailed(
             f"the synthesized gains did not re-verify (obligations {', '.join(failing)} below their required "
             "strength); nothing was written"

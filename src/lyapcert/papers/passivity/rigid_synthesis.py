@@ -2,7 +2,7 @@
 
 Kp from an LMI: λmin(Kp) ≥ γ̄ + margin (R4, with γ̄ the certified upper bound
 of γ) and Kp + ∂τg/∂q(q_v) ⪰ εI at every vertex (R5), minimising λmax(Kp) or
-trace(Kp). λ and k (free in the theorem) are chosen on a log grid to maximise
+trace(Kp); the -exact objectives impose R5 alone, the exact condition. λ and k (free in the theorem) are chosen on a log grid to maximise
 the decay rate of the linearisation at the target.
 """
 
@@ -68,8 +68,12 @@ def search_rigid(proof, base: dict, objective: str, options: dict, tolerances, p
     r5 = [AffineMatrix.from_sympy(f"R5 vertex {v.features}", Kp + v.matrix - epsilon * eye, variables)
           for v in reduction.vertices]
     top = AffineMatrix.from_sympy("λmax bound", s * eye - Kp, variables)
-    cost = {"s": 1} if objective == "min-gain" else {"k11": 1, "k22": 1}
-    problem = LmiProblem(variables, (r4, *r5, top), margin=Fraction(0), objective=cost)
+    # the -exact objectives drop the paper's sufficient condition R4 and keep only R5, the property it is meant to
+    # ensure: smaller gains, and the set then records R4 as not met
+    exact = objective.endswith("-exact")
+    constraints = tuple(r5) if exact else (r4, *r5)
+    cost = {"s": 1} if objective.startswith("min-gain") else {"k11": 1, "k22": 1}
+    problem = LmiProblem(variables, (*constraints, top), margin=Fraction(0), objective=cost)
     solution = solve_lmi(problem, tolerances)
     if not solution.success:
         conflict = ""
@@ -85,7 +89,7 @@ def search_rigid(proof, base: dict, objective: str, options: dict, tolerances, p
         scale = max(abs(values[n]) for n in names)
         rounded = {n: _nice(values[n], digits, up=None if n == "k12" else True, scale=scale) for n in names}
         rounded["s"] = values["s"]
-        if all(positive_definite_certificate(F.exact(rounded), 0)[0] for F in (r4, *r5)):
+        if all(positive_definite_certificate(F.exact(rounded), 0)[0] for F in constraints):
             values = rounded
             break
     Kp_value = Kp.subs({sympy.Symbol(n): sympy.Rational(values[n].numerator, values[n].denominator) for n in names})
@@ -107,8 +111,9 @@ def search_rigid(proof, base: dict, objective: str, options: dict, tolerances, p
     k_r = _nice(Fraction(k).limit_denominator(10**6), 2, up=False)
     document = {key: value for key, value in base.items() if key != "expected"}
     document["name"] = base.get("name", f"synthesized-{objective}")
-    document["description"] = (f"synthesized by lyapcert: objective {objective}, R4 margin {margin}, "
-                                f"R5 margin ε = {epsilon}, linearised decay rate {rate:.4g} 1/s")
+    document["description"] = (f"synthesized by lyapcert: objective {objective}, "
+                                + ("R4 not imposed" if exact else f"R4 margin {margin}")
+                                + f", R5 margin ε = {epsilon}, linearised decay rate {rate:.4g} 1/s")
     document["gains"] = {
         "Kp": [[format_number(Kp_value[i, j]) for j in range(2)] for i in range(2)],
         "lambda": format_number(sympy.Rational(lam_r.numerator, lam_r.denominator)),
@@ -124,6 +129,9 @@ RIGID_SYNTHESIS = Synthesis(
     objectives={
         "min-gain": "minimise λmax(Kp) subject to λmin(Kp) ≥ γ̄ + margin (R4) and Kp + ∂τg/∂q ⪰ εI (R5)",
         "min-trace": "minimise trace(Kp) subject to the same constraints",
+        "min-gain-exact": "minimise λmax(Kp) subject to R5 alone (Kp + ∂τg/∂q ⪰ εI at every vertex of the exact "
+                          "reduction): the property R4 is meant to ensure, without R4, so R4 is recorded as not met",
+        "min-trace-exact": "minimise trace(Kp) subject to R5 alone",
     },
     default_objective="min-gain",
     search=search_rigid,
@@ -133,4 +141,7 @@ RIGID_SYNTHESIS = Synthesis(
         "epsilon": ("named margin ε of R5", "1/100"),
         "structure": ("'full' symmetric Kp or 'diagonal'", "full"),
     },
+    #: the obligations a synthesized set must meet, per objective: all of them, except R4 for the -exact ones
+    targets={"min-gain-exact": tuple(f"R{i}" for i in range(1, 15) if i != 4),
+             "min-trace-exact": tuple(f"R{i}" for i in range(1, 15) if i != 4)},
 )
