@@ -211,9 +211,9 @@ def test_known_robot_synthesis_gives_critically_damped_gains_that_reverify(tmp_p
     from lyapcert.registry import get_proof
 
     out = tmp_path / "known.toml"
-    # ω = 3/2, not the default 2: a faster loop reaches the integrator's error floor (about 1e-10) within O10-sim's
-    # 15 s, where its window maxima stop decreasing and the envelope test reads inconclusive
-    report, document, evidence = synthesize(get_proof("vobcde-known-robot"), None, None, {"omega": "3/2"}, out)
+    # ω = 3: a loop fast enough to reach the integrator's error floor (about 1e-10) within O10-sim's 15 s, where
+    # the window maxima wander below tolerances.sim_window_floor and are no longer asked to decrease
+    report, document, evidence = synthesize(get_proof("vobcde-known-robot"), None, None, {"omega": "3"}, out)
     assert exit_status(report) == 0 and out.exists()
     kp, kv = (Fraction(str(document["gains"][k][0])) for k in ("Kp", "Kv"))
     low, high = evidence["MM"]
@@ -221,4 +221,4 @@ def test_known_robot_synthesis_gives_critically_damped_gains_that_reverify(tmp_p
     for m in (Fraction(1, 10), Fraction(1), Fraction(low), Fraction(high)):
         assert kv * kv - 4 * m * kp >= 0
         slowest = (-kv + (kv * kv - 4 * m * kp) ** 0.5) / (2 * m)
-        assert slowest <= -0.75 + 1e-12
+        assert slowest <= -1.5 + 1e-12

@@ -131,8 +131,10 @@ def horizon_from_linearisation(eigenvalues, tolerances: Tolerances = DEFAULT_TOL
     return max(tolerances.sim_min_horizon, tolerances.sim_horizon_factor / abs(slow))
 
 
-def envelope_test(t, values, tolerance, window=1.0) -> dict:
-    """Max |value| per window must decrease from window to window and end below tolerance."""
+def envelope_test(t, values, tolerance, window=1.0, floor: float = 0.0) -> dict:
+    """Max |value| per window must decrease from window to window and end below tolerance. Two consecutive
+    maxima both below ``floor`` (tolerances.sim_window_floor: integration accuracy) need not decrease: there
+    the maxima wander at the integrator's error floor, and asking more would fail a loop for converging fast."""
     edges = np.arange(t[0], t[-1] + 1e-12, window)
     if edges[-1] < t[-1] - 1e-9:
         edges = np.append(edges, t[-1])
@@ -140,6 +142,6 @@ def envelope_test(t, values, tolerance, window=1.0) -> dict:
     for a, b in zip(edges[:-1], edges[1:]):
         mask = (t >= a) & (t <= b)
         maxima.append(float(np.max(np.abs(values[mask]))) if mask.any() else 0.0)
-    decreasing = all(b < a for a, b in zip(maxima[:-1], maxima[1:]))
-    return {"window_maxima": maxima, "decreasing": decreasing, "last": maxima[-1],
+    decreasing = all(b < a or (a < floor and b < floor) for a, b in zip(maxima[:-1], maxima[1:]))
+    return {"window_maxima": maxima, "decreasing": decreasing, "floor": floor, "last": maxima[-1],
             "below_tolerance": maxima[-1] < tolerance, "passes": decreasing and maxima[-1] < tolerance}

@@ -168,11 +168,8 @@ def _errors(run, k=0):
 
 
 def _envelope(t, values, tolerances):
-    test = envelope_test(t, np.maximum(np.abs(values), 0), tolerances.sim_converged_error)
-    maxima = test["window_maxima"]
-    floor = tolerances.sim_window_floor
-    decreasing = all(b < a or (a < floor and b < floor) for a, b in zip(maxima[:-1], maxima[1:]))
-    return {**test, "decreasing": decreasing, "passes": decreasing and test["below_tolerance"]}
+    return envelope_test(t, np.maximum(np.abs(values), 0), tolerances.sim_converged_error,
+                         floor=tolerances.sim_window_floor)
 
 
 def figures_claim(ctx) -> Result:

@@ -60,7 +60,8 @@ def _summary(record, phi, Vm, tolerance, tolerances) -> dict:
     return {
         "label": record.case.label, "plant": record.case.plant, "reading": record.case.reading, "ic": record.case.ic,
         "friction": record.case.friction, "constant_d": list(record.case.constant_d),
-        "envelope": {k: envelope_test(t, s[k], tolerance) for k in ("E", "Edot", "qtilde_dot", "Ed")},
+        "envelope": {k: envelope_test(t, s[k], tolerance, floor=tolerances.sim_window_floor)
+                     for k in ("E", "Edot", "qtilde_dot", "Ed")},
         "last_second_max": {k: _last_second_max(record, k) for k in ("E", "Edot", "qtilde_dot", "Ed", "qhat_dot", "qdot")},
         "sup_speed": float(s["speed"][speed_i]), "t_sup_speed": float(t[speed_i]), "Vm": float(Vm),
         "H": {"H0": float(H[0]), "H_final": float(H[-1]), "t_max_increase": float(t[i_up]),
@@ -300,7 +301,8 @@ def known_robot_simulation(get_tracking, get_trajectory, get_plant, ics=("rest",
             E = qd(run.t) - run.x[:, :n]
             Ed = vd(run.t) - run.x[:, n:]
             tolerance = float(ctx.gains["simulation.error_tolerance"])
-            env = {"E": envelope_test(run.t, E, tolerance), "Edot": envelope_test(run.t, Ed, tolerance)}
+            floor = ctx.tolerances.sim_window_floor
+            env = {"E": envelope_test(run.t, E, tolerance, floor=floor), "Edot": envelope_test(run.t, Ed, tolerance, floor=floor)}
             runs[f"ic {ic}"] = {"envelope": env, "seconds": run.seconds}
             ok &= env["E"]["passes"] and env["Edot"]["passes"]
         if ok:
