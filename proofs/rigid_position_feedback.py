@@ -90,7 +90,9 @@ def _plan(ctx):
         equilibrium_label=lambda e: f"q* = {np.round(e['q'], 6).tolist()}",
         error_labels=[f"q{i + 1} − qd{i + 1}" for i in range(n)], error_of=lambda tr: tr.x[:, :n],
         title="rigid arm, position feedback (3.16)", V_label="V^σ(t)",
-        assumptions={"targets/ICs": "spec §8: start at rest", "sigma0": ctx.gains["simulation.sigma0"]})
+        assumptions={"targets/ICs": "spec §8: start at rest", "sigma0": ctx.gains["simulation.sigma0"]},
+        error_unit="rad", torque=ctx.injection.control + ctx.setpoint.tau_g_target,
+        torque_labels=[f"τ{i + 1}" for i in range(n)])
 
 
 sym = lambda ctx: ctx.symbolic  # noqa: E731 - getters keep the declarations below on one line each

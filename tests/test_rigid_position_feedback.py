@@ -133,3 +133,29 @@ def test_the_exact_condition_objectives_find_smaller_gains_than_the_sufficient_o
         assert report.results["R4"].verdict.value == "refuted"
         assert all(report.meets_requirement(i) for i in report.results if i != "R4")
         assert found[objective][0][0] < float(report.results["R3"].value["lower"])  # λmin(Kp) < γ: R4 cannot hold
+
+
+def test_the_runs_carry_vdot_and_torque_and_the_figure_marks_the_spurious_equilibria(tmp_path):
+    """V̇ along each run is the loop's own derivative of V: it matches the slope of the sampled V. The torque is
+    the applied τ = u + τg(qd); the figure of the refuted set draws both certified spurious equilibria."""
+    import importlib
+
+    from lyapcert.engine.confirmation import run_plan
+    from lyapcert.engine.runner import build_context, run_obligations
+
+    proof = get_proof("rigid-position-feedback")
+    path = next(p for p in shipped_gain_files(proof.id) if p.stem.endswith(".refuted"))
+    ctx = build_context(proof, load_gain_file(path, proof.schema, proof.id))
+    run_obligations(ctx, {"R13"})
+    plan = importlib.import_module("lyapcert.proofs.rigid_position_feedback")._plan(ctx)
+    assert len(plan.equilibria) == 2
+    outcome = run_plan(plan, ctx.tolerances)
+    for _, trajectory in outcome["trajectories"]:
+        vdot, torque = trajectory.extras["Vdot"], trajectory.extras["torque"]
+        assert torque.shape == (trajectory.t.size, 2) and np.all(np.isfinite(torque))
+        slope = np.gradient(trajectory.V, trajectory.t)
+        assert np.max(np.abs(slope[5:-5] - vdot[5:-5])) < 0.05 * np.max(np.abs(vdot)) + 1e-9
+        assert np.max(vdot) <= 1e-9  # V̇ = −k‖y − σ‖² ≤ 0 (R11) along every run
+    report = proof.simulation.report(ctx)
+    figure = report["plot"](tmp_path / "runs.png", "refuted")[0]
+    assert figure.stat().st_size > 50_000

@@ -18,7 +18,7 @@ from lyapcert.core.obligation import Simulation
 from lyapcert.core.results import Result, Verdict
 from lyapcert.engine.run_plots import plot_runs
 from lyapcert.engine.runner import run_obligations
-from lyapcert.engine.simulate import horizon_from_linearisation, monotonicity, simulate
+from lyapcert.engine.simulate import Trajectory, horizon_from_linearisation, monotonicity, simulate
 from lyapcert.exact.hurwitz import hurwitz_verdict
 
 __all__ = ["RunSpec", "SimulationPlan", "integrator_text", "lasalle_equilibria", "plan_simulation", "run_plan",
@@ -44,6 +44,9 @@ class SimulationPlan:
     V_label: str = "V(t)"
     equilibria: list = field(default_factory=list)  # (label, loop, state, V) to confirm
     assumptions: dict = field(default_factory=dict)  # echoed in every report
+    error_unit: str = ""  # of the error components, for the plot's axis
+    torque: object = None  # the applied torque as a sympy Matrix in the loop's states (None: not drawn)
+    torque_labels: list = field(default_factory=list)
 
 
 def integrator_text(tolerances) -> str:
@@ -61,7 +64,8 @@ def lasalle_equilibria(ctx, obligation_id: str) -> list:
 
 
 def setpoint_plan(ctx, *, loop, V, start: tuple, near_target, lasalle: str, equilibrium_label, error_labels,
-                  error_of, title: str, V_label: str, assumptions: dict) -> SimulationPlan:
+                  error_of, title: str, V_label: str, assumptions: dict, error_unit: str = "", torque=None,
+                  torque_labels=()) -> SimulationPlan:
     """The confirmation runs of a set-point theorem: from the gain set's start (``start`` = (label, x0)) and from
     1e-3 of the target, to the horizon the gain set gives (or the linearisation's), plus a run from every
     spurious equilibrium the LaSalle obligation ``lasalle`` certified."""
@@ -73,19 +77,39 @@ def setpoint_plan(ctx, *, loop, V, start: tuple, near_target, lasalle: str, equi
             RunSpec("within 1e-3 of the target", loop, np.asarray(near_target, dtype=float), target, V, t_final)]
     equilibria = [(equilibrium_label(e), loop, np.array(e["state"]), V) for e in lasalle_equilibria(ctx, lasalle)]
     return SimulationPlan(runs, error_labels, error_of, title, V_label, equilibria,
-                          assumptions={**assumptions, "integrator": integrator_text(ctx.tolerances)})
+                          assumptions={**assumptions, "integrator": integrator_text(ctx.tolerances)},
+                          error_unit=error_unit, torque=torque, torque_labels=list(torque_labels))
 
 
 def _eigenvalues(loop, point):
     return np.linalg.eigvals(loop.linearisation(point))
 
 
+def _along(expressions, states):
+    """An evaluator of sympy expressions along a run: x of shape (len(t), n) -> (len(t), k)."""
+    fn = sympy.lambdify(list(states), list(expressions), modules="numpy", cse=True)
+    return lambda x: np.stack([np.broadcast_to(np.asarray(v, dtype=float), x.shape[:1]) for v in fn(*x.T)], axis=1)
+
+
 def run_plan(plan: SimulationPlan, tolerances) -> dict:
+    """Every run and every equilibrium of the plan. Each run's trajectory also carries V̇ along it (the loop's
+    own derivative of V, evaluated on the samples) and, when the plan gives one, the applied torque: the
+    figures read them from the runs, never from extra runs."""
     outcome = {"runs": [], "equilibria": [], "trajectories": [], "assumptions": plan.assumptions}
+    along = {}
     for spec in plan.runs:
         eig = _eigenvalues(spec.loop, spec.target)
         horizon = spec.t_final or horizon_from_linearisation(eig, tolerances)
         trajectory = simulate(spec.loop, spec.x0, horizon, V=spec.V, tolerances=tolerances)
+        key = (id(spec.loop), id(spec.V))
+        if key not in along:
+            along[key] = (_along([spec.loop.derivative(spec.V)], spec.loop.states),
+                          _along(list(plan.torque), spec.loop.states) if plan.torque is not None else None)
+        vdot, torque = along[key]
+        with np.errstate(all="ignore"):
+            trajectory.extras["Vdot"] = vdot(trajectory.x)[:, 0]
+            if torque is not None:
+                trajectory.extras["torque"] = torque(trajectory.x)
         final_error = float(np.linalg.norm(trajectory.final_state() - spec.target))
         mono = monotonicity(trajectory.V, tolerances)
         outcome["runs"].append({
@@ -131,6 +155,12 @@ def summarise_runs(outcome):
             "assumptions": outcome["assumptions"], "errors": outcome.get("errors", [])}
 
 
+def _at_rest(state) -> Trajectory:
+    """A one-sample trajectory at a state, for reading a plan's error components at an equilibrium."""
+    x = np.asarray(state, dtype=float)[None, :]
+    return Trajectory("equilibrium", (), np.zeros(1), x, None, "", 0.0, 0.0, 0, 0.0)
+
+
 def plan_simulation(build_plan, needs: tuple = ()) -> Simulation:
     """The simulation hook of a proof confirmed by one SimulationPlan: the obligations in ``needs`` run first
     (the plan reads their results, e.g. the equilibria a LaSalle step found), then every run of the plan; the
@@ -159,8 +189,11 @@ def plan_simulation(build_plan, needs: tuple = ()) -> Simulation:
         why += [f"the spurious equilibrium {e['label']} stays put" for e in outcome["equilibria"] if e["stays"]]
 
         def plot(path, title):
+            marks = [(e["label"], plan.error_of(_at_rest(state))[0]) for e, (_, _, state, _) in
+                     zip(outcome["equilibria"], plan.equilibria)]
             return [plot_runs(outcome["trajectories"], path, title=title, error_labels=plan.error_labels,
-                              error_of=plan.error_of, V_label=plan.V_label)]
+                              error_of=plan.error_of, V_label=plan.V_label, equilibria=marks,
+                              error_unit=plan.error_unit, torque_labels=plan.torque_labels)]
 
         return {"title": plan.title, "lines": lines, "summary": summarise_runs(outcome),
                 "assumptions": plan.assumptions, "plot": plot, "ok": not why, "why": why}

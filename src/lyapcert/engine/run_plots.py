@@ -22,32 +22,64 @@ def v_axis(runs, V_label: str) -> tuple[bool, str]:
     return False, f"{V_label} (goes negative: least value {lowest:.3g})"
 
 
-def plot_runs(runs, path, *, title: str, error_labels, error_of, V_label: str = "V(t)"):
-    """One figure: error components (top) and V(t) (bottom, log scale) per run.
+def plot_runs(runs, path, *, title: str, error_labels, error_of, V_label: str = "V(t)", equilibria=(),
+              error_unit: str = "", torque_labels=()):
+    """One figure, a panel each: the error components (with every spurious equilibrium the proof found drawn as
+    a dashed level), V(t), V̇(t), and the applied torque when the runs carry it.
 
-    ``runs`` is a list of (label, Trajectory); ``error_of(trajectory)`` returns an
-    array (len(t), k) of the error components named by ``error_labels``.
-    """
+    ``runs`` is a list of (label, Trajectory); ``error_of(trajectory)`` returns an array (len(t), k) of the
+    error components named by ``error_labels``; ``equilibria`` is a list of (label, error components)."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    fig, (ax_err, ax_v) = plt.subplots(2, 1, figsize=(8, 6.5), sharex=True)
+    has_vdot = any("Vdot" in t.extras for _, t in runs)
+    has_torque = any("torque" in t.extras for _, t in runs)
+    panels = 2 + has_vdot + has_torque
+    fig, axes = plt.subplots(panels, 1, figsize=(8, 2.6 + 2.0 * panels), sharex=True)
+    ax_err, ax_v = axes[0], axes[1]
     log_scale, v_label = v_axis(runs, V_label)
+    colours = plt.rcParams["axes.prop_cycle"].by_key()["color"]
     for label, trajectory in runs:
         errors = error_of(trajectory)
         for j, name in enumerate(error_labels):
             ax_err.plot(trajectory.t, errors[:, j], label=f"{label}: {name}")
         if trajectory.V is not None:
             (ax_v.semilogy if log_scale else ax_v.plot)(trajectory.t, trajectory.V, label=label)
-    ax_err.set_ylabel("error")
+    for i, (label, components) in enumerate(equilibria):
+        for j, value in enumerate(components):
+            ax_err.axhline(float(value), ls="--", lw=1.2, color=colours[(i + 4) % len(colours)],
+                           label=f"spurious equilibrium {label}" if j == 0 else None)
+    ax_err.set_ylabel(f"error [{error_unit}]" if error_unit else "error")
     ax_err.grid(True, alpha=0.3)
     ax_err.legend(fontsize=7, ncol=2)
     ax_v.set_ylabel(v_label)
-    ax_v.set_xlabel("t [s]")
     ax_v.grid(True, which="both", alpha=0.3)
     ax_v.legend(fontsize=7)
+    row = 2
+    if has_vdot:
+        ax = axes[row]
+        for label, trajectory in runs:
+            if "Vdot" in trajectory.extras:
+                ax.plot(trajectory.t, trajectory.extras["Vdot"], label=label)
+        ax.axhline(0.0, color="k", lw=0.8)
+        ax.set_ylabel(f"d/dt {V_label.split('(')[0]} (must be ≤ 0)")
+        ax.grid(True, alpha=0.3)
+        ax.legend(fontsize=7)
+        row += 1
+    if has_torque:
+        ax = axes[row]
+        for label, trajectory in runs:
+            torque = trajectory.extras.get("torque")
+            if torque is not None:
+                for j in range(torque.shape[1]):
+                    name = torque_labels[j] if j < len(torque_labels) else f"τ{j + 1}"
+                    ax.plot(trajectory.t, torque[:, j], label=f"{label}: {name}")
+        ax.set_ylabel("torque [N·m]")
+        ax.grid(True, alpha=0.3)
+        ax.legend(fontsize=7, ncol=2)
+    axes[-1].set_xlabel("t [s]")
     fig.suptitle(title)
     fig.tight_layout()
     path = Path(path)
