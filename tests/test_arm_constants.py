@@ -12,7 +12,8 @@ import sympy
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from lyapcert.certify.region import Box, enclose_largest_eigenvalue
+from lyapcert.certify.eigen_cover import enclose_largest_eigenvalue
+from lyapcert.certify.region import Box
 from lyapcert.checks.arm_constants import arm_constants
 from lyapcert.core.errors import InputError
 from lyapcert.models.robot_table import arm_from_model_table

@@ -13,7 +13,7 @@ from __future__ import annotations
 import time
 from dataclasses import dataclass
 
-from lyapcert.certify.region import enclose_largest_eigenvalue
+from lyapcert.certify.eigen_cover import enclose_largest_eigenvalue
 from lyapcert.core.tolerances import DEFAULT_TOLERANCES, Tolerances
 
 __all__ = ["ConstantBracket", "arm_constants"]

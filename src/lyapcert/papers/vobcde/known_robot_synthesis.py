@@ -15,7 +15,8 @@ from fractions import Fraction
 
 import sympy
 
-from lyapcert.certify.region import Box, enclose_largest_eigenvalue
+from lyapcert.certify.eigen_cover import enclose_largest_eigenvalue
+from lyapcert.certify.region import Box
 from lyapcert.core.errors import InputError
 from lyapcert.core.gainfile import exact_number, parse_gain_document
 from lyapcert.engine.synthesis import Synthesis, SynthesisFailed
