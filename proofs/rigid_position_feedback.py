@@ -15,7 +15,7 @@ from lyapcert.checks.generic import (
     all_of, eigenvalue_exceeds_constant, identity, implication, logic, matrix_bound_at_vertices,
     negative_at_witness, vertex_lambda_min, vertex_spectral_norm,
 )
-from lyapcert.engine.confirmation import plan_simulation, setpoint_plan, simulation_claim
+from lyapcert.engine.confirmation import VSlice, lasalle_equilibria, plan_simulation, setpoint_plan, simulation_claim
 from lyapcert.core.gainfile import Choice, Matrix, Scalar, Schema, Vector
 from lyapcert.models.mechanics import PLANAR_TWO_LINK_PLANTS, planar_two_link
 from lyapcert.core.obligation import Kind, Obligation, Proof
@@ -92,7 +92,27 @@ def _plan(ctx):
         title="rigid arm, position feedback (3.16)", V_label="V^σ(t)",
         assumptions={"targets/ICs": "spec §8: start at rest", "sigma0": ctx.gains["simulation.sigma0"]},
         error_unit="rad", torque=ctx.injection.control + ctx.setpoint.tau_g_target,
-        torque_labels=[f"τ{i + 1}" for i in range(n)])
+        torque_labels=[f"τ{i + 1}" for i in range(n)], slice=_slice(ctx))
+
+
+def _slice(ctx):
+    """V^σ on the plane {x2 = 0, σ = x1} (at rest, filter settled), where it is λU(x1), with R7's witness
+    (V^σ < 0 there: R12's state) and R13's spurious equilibria marked."""
+    inj, sp = ctx.injection, ctx.setpoint
+    x1 = list(sp.x1)
+    states = list(inj.closed_loop.states)
+    n = len(x1)
+    if n != 2:
+        return None  # a contour map needs a plane
+    on_plane = dict(zip(states[n:2 * n], [0] * n)) | dict(zip(states[2 * n:], x1))
+    marks = [("target", (0.0, 0.0))]
+    r7 = ctx.results.get("R7")
+    if r7 is not None and r7.verdict is Verdict.REFUTED and "x" in (r7.witness or {}):
+        marks.append(("R7 witness: V^σ < 0", tuple(float(v) for v in r7.witness["x"])))
+    marks += [(f"spurious equilibrium q* = {np.round(e['q'], 3).tolist()}", tuple(float(v) for v in e["x1"]))
+              for e in lasalle_equilibria(ctx, "R13")]
+    return VSlice("V^σ on the plane x2 = 0, σ = x1 (white: V^σ = 0)", tuple(x1), inj.lyapunov.subs(on_plane),
+                  ((-np.pi, np.pi), (-np.pi, np.pi)), marks)
 
 
 sym = lambda ctx: ctx.symbolic  # noqa: E731 - getters keep the declarations below on one line each
@@ -196,6 +216,6 @@ PROOF = Proof(
     build=build,
     obligations=OBLIGATIONS,
     synthesis=RIGID_SYNTHESIS,
-    simulation=plan_simulation(_plan, needs=("R13",)),
+    simulation=plan_simulation(_plan, needs=("R7", "R13")),
     conclusion="for every λ > 0 and k > 0 the point (x, σ) = 0 is globally asymptotically stable",
 )

@@ -156,6 +156,11 @@ def test_the_runs_carry_vdot_and_torque_and_the_figure_marks_the_spurious_equili
         slope = np.gradient(trajectory.V, trajectory.t)
         assert np.max(np.abs(slope[5:-5] - vdot[5:-5])) < 0.05 * np.max(np.abs(vdot)) + 1e-9
         assert np.max(vdot) <= 1e-9  # V̇ = −k‖y − σ‖² ≤ 0 (R11) along every run
-    report = proof.simulation.report(ctx)
+    report = proof.simulation.report(ctx)  # runs R7 too: its witness is marked on the slice of V
     figure = report["plot"](tmp_path / "runs.png", "refuted")[0]
     assert figure.stat().st_size > 50_000
+    plan = importlib.import_module("lyapcert.proofs.rigid_position_feedback")._plan(ctx)
+    marks = dict(plan.slice.marks)
+    witness = marks["R7 witness: V^σ < 0"]
+    value = plan.slice.value.subs(dict(zip(plan.slice.coordinates, witness)))
+    assert float(value) < 0 and len(marks) == 4  # target, witness, two equilibria

@@ -21,7 +21,7 @@ from lyapcert.engine.runner import run_obligations
 from lyapcert.engine.simulate import Trajectory, horizon_from_linearisation, monotonicity, simulate
 from lyapcert.exact.hurwitz import hurwitz_verdict
 
-__all__ = ["RunSpec", "SimulationPlan", "integrator_text", "lasalle_equilibria", "plan_simulation", "run_plan",
+__all__ = ["RunSpec", "SimulationPlan", "VSlice", "integrator_text", "lasalle_equilibria", "plan_simulation", "run_plan",
            "setpoint_plan", "simulation_claim", "summarise_runs"]
 
 
@@ -36,6 +36,19 @@ class RunSpec:
 
 
 @dataclass
+class VSlice:
+    """V on a plane through the state space, for the figure: ``value`` is a sympy expression in the two
+    ``coordinates`` over ``box`` ((lo, hi) each), with ``marks`` (label, (c1, c2)) such as a witness where V < 0
+    and the spurious equilibria."""
+
+    title: str
+    coordinates: tuple
+    value: object
+    box: tuple
+    marks: list = field(default_factory=list)
+
+
+@dataclass
 class SimulationPlan:
     runs: list
     error_labels: list
@@ -47,6 +60,7 @@ class SimulationPlan:
     error_unit: str = ""  # of the error components, for the plot's axis
     torque: object = None  # the applied torque as a sympy Matrix in the loop's states (None: not drawn)
     torque_labels: list = field(default_factory=list)
+    slice: VSlice | None = None  # V on a plane through a witness (None: not drawn)
 
 
 def integrator_text(tolerances) -> str:
@@ -65,7 +79,7 @@ def lasalle_equilibria(ctx, obligation_id: str) -> list:
 
 def setpoint_plan(ctx, *, loop, V, start: tuple, near_target, lasalle: str, equilibrium_label, error_labels,
                   error_of, title: str, V_label: str, assumptions: dict, error_unit: str = "", torque=None,
-                  torque_labels=()) -> SimulationPlan:
+                  torque_labels=(), slice: VSlice | None = None) -> SimulationPlan:
     """The confirmation runs of a set-point theorem: from the gain set's start (``start`` = (label, x0)) and from
     1e-3 of the target, to the horizon the gain set gives (or the linearisation's), plus a run from every
     spurious equilibrium the LaSalle obligation ``lasalle`` certified."""
@@ -78,7 +92,7 @@ def setpoint_plan(ctx, *, loop, V, start: tuple, near_target, lasalle: str, equi
     equilibria = [(equilibrium_label(e), loop, np.array(e["state"]), V) for e in lasalle_equilibria(ctx, lasalle)]
     return SimulationPlan(runs, error_labels, error_of, title, V_label, equilibria,
                           assumptions={**assumptions, "integrator": integrator_text(ctx.tolerances)},
-                          error_unit=error_unit, torque=torque, torque_labels=list(torque_labels))
+                          error_unit=error_unit, torque=torque, torque_labels=list(torque_labels), slice=slice)
 
 
 def _eigenvalues(loop, point):
@@ -193,7 +207,7 @@ def plan_simulation(build_plan, needs: tuple = ()) -> Simulation:
                      zip(outcome["equilibria"], plan.equilibria)]
             return [plot_runs(outcome["trajectories"], path, title=title, error_labels=plan.error_labels,
                               error_of=plan.error_of, V_label=plan.V_label, equilibria=marks,
-                              error_unit=plan.error_unit, torque_labels=plan.torque_labels)]
+                              error_unit=plan.error_unit, torque_labels=plan.torque_labels, slice=plan.slice)]
 
         return {"title": plan.title, "lines": lines, "summary": summarise_runs(outcome),
                 "assumptions": plan.assumptions, "plot": plot, "ok": not why, "why": why}

@@ -23,9 +23,10 @@ def v_axis(runs, V_label: str) -> tuple[bool, str]:
 
 
 def plot_runs(runs, path, *, title: str, error_labels, error_of, V_label: str = "V(t)", equilibria=(),
-              error_unit: str = "", torque_labels=()):
+              error_unit: str = "", torque_labels=(), slice=None):
     """One figure, a panel each: the error components (with every spurious equilibrium the proof found drawn as
-    a dashed level), V(t), V̇(t), and the applied torque when the runs carry it.
+    a dashed level), V(t), V̇(t), the applied torque when the runs carry it, and V on a plane through the
+    proof's witnesses when the plan gives one (``slice``, an engine.confirmation.VSlice).
 
     ``runs`` is a list of (label, Trajectory); ``error_of(trajectory)`` returns an array (len(t), k) of the
     error components named by ``error_labels``; ``equilibria`` is a list of (label, error components)."""
@@ -37,7 +38,10 @@ def plot_runs(runs, path, *, title: str, error_labels, error_of, V_label: str = 
     has_vdot = any("Vdot" in t.extras for _, t in runs)
     has_torque = any("torque" in t.extras for _, t in runs)
     panels = 2 + has_vdot + has_torque
-    fig, axes = plt.subplots(panels, 1, figsize=(8, 2.6 + 2.0 * panels), sharex=True)
+    fig = plt.figure(figsize=(8, 2.6 + 2.0 * panels + (4.2 if slice is not None else 0)))
+    grid = fig.add_gridspec(panels + (2 if slice is not None else 0), 1)
+    axes = [fig.add_subplot(grid[0, 0])]
+    axes += [fig.add_subplot(grid[i, 0], sharex=axes[0]) for i in range(1, panels)]
     ax_err, ax_v = axes[0], axes[1]
     log_scale, v_label = v_axis(runs, V_label)
     colours = plt.rcParams["axes.prop_cycle"].by_key()["color"]
@@ -80,6 +84,10 @@ def plot_runs(runs, path, *, title: str, error_labels, error_of, V_label: str = 
         ax.grid(True, alpha=0.3)
         ax.legend(fontsize=7, ncol=2)
     axes[-1].set_xlabel("t [s]")
+    for ax in axes[:-1]:
+        ax.tick_params(labelbottom=False)
+    if slice is not None:
+        _draw_slice(fig.add_subplot(grid[panels:, 0]), slice)
     fig.suptitle(title)
     fig.tight_layout()
     path = Path(path)
@@ -87,3 +95,25 @@ def plot_runs(runs, path, *, title: str, error_labels, error_of, V_label: str = 
     fig.savefig(path, dpi=110)
     plt.close(fig)
     return path
+
+
+def _draw_slice(ax, slice) -> None:
+    """Contours of V on the slice, its zero level drawn bold, the marks on top."""
+    import sympy
+
+    (a0, a1), (b0, b1) = slice.box
+    u, v = np.meshgrid(np.linspace(float(a0), float(a1), 241), np.linspace(float(b0), float(b1), 241))
+    fn = sympy.lambdify(list(slice.coordinates), slice.value, modules="numpy")
+    with np.errstate(all="ignore"):
+        values = np.broadcast_to(np.asarray(fn(u, v), dtype=float), u.shape)
+    filled = ax.contourf(u, v, values, levels=30, cmap="viridis")
+    ax.figure.colorbar(filled, ax=ax, label="V")
+    if np.nanmin(values) < 0 < np.nanmax(values):
+        ax.contour(u, v, values, levels=[0.0], colors="white", linewidths=1.6)
+    for i, (label, (c0, c1)) in enumerate(slice.marks):
+        ax.plot([c0], [c1], marker="x*o^sD"[i % 6], ms=9, mew=2, ls="none", label=label)
+    ax.set_xlabel(str(slice.coordinates[0]))
+    ax.set_ylabel(str(slice.coordinates[1]))
+    ax.set_title(slice.title, fontsize=9)
+    if slice.marks:
+        ax.legend(fontsize=7, loc="upper right")
