@@ -13,7 +13,7 @@ import numpy as np
 import sympy
 
 from lyapcert.certify.interval import Interval, compile_float, compile_interval, interval_constant
-from lyapcert.certify.region import Box, Enclosure, _Cover
+from lyapcert.certify.region import Box, Enclosure, _Cover, cell_matrices
 from lyapcert.core.tolerances import DEFAULT_TOLERANCES, Tolerances
 
 __all__ = ["enclose_largest_eigenvalue"]
@@ -49,13 +49,7 @@ def enclose_largest_eigenvalue(matrix, box: Box, *, relative_gap: float | None =
     best = {"value": -np.inf, "x": None, "vector": None, "discarded_upper": -np.inf}
 
     def bounds(lo, hi):
-        mid = 0.5 * (lo + hi)
-        centre = entry_fn(*[Interval(mid[:, i]) for i in range(len(symbols))])
-        over = entry_fn(*[Interval(lo[:, i], hi[:, i]) for i in range(len(symbols))])
-        c_mid = np.stack([0.5 * (e.lo + e.hi) for e in centre], axis=1).reshape(-1, n, n)
-        c_rad = np.stack([0.5 * (e.hi - e.lo) for e in centre], axis=1).reshape(-1, n, n)
-        natural = np.stack([np.maximum(np.abs(o.hi - 0.5 * (c.lo + c.hi)), np.abs(o.lo - 0.5 * (c.lo + c.hi)))
-                            for o, c in zip(over, centre)], axis=1).reshape(-1, n, n)
+        mid, c_mid, c_rad, natural = cell_matrices(entry_fn, n, lo, hi)
         slopes = slope_fn(*[Interval(lo[:, i], hi[:, i]) for i in range(len(symbols))])
         half = 0.5 * (hi - lo)
         d = len(symbols)
@@ -65,7 +59,6 @@ def enclose_largest_eigenvalue(matrix, box: Box, *, relative_gap: float | None =
         # the mean-value radius is about the exact centre value: add the centre's own enclosure radius
         mean_value = (mean_value + c_rad) * (1 + 4 * (d + 1) * eps)
         radius = np.minimum(natural, mean_value)
-        c_mid = 0.5 * (c_mid + np.swapaxes(c_mid, 1, 2))
         eigvals, eigvecs = np.linalg.eigh(c_mid)
         error = 8 * n * eps * np.linalg.norm(c_mid, axis=(1, 2)) + np.linalg.norm(c_rad, axis=(1, 2))
         weyl = eigvals[:, -1] + error + np.linalg.norm(radius, axis=(1, 2)) * (1 + 4 * n * eps)

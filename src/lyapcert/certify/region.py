@@ -382,6 +382,20 @@ class MatrixOutcome:
     stats: CoverStats
 
 
+def cell_matrices(entry_fn, n: int, lo, hi):
+    """A matrix function's entries (``entry_fn``, compiled by compile_interval, n² of them) on a batch of cells:
+    the cells' centres, the centre matrices' midpoints (symmetrised) and radii, and each cell's entrywise radius
+    about its centre's midpoint (the natural interval extension over the cell)."""
+    mid = 0.5 * (lo + hi)
+    centre = entry_fn(*[Interval(mid[:, i]) for i in range(lo.shape[1])])
+    over = entry_fn(*[Interval(lo[:, i], hi[:, i]) for i in range(lo.shape[1])])
+    c_mid = np.stack([0.5 * (e.lo + e.hi) for e in centre], axis=1).reshape(-1, n, n)
+    c_rad = np.stack([0.5 * (e.hi - e.lo) for e in centre], axis=1).reshape(-1, n, n)
+    radius = np.stack([np.maximum(np.abs(o.hi - 0.5 * (c.lo + c.hi)), np.abs(o.lo - 0.5 * (c.lo + c.hi)))
+                       for o, c in zip(over, centre)], axis=1).reshape(-1, n, n)
+    return mid, 0.5 * (c_mid + np.swapaxes(c_mid, 1, 2)), c_rad, radius
+
+
 def certify_matrix_lower_bound(matrix, box: Box, level, *, tolerances: Tolerances = DEFAULT_TOLERANCES,
                                progress=None) -> MatrixOutcome:
     """Decide λmin(Q(θ)) >= level for every θ in the box (Q symmetric).
@@ -401,17 +415,7 @@ def certify_matrix_lower_bound(matrix, box: Box, level, *, tolerances: Tolerance
     found = {}
 
     def evaluate(lo, hi):
-        cells = [Interval(lo[:, i], hi[:, i]) for i in range(len(symbols))]
-        mid = 0.5 * (lo + hi)
-        centre = entry_fn(*[Interval(mid[:, i]) for i in range(len(symbols))])
-        over = entry_fn(*cells)
-        c_mid = np.stack([0.5 * (e.lo + e.hi) for e in centre], axis=1).reshape(-1, n, n)
-        c_rad = np.stack([0.5 * (e.hi - e.lo) for e in centre], axis=1).reshape(-1, n, n)
-        radius = np.stack(
-            [np.maximum(np.abs(o.hi - 0.5 * (c.lo + c.hi)), np.abs(o.lo - 0.5 * (c.lo + c.hi))) for o, c in zip(over, centre)],
-            axis=1,
-        ).reshape(-1, n, n)
-        c_mid = 0.5 * (c_mid + np.swapaxes(c_mid, 1, 2))
+        mid, c_mid, c_rad, radius = cell_matrices(entry_fn, n, lo, hi)
         eigvals, eigvecs = np.linalg.eigh(c_mid)
         scale = np.linalg.norm(c_mid, axis=(1, 2))
         eig_error = 8 * n * eps * scale + np.linalg.norm(c_rad, axis=(1, 2))

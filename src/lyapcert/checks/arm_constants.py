@@ -4,7 +4,7 @@
 * γ = sup_q ‖∂τg/∂q(q)‖₂, the gravity constant of the set-point proofs (λmin(Kp) > γ).
 
 Each is a bracket [lower, upper] that contains the true value: the outer end from a branch-and-bound cover
-of the domain (certify.region.enclose_largest_eigenvalue), the inner end from an eigenvalue bound at a point,
+of the domain (certify.eigen_cover.enclose_largest_eigenvalue), the inner end from an eigenvalue bound at a point,
 both rigorous. A cover that runs out of its cell budget still returns a valid, wider bracket, marked so.
 """
 

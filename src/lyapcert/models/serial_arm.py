@@ -17,6 +17,8 @@ from __future__ import annotations
 
 import sympy
 
+from lyapcert.core.errors import InputError
+from lyapcert.core.expression_reader import as_sympy
 from lyapcert.models.mechanics import Manipulator
 from lyapcert.models.robot_description import RobotDescription
 
@@ -44,7 +46,7 @@ def _axis_rotation(axis, angle) -> sympy.Matrix:
 def _unit(axis, where) -> tuple:
     norm2 = sum(a**2 for a in axis)
     if norm2 == 0:
-        raise ValueError(f"{where}: the joint axis is zero")
+        raise InputError(f"{where}: the joint axis is zero")
     if norm2 == 1:
         return tuple(axis)
     norm = sympy.sqrt(norm2)
@@ -57,7 +59,7 @@ def serial_manipulator(description: RobotDescription, gravity=DEFAULT_GRAVITY, *
     q = sympy.symbols(f"q1:{n + 1}", real=True)
     qdot = sympy.symbols(f"qdot1:{n + 1}", real=True)
     coordinate = dict(zip(description.dof, q))
-    gravity = sympy.Matrix([sympy.sympify(g) for g in gravity])
+    gravity = sympy.Matrix([as_sympy(g, "gravity") for g in gravity])  # text, if any, through the safe reader
     # the pose of every link in the base frame, and the world axis and origin of every moving joint
     rotation = {description.base: sympy.eye(3)}
     position = {description.base: sympy.zeros(3, 1)}
