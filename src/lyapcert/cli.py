@@ -407,6 +407,73 @@ def cmd_arm(args) -> int:
     return EXIT_INCONCLUSIVE
 
 
+def cmd_roa(args) -> int:
+    from lyapcert.attraction import region_of_attraction
+    from lyapcert.engine.runner import versions
+
+    json_path = check_output_file(args.json, "--json")
+    plot_path = check_output_file(args.plot, "--plot")
+    if args.plot and len(args.var or []) != 2:
+        raise InputError("--plot: draws two-state systems only; give exactly two --var")
+    if args.runs < 0:
+        raise InputError(f"--runs: expected a count >= 0, found {args.runs}")
+    say = _progress(True)
+    bracket = region_of_attraction(args.f, args.V, args.var, at=args.at, relative_width=args.width,
+                                   max_cells=args.max_cells, runs=args.runs, seed=args.seed, progress=say)
+    _clear_progress(say)
+    print(_roa_text(bracket, args.width))
+    if plot_path is not None:
+        from lyapcert.engine.roa_plot import plot_roa
+
+        plot_roa(bracket, plot_path)
+        print(f"figure written to {plot_path}")
+    if json_path is not None:
+        body = {"f": args.f, "V": args.V, "variables": args.var, "at": args.at, "requested_width": args.width,
+                **bracket.to_dict(), "versions": versions()}
+        write_atomic(json_path, json.dumps(jsonable(body), indent=2) + "\n")
+        print(f"result written to {json_path}")
+    mc = bracket.monte_carlo
+    if mc is not None and not mc["all_inside_converged"]:
+        print(f"\nthe simulation disagrees with the certificate: {mc['runs_inside'] - mc['converged_inside']} runs "
+              f"started in the certified set did not converge (exit 1); first: {mc['inside_failures'][:1]}")
+        return EXIT_REFUTED
+    return EXIT_OK if bracket.status == "met" else EXIT_INCONCLUSIVE
+
+
+def _roa_text(bracket, width) -> str:
+    lines = []
+    if bracket.level_lower is not None:
+        lines.append(f"proved:    V − V(x*) <= {bracket.level_lower:.15g} is in the region of attraction (V̇ < 0 "
+                     f"there except at x*; inside ‖x − x*‖∞ <= {bracket.domain_half_width:.6g})")
+    else:
+        lines.append("proved:    no level")
+    if bracket.level_upper is not None:
+        values = bracket.witness_values
+        lines.append(f"witness:   no level from {bracket.level_upper:.15g} on: V̇ >= 0 at {bracket.witness} "
+                     f"(V − V(x*) ∈ [{values['V - V(x*)'][0]}, {values['V - V(x*)'][1]}], "
+                     f"V̇ ∈ [{values['Vdot'][0]}, {values['Vdot'][1]}] at 50 digits)")
+    if bracket.relative_width is not None:
+        lines.append(f"bracket:   [{bracket.level_lower:.15g}, {bracket.level_upper:.15g}], relative width "
+                     f"{bracket.relative_width:.3g} (requested {width:g})")
+    if bracket.inner_ball_radius:
+        lines.append(f"ball:      ‖x − x*‖₂ <= {bracket.inner_ball_radius:.6g} lies in the certified set")
+    local = bracket.local or {}
+    if local.get("status") == "proved":
+        lines.append(f"local:     V̇ < 0 on 0 < ‖x − x*‖∞ <= {local['radius']:.6g} (Taylor certificate)")
+    cells = sum(a["cells"] for a in bracket.attempts)
+    lines.append(f"cover:     {len(bracket.attempts)} level(s) tried, {cells} cells")
+    mc = bracket.monte_carlo
+    if mc is not None:
+        fraction = mc["fraction_converged_outside"]
+        lines.append(f"simulated: {mc['converged_inside']}/{mc['runs_inside']} runs started inside converged; "
+                     f"{mc['converged_outside']}/{mc['runs_outside']} started outside it converged"
+                     + (f" ({fraction:.1%})" if fraction is not None else "") + f" (seed {mc['seed']}, "
+                     f"{mc['seconds']:.2f} s)")
+    lines.append(f"status:    {bracket.status}" + (f" ({bracket.reason})" if bracket.reason else "")
+                 + f", {bracket.seconds:.2f} s")
+    return "\n".join(lines)
+
+
 def cmd_bound(args) -> int:
     from lyapcert.claims import check_bound, check_matrix
     from lyapcert.report import witness_text
@@ -566,6 +633,27 @@ def build_parser() -> argparse.ArgumentParser:
                    "works (δ-sat counts only after re-evaluation); a one-line skip message elsewhere")
     p.add_argument("--json", metavar="OUT", help="write the result as JSON")
     p.set_defaults(run=cmd_bound)
+    p = sub.add_parser("roa", help="a certified region of attraction of your own system: the largest level of V "
+                       "on which V̇ < 0, bracketed", description="Example: lyapcert roa --f '[-x2, x1 + (x1**2 - 1)*x2]' "
+                       "--V '3/2*x1**2 - x1*x2 + x2**2' --var x1 --var x2 --width 1e-9 --json out.json. Exit status: "
+                       "0 the bracket meets --width, 3 a budget ran out first (the bracket reached is still "
+                       "reported), 2 bad input, 1 a simulation from inside the certified set did not converge.")
+    p.add_argument("--f", required=True, metavar="'[f1, f2, ...]'", help="the right-hand side ẋ = f(x), one entry "
+                   "per --var (polynomials and sin, cos, tan, exp, log, sqrt)")
+    p.add_argument("--V", required=True, metavar="EXPR", help="the Lyapunov function candidate")
+    p.add_argument("--var", action="append", required=True, metavar="NAME", help="a state variable, in the order "
+                   "of --f (repeatable)")
+    p.add_argument("--at", metavar="A,B,...", help="the equilibrium x* (default the origin)")
+    p.add_argument("--width", type=float, default=1e-6, help="relative width of the bracket to reach "
+                   "(default 1e-6)")
+    p.add_argument("--max-cells", type=int, metavar="N", help="cell budget of each cover (default 400000)")
+    p.add_argument("--runs", type=int, default=200, metavar="N", help="simulated starts inside and outside the "
+                   "certified set (default 200; 0: none)")
+    p.add_argument("--seed", type=int, default=0, help="seed of the sampled starts and the witness search")
+    p.add_argument("--plot", metavar="FILE.png", help="draw the certified set, V̇ = 0, the witness and the runs "
+                   "(two variables)")
+    p.add_argument("--json", metavar="OUT", help="write the bracket and its evidence as JSON")
+    p.set_defaults(run=cmd_roa)
     p = sub.add_parser("recheck", description="Example: lyapcert verify ecf-transform --gains "
                        "proofs/gains/ecf-transform.paper.toml --json out.json; lyapcert recheck out.json",
                        help="re-derive a saved result's verdicts offline, without any solver, from the "
