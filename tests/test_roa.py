@@ -144,3 +144,18 @@ def test_the_command_exits_3_on_budget_and_2_on_bad_input(tmp_path):
     assert run.returncode == 2 and "unknown symbol" in run.stderr and "Traceback" not in run.stderr
     assert len(run.stderr.strip().splitlines()) == 1
     assert not out.exists()
+
+
+def test_an_unstable_equilibrium_with_negative_definite_vdot_gets_no_level():
+    # V̇ = −2x1² − 2x2² < 0, but V = x1² − x2² has unbounded sublevel sets and x* is a saddle of the flow
+    bracket = region_of_attraction("[-x1, x2]", "x1**2 - x2**2", ["x1", "x2"], runs=0)
+    assert bracket.level_lower is None and bracket.level_upper is None
+    assert {a["outcome"] for a in bracket.attempts} == {"domain"}
+
+
+def test_a_global_decrease_proves_every_level_tried_and_witnesses_none():
+    # V̇ = −2x1² − 2x2² − 2x2⁴ < 0 everywhere but at 0
+    bracket = region_of_attraction("[-x1 + x2, -x1 - x2 - x2**3]", "x1**2 + x2**2", ["x1", "x2"], runs=20)
+    assert bracket.status == "no witness" and bracket.level_upper is None
+    assert bracket.level_lower is not None and bracket.level_lower >= 1e-2
+    assert bracket.monte_carlo["all_inside_converged"]

@@ -402,6 +402,27 @@ def _witness_report(model: _Shifted, at, point):
              "Vdot": [mpmath.nstr(D[0], 20), mpmath.nstr(D[1], 20)]})
 
 
+def _levels_without_witness(model: _Shifted, radius: float, max_cells: int, attempts: list, say):
+    """With no witness the supremum may be infinite: prove the levels 10^k, k = −2 … 6, in turn, until one
+    fails (its box doubling up to 2^10), and return the largest proved with its box half-width."""
+    proved, half_width = None, None
+    R = 1.0
+    for k in range(-2, 7):
+        level = 10.0 ** k
+        while True:
+            say(f"proving level {level:g} in ‖z‖∞ <= {R:.4g}")
+            outcome = prove_level(model, level, R, radius, max_cells)
+            attempts.append({"level": level, "half_width": R, "outcome": outcome.status, "cells": outcome.cells,
+                             "seconds": round(outcome.seconds, 4), "reason": outcome.reason})
+            if outcome.status != "domain" or R >= 2.0 ** _SEARCH_OCTAVES:
+                break
+            R *= 2
+        if outcome.status != "proved":
+            break
+        proved, half_width = level, R
+    return proved, half_width
+
+
 def roa_bracket(f, V, symbols, at, *, relative_width: float = 1e-6, max_cells: int | None = None,
                 tolerances: Tolerances = DEFAULT_TOLERANCES, progress=None, monte_carlo=None,
                 seed: int = 0) -> RoaBracket:
@@ -443,8 +464,10 @@ def roa_bracket(f, V, symbols, at, *, relative_width: float = 1e-6, max_cells: i
     say("witness search")
     witness = find_witness(model, radius, tolerances, seed=seed)
     if witness is None:
-        return finish(None, None, "no witness", f"no point with V̇ >= 0 found in ‖x − x*‖∞ <= 2^{_SEARCH_OCTAVES}",
-                      local=local_dict)
+        lower, R = _levels_without_witness(model, radius, max_cells, attempts, say)
+        return finish(lower, None, "no witness", f"no point with V̇ >= 0 found in ‖x − x*‖∞ <= 2^{_SEARCH_OCTAVES}"
+                      + (f"; proved every level tried up to {lower:g}" if lower is not None else "; no level proved"),
+                      R=R, local=local_dict)
     for _ in range(8):  # a lower witness found by the cover replaces the current one
         upper = witness.level
         R = 1.5 * float(np.max(np.abs(witness.point)))

@@ -76,10 +76,17 @@ def monte_carlo_check(model, bracket, *, runs: int = 200, seed: int = 0) -> dict
     rng = np.random.default_rng(seed)
     R = bracket.domain_half_width
     inside, outside = _starts(model, bracket.level_lower, R, runs, rng)
-    t_final = _horizon(model)
+    starts = np.vstack([inside, outside])
+    # in τ the speed stays below 1, so a start at distance r needs τ of about r more to come near x*
+    t_final = _horizon(model) + 4.0 * float(np.max(np.linalg.norm(starts, axis=1), initial=0.0))
     tolerance = 1e-4 * max(1.0, R)
-    finals, nfev = _run_batch(model, np.vstack([inside, outside]), t_final)
+    finals, nfev = _run_batch(model, starts, t_final)
     converged = np.linalg.norm(finals, axis=1) <= tolerance
+    slow = np.flatnonzero(~converged[:len(inside)])
+    if slow.size:  # an inside run still on its way gets ten times the horizon before it counts against
+        again, more = _run_batch(model, inside[slow], 10 * t_final)
+        converged[slow] = np.linalg.norm(again, axis=1) <= tolerance
+        nfev += more
     inside_ok, outside_ok = converged[:len(inside)], converged[len(inside):]
     bracket.runs = (np.vstack([inside, outside]), converged, len(inside))
     failed = [dict(zip([str(s) for s in model.symbols], map(float, p))) for p in inside[~inside_ok][:5]]
