@@ -33,6 +33,7 @@ __all__ = [
     "search_max",
     "certify_below_parallel",
     "split_box",
+    "bisect_cells",
     "enclose_max",
     "enclose_min",
     "certify_matrix_lower_bound",
@@ -163,6 +164,16 @@ class BoundOutcome:
     stats: CoverStats = field(default_factory=CoverStats)
 
 
+def bisect_cells(lo, hi, axis):
+    """Each cell (row of lo, hi) cut in half across its ``axis`` entry: the left halves, then the right."""
+    rows = np.arange(lo.shape[0])
+    middle = 0.5 * (lo[rows, axis] + hi[rows, axis])
+    lo_right, hi_left = lo.copy(), hi.copy()
+    lo_right[rows, axis] = middle
+    hi_left[rows, axis] = middle
+    return np.vstack([lo, lo_right]), np.vstack([hi_left, hi])
+
+
 class _Cover:
     """Vectorised bisection over cells; subclasses decide cells."""
 
@@ -193,13 +204,7 @@ class _Cover:
                 self._record_undecided(lo, hi)
                 self.stats.seconds = time.perf_counter() - start
                 return "inconclusive", (lo, hi)
-            axis = choose_axis(lo, hi) if choose_axis else np.argmax(hi - lo, axis=1)
-            rows = np.arange(lo.shape[0])
-            middle = 0.5 * (lo[rows, axis] + hi[rows, axis])
-            lo_right, hi_left = lo.copy(), hi.copy()
-            lo_right[rows, axis] = middle
-            hi_left[rows, axis] = middle
-            lo, hi = np.vstack([lo, lo_right]), np.vstack([hi_left, hi])
+            lo, hi = bisect_cells(lo, hi, choose_axis(lo, hi) if choose_axis else np.argmax(hi - lo, axis=1))
             depth += 1
             self.stats.max_depth = depth
             if progress:

@@ -32,7 +32,7 @@ from scipy import optimize
 from lyapcert.certify.interval import Interval, compile_float, compile_interval
 from lyapcert.certify.local import local_negativity
 from lyapcert.certify.pointwise import confirms, rigorous_enclosure
-from lyapcert.certify.region import Box, enclose_max
+from lyapcert.certify.region import Box, bisect_cells, enclose_max
 from lyapcert.core.errors import InputError
 from lyapcert.core.expression_reader import as_sympy
 from lyapcert.core.tolerances import DEFAULT_TOLERANCES, Tolerances
@@ -154,13 +154,7 @@ def _cover(decide, lo0, hi0, max_cells, choose_axis):
             break
         if cells + 2 * lo.shape[0] > max_cells:  # a budget of cells, never of seconds: verdicts must not
             return "inconclusive", cells, None   # depend on the machine's load
-        axis = choose_axis(lo, hi)
-        rows = np.arange(lo.shape[0])
-        middle = 0.5 * (lo[rows, axis] + hi[rows, axis])
-        lo_right, hi_left = lo.copy(), hi.copy()
-        lo_right[rows, axis] = middle
-        hi_left[rows, axis] = middle
-        lo, hi = np.vstack([lo, lo_right]), np.vstack([hi_left, hi])
+        lo, hi = bisect_cells(lo, hi, choose_axis(lo, hi))
     return "proved", cells, None
 
 
