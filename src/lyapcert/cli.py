@@ -87,6 +87,7 @@ def cmd_verify(args) -> int:
 
     json_path = check_output_file(args.json, "--json")
     junit_path = check_output_file(args.junit, "--junit")
+    html_path = check_output_file(args.html, "--html")
     proof, gains = _load(args.proof, args.gains)
     only = set(args.only.split(",")) if args.only else None
     if only:
@@ -105,6 +106,15 @@ def cmd_verify(args) -> int:
     if junit_path is not None:
         write_atomic(junit_path, junit_xml([report.to_dict()]))
         print(f"JUnit report written to {junit_path}")
+    if html_path is not None:
+        from lyapcert.html_report import report_figures, report_html
+
+        say = _progress(not args.quiet)
+        figures, note = report_figures(proof, gains, report.results, progress=say) if only is None else \
+            ([], "no figures: --only checked a selection")
+        _clear_progress(say)
+        write_atomic(html_path, report_html(report.to_dict(), figures, note))
+        print(f"HTML report written to {html_path}")
     if args.print_expected:
         print("\n[expected]")
         for obligation_id, result in report.results.items():
@@ -243,6 +253,7 @@ def cmd_check(args) -> int:
 
     junit_path = check_output_file(args.junit, "--junit")
     json_dir = check_output_directory(args.json, "--json")
+    html_dir = check_output_directory(args.html, "--html")
     if args.proof:
         for proof_id in args.proof:
             if proof_id not in proof_ids():
@@ -270,7 +281,8 @@ def cmd_check(args) -> int:
     with executor(workers, args.scheduler) as pool:
         progress = CheckProgress(len(units), where=pool.where)
         try:
-            done = pool.map(check_gain_sets, [(group, cache_enabled) for group in groups], names=names,
+            done = pool.map(check_gain_sets, [(group, cache_enabled, html_dir is not None) for group in groups],
+                            names=names,
                             on_event=progress.event, priorities=priorities)
         finally:
             progress.close()
@@ -291,6 +303,18 @@ def cmd_check(args) -> int:
     if junit_path is not None:
         write_atomic(junit_path, junit_xml([outcome["body"] for outcome in outcomes]))
         print(f"JUnit report written to {junit_path}")
+    if html_dir is not None:
+        from lyapcert.html_report import index_html
+
+        html_dir.mkdir(parents=True, exist_ok=True)
+        entries = []
+        for outcome in outcomes:
+            page = f"{outcome['unit']}.html"
+            write_atomic(html_dir / page, outcome["html"])
+            entries.append((page, outcome["proof"], outcome["gain_set"], outcome["verdict"], len(outcome["rows"]),
+                            outcome["failures"]))
+        write_atomic(html_dir / "index.html", index_html(entries))
+        print(f"HTML reports written to {html_dir}/ (open index.html)")
     return EXIT_OK if failures == 0 else EXIT_REFUTED
 
 
@@ -563,6 +587,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--gains", required=True, metavar="FILE", help="gain file (TOML)")
     p.add_argument("--json", metavar="OUT", help="write the full result (evidence, certificates) as JSON")
     p.add_argument("--junit", metavar="FILE", help="write a JUnit XML report: one test case per obligation")
+    p.add_argument("--html", metavar="FILE", help="write one self-contained HTML page: the verdicts, each "
+                   "obligation's evidence and the simulation figures (drawn from the runs the check made)")
     p.add_argument("--only", metavar="IDS", help="comma-separated obligation ids (their dependencies run too)")
     p.add_argument("--quiet", action="store_true", help="no progress display")
     p.add_argument("--print-expected", action="store_true",
@@ -599,6 +625,8 @@ def build_parser() -> argparse.ArgumentParser:
                    "shipped ones: a file, or every TOML file with a proof = key under a directory (repeatable)")
     p.add_argument("--junit", metavar="FILE", help="write a JUnit XML report")
     p.add_argument("--json", metavar="DIR", help="write each result as DIR/<proof>.<gain set>.json")
+    p.add_argument("--html", metavar="DIR", help="write DIR/index.html and one self-contained page per gain set "
+                   "(verdicts, evidence, simulation figures)")
     _execution_options(p, "run the gain sets on N local Dask worker processes (default: one per core, at most "
                           "one per proof checked; 1: everything in this process)")
     p.set_defaults(run=cmd_check)

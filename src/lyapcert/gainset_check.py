@@ -28,8 +28,9 @@ SET_HINTS = "set-seconds.json"
 SLOW_OBLIGATION_SECONDS = 5.0
 
 
-def check_gain_set(proof_id: str, path: str, cache_enabled: bool = True) -> dict:
-    """Verify the gain file ``path`` of ``proof_id``; returns the result document and the table rows."""
+def check_gain_set(proof_id: str, path: str, cache_enabled: bool = True, html: bool = False) -> dict:
+    """Verify the gain file ``path`` of ``proof_id``; returns the result document and the table rows (and, with
+    ``html``, the set's HTML page, its figures drawn here from this process's runs)."""
 
     cache.configure(cache_enabled)
     started = time.perf_counter()
@@ -44,6 +45,9 @@ def check_gain_set(proof_id: str, path: str, cache_enabled: bool = True) -> dict
     found, stored = active.get("gain-set-outcome", key) if active is not None else (False, None)
     if found:
         outcome = {**stored, "from_cache": True, "seconds": time.perf_counter() - started}
+        if html:  # the cached outcome holds no runs: the figures need the simulations made again
+            outcome["html"] = _page(proof, gains, outcome["body"], {}, "the check's outcome came from the cache, so "
+                                    "the figures come from runs made again for them")
         emit({"event": "done", "unit": unit, "seconds": outcome["seconds"], "verdict": outcome["verdict"],
               "failures": outcome["failures"], "from_cache": True})
         return outcome
@@ -67,14 +71,23 @@ def check_gain_set(proof_id: str, path: str, cache_enabled: bool = True) -> dict
                "seconds": time.perf_counter() - started, "cache": active.stats.to_dict() if active else None}
     if active is not None:
         active.put("gain-set-outcome", key, {k: v for k, v in outcome.items() if k != "cache"})
+    if html:
+        outcome["html"] = _page(proof, gains, outcome["body"], report.results, "")
     emit({"event": "done", "unit": unit, "seconds": outcome["seconds"], "verdict": outcome["verdict"],
           "failures": outcome["failures"]})
     return outcome
 
 
-def check_gain_sets(sets: list, cache_enabled: bool = True) -> list[dict]:
+def _page(proof, gains, body: dict, results: dict, remark: str) -> str:
+    from lyapcert.html_report import report_figures, report_html
+
+    figures, note = report_figures(proof, gains, results)
+    return report_html(body, figures, f"{note}; {remark}" if remark else note)
+
+
+def check_gain_sets(sets: list, cache_enabled: bool = True, html: bool = False) -> list[dict]:
     """check_gain_set for each (proof id, path), in order, in one process (their proofs share results)."""
-    return [check_gain_set(proof_id, path, cache_enabled) for proof_id, path in sets]
+    return [check_gain_set(proof_id, path, cache_enabled, html) for proof_id, path in sets]
 
 
 def cost_hints() -> dict:

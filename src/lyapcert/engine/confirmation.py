@@ -13,6 +13,7 @@ import numpy as np
 import sympy
 
 from lyapcert.models.dynamics import ClosedLoop
+from lyapcert.core.cache import ProcessMemo
 from lyapcert.core.errors import IntegrationError
 from lyapcert.core.obligation import Simulation
 from lyapcert.core.results import Result, Verdict
@@ -155,6 +156,30 @@ def run_plan(plan: SimulationPlan, tolerances) -> dict:
     return outcome
 
 
+#: the runs of a plan in this process, so the figures of `simulate` and of an HTML report are drawn from the
+#: runs the SIM obligation made, never from extra runs
+_PLAN_RUNS = ProcessMemo(16)
+
+
+def _plan_key(ctx, plan) -> tuple:
+    """Everything the runs depend on: the proof, the gain file's digest, the tolerances, and each run's and each
+    equilibrium's label and state."""
+    runs = tuple((spec.label, tuple(float(v) for v in spec.x0), None if spec.t_final is None else float(spec.t_final),
+                  tuple(float(v) for v in spec.target)) for spec in plan.runs)
+    equilibria = tuple((label, tuple(float(v) for v in state)) for label, _, state, _ in plan.equilibria)
+    return ctx.proof.id, ctx.gains.sha256, repr(ctx.tolerances), runs, equilibria
+
+
+def runs_of(ctx, plan) -> dict:
+    """run_plan(plan), once per process for the same proof, gain file, tolerances and runs."""
+    key = _plan_key(ctx, plan)
+    outcome = _PLAN_RUNS.get(key)
+    if outcome is None:
+        outcome = run_plan(plan, ctx.tolerances)
+        _PLAN_RUNS.put(key, outcome)
+    return outcome
+
+
 def summarise_runs(outcome):
     def fix(value):
         if isinstance(value, complex):
@@ -184,7 +209,7 @@ def plan_simulation(build_plan, needs: tuple = ()) -> Simulation:
         run_obligations(ctx, set(needs))
         plan = build_plan(ctx)
         ctx.progress("integrating")
-        outcome = run_plan(plan, ctx.tolerances)
+        outcome = runs_of(ctx, plan)
         lines = [f"{'run':<34} {'horizon':>8} {'final error':>12} {'converged':>10} {'V non-incr.':>12} "
                  f"{'slowest Re s':>13}"]
         for run in outcome["runs"]:
@@ -244,7 +269,7 @@ def simulation_claim(get_plan, claim: str):
         plan = get_plan(ctx)
         unstable = _exactly_unstable_target(plan)
         try:
-            outcome = run_plan(plan, ctx.tolerances)
+            outcome = runs_of(ctx, plan)
         except IntegrationError as exc:
             if unstable is not None:
                 unstable.details["simulation"] = f"integration failed: {exc}"
