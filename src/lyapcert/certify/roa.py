@@ -159,7 +159,8 @@ def _cover(decide, lo0, hi0, max_cells, choose_axis):
 
 
 def _faces_exceed(model: _Shifted, level: float, R: float, max_cells: int):
-    """Is W > level on every face of the box ‖z‖∞ <= R? (then K_level lies inside it)"""
+    """W > level on every face of the box ‖z‖∞ <= R ("proved": K_level lies inside it)? "refuted" when a face
+    cell lies in {W <= level}, "inconclusive" when the budget ends first."""
     n = model.n
     cells = 0
     for axis in range(n):
@@ -175,8 +176,8 @@ def _faces_exceed(model: _Shifted, level: float, R: float, max_cells: int):
             status, used, _ = _cover(decide, lo, hi, max_cells, lambda l, h: np.argmax(h - l, axis=1))
             cells += used
             if status != "proved":
-                return False, cells
-    return True, cells
+                return status, cells  # "refuted": a face cell lies in {W <= level}; "inconclusive": budget
+    return "proved", cells
 
 
 def _confirmed_witness(model: _Shifted, point, level=None) -> bool:
@@ -189,10 +190,13 @@ def _confirmed_witness(model: _Shifted, point, level=None) -> bool:
 def prove_level(model: _Shifted, level: float, R: float, local_radius: float, max_cells: int) -> _LevelOutcome:
     """V̇ < 0 on K_level minus x*, with K_level inside ‖z‖∞ <= R."""
     started = time.perf_counter()
-    inside, cells = _faces_exceed(model, level, R, max_cells)
-    if not inside:
+    faces, cells = _faces_exceed(model, level, R, max_cells)
+    if faces == "inconclusive":  # a larger box would not help
+        return _LevelOutcome("inconclusive", cells, time.perf_counter() - started,
+                             reason=f"cell budget on the faces of ‖x − x*‖∞ <= {R:g}")
+    if faces != "proved":
         return _LevelOutcome("domain", cells, time.perf_counter() - started,
-                             reason=f"V − V(x*) > {level:.6g} is not proved on the faces of ‖x − x*‖∞ <= {R:g}")
+                             reason=f"V − V(x*) <= {level:.6g} somewhere on the faces of ‖x − x*‖∞ <= {R:g}")
 
     def decide(lo, hi):
         W, D, h, _ = _cell_enclosures(model, lo, hi, level)
