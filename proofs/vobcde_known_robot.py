@@ -67,7 +67,7 @@ def build(gains, tolerances):
 
 
 def _v_dot(k):
-    return k.closed_loop.derivative(k.lyapunov) + (k.Edot.T * k.Kv * k.Edot)[0, 0]
+    return k.lyapunov_rate() + (k.Edot.T * k.Kv * k.Edot)[0, 0]
 
 
 OBLIGATIONS = (

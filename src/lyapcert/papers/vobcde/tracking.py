@@ -280,10 +280,23 @@ class KnownRobotTracking:
         rhs = sympy.Matrix.vstack(self.qdot, self.acceleration, self.vd, self.ad, self.jd)
         return ClosedLoop(f"{self.model.name}, known-robot tracking (16)", states, rhs)
 
+    @property
+    def inertia_times_error_acceleration(self):
+        """Mn Ë along the loop without M⁻¹: Mn Ë = Mn q̈d − Mn q̈, and the plant (2) with d = 0 gives
+        Mn q̈ = τ − Cn q̇ − Gn."""
+        return self.Mn * self.ad - (self.tau - self.model.C * self.qdot - self.Gn)
+
     def error_equation_residual(self):
-        """(17): Mn Ë + Cn Ė + Kv Ė + Kp E, with Ë = q̈d − q̈ along the loop (must vanish)."""
-        Eddot = self.ad - self.acceleration
-        return self.Mn * Eddot + self.model.C * self.Edot + self.Kv * self.Edot + self.Kp * self.E
+        """(17): Mn Ë + Cn Ė + Kv Ė + Kp E along the loop (must vanish), with Mn Ë written without M⁻¹."""
+        return self.inertia_times_error_acceleration + self.model.C * self.Edot + self.Kv * self.Edot + self.Kp * self.E
+
+    def lyapunov_rate(self):
+        """V̇ of (18) along the loop, without M⁻¹: Ėᵀ(Mn Ë) + ½ĖᵀṀnĖ + ĖᵀKpE (Kp symmetric), with Ṁn the
+        derivative of Mn(q) along q̇."""
+        Mdot = sum((self.Mn.diff(qk) * vk for qk, vk in zip(self.q, self.qdot)), sympy.zeros(self.n, self.n))
+        Ed, E = self.Edot, self.E
+        return ((Ed.T * self.inertia_times_error_acceleration)[0, 0] + (Ed.T * Mdot * Ed)[0, 0] / 2
+                + (Ed.T * self.Kp * E)[0, 0])
 
     @property
     def lyapunov(self):  # (18)
