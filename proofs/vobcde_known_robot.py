@@ -9,8 +9,14 @@ from functools import lru_cache
 import sympy
 
 from lyapcert.checks.generic import conclusion_from, identity
-from lyapcert.core.gainfile import Choice, Matrix, Scalar, Schema
-from lyapcert.models.mechanics import PLANAR_TWO_LINK_PLANTS, planar_two_link, two_link_printed_coriolis, with_coriolis
+from lyapcert.core.errors import GainFileError
+from lyapcert.core.gainfile import Choice, Matrix, Raw, Scalar, Schema, Text, square_of_size
+from lyapcert.models.robot_table import arm_from_model_table, own_arm_table
+from lyapcert.models.trajectory import trajectory_from_gains
+from lyapcert.models.mechanics import (
+    PLANAR_TWO_LINK_PLANTS, christoffel_coriolis, generic_manipulator, planar_two_link, two_link_printed_coriolis,
+    with_coriolis,
+)
 from lyapcert.core.obligation import Kind, Obligation, Proof
 from lyapcert.papers.vobcde.known_robot_synthesis import KNOWN_ROBOT_SYNTHESIS
 from lyapcert.papers.vobcde.tracking import KnownRobotTracking
@@ -24,9 +30,24 @@ TEMPLATE = planar_two_link()
 
 SCHEMA = Schema(
     {
-        "gains": {"Kp": Matrix("position gain Kp, diagonal positive definite (2 entries or 2x2)", 2,
+        "model": {
+            "urdf": Text("your own arm: a URDF file, relative to the gain file (default: paper 002's 2-link arm)"),
+            "dh": Raw("your own arm as a DH table: a list of {a, alpha, d, theta, mass, com, inertia} rows", list),
+            "base": Text("with urdf: the base link (default the URDF's root)"),
+            "tip": Text("with urdf: the tip link (default the end of the one chain of moving joints)"),
+            "lock": Raw("with urdf: joints held fixed, { joint = value }"),
+            "gravity": Raw("gravity [gx, gy, gz] in the base frame [m/s²] (default [0, 0, -9.81])", list),
+            "limits": Raw("a joint's domain { joint = [lo, hi] }, overriding the file's limits"),
+        },
+        "trajectory": {
+            "qd": Raw("desired trajectory: one expression in t per joint, e.g. [\"sin(t)\", \"cos(2*t)/2\"] "
+                      "(default: paper 002's, for its 2-link arm)", list),
+            "period": Scalar("the period of qd [s] (required with qd: the limit argument reads one period)",
+                             sign="positive", required=False),
+        },
+        "gains": {"Kp": Matrix("position gain Kp, diagonal positive definite (n entries or n x n)", None,
                                  diagonal=True, positive_definite=True),
-                  "Kv": Matrix("velocity gain Kv, diagonal positive definite (2 entries or 2x2)", 2,
+                  "Kv": Matrix("velocity gain Kv, diagonal positive definite (n entries or n x n)", None,
                                  diagonal=True, positive_definite=True)},
         "variants": {
             "coriolis": Choice("Coriolis matrix of the controller and the proof", ("christoffel", "printed"),
@@ -59,25 +80,54 @@ def symbolic_tracking(coriolis):
 
 def build(gains, tolerances):
     coriolis = gains["variants.coriolis"]
-    model = _model(coriolis).with_values(PLANAR_TWO_LINK_PLANTS["nominal"])
-    return {"tracking": KnownRobotTracking(model, gains["gains.Kp"], gains["gains.Kv"]),
-            "symbolic": symbolic_tracking(coriolis),
-            "plant": TEMPLATE.with_values(PLANAR_TWO_LINK_PLANTS["nominal"]),
-            "trajectory": paper_two_link_trajectory(int(gains["variants.qd1_sign"]))}
+    table = own_arm_table(gains)
+    if table is None:
+        model = _model(coriolis).with_values(PLANAR_TWO_LINK_PLANTS["nominal"])
+        n, symbolic, plant = 2, symbolic_tracking(coriolis), TEMPLATE.with_values(PLANAR_TWO_LINK_PLANTS["nominal"])
+        trajectory = trajectory_from_gains(gains, n, lambda: paper_two_link_trajectory(int(gains["variants.qd1_sign"])))
+    else:
+        if coriolis == "printed":
+            raise GainFileError(gains.path, "variants.coriolis", "'christoffel' for an arm of your own (the printed "
+                                "matrix is paper 002's, for its 2-link arm)", "'printed'")
+        model = plant = arm_from_model_table(table, gains.path).model
+        n = model.n
+        symbolic = generic_tracking(n)
+        trajectory = trajectory_from_gains(gains, n, None)
+    return {"tracking": KnownRobotTracking(model, square_of_size(gains, "gains.Kp", n), square_of_size(gains, "gains.Kv", n)),
+            "symbolic": symbolic, "plant": plant, "trajectory": trajectory, "own_arm": table is not None}
+
+
+@lru_cache(maxsize=None)
+def generic_tracking(n):
+    """Any n-joint arm with symmetric D and Christoffel C, symbolic diagonal gains (O8, O9 for an arm of your own)."""
+    kp = sympy.diag(*sympy.symbols(f"kp1:{n + 1}", positive=True))
+    kv = sympy.diag(*sympy.symbols(f"kv1:{n + 1}", positive=True))
+    return KnownRobotTracking(generic_manipulator(n), kp, kv)
 
 
 def _v_dot(k):
     return k.lyapunov_rate() + (k.Edot.T * k.Kv * k.Edot)[0, 0]
 
 
+def _v_dot_parts(ctx):
+    """Paper 002's arm: the symbolic-parameter identity and the gain set's instance. An arm of your own: the identity
+    for any arm with symmetric D and Christoffel C, and that the arm's model has that structure exactly."""
+    if not ctx.own_arm:
+        return {"symbolic": _v_dot(ctx.symbolic), "instance": _v_dot(ctx.tracking)}
+    model = ctx.tracking.model
+    return {"any n-joint arm with symmetric D and Christoffel C": _v_dot(ctx.symbolic),
+            "the arm's D is symmetric": model.D - model.D.T,
+            "the arm's C is the Christoffel matrix of its D":
+                model.C - christoffel_coriolis(model.D, model.q, model.qdot, simplify=False)}
+
+
 OBLIGATIONS = (
-    Obligation("O8", "(17)", "(17) follows from (16) and (2) with d = 0 (symbolic parameters and gains)",
+    Obligation("O8", "(17)", "(17) follows from (16) and (2) with d = 0 (symbolic parameters and gains; for an arm of your own, its exact model with symbolic gains)",
                "Mn Ë + Cn Ė + Kv Ė + Kp E ≡ 0 along the loop", Kind.PROOF_STEP, "EXACT",
                identity(lambda ctx: ctx.symbolic.error_equation_residual(), "(17)")),
     Obligation("O9", "(19)–(20)", "V̇ = −ĖᵀKvĖ along (17) (symbolic parameters, diagonal gains; and the gain-set instance)",
                "V̇ + ĖᵀKvĖ ≡ 0", Kind.PROOF_STEP, "EXACT",
-               identity(lambda ctx: {"symbolic": _v_dot(ctx.symbolic), "instance": _v_dot(ctx.tracking)},
-                        "V̇ = −ĖᵀKvĖ")),
+               identity(_v_dot_parts, "V̇ = −ĖᵀKvĖ")),
     Obligation("O10", "Sec. 3.1 conclusion", "E → 0 and Ė → 0: Barbalat gives Ė → 0; the paper's 'from (17), E → 0' "
                "needs lim Ë = 0, supplied here by Barbalat on Ė with bounded E⃛", "Ė → 0, Ë → 0 ⇒ E → 0",
                Kind.CONCLUSION, "LOGIC",

@@ -84,6 +84,7 @@ def identity(get_expr, claim: str):
             Verdict.PROVED: f"{claim}: holds exactly (canonical residual 0)",
             Verdict.REFUTED: f"{claim}: refuted, nonzero residual at the witness",
             Verdict.HOLDS_NUMERICALLY: f"{claim}: residual not reduced to 0 symbolically, zero at every probe",
+            Verdict.INCONCLUSIVE: f"{claim}: not decided (a probe could not be evaluated)",
         }[verdict]
         return Result(verdict, "EXACT (sympy, canonical trig reduction)", message, witness=witness,
                       certificates=certificates, details={"parts": parts})

@@ -29,12 +29,14 @@ __all__ = [
     "Matrix",
     "Choice",
     "Text",
+    "Raw",
     "Schema",
     "GainSet",
     "load_gain_file",
     "parse_gain_document",
     "exact_number",
     "format_number",
+    "square_of_size",
 ]
 
 _VERDICTS = {v.value for v in Verdict}
@@ -125,10 +127,11 @@ def _leading_minors(matrix: sympy.Matrix) -> list:
 
 @dataclass(frozen=True)
 class Matrix:
-    """An n x n matrix; also accepts a list of n numbers meaning diag(...)."""
+    """An n x n matrix; also accepts a list of n numbers meaning diag(...). ``size`` None: any n (a proof whose
+    arm is named in the gain file checks n against the arm when it builds)."""
 
     doc: str
-    size: int
+    size: int | None
     symmetric: bool = True
     positive_diagonal: bool = False
     default: Any = None
@@ -137,7 +140,7 @@ class Matrix:
     diagonal: bool = False
 
     def parse(self, raw, where, path):
-        n = self.size
+        n = self.size if self.size is not None else (len(raw) if isinstance(raw, list) and raw else 1)
         if isinstance(raw, list) and len(raw) == n and all(not isinstance(r, list) for r in raw):
             entries = [exact_number(v, f"{where}[{i}]", path) for i, v in enumerate(raw)]
             matrix = sympy.diag(*entries)
@@ -205,6 +208,22 @@ class Text:
 
 
 @dataclass(frozen=True)
+class Raw:
+    """A TOML value kept as read (a table or a list), for a section that a model builder validates itself:
+    its errors name the file and the field the same way."""
+
+    doc: str
+    kind: type = dict  # dict (a table) or list
+    default: Any = None
+    required: bool = False
+
+    def parse(self, raw, where, path):
+        if not isinstance(raw, self.kind):
+            raise GainFileError(path, where, "a table" if self.kind is dict else "a list", _describe(raw))
+        return raw
+
+
+@dataclass(frozen=True)
 class Schema:
     """Sections of a gain file: section name -> {field name -> field spec}."""
 
@@ -216,7 +235,10 @@ class Schema:
         for section, fields in self.sections.items():
             lines.append(f"[{section}]")
             for name, spec in fields.items():
-                need = "required" if spec.required and spec.default is None else f"default {spec.default!r}"
+                if spec.default in (None, ""):
+                    need = "required" if spec.required else "optional"
+                else:
+                    need = f"default {spec.default!r}"
                 lines.append(f"  {name}: {spec.doc} ({need})")
         lines.append("[expected]  optional: <obligation id> = " + " | ".join(sorted(_VERDICTS)))
         return "\n".join(lines)
@@ -357,3 +379,13 @@ def dump_gain_document(document: dict, header: str = "") -> str:
                     bare = name if name.replace("_", "").replace("-", "").isalnum() else _toml_value(name)
                     lines.append(f"{bare} = {_toml_value(entry)}")
     return "\n".join(lines) + "\n"
+
+
+def square_of_size(gains: GainSet, key: str, n: int) -> sympy.Matrix:
+    """The n x n matrix field ``key`` (a Matrix field of any size), refused naming the field when its size is not
+    the model's n."""
+    matrix = gains[key]
+    if matrix.rows != n:
+        raise GainFileError(gains.path, key, f"a {n}x{n} matrix or {n} diagonal entries (the model has {n} joints)",
+                            f"{matrix.rows}x{matrix.rows}")
+    return matrix

@@ -10,6 +10,9 @@ Decision procedure, cheapest first:
 2. otherwise, probe at seeded random rational points with 50-digit
    arithmetic: a residual above threshold is an exact counterexample
    (``refuted``, with the point); all probes zero means ``holds-numerically``.
+   Undefined functions (an arm known by its structure only) are probed through their jets: each function
+   value and derivative a variable of its own. A probe that still gives no number decides nothing
+   (``inconclusive``), never a zero.
 """
 
 from __future__ import annotations
@@ -28,7 +31,7 @@ __all__ = ["IdentityOutcome", "canonical_srepr", "check_zero", "canonical_trig_f
 
 @dataclass
 class IdentityOutcome:
-    status: str  # "proved", "refuted", "holds-numerically"
+    status: str  # "proved", "refuted", "holds-numerically", "inconclusive" (a probe could not be evaluated)
     residual: str  # the canonical residual (or '0')
     witness: dict | None = None  # symbol -> rational value, and the residual value there
     entry: tuple | None = None  # matrix entry of the witness
@@ -56,13 +59,31 @@ def canonical_trig_form(expr):
     return sympy.expand(poly.xreplace(back))
 
 
+class _Unevaluable(Exception):
+    """A probe did not evaluate to a number: it is no evidence either way."""
+
+
+def _jet(expr):
+    """Each undefined function applied to the variables, and each of its derivatives, replaced by a symbol of
+    its own. At one point these values are free (a polynomial function realises any of them), so an identity in
+    undefined functions holds iff it holds with them as independent variables."""
+    applied = expr.atoms(sympy.Derivative) | expr.atoms(sympy.core.function.AppliedUndef)
+    if not applied:
+        return expr
+    ordered = sorted(applied, key=sympy.default_sort_key)
+    return expr.xreplace({a: sympy.Symbol(f"jet[{a}]", real=True) for a in ordered})
+
+
 def _probe(expr, tolerances: Tolerances, seed: int, points: int | None = None):
+    expr = _jet(expr)
     symbols = sorted(expr.free_symbols, key=sympy.default_sort_key)
     rng = random.Random(seed)
     for _ in range(tolerances.identity_probe_points if points is None else points):
         point = {s: sympy.Rational(rng.randint(300, 2700), 1000) for s in symbols}
         value = expr.evalf(tolerances.identity_probe_digits, subs=point)
-        if value.is_number and abs(value) > tolerances.identity_probe_threshold:
+        if not value.is_number:
+            raise _Unevaluable(str(value)[:200])
+        if abs(value) > tolerances.identity_probe_threshold:
             return point, value
     return None, None
 
@@ -111,6 +132,13 @@ _DECIDED = ProcessMemo(1024)
 
 
 def _decide_zero(expr, tolerances: Tolerances) -> IdentityOutcome:
+    try:
+        return _decide_entries(expr, tolerances)
+    except _Unevaluable as exc:
+        return IdentityOutcome("inconclusive", f"not reduced to 0, and a probe did not evaluate to a number: {exc}")
+
+
+def _decide_entries(expr, tolerances: Tolerances) -> IdentityOutcome:
     entries = list(expr) if isinstance(expr, sympy.MatrixBase) else [expr]
     shape = expr.shape if isinstance(expr, sympy.MatrixBase) else None
     undecided = []

@@ -14,7 +14,7 @@ from functools import lru_cache
 import sympy
 from lyapcert.core.expression_reader import as_sympy
 
-__all__ = ["Manipulator", "christoffel_coriolis", "planar_two_link", "PLANAR_TWO_LINK_PLANTS",
+__all__ = ["Manipulator", "christoffel_coriolis", "generic_manipulator", "planar_two_link", "PLANAR_TWO_LINK_PLANTS",
            "two_link_printed_coriolis", "with_coriolis"]
 
 
@@ -131,3 +131,15 @@ def two_link_printed_coriolis(model: Manipulator) -> sympy.Matrix:
 def with_coriolis(model: Manipulator, coriolis: sympy.Matrix, name: str) -> Manipulator:
     return Manipulator(f"{model.name} ({name} Coriolis)", model.q, model.qdot, model.D, model.potential,
                        model.parameters, dict(model.values), coriolis)
+
+
+def generic_manipulator(n: int) -> Manipulator:
+    """An n-joint arm known only by its structure: D(q) a symmetric matrix of undefined functions Mij(q), the
+    potential an undefined function P(q), C the Christoffel matrix of D. An identity proved for it holds for
+    every arm of that structure, whatever its kinematics and inertias: no arm's D is ever expanded."""
+    q = sympy.symbols(f"q1:{n + 1}", real=True)
+    qdot = sympy.symbols(f"qdot1:{n + 1}", real=True)
+    entry = {(i, j): sympy.Function(f"M{i + 1}{j + 1}")(*q) for i in range(n) for j in range(i, n)}
+    D = sympy.Matrix(n, n, lambda i, j: entry[(min(i, j), max(i, j))])
+    return Manipulator(f"any {n}-joint arm (symmetric D, Christoffel C)", q, qdot, D, sympy.Function("P")(*q),
+                       simplify_coriolis=False)

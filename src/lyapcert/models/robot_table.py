@@ -25,7 +25,7 @@ from lyapcert.models.mechanics import Manipulator
 from lyapcert.models.robot_description import RobotDescription, dh_description, urdf_description
 from lyapcert.models.serial_arm import DEFAULT_GRAVITY, serial_manipulator
 
-__all__ = ["Arm", "MODEL_KEYS", "arm_from_model_table"]
+__all__ = ["Arm", "MODEL_KEYS", "arm_from_model_table", "own_arm_table"]
 
 MODEL_KEYS = ("urdf", "dh", "base", "tip", "lock", "gravity", "limits")
 
@@ -103,3 +103,10 @@ def arm_from_model_table(table: dict, path: str = "<input>") -> Arm:
             except InputError as exc:
                 raise InputError(f"{path}: model.limits: {exc}") from None
     return Arm(description, model, Box.of(bounds), gravity)
+
+
+def own_arm_table(gains) -> dict | None:
+    """The ``[model]`` table of a gain set whose schema has the MODEL_KEYS fields, as arm_from_model_table reads
+    it; None when it names no arm (the proof's own plant)."""
+    table = {key: gains[f"model.{key}"] for key in MODEL_KEYS if gains.get(f"model.{key}") not in (None, "")}
+    return table or None

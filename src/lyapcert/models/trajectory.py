@@ -10,15 +10,18 @@ sup ‖q̇d(t)‖.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
 import sympy
 
-from lyapcert.core.errors import InputError, ModelError
+from lyapcert.core.errors import GainFileError, InputError, ModelError
+from lyapcert.core.expression_reader import CLAIM_FUNCTIONS, read_expression
+from lyapcert.core.gainfile import exact_number
 from lyapcert.certify import region
 from lyapcert.core.tolerances import DEFAULT_TOLERANCES, Tolerances
 
-__all__ = ["DesiredTrajectory", "paper_two_link_trajectory", "sup_norm"]
+__all__ = ["DesiredTrajectory", "paper_two_link_trajectory", "sup_norm", "trajectory_from_gains"]
 
 
 @dataclass(frozen=True)
@@ -77,3 +80,25 @@ def sup_norm(trajectory: DesiredTrajectory, order: int, *, over_period: bool = F
         "components": [c.to_dict() for c in components],
         "certified": norm.status == "proved" and all(c.status == "proved" for c in components),
     }
+
+
+def trajectory_from_gains(gains, n: int, default) -> DesiredTrajectory:
+    """The ``[trajectory]`` of a gain set: ``qd`` (one expression in t per joint, through the safe reader) and its
+    ``period``; ``default()`` when qd is not given (None: qd is required, as for an arm of the user's own)."""
+    qd = gains["trajectory.qd"]
+    if qd is None:
+        if default is None:
+            raise GainFileError(gains.path, "trajectory.qd", f"a list of {n} expressions in t for an arm of your own",
+                                "nothing (the field is missing)")
+        return default()
+    if len(qd) != n:
+        raise GainFileError(gains.path, "trajectory.qd", f"a list of {n} expressions in t (one per joint)",
+                            f"a list of length {len(qd)}")
+    period = gains["trajectory.period"]
+    if period is None:
+        raise GainFileError(gains.path, "trajectory.period", "the period of qd [s]", "nothing (the field is missing)")
+    t = sympy.Symbol("t", real=True)
+    entries = [read_expression(text, {"t": t}, field=f"{gains.path}: trajectory.qd[{i}]", functions=CLAIM_FUNCTIONS)
+               if isinstance(text, str) else exact_number(text, f"trajectory.qd[{i}]", gains.path)
+               for i, text in enumerate(qd)]
+    return DesiredTrajectory(f"qd of {Path(gains.path).name}", t, sympy.Matrix(entries), 0, period, period)

@@ -98,10 +98,12 @@ def realises_43b(get_loop):
         dhat_dot = sympy.Matrix([o.rate(v) for v in o.eps])  # Ėd = d̂̇ (d constant)
         expr = g.mu * (Fdot - dhat_dot) + g.psi * o.e
         outcome = check_zero(expr, tolerances=ctx.tolerances)
-        verdict = {"proved": Verdict.PROVED, "refuted": Verdict.REFUTED}.get(outcome.status, Verdict.HOLDS_NUMERICALLY)
+        verdict = {"proved": Verdict.PROVED, "refuted": Verdict.REFUTED,
+                   "holds-numerically": Verdict.HOLDS_NUMERICALLY}.get(outcome.status, Verdict.INCONCLUSIVE)
         msg = {Verdict.PROVED: f"({o.reading}) (44)–(45) realise (43b) identically",
                Verdict.REFUTED: f"({o.reading}) μ(Ḟ − d̂̇) + ψE ≢ 0 along the closed loop: (44)–(45) do not realise (43b)",
-               Verdict.HOLDS_NUMERICALLY: f"({o.reading}) residual zero at every probe"}[verdict]
+               Verdict.HOLDS_NUMERICALLY: f"({o.reading}) residual zero at every probe",
+               Verdict.INCONCLUSIVE: f"({o.reading}) not decided: {outcome.residual}"}[verdict]
         witness = {"entry": outcome.entry, **outcome.witness} if outcome.witness else None
         return Result(verdict, "EXACT (sympy along the closed-loop vector field)", msg, witness=witness,
                       details={"residual": outcome.residual})

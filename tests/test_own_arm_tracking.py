@@ -1,0 +1,84 @@
+"""vobcde-known-robot for an arm named in the gain file: its verdicts, the structural identity behind O9, and the
+refusals of bad [model], [trajectory] and [gains] tables."""
+
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+import sympy
+
+from lyapcert.core.errors import InputError
+from lyapcert.core.gainfile import parse_gain_text
+from lyapcert.core.results import Verdict
+from lyapcert.engine.runner import verify
+from lyapcert.exact.identities import check_zero
+from lyapcert.models.mechanics import generic_manipulator, with_coriolis
+from lyapcert.papers.vobcde.tracking import KnownRobotTracking
+from lyapcert.registry import get_proof
+
+ROOT = Path(__file__).resolve().parents[1]
+EXAMPLE = ROOT / "examples" / "arm3" / "vobcde-known-robot.toml"
+PROOF = get_proof("vobcde-known-robot")
+
+
+def _v_dot(tracking):
+    return tracking.lyapunov_rate() + (tracking.Edot.T * tracking.Kv * tracking.Edot)[0, 0]
+
+
+def _gains(n):
+    return sympy.diag(*sympy.symbols(f"kp1:{n + 1}", positive=True)), sympy.diag(*sympy.symbols(f"kv1:{n + 1}", positive=True))
+
+
+@pytest.mark.parametrize("n", [2, 3, 4])
+def test_the_rate_identity_holds_for_any_arm_with_christoffel_coriolis(n):
+    assert check_zero(_v_dot(KnownRobotTracking(generic_manipulator(n), *_gains(n)))).status == "proved"
+
+
+def test_the_rate_identity_is_refuted_for_a_coriolis_matrix_that_is_not_christoffel():
+    arm = generic_manipulator(2)
+    doubled = with_coriolis(arm, arm.C * 2, "2 C")
+    assert check_zero(_v_dot(KnownRobotTracking(doubled, *_gains(2)))).status == "refuted"
+
+
+def test_the_example_arm_meets_every_obligation_as_recorded():
+    gains = parse_gain_text(EXAMPLE.read_text(), PROOF.schema, PROOF.id, str(EXAMPLE))
+    report = verify(PROOF, gains)
+    assert {k: r.verdict for k, r in report.results.items()} == gains.expected
+    assert report.results["O9"].verdict is Verdict.PROVED
+    assert report.results["O10-sim"].details["runs"]["ic rest"]["envelope"]["E"]["passes"]
+
+
+def _edited(tmp_path, old, new):
+    shutil.copy(EXAMPLE.parent / "arm3.urdf", tmp_path / "arm3.urdf")
+    text = EXAMPLE.read_text()
+    assert old in text
+    path = tmp_path / "mine.toml"
+    path.write_text(text.replace(old, new))
+    return path
+
+
+@pytest.mark.parametrize("old, new, field", [
+    ("Kp = [100, 100, 100]", "Kp = [100, 100]", "gains.Kp"),
+    ("period = 4", "", "trajectory.period"),
+    ('qd = ["sin(2*pi*t/4)/2", ', 'qd = [', "trajectory.qd"),
+    ('"cos(2*pi*t/2)/4"]', '"__import__(1)"]', "trajectory.qd[2]"),
+    ('tip = "forearm"', 'tip = "hand"', "hand"),
+    ('tip = "forearm"', 'tip = "forearm"\nwheels = 4', "model.wheels"),
+    ("[simulation]", '[variants]\ncoriolis = "printed"\n\n[simulation]', "variants.coriolis"),
+])
+def test_a_bad_own_arm_gain_file_is_refused_in_one_line(tmp_path, old, new, field):
+    path = _edited(tmp_path, old, new)
+    run = subprocess.run([sys.executable, "-m", "lyapcert", "verify", "vobcde-known-robot", "--gains", str(path),
+                          "--json", str(tmp_path / "out.json")], capture_output=True, text=True, cwd=tmp_path)
+    assert run.returncode == 2, run.stdout + run.stderr
+    assert field in run.stderr and len(run.stderr.strip().splitlines()) == 1 and "Traceback" not in run.stderr
+    assert not (tmp_path / "out.json").exists()
+
+
+def test_the_model_table_is_read_relative_to_the_gain_file(tmp_path):
+    path = _edited(tmp_path, 'urdf = "arm3.urdf"', 'urdf = "missing.urdf"')
+    gains = parse_gain_text(path.read_text(), PROOF.schema, PROOF.id, str(path))
+    with pytest.raises(InputError, match="missing.urdf"):
+        PROOF.build(gains, None)
