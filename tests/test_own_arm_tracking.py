@@ -82,3 +82,39 @@ def test_the_model_table_is_read_relative_to_the_gain_file(tmp_path):
     gains = parse_gain_text(path.read_text(), PROOF.schema, PROOF.id, str(path))
     with pytest.raises(InputError, match="missing.urdf"):
         PROOF.build(gains, None)
+
+
+@pytest.mark.slow  # about 100 s: the 6-joint model's compiled dynamics and two Radau runs
+def test_a_six_joint_ur5_meets_the_known_robot_obligations(tmp_path):
+    from importlib import metadata
+
+    try:
+        distribution = metadata.distribution("example-robot-data")
+    except metadata.PackageNotFoundError:
+        pytest.skip("example-robot-data is not installed")
+    urdf = Path(distribution.locate_file(
+        "cmeel.prefix/share/example-robot-data/robots/ur_description/urdf/ur5_robot.urdf"))
+    if not urdf.exists():
+        pytest.skip(f"the UR5 URDF is not at {urdf}")
+    shutil.copy(urdf, tmp_path / "ur5_robot.urdf")
+    path = tmp_path / "ur5.toml"
+    path.write_text(UR5_GAINS)
+    report = verify(PROOF, parse_gain_text(UR5_GAINS, PROOF.schema, PROOF.id, str(path)))
+    assert {k: r.verdict.value for k, r in report.results.items()} == {
+        "O8": "proved", "O9": "proved", "O10": "proved", "O10-sim": "holds-numerically"}
+
+
+UR5_GAINS = """proof = "vobcde-known-robot"
+name = "ur5"
+[model]
+urdf = "ur5_robot.urdf"
+[trajectory]
+qd = ["sin(2*pi*t/4)/2", "-pi/2 + sin(2*pi*t/4)/4", "pi/2 + cos(2*pi*t/2)/4", "sin(2*pi*t/4)/4",
+      "cos(2*pi*t/4)/4", "sin(2*pi*t/2)/4"]
+period = 4
+[gains]
+Kp = [400, 400, 400, 100, 100, 100]
+Kv = [40, 40, 40, 20, 20, 20]
+[simulation]
+t_final = 8
+"""
