@@ -1,5 +1,9 @@
 import os
 import tempfile
+from importlib import metadata
+from pathlib import Path
+
+import pytest
 
 pytest_plugins = ["pytester"]  # tests/test_pytest_plugin.py runs pytest on a repository of its own
 
@@ -12,3 +16,18 @@ def pytest_collection_modifyitems(config, items):
     """The tests marked slow first: with two test processes (pytest -n 2), the longest, the whole check, starts at
     once instead of ending the run alone. The order of the others is kept."""
     items.sort(key=lambda item: item.get_closest_marker("slow") is None)
+
+
+@pytest.fixture
+def ur5_urdf() -> Path:
+    """The UR5 of the example-robot-data package (a data-only distribution: located, not imported); skips
+    where it is not installed."""
+    try:
+        distribution = metadata.distribution("example-robot-data")
+    except metadata.PackageNotFoundError:
+        pytest.skip("example-robot-data is not installed")
+    path = Path(distribution.locate_file(
+        "cmeel.prefix/share/example-robot-data/robots/ur_description/urdf/ur5_robot.urdf"))
+    if not path.exists():
+        pytest.skip(f"the UR5 URDF is not at {path}")
+    return path

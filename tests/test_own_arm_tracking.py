@@ -85,18 +85,8 @@ def test_the_model_table_is_read_relative_to_the_gain_file(tmp_path):
 
 
 @pytest.mark.slow  # about 100 s: the 6-joint model's compiled dynamics and two Radau runs
-def test_a_six_joint_ur5_meets_the_known_robot_obligations(tmp_path):
-    from importlib import metadata
-
-    try:
-        distribution = metadata.distribution("example-robot-data")
-    except metadata.PackageNotFoundError:
-        pytest.skip("example-robot-data is not installed")
-    urdf = Path(distribution.locate_file(
-        "cmeel.prefix/share/example-robot-data/robots/ur_description/urdf/ur5_robot.urdf"))
-    if not urdf.exists():
-        pytest.skip(f"the UR5 URDF is not at {urdf}")
-    shutil.copy(urdf, tmp_path / "ur5_robot.urdf")
+def test_a_six_joint_ur5_meets_the_known_robot_obligations(tmp_path, ur5_urdf):
+    shutil.copy(ur5_urdf, tmp_path / "ur5_robot.urdf")
     path = tmp_path / "ur5.toml"
     path.write_text(UR5_GAINS)
     report = verify(PROOF, parse_gain_text(UR5_GAINS, PROOF.schema, PROOF.id, str(path)))

@@ -145,29 +145,14 @@ def test_a_dh_table_arm_agrees_with_pinocchio_built_from_the_same_table():
 
 
 @pytest.mark.slow
-def test_a_six_joint_ur5_agrees_with_pinocchio():
-    path = _ur5_urdf()
+def test_a_six_joint_ur5_agrees_with_pinocchio(ur5_urdf):
+    path = ur5_urdf
     arm = serial_manipulator(urdf_description(path))
     model = pin.buildModelFromUrdf(str(path))
     model.gravity.linear = np.array([0.0, 0.0, -9.81])
     assert arm.n == 6 == model.nq
     worst = _worst_relative_error(arm, model, samples=6, coriolis=_christoffel_product_by_complex_step(arm))
     assert all(error < RELATIVE for error in worst.values()), worst
-
-
-def _ur5_urdf() -> Path:
-    """The UR5 of the example-robot-data package (a data-only distribution: located, not imported)."""
-    from importlib import metadata
-
-    try:
-        distribution = metadata.distribution("example-robot-data")
-    except metadata.PackageNotFoundError:
-        pytest.skip("example-robot-data is not installed")
-    path = Path(distribution.locate_file(
-        "cmeel.prefix/share/example-robot-data/robots/ur_description/urdf/ur5_robot.urdf"))
-    if not path.exists():
-        pytest.skip(f"the UR5 URDF is not at {path}")
-    return path
 
 
 BAD = {
