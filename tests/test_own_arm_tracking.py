@@ -108,3 +108,11 @@ Kv = [40, 40, 40, 20, 20, 20]
 [simulation]
 t_final = 8
 """
+
+
+def test_an_identity_with_substituted_derivatives_is_still_decided_by_its_canonical_form():
+    q, xi = sympy.symbols("q xi", real=True)
+    slope = sympy.Subs(sympy.Derivative(sympy.Function("f")(xi), xi), xi, q)
+    expr = slope * sympy.sin(q) ** 2 + slope * sympy.cos(q) ** 2 - slope
+    assert check_zero(expr).status == "proved"
+    assert check_zero(expr + slope * q).status in ("refuted", "inconclusive")  # never holds-numerically

@@ -147,7 +147,10 @@ def _decide_entries(expr, tolerances: Tolerances) -> IdentityOutcome:
         if entry == 0:
             continue
         where = divmod(index, shape[1]) if shape else None
-        point, value = _probe(entry, tolerances, tolerances.seed + index, points=2)
+        try:
+            point, value = _probe(entry, tolerances, tolerances.seed + index, points=2)
+        except _Unevaluable:  # the cheap early probe only looks for a refutation: on to the canonical form
+            point, value = None, None
         if point is not None:
             return IdentityOutcome(
                 "refuted", "(not canonicalised: refuted by a probe)",
