@@ -116,3 +116,18 @@ def test_an_identity_with_substituted_derivatives_is_still_decided_by_its_canoni
     expr = slope * sympy.sin(q) ** 2 + slope * sympy.cos(q) ** 2 - slope
     assert check_zero(expr).status == "proved"
     assert check_zero(expr + slope * q).status in ("refuted", "inconclusive")  # never holds-numerically
+
+
+def test_synthesis_for_your_own_arm_writes_a_file_that_finds_the_urdf_and_rechecks(tmp_path):
+    out = tmp_path / "elsewhere" / "synthesized.toml"
+    out.parent.mkdir()
+    run = subprocess.run([sys.executable, "-m", "lyapcert", "synthesize", "vobcde-known-robot", "--base", str(EXAMPLE),
+                          "--out", str(out)], capture_output=True, text=True, cwd=tmp_path)
+    assert run.returncode == 0, run.stdout + run.stderr
+    written = out.read_text()
+    assert 'Kp = ["381/250", "381/250", "381/250"]' in written  # ω² · MM⁺ with MM⁺ = 0.381 ≥ sup λmax(D)
+    urdf = next(line for line in written.splitlines() if line.startswith("urdf = "))
+    assert (out.parent / urdf.split('"')[1]).resolve() == (EXAMPLE.parent / "arm3.urdf").resolve()
+    check = subprocess.run([sys.executable, "-m", "lyapcert", "check", "--gains", str(out)], capture_output=True,
+                           text=True, cwd=tmp_path)
+    assert check.returncode == 0, check.stdout[-1500:] + check.stderr

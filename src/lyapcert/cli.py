@@ -203,7 +203,8 @@ def cmd_synthesize(args) -> int:
     say = _progress(True)
     with _verify_pool(args) as pool:
         report, document, evidence = synthesize(proof, base, args.objective, _parse_options(args.option), out,
-                                                force=args.force, progress=say, pool=pool, load_proof=get_proof)
+                                                force=args.force, progress=say, pool=pool, load_proof=get_proof,
+                                                base_path=Path(args.base) if args.base else None)
     _clear_progress(say)
     print(format_report(report))
     print(f"\nsynthesized: {document['description']}")

@@ -11,6 +11,7 @@ from typing import Callable
 
 from lyapcert.core.errors import InputError, LyapcertError
 from lyapcert.core.gainfile import dump_gain_document, parse_gain_document
+from lyapcert.models.robot_table import urdf_path_rebased
 from lyapcert.engine.obligation_units import verify_on
 from lyapcert.engine.runner import exit_status
 from lyapcert.core.tolerances import DEFAULT_TOLERANCES, Tolerances
@@ -77,9 +78,10 @@ class Synthesis:
 
 def synthesize(proof, base_document: dict | None, objective: str | None, options: dict, out: Path | None,
                *, force: bool = False, tolerances: Tolerances = DEFAULT_TOLERANCES, progress=None, pool=None,
-               load_proof=None):
+               load_proof=None, base_path: Path | None = None):
     """Search, re-verify through every obligation (on ``pool``'s workers when given, see
-    ``obligation_units.verify_on``) and write ``out``."""
+    ``obligation_units.verify_on``) and write ``out``. ``base_path`` is the file the base document was read from:
+    an arm's URDF named relative to it is found from there, and written relative to ``out``."""
     if proof.synthesis is None:
         raise InputError(f"proof '{proof.id}' declares no synthesis")
     spec = proof.synthesis
@@ -94,6 +96,7 @@ def synthesize(proof, base_document: dict | None, objective: str | None, options
     merged = {k: default for k, (_, default) in spec.options.items()} | options
     base = dict(base_document or spec.default_base)
     base["proof"] = proof.id
+    base = urdf_path_rebased(base, base_path.parent if base_path is not None else None)
     progress = progress or (lambda message: None)
     grid = Grid(proof, pool, load_proof, progress)
     document, evidence = spec.search(proof, base, objective, merged, tolerances, progress, grid)
@@ -109,5 +112,6 @@ def synthesize(proof, base_document: dict | None, objective: str | None, options
         )
     document["expected"] = {i: r.verdict.value for i, r in report.results.items()}
     if out is not None:
+        document = urdf_path_rebased(document, written_to=out.parent)
         write_atomic(out, dump_gain_document(document, header=evidence.get("header", "")))
     return report, document, evidence

@@ -15,6 +15,7 @@ or, instead of ``urdf``, ``dh = [ {a = …, alpha = …, d = …, theta = …, m
 
 from __future__ import annotations
 
+import os
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -25,7 +26,7 @@ from lyapcert.models.mechanics import Manipulator
 from lyapcert.models.robot_description import RobotDescription, dh_description, urdf_description
 from lyapcert.models.serial_arm import DEFAULT_GRAVITY, serial_manipulator
 
-__all__ = ["Arm", "MODEL_KEYS", "arm_from_model_table", "own_arm_table"]
+__all__ = ["Arm", "MODEL_KEYS", "arm_from_model_table", "own_arm_table", "urdf_path_rebased"]
 
 MODEL_KEYS = ("urdf", "dh", "base", "tip", "lock", "gravity", "limits")
 
@@ -110,3 +111,19 @@ def own_arm_table(gains) -> dict | None:
     it; None when it names no arm (the proof's own plant)."""
     table = {key: gains[f"model.{key}"] for key in MODEL_KEYS if gains.get(f"model.{key}") not in (None, "")}
     return table or None
+
+
+def urdf_path_rebased(document: dict, read_from: Path | None = None, written_to: Path | None = None) -> dict:
+    """A copy of a gain document whose ``[model] urdf`` names the same file from elsewhere: made absolute against
+    ``read_from`` (the directory of the file the document was read from), then, with ``written_to``, relative to
+    the directory the document is written to. A document naming no URDF is returned as it is."""
+    model = document.get("model")
+    if not isinstance(model, dict) or not isinstance(model.get("urdf"), str) or not model["urdf"]:
+        return document
+    urdf = Path(model["urdf"])
+    if not urdf.is_absolute():
+        urdf = (read_from or Path.cwd()) / urdf
+    urdf = urdf.resolve()
+    if written_to is not None:
+        urdf = Path(os.path.relpath(urdf, written_to.resolve()))
+    return {**document, "model": {**model, "urdf": urdf.as_posix()}}

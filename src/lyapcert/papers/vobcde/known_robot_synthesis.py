@@ -20,6 +20,7 @@ from lyapcert.certify.region import Box
 from lyapcert.core.errors import InputError
 from lyapcert.core.gainfile import exact_number, parse_gain_document
 from lyapcert.engine.synthesis import Synthesis, SynthesisFailed
+from lyapcert.models.robot_table import MODEL_KEYS, arm_from_model_table
 
 __all__ = ["KNOWN_ROBOT_SYNTHESIS"]
 
@@ -39,11 +40,18 @@ def search_known_robot(proof, base, objective, options, tolerances, progress, gr
     if not (omega.is_number and omega > 0):
         raise InputError(f"--option omega: expected a positive bandwidth in rad/s, found {options['omega']}")
     omega = Fraction(str(sympy.Rational(omega)))
-    placeholder = {**base, "gains": {"Kp": [1, 1], "Kv": [1, 1]}}
+    model_table = {k: v for k, v in (base.get("model") or {}).items() if k in MODEL_KEYS}
+    arm = arm_from_model_table(model_table, "<synthesis base>") if model_table else None
+    n = arm.model.n if arm is not None else 2
+    placeholder = {**base, "gains": {"Kp": [1] * n, "Kv": [1] * n}}
     gains = parse_gain_document(placeholder, proof.schema, proof.id, "<synthesis base>")
-    model = proof.build(gains, tolerances)["tracking"].model  # the proof's own nominal model
-    progress("synthesis: certifying MM = sup λmax(Mn(q)) over the configuration torus")
-    box = Box.of({q: (0, 2 * sympy.pi) for q in model.q})
+    model = proof.build(gains, tolerances)["tracking"].model  # the proof's own nominal model, or your arm
+    if arm is None:
+        progress("synthesis: certifying MM = sup λmax(Mn(q)) over the configuration torus")
+        box = Box.of({q: (0, 2 * sympy.pi) for q in model.q})
+    else:  # your arm's configuration domain: its joint limits, or the [model.limits] table
+        progress("synthesis: certifying MM = sup λmax(Mn(q)) over the arm's configuration domain")
+        box = arm.domain
     enclosure = enclose_largest_eigenvalue(model.D, box, relative_gap=1e-6, tolerances=tolerances, progress=progress)
     if enclosure.status != "proved":
         raise SynthesisFailed(f"MM did not close to 1e-6 (bracket [{enclosure.attained}, {enclosure.upper}]); "
@@ -55,7 +63,7 @@ def search_known_robot(proof, base, objective, options, tolerances, progress, gr
     document["name"] = "synthesized"
     document["description"] = (f"critical-damping at ω = {omega} rad/s: Kp = ω²·MM⁺, Kv = 2ω·MM⁺ with "
                                f"MM⁺ = {float(mm):g} ≥ sup λmax(Mn) ∈ [{enclosure.attained:.10g}, {enclosure.upper:.10g}]")
-    document["gains"] = {"Kp": [_number(kp)] * 2, "Kv": [_number(kv)] * 2}
+    document["gains"] = {"Kp": [_number(kp)] * n, "Kv": [_number(kv)] * n}
     header = (f"Synthesized by 'lyapcert synthesize vobcde-known-robot --objective {objective} --option omega={omega}'.\n"
               f"MM = sup λmax(Mn(q)) certified in [{enclosure.attained:.10g}, {enclosure.upper:.10g}]; every joint's "
               "linearisation is at least critically damped for any inertia up to MM.")
