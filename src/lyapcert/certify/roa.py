@@ -21,7 +21,7 @@ The segment from 0 to ẑ lies in {W ≤ c_hi}, c_hi being a certified upper bou
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from fractions import Fraction
 
 import mpmath
@@ -332,7 +332,7 @@ def _segment_level(model: _Shifted, point, tolerances: Tolerances):
     exact = [sympy.Rational(Fraction(float(v)).numerator, Fraction(float(v)).denominator) for v in point]
     along = model.W.xreplace({s: t * e for s, e in zip(model.symbols, exact)})
     box = Box((t,), (sympy.Integer(0),), (sympy.Integer(1),))
-    tight = Tolerances(**{**tolerances.__dict__, "enclosure_relative_gap": 1e-13})
+    tight = replace(tolerances, enclosure_relative_gap=1e-13)
     return enclose_max(along, box, tolerances=tight).upper
 
 
@@ -400,6 +400,20 @@ def _witness_report(model: _Shifted, at, point):
              "Vdot": [mpmath.nstr(D[0], 20), mpmath.nstr(D[1], 20)]})
 
 
+def _prove_in_growing_box(model: _Shifted, level: float, R: float, radius: float, max_cells: int, attempts: list,
+                          say):
+    """prove_level in ‖z‖∞ <= R, doubling R while the level set reaches the box's faces (up to 2^10); every try
+    is recorded in ``attempts``. Returns the last outcome and its half-width."""
+    while True:
+        say(f"proving level {level:.12g} in ‖z‖∞ <= {R:.4g}")
+        outcome = prove_level(model, level, R, radius, max_cells)
+        attempts.append({"level": level, "half_width": R, "outcome": outcome.status, "cells": outcome.cells,
+                         "seconds": round(outcome.seconds, 4), "reason": outcome.reason})
+        if outcome.status != "domain" or R >= 2.0 ** _SEARCH_OCTAVES:
+            return outcome, R
+        R *= 2
+
+
 def _levels_without_witness(model: _Shifted, radius: float, max_cells: int, attempts: list, say):
     """With no witness the supremum may be infinite: prove the levels 10^k, k = −2 … 6, in turn, until one
     fails (its box doubling up to 2^10), and return the largest proved with its box half-width."""
@@ -407,14 +421,7 @@ def _levels_without_witness(model: _Shifted, radius: float, max_cells: int, atte
     R = 1.0
     for k in range(-2, 7):
         level = 10.0 ** k
-        while True:
-            say(f"proving level {level:g} in ‖z‖∞ <= {R:.4g}")
-            outcome = prove_level(model, level, R, radius, max_cells)
-            attempts.append({"level": level, "half_width": R, "outcome": outcome.status, "cells": outcome.cells,
-                             "seconds": round(outcome.seconds, 4), "reason": outcome.reason})
-            if outcome.status != "domain" or R >= 2.0 ** _SEARCH_OCTAVES:
-                break
-            R *= 2
+        outcome, R = _prove_in_growing_box(model, level, R, radius, max_cells, attempts, say)
         if outcome.status != "proved":
             break
         proved, half_width = level, R
@@ -475,14 +482,7 @@ def roa_bracket(f, V, symbols, at, *, relative_width: float = 1e-6, max_cells: i
             if slack >= 1:
                 break
             level = upper * (1 - slack)
-            while True:
-                say(f"proving level {level:.12g} in ‖z‖∞ <= {R:.4g}")
-                outcome = prove_level(model, level, R, radius, max_cells)
-                attempts.append({"level": level, "half_width": R, "outcome": outcome.status, "cells": outcome.cells,
-                                 "seconds": round(outcome.seconds, 4), "reason": outcome.reason})
-                if outcome.status != "domain" or R > 2.0 ** _SEARCH_OCTAVES:
-                    break
-                R *= 2
+            outcome, R = _prove_in_growing_box(model, level, R, radius, max_cells, attempts, say)
             if outcome.status in ("proved", "refuted"):
                 proved_level = level if outcome.status == "proved" else None
                 break

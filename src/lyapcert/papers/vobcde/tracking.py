@@ -293,9 +293,8 @@ class KnownRobotTracking:
     def lyapunov_rate(self):
         """V̇ of (18) along the loop, without M⁻¹: Ėᵀ(Mn Ë) + ½ĖᵀṀnĖ + ĖᵀKpE (Kp symmetric), with Ṁn the
         derivative of Mn(q) along q̇."""
-        Mdot = sum((self.Mn.diff(qk) * vk for qk, vk in zip(self.q, self.qdot)), sympy.zeros(self.n, self.n))
         Ed, E = self.Edot, self.E
-        return ((Ed.T * self.inertia_times_error_acceleration)[0, 0] + (Ed.T * Mdot * Ed)[0, 0] / 2
+        return ((Ed.T * self.inertia_times_error_acceleration)[0, 0] + (Ed.T * self.model.D_dot * Ed)[0, 0] / 2
                 + (Ed.T * self.Kp * E)[0, 0])
 
     @property
