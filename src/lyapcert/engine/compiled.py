@@ -40,6 +40,11 @@ class BatchFunction:
         self._kernel, self.n_out, self.source = kernel, n_out, source
         self.seconds_to_compile = seconds_to_compile
 
+    @property
+    def kernel(self):
+        """The compiled ``kernel(t, X, P, out)`` itself, for compiled callers (engine.dop853)."""
+        return self._kernel
+
     def __call__(self, t: float, X: np.ndarray, P: np.ndarray, out: np.ndarray | None = None) -> np.ndarray:
         X, P = np.ascontiguousarray(X, dtype=float), np.ascontiguousarray(P, dtype=float)
         if out is None:
@@ -152,22 +157,23 @@ def split_assignments(targets: Sequence[str], expressions: Sequence[sympy.Expr],
     return before, after
 
 
-def compile_source(source: str, function: str, signature: str):
+def compile_source(source: str, function: str, signature, constants: dict | None = None):
     """numba-compile ``function`` of our own generated source (the model's expressions, never outside text),
-    with the project's settings: IEEE arithmetic (no fast-math) and numpy's error model. Returns the compiled
-    function and the seconds numba took."""
-    return _compile(source, function, signature)
+    with the project's settings: IEEE arithmetic (no fast-math) and numpy's error model. ``signature``: a numba
+    signature or its text; ``constants``: numbers the source reads as globals. Returns the compiled function and
+    the seconds numba took."""
+    return _compile(source, function, signature, tuple(sorted((constants or {}).items())))
 
 
 @functools.lru_cache(maxsize=64)
 def _compile(source: str, function: str = "kernel",
-             signature: str = "(float64, float64[:, ::1], float64[:, ::1], float64[:, ::1])"):
+             signature="(float64, float64[:, ::1], float64[:, ::1], float64[:, ::1])", constants: tuple = ()):
     import math
 
     import numba
 
     namespace = {name: getattr(math, name) for name in _MATH_NAMES}
-    namespace.update(isfinite=math.isfinite, inf=math.inf, np=np)
+    namespace.update(isfinite=math.isfinite, inf=math.inf, np=np, **dict(constants))
     code = compile(source, "<lyapcert.engine.compiled kernel>", "exec")
     exec(code, namespace)  # our own generated source (the model's expressions), never outside text
     started = time.perf_counter()

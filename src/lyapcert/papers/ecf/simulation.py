@@ -38,6 +38,7 @@ from lyapcert.papers.ecf.compiled import (
     FROZEN_FAR, FROZEN_NOT_UNIQUE, GAIN_SYMBOLS, PARAMETERS, compiled_field, field_source,
 )
 from lyapcert.core.errors import IntegrationError
+from lyapcert.engine.dop853 import STEP_BUDGET, TOO_SMALL_STEP, dop853
 from lyapcert.papers.ecf.observer import solve_loop
 
 __all__ = ["REFERENCES", "run_settings", "EcfController", "EcfRun", "simulate_reduced", "simulate_dae",
@@ -230,15 +231,28 @@ class _Solution:
     stopped: str | None  # why the run ended before t_final, or None
 
 
-def _integrate(rhs, y0, t_final, settings):
+def _budget_spent(settings, t) -> str:
+    return f"step budget of {settings['max_steps']} steps exhausted at t = {t:.4g} (the run turned stiff)"
+
+
+def _integrate(rhs, y0, t_final, settings, compiled=None):
     """Step a scipy solver, sampling the dense output on the t_eval grid, within a wall-clock budget.
 
     A run that turns stiff (explicit steps collapse, e.g. a diverging observer's cubic) is stopped at the budget
     and returned up to that time with the reason; the budget counts steps, so the cut is reproducible.
-    Solver failure raises IntegrationError."""
+    Solver failure raises IntegrationError. ``compiled``: the field and its context (engine.dop853's "field"
+    convention), integrated by the compiled DOP853 when that is the method: the same steps, without Python."""
     require_online("a closed-loop simulation of the reduced or DAE loop")
 
     t_eval = np.linspace(0.0, t_final, int(settings["samples"]))
+    if compiled is not None and settings["method"] == "DOP853":
+        field, context = compiled
+        run = dop853("field", field, context, y0, t_final, rtol=settings["rtol"], atol=settings["atol"],
+                     max_step=settings["max_step"], t_eval=t_eval, sample_slack=1e-12,
+                     max_steps=int(settings["max_steps"]))
+        if run.status == TOO_SMALL_STEP:
+            raise IntegrationError(f"DOP853 failed at t = {run.t_last:.4g}: {run.message}")
+        return _Solution(run.t, run.y, _budget_spent(settings, run.t_last) if run.status == STEP_BUDGET else None)
     solver_class = {"DOP853": DOP853, "RK45": RK45, "Radau": Radau}[settings["method"]]
     with np.errstate(all="ignore"):
         solver = solver_class(rhs, 0.0, np.asarray(y0, float), t_final, rtol=settings["rtol"], atol=settings["atol"],
@@ -258,8 +272,7 @@ def _integrate(rhs, y0, t_final, settings):
                 k += 1
             steps += 1
             if steps >= settings["max_steps"]:
-                stopped = (f"step budget of {settings['max_steps']} steps exhausted at t = {solver.t:.4g} "
-                           "(the run turned stiff)")
+                stopped = _budget_spent(settings, solver.t)
                 break
     return _Solution(np.array(ts), np.array(ys).T, stopped)
 
@@ -290,7 +303,8 @@ def simulate_reduced(controller: EcfController, x0, *, reference="ramp", lamd=10
     _hold_to_numpy(lambda *state: field(0.0, np.ascontiguousarray(y0, dtype=float), N, p, code, lagged, *state),
                    controller, y0, N, width, ref_of, float(lamd), margin, divergence)
     # a frozen member integrates on at zero derivative to t_final, so every run of a horizon has the same samples
-    sol = _integrate(rhs, y0, float(settings["t_final"]), settings)
+    sol = _integrate(rhs, y0, float(settings["t_final"]), settings,
+                     compiled=(field, (N, p, code, lagged, frozen, kind, when)))
     frozen_at = [{"kind": _freeze_kind(kind[k] == FROZEN_NOT_UNIQUE, kind[k] == FROZEN_FAR, divergence),
                   "t": float(when[k])} if frozen[k] else None for k in range(N)]
     Y = sol.y.reshape(width, N, -1).transpose(0, 2, 1)  # (width, T, N)

@@ -13,6 +13,7 @@ accuracy under the solver's RMS error norm.
 from __future__ import annotations
 
 import time
+from types import SimpleNamespace
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -22,6 +23,7 @@ import mpmath
 from scipy.sparse import block_diag
 
 from lyapcert.engine.compiled import LinearSolve, compile_batch
+from lyapcert.engine.dop853 import dop853
 from lyapcert.core.errors import InputError, IntegrationError
 from lyapcert.core.offline import require_online
 from lyapcert.papers.vobcde.friction import joint_friction
@@ -185,7 +187,13 @@ class TrackingSimulator:
         else:
             options["max_step"] = max_step
         started = time.perf_counter()
-        solution = solve_ivp(f, (0.0, t_final), x0, method=method, **options)
+        if method == "DOP853":  # scipy's DOP853 step for step, compiled with the field: no Python per call
+            run = dop853("kernel", self._rhs.kernel, (rows, k), x0, t_final, rtol=options["rtol"],
+                         atol=options["atol"], max_step=max_step, t_eval=t_eval)
+            solution = SimpleNamespace(t=run.t, y=run.y, status=run.status, message=run.message)
+            calls[0] = run.nfev
+        else:
+            solution = solve_ivp(f, (0.0, t_final), x0, method=method, **options)
         seconds = time.perf_counter() - started
         if solution.status != 0:
             raise IntegrationError(f"{method}: {solution.message}")
