@@ -177,8 +177,14 @@ def _compile(source: str, function: str = "kernel",
     code = compile(source, "<lyapcert.engine.compiled kernel>", "exec")
     exec(code, namespace)  # our own generated source (the model's expressions), never outside text
     started = time.perf_counter()
+    jit = numba.njit(cache=False, fastmath=False, error_model="numpy")
+    for name, value in list(namespace.items()):
+        # the source's other functions become compiled functions that ``function`` calls (compiled when first
+        # typed), not closures that numba would inline at every call site
+        if name != function and getattr(getattr(value, "__code__", None), "co_filename", None) == code.co_filename:
+            namespace[name] = jit(value)
     # one signature, compiled here: a call with other types or layouts would compile again
-    kernel = numba.njit(cache=False, fastmath=False, error_model="numpy")(namespace[function])
+    kernel = jit(namespace[function])
     kernel.compile(signature)
     return kernel, time.perf_counter() - started
 

@@ -65,28 +65,33 @@ def _tableau():
 
 
 #: the integrator's source: one loop for every right-hand side of one calling convention (``{context}``: the
-#: arguments after f, which must not reuse the loop's own names; ``{call}``: the body of ``rhs(t, y)``, which returns ẏ as a new 1-d array)
+#: arguments after f, which must not reuse the loop's own names; ``{call}``: the body of ``rhs``, which returns ẏ as a
+#: new 1-d array). The helpers are compiled functions of their own, called, not inlined: numba inlines closures
+#: at every call site, which made the loop take several times as long to compile
 _SOURCE = """
-def integrate(f, {context}, t0, t_bound, y0, rtol, atol, max_step, t_eval, slack, max_steps,
-              A, B, C, E3, E5, D, AX, CX):
-    def rhs(t, y):
+def rhs(f, {context}, t, y):
 {call}
 
-    def rms_scaled(x, scale):  # scipy's norm(x / scale): np.linalg.norm(x / scale) / sqrt(size)
+
+def rms_scaled(x, scale):  # scipy's norm(x / scale): np.linalg.norm(x / scale) / sqrt(size)
+    total = 0.0
+    for j in range(x.size):
+        q = x[j] / scale[j]
+        total += q * q
+    return np.sqrt(total) / x.size ** 0.5
+
+
+def combine(K, rows, a, y, h, out):  # out = y + (sum of a[r] K[r] over the first rows stages) h, as scipy
+    for j in range(y.size):
         total = 0.0
-        for j in range(x.size):
-            q = x[j] / scale[j]
-            total += q * q
-        return np.sqrt(total) / x.size ** 0.5
+        for r in range(rows):  # zero coefficients too: 0 inf is nan in scipy's dot, and must stay so
+            total += a[r] * K[r, j]
+        out[j] = y[j] + total * h
+    return out
 
-    def combine(K, rows, a, y, h, out):  # out = y + (sum of a[r] K[r] over the first rows stages) h, as scipy
-        for j in range(y.size):
-            total = 0.0
-            for r in range(rows):  # zero coefficients too: 0 inf is nan in scipy's dot, and must stay so
-                total += a[r] * K[r, j]
-            out[j] = y[j] + total * h
-        return out
 
+def integrate(f, {context}, t0, t_bound, y0, rtol, atol, max_step, t_eval, slack, max_steps,
+              A, B, C, E3, E5, D, AX, CX):
     dim = y0.size
     stages = B.size
     extra = AX.shape[0]
@@ -96,7 +101,7 @@ def integrate(f, {context}, t0, t_bound, y0, rtol, atol, max_step, t_eval, slack
     F = np.empty((7, dim))
     t = t0
     y = y0.copy()
-    fy = rhs(t, y)
+    fy = rhs(f, {context}, t, y)
     nfev = 1
     # the initial step of Hairer, Norsett and Wanner, Sec. II.4, as scipy's select_initial_step has it
     interval = abs(t_bound - t0)
@@ -109,7 +114,7 @@ def integrate(f, {context}, t0, t_bound, y0, rtol, atol, max_step, t_eval, slack
     y1 = np.empty(dim)
     for j in range(dim):
         y1[j] = y[j] + h0 * fy[j]
-    f1 = rhs(t0 + h0, y1)
+    f1 = rhs(f, {context}, t0 + h0, y1)
     nfev += 1
     for j in range(dim):
         y1[j] = f1[j] - fy[j]
@@ -145,10 +150,10 @@ def integrate(f, {context}, t0, t_bound, y0, rtol, atol, max_step, t_eval, slack
             h_abs = abs(h)
             K[0] = fy
             for s in range(1, stages):
-                K[s] = rhs(t + C[s] * h, combine(K, s, A[s], y, h, np.empty(dim)))
+                K[s] = rhs(f, {context}, t + C[s] * h, combine(K, s, A[s], y, h, np.empty(dim)))
             nfev += stages - 1
             y_new = combine(K, stages, B, y, h, np.empty(dim))
-            f_new = rhs(t + h, y_new)
+            f_new = rhs(f, {context}, t + h, y_new)
             nfev += 1
             K[stages] = f_new
             e5 = 0.0
@@ -194,7 +199,7 @@ def integrate(f, {context}, t0, t_bound, y0, rtol, atol, max_step, t_eval, slack
         if last > sample:
             for e in range(extra):
                 s = stages + 1 + e
-                K[s] = rhs(t + CX[e] * h, combine(K, s, AX[e], y, h, np.empty(dim)))
+                K[s] = rhs(f, {context}, t + CX[e] * h, combine(K, s, AX[e], y, h, np.empty(dim)))
             nfev += extra
             for j in range(dim):
                 delta = y_new[j] - y[j]
@@ -229,12 +234,12 @@ def integrate(f, {context}, t0, t_bound, y0, rtol, atol, max_step, t_eval, slack
 
 #: the calling conventions: a batched kernel ``f(t, X, P, out)`` of compiled.py (X read as runs × width), and
 #: paper 000's reduced field ``f(t, y, n, p, reference, lagged, frozen, kind, when) -> ẏ`` with its event memory
-_CONVENTIONS = {
-    "kernel": ("P, runs", """        width = y.size // runs
-        out = np.empty((runs, width))
-        f(t, y.reshape((runs, width)), P, out)
-        return out.reshape(y.size)"""),
-    "field": ("n, p, reference, lagged, frozen, kind, when", """        return f(t, y, n, p, reference, lagged, frozen, kind, when)"""),
+CALLING_CONVENTIONS = {
+    "kernel": ("P, runs", """    width = y.size // runs
+    out = np.empty((runs, width))
+    f(t, y.reshape((runs, width)), P, out)
+    return out.reshape(y.size)"""),
+    "field": ("n, p, reference, lagged, frozen, kind, when", """    return f(t, y, n, p, reference, lagged, frozen, kind, when)"""),
 }
 
 
@@ -258,7 +263,7 @@ def _signature(convention: str):
 def _integrator(convention: str):
     """The integrator of one calling convention, compiled once per process: the right-hand side is a
     first-class function argument, so every kernel of that convention shares it."""
-    context, call = _CONVENTIONS[convention]
+    context, call = CALLING_CONVENTIONS[convention]
     source = _SOURCE.replace("{context}", context).replace("{call}", call)
     constants = {"SAFETY": _SAFETY, "MIN_FACTOR": _MIN_FACTOR, "MAX_FACTOR": _MAX_FACTOR,
                  "ERROR_EXPONENT": _ERROR_EXPONENT}

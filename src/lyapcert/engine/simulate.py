@@ -7,6 +7,7 @@ uses. A failed integration raises IntegrationError with the solver's message.
 from __future__ import annotations
 
 import time
+from types import SimpleNamespace
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -14,6 +15,7 @@ import sympy
 from scipy.integrate import solve_ivp
 
 from lyapcert.engine.compiled import LinearSolve, compile_batch
+from lyapcert.engine.radau import EVENT as RADAU_EVENT, radau
 from lyapcert.models.dynamics import ClosedLoop
 from lyapcert.core.errors import IntegrationError
 from lyapcert.core.offline import require_online
@@ -69,10 +71,24 @@ def simulate_compiled(name: str, time_symbol, states, rows, x0, t_final: float, 
 
     options = {"vectorized": True} if method in ("Radau", "BDF") else {}
     V_fn = None if V is None else sympy.lambdify(list(states), V, modules="numpy", cse=True)
-    return _integrate(name, tuple(states), f, x0, t_final, method, tolerances, samples, max_step, options, V_fn)
+    solve = None
+    if method == "Radau":  # scipy's Radau step for step, compiled with the kernel: no Python per step
+
+        def solve(t_eval, bound):
+            run = radau(kernel.kernel, no_parameters, 1, x0, float(t_final), rtol=tolerances.sim_rtol,
+                        atol=tolerances.sim_atol, max_step=max_step, t_eval=t_eval, divergence_bound=bound)
+            hit = run.status == RADAU_EVENT
+            return SimpleNamespace(t=run.t, y=run.y, status=run.status, success=run.status >= 0, message=run.message,
+                                   nfev=run.nfev, t_events=[[run.t_event] if hit else []],
+                                   y_events=[[run.y_event] if hit else []])
+
+    return _integrate(name, tuple(states), f, x0, t_final, method, tolerances, samples, max_step, options, V_fn,
+                      solve)
 
 
-def _integrate(name, states, f, x0, t_final, method, tolerances, samples, max_step, options, V_fn) -> Trajectory:
+def _integrate(name, states, f, x0, t_final, method, tolerances, samples, max_step, options, V_fn,
+               solve=None) -> Trajectory:
+    """``solve(t_eval, bound)``: a compiled integrator standing in for solve_ivp, with the same result fields."""
     t_eval = np.linspace(0.0, float(t_final), samples)
     bound = tolerances.sim_divergence_bound
 
@@ -82,7 +98,7 @@ def _integrate(name, states, f, x0, t_final, method, tolerances, samples, max_st
     diverged.terminal = True
     started = time.perf_counter()
     with np.errstate(all="ignore"):  # a diverging run overflows; the solver then reports failure, handled below
-        solution = solve_ivp(f, (0.0, float(t_final)), np.asarray(x0, dtype=float), method=method, t_eval=t_eval,
+        solution = solve(t_eval, bound) if solve is not None else solve_ivp(f, (0.0, float(t_final)), np.asarray(x0, dtype=float), method=method, t_eval=t_eval,
                              rtol=tolerances.sim_rtol, atol=tolerances.sim_atol, max_step=max_step, events=diverged,
                              **options)
     seconds = time.perf_counter() - started

@@ -24,6 +24,7 @@ from scipy.sparse import block_diag
 
 from lyapcert.engine.compiled import LinearSolve, compile_batch
 from lyapcert.engine.dop853 import dop853
+from lyapcert.engine.radau import radau
 from lyapcert.core.errors import InputError, IntegrationError
 from lyapcert.core.offline import require_online
 from lyapcert.papers.vobcde.friction import joint_friction
@@ -192,6 +193,11 @@ class TrackingSimulator:
                          atol=options["atol"], max_step=max_step, t_eval=t_eval)
             solution = SimpleNamespace(t=run.t, y=run.y, status=run.status, message=run.message)
             calls[0] = run.nfev
+        elif method == "Radau" and options.get("vectorized"):  # scipy's Radau with the dense Jacobian, compiled
+            run = radau(self._rhs.kernel, rows, k, x0, t_final, rtol=options["rtol"], atol=options["atol"],
+                        t_eval=t_eval)
+            solution = SimpleNamespace(t=run.t, y=run.y, status=run.status, message=run.message)
+            calls[0] = run.nfev + run.jacobian_calls  # as counted before: a Jacobian's columns were one call
         else:
             solution = solve_ivp(f, (0.0, t_final), x0, method=method, **options)
         seconds = time.perf_counter() - started
