@@ -163,3 +163,22 @@ def test_synthesis_grid_points_on_two_workers_give_the_in_process_gains(tmp_path
                                               load_proof=get_proof)
     assert there == here and there_evidence["alpha"] == here_evidence["alpha"]
     assert (tmp_path / "there.toml").read_text() == (tmp_path / "here.toml").read_text()
+
+
+def test_a_ctrl_c_swallowed_by_a_finaliser_prints_no_traceback(monkeypatch, capsys):
+    """numba frees LLVM objects in __del__: a Ctrl-C landing there is recorded and stops the run later, so the
+    finaliser's ignored exception is not printed; any other ignored exception still is."""
+    import types
+
+    from lyapcert.core import interrupt
+
+    seen = []
+    monkeypatch.setattr(sys, "unraisablehook", lambda u: seen.append(type(u.exc_value).__name__))
+    monkeypatch.setattr(interrupt.signal, "signal", lambda *args: None)  # leave the test runner's SIGINT alone
+    interrupt.install()
+    monkeypatch.setattr(interrupt, "_REQUESTED", True)
+    sys.unraisablehook(types.SimpleNamespace(exc_value=KeyboardInterrupt(), exc_type=KeyboardInterrupt))
+    sys.unraisablehook(types.SimpleNamespace(exc_value=ValueError("x"), exc_type=ValueError))
+    assert seen == ["ValueError"]
+    with pytest.raises(KeyboardInterrupt):
+        interrupt.raise_if_requested()

@@ -6,6 +6,7 @@ still stops at the next obligation."""
 from __future__ import annotations
 
 import signal
+import sys
 
 __all__ = ["install", "raise_if_requested", "requested"]
 
@@ -25,7 +26,19 @@ def install() -> None:
     try:
         signal.signal(signal.SIGINT, _on_sigint)
     except ValueError:  # not the main thread (lyapcert's main() called from a worker thread): leave SIGINT be
-        pass
+        return
+    if sys.unraisablehook is not _quiet_interrupt:
+        _quiet_interrupt.default = sys.unraisablehook
+        sys.unraisablehook = _quiet_interrupt
+
+
+def _quiet_interrupt(unraisable) -> None:
+    """A Ctrl-C that lands in a finaliser (numba's compiler frees LLVM objects in __del__) cannot propagate from
+    there: Python would print it as an ignored exception with its traceback. The request is recorded all the
+    same and stops the run at the next check (``raise_if_requested``), so it is dropped here quietly."""
+    if _REQUESTED and isinstance(unraisable.exc_value, KeyboardInterrupt):
+        return
+    _quiet_interrupt.default(unraisable)
 
 
 def requested() -> bool:
