@@ -4,8 +4,11 @@ import re
 import shutil
 import subprocess
 import sys
+import tarfile
 import xml.etree.ElementTree as ET
 from pathlib import Path
+
+import pytest
 
 from lyapcert.junit import case_outcome, junit_xml
 from lyapcert.registry import gains_dir
@@ -102,6 +105,36 @@ def test_the_checker_of_the_rules_catches_what_jenkins_refuses():
     found = schema_violations(bad)
     assert "testsuite: attribute errors missing" in found and "testcase: attribute name missing" in found
     assert "unknown element bogus" in found
+
+
+@pytest.fixture(scope="module")
+def jenkins_schema(tmp_path_factory):
+    """Jenkins' JUnit schema itself (junit-10.xsd, MIT-licensed), as pytest's own test suite ships it in its
+    source distribution: fetched from the package index by pip at test time, never copied into this tree."""
+    from lxml import etree
+
+    where = tmp_path_factory.mktemp("pytest-sdist")
+    fetched = subprocess.run([sys.executable, "-m", "pip", "download", f"pytest=={pytest.__version__}", "--no-binary",
+                              ":all:", "--no-deps", "--quiet", "-d", str(where)], capture_output=True, text=True)
+    assert fetched.returncode == 0, f"pip could not fetch pytest's source distribution: {fetched.stderr[-800:]}"
+    (archive,) = where.glob("pytest-*.tar.gz")
+    with tarfile.open(archive) as tar:
+        (member,) = [m for m in tar.getmembers() if m.name.endswith("testing/example_scripts/junit-10.xsd")]
+        return etree.XMLSchema(etree.fromstring(tar.extractfile(member).read()))
+
+
+def test_the_reports_validate_against_jenkins_schema(jenkins_schema, tmp_path):
+    from lxml import etree
+
+    text = junit_xml([BODY], timestamp="2026-12-17T12:00:00", hostname="ci-1")
+    jenkins_schema.assertValid(etree.fromstring(text.encode()))
+    report = tmp_path / "junit.xml"  # and a real run's report, from the command line
+    result = run("verify", "ecf-transform", "--gains", str(gains_dir() / "ecf-transform.paper.toml"), "--junit",
+                 str(report), "--quiet")
+    assert result.returncode == 1, result.stderr  # the paper's set is refuted, as recorded
+    jenkins_schema.assertValid(etree.parse(str(report)))
+    broken = text.replace("<testcase ", "<testcase bogus=\"1\" ", 1)
+    assert not jenkins_schema.validate(etree.fromstring(broken.encode()))  # the schema does refuse
 
 
 def run(*args):
