@@ -2,10 +2,12 @@
 check made."""
 
 import base64
+import io
 import re
 import subprocess
 import sys
 from html.parser import HTMLParser
+from pathlib import Path
 
 import pytest
 
@@ -116,3 +118,41 @@ def test_a_bad_html_target_is_refused_in_one_line_before_any_work(tmp_path, comm
     run = _cli(*args, cwd=tmp_path)
     assert run.returncode == 2 and len(run.stderr.strip().splitlines()) == 1 and "--html" in run.stderr
     assert target.exists() and (target.is_dir() or target.read_text() == "keep")
+
+
+CHROMIUM = next((path for path in ("/usr/bin/chromium", "/usr/bin/chromium-browser") if Path(path).exists()), None)
+
+
+@pytest.mark.skipif(CHROMIUM is None, reason="no system Chromium (Debian: apt-get install chromium); the pip-only "
+                                            "test command cannot install one")
+def test_the_report_renders_in_a_real_headless_browser(tmp_path):
+    """The rigid arm's refuted set, as a reviewer opens it: Chromium renders the page offline with no console
+    message, the rendered document holds every obligation, every figure is an inline PNG that decodes, and the
+    screenshot is not blank."""
+    from matplotlib.image import imread
+
+    page = tmp_path / "report.html"
+    run = _cli("verify", "rigid-position-feedback", "--gains", str(gains_dir() / "rigid-position-feedback.refuted.toml"),
+               "--html", str(page), "--quiet", cwd=tmp_path)
+    assert run.returncode == 1, run.stderr  # refuted, as the set records
+    shot = tmp_path / "report.png"
+    flags = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
+             "--disable-background-networking", "--disable-component-update", "--disable-sync",
+             f"--user-data-dir={tmp_path / 'profile'}", "--enable-logging=stderr", "--v=0", "--window-size=1280,2400"]
+    dom = subprocess.run([CHROMIUM, *flags, "--dump-dom", page.as_uri()], capture_output=True, text=True, timeout=120)
+    assert dom.returncode == 0, dom.stderr[-2000:]
+    assert "CONSOLE" not in dom.stderr and "Uncaught" not in dom.stderr, dom.stderr[-2000:]
+    rendered = _parse(dom.stdout)
+    assert {o.id for o in get_proof("rigid-position-feedback").obligations} <= rendered.ids
+    assert "refuted" in "".join(rendered.text)
+    assert rendered.sources, "the page shows no figure"
+    for source in rendered.sources:  # each figure is a PNG that decodes, inline
+        assert source.startswith("data:image/png;base64,")
+        assert imread(io.BytesIO(base64.b64decode(source.partition(",")[2])), format="png").size > 0
+    screenshot = subprocess.run([CHROMIUM, *flags, f"--screenshot={shot}", page.as_uri()], capture_output=True,
+                                text=True, timeout=120)
+    assert screenshot.returncode == 0 and shot.exists(), screenshot.stderr[-2000:]
+    pixels = imread(shot)[..., :3]
+    assert pixels.shape[:2] == (2400, 1280)
+    assert (pixels.min(axis=2) < 0.9).mean() > 0.02  # text, table rules and the figure: not a blank page
+
