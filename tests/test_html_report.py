@@ -156,3 +156,12 @@ def test_the_report_renders_in_a_real_headless_browser(tmp_path):
     assert pixels.shape[:2] == (2400, 1280)
     assert (pixels.min(axis=2) < 0.9).mean() > 0.02  # text, table rules and the figure: not a blank page
 
+
+
+def test_a_margin_with_its_exact_value_shows_as_a_number():
+    from fractions import Fraction
+
+    from lyapcert.report import format_margin
+
+    assert format_margin({"float": -18.050112276589246, "exact": "-10161309865355367/562949953421312"}) == "-18.05"
+    assert format_margin(Fraction(1, 3)) == "+0.3333" and format_margin("1/3") == "1/3" and format_margin(None) == "—"

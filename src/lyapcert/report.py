@@ -12,8 +12,12 @@ __all__ = ["witness_text", "format_report", "format_margin", "write_json", "form
 
 
 def format_margin(margin) -> str:
+    """A margin in four digits with its sign; a margin recorded as {"float", "exact"} shows its float (the exact
+    value stays in the evidence)."""
     if margin is None:
         return "—"
+    if isinstance(margin, dict) and "float" in margin:
+        margin = margin["float"]
     value = float(margin) if isinstance(margin, (Fraction, int, float)) else None
     if value is None:
         try:
