@@ -25,15 +25,16 @@ def linear():
 
 def _scipy(batch, P, y0, t_final, **options):
     runs = P.shape[0]
-    return solve_ivp(lambda s, y: batch(s, y.reshape(runs, -1), P).ravel(), (0.0, t_final), y0, method="DOP853",
-                     **options)
+    with np.errstate(all="ignore"):  # tiny states underflow scipy's error norm to 0/0, as they do ours
+        return solve_ivp(lambda s, y: batch(s, y.reshape(runs, -1), P).ravel(), (0.0, t_final), y0,
+                         method="DOP853", **options)
 
 
 def test_stacked_runs_take_scipys_steps(van_der_pol):
     P = np.array([[3.0], [0.5], [8.0]])
     y0 = np.array([2.0, 0.0, 0.1, -1.0, -1.5, 2.0])
     t_eval = np.linspace(0.0, 15.0, 1501)
-    ours = dop853("kernel", van_der_pol.kernel, (P, 3), y0, 15.0, rtol=1e-9, atol=1e-11, t_eval=t_eval)
+    ours = dop853(van_der_pol.kernel, P, 3, y0, 15.0, rtol=1e-9, atol=1e-11, t_eval=t_eval)
     theirs = _scipy(van_der_pol, P, y0, 15.0, rtol=1e-9, atol=1e-11, t_eval=t_eval)
     assert ours.status == FINISHED and theirs.status == 0
     assert ours.nfev == theirs.nfev  # every step accepted or rejected alike, every dense output alike
@@ -44,7 +45,7 @@ def test_stacked_runs_take_scipys_steps(van_der_pol):
 def test_max_step_and_the_final_sample(van_der_pol):
     P = np.array([[1.0]])
     t_eval = np.array([0.0, 0.25, 1.0, 2.0])
-    ours = dop853("kernel", van_der_pol.kernel, (P, 1), [1.0, 1.0], 2.0, rtol=1e-8, atol=1e-10, max_step=0.01,
+    ours = dop853(van_der_pol.kernel, P, 1, [1.0, 1.0], 2.0, rtol=1e-8, atol=1e-10, max_step=0.01,
                   t_eval=t_eval)
     theirs = _scipy(van_der_pol, P, np.array([1.0, 1.0]), 2.0, rtol=1e-8, atol=1e-10, max_step=0.01, t_eval=t_eval)
     assert ours.nfev == theirs.nfev and ours.steps >= 200
@@ -53,12 +54,12 @@ def test_max_step_and_the_final_sample(van_der_pol):
 
 
 @settings(max_examples=25, deadline=None)
-@given(st.lists(st.floats(-3, 3), min_size=4, max_size=4), st.floats(-2, 2), st.floats(-2, 2),
+@given(st.lists(st.floats(-3, 3, allow_subnormal=False), min_size=4, max_size=4), st.floats(-2, 2, allow_subnormal=False), st.floats(-2, 2, allow_subnormal=False),
        st.sampled_from([1e-6, 1e-9, 1e-11]))
 def test_random_linear_systems_agree_with_scipy(linear, entries, x0, v0, rtol):
     P = np.array([entries])
     y0 = np.array([x0, v0])
-    ours = dop853("kernel", linear.kernel, (P, 1), y0, 3.0, rtol=rtol, atol=rtol * 1e-2)
+    ours = dop853(linear.kernel, P, 1, y0, 3.0, rtol=rtol, atol=rtol * 1e-2)
     theirs = _scipy(linear, P, y0, 3.0, rtol=rtol, atol=rtol * 1e-2, t_eval=[0.0, 3.0])
     assert ours.status == FINISHED
     assert abs(ours.nfev - theirs.nfev) <= 16  # a borderline accept/reject may flip under other rounding
@@ -69,7 +70,7 @@ def test_random_linear_systems_agree_with_scipy(linear, entries, x0, v0, rtol):
 def test_a_blow_up_fails_where_scipy_does():
     blow_up = compile_batch(t, [x], [], [x ** 2])  # x = 1/(1 − t) leaves every bound before t = 1
     P = np.empty((1, 0))
-    ours = dop853("kernel", blow_up.kernel, (P, 1), [1.0], 2.0, rtol=1e-9, atol=1e-12)
+    ours = dop853(blow_up.kernel, P, 1, [1.0], 2.0, rtol=1e-9, atol=1e-12)
     theirs = _scipy(blow_up, P, np.array([1.0]), 2.0, rtol=1e-9, atol=1e-12)
     assert theirs.status == -1 and ours.status == TOO_SMALL_STEP
     assert "step size" in ours.message
@@ -80,41 +81,44 @@ def test_a_blow_up_fails_where_scipy_does():
 def test_the_step_budget_stops_after_its_steps_samples(van_der_pol):
     P = np.array([[1.0]])
     t_eval = np.linspace(0.0, 2.0, 201)
-    run = dop853("kernel", van_der_pol.kernel, (P, 1), [1.0, 1.0], 2.0, rtol=1e-9, atol=1e-11, max_step=0.01,
+    run = dop853(van_der_pol.kernel, P, 1, [1.0, 1.0], 2.0, rtol=1e-9, atol=1e-11, max_step=0.01,
                  t_eval=t_eval, max_steps=30)
     assert run.status == STEP_BUDGET and run.steps == 30
     assert run.t_last == pytest.approx(0.30, abs=1e-9) and run.t[-1] <= run.t_last
     assert run.y.shape == (2, run.t.size)
 
 
-def test_the_field_convention_keeps_its_memory_across_calls():
+def test_a_kernel_may_keep_memory_in_its_parameter_row():
+    """Paper 000's field records a member's event in its parameter row: the calls come in scipy's order, so the
+    events (and the frozen members' values) are scipy's."""
     import numba
 
     @numba.njit
-    def field(s, y, n, p, reference, lagged, frozen, kind, when):
-        out = np.zeros(y.size)
-        for k in range(n):
-            if frozen[k]:
-                continue
-            if y[k] > p[0]:  # an event: the member freezes at the first evaluation past the bound
-                frozen[k], kind[k], when[k] = True, 2, s
-                continue
-            out[k] = y[k]
-        return out
+    def freezing(s, X, P, out):  # each member grows until it passes P[0, 0]; then it freezes, and says when
+        for k in range(X.shape[1]):
+            if P[0, 1 + k] != 0.0:
+                out[0, k] = 0.0
+            elif X[0, k] > P[0, 0]:
+                P[0, 1 + k], P[0, 3 + k] = 1.0, s
+                out[0, k] = 0.0
+            else:
+                out[0, k] = X[0, k]
 
-    def memory():
-        return np.zeros(2, bool), np.zeros(2, np.int64), np.zeros(2)
+    freezing.compile("(float64, float64[:, ::1], float64[:, ::1], float64[:, ::1])")
+    row = np.array([[2.0, 0.0, 0.0, 0.0, 0.0]])
+    t_eval = np.linspace(0.0, 3.0, 31)
+    run = dop853(freezing, row, 1, [1.0, 0.5], 3.0, rtol=1e-9, atol=1e-12, t_eval=t_eval)
+    scipy_row = np.array([[2.0, 0.0, 0.0, 0.0, 0.0]])
 
-    bound, t_eval = np.array([2.0]), np.linspace(0.0, 3.0, 31)
-    frozen, kind, when = memory()
-    run = dop853("field", field, (2, bound, 0, False, frozen, kind, when), [1.0, 0.5], 3.0, rtol=1e-9, atol=1e-12,
-                 t_eval=t_eval)
-    scipy_memory = memory()  # scipy, calling the same field from Python: the same evaluations, so the same events
-    theirs = solve_ivp(lambda s, y: field(s, y, 2, bound, 0, False, *scipy_memory), (0.0, 3.0), np.array([1.0, 0.5]),
-                       method="DOP853", rtol=1e-9, atol=1e-12, t_eval=t_eval)
-    assert run.status == FINISHED and frozen.all() and kind.tolist() == [2, 2]
+    def f(s, y):
+        out = np.empty((1, 2))
+        freezing(s, y.reshape(1, 2), scipy_row, out)
+        return out.ravel()
+
+    theirs = solve_ivp(f, (0.0, 3.0), np.array([1.0, 0.5]), method="DOP853", rtol=1e-9, atol=1e-12, t_eval=t_eval)
+    assert run.status == FINISHED and row[0, 1:3].tolist() == [1.0, 1.0]
     assert run.nfev == theirs.nfev
     # the step sizes agree to the rounding of the error estimate (its coefficients cancel), about 1e-8
-    np.testing.assert_allclose(when, scipy_memory[2], rtol=1e-7)
-    assert np.log(2.0) < when[0] < when[1] and np.log(4.0) < when[1]  # past the crossing, at an evaluation
+    np.testing.assert_allclose(row[0, 3:], scipy_row[0, 3:], rtol=1e-7)
+    assert np.log(2.0) < row[0, 3] < row[0, 4] and np.log(4.0) < row[0, 4]  # past the crossing, at an evaluation
     np.testing.assert_allclose(run.y, theirs.y, rtol=1e-7)  # frozen where the member froze

@@ -26,7 +26,8 @@ def _scipy(batch, P, y0, t_final, **options):
         columns = y.shape[1]
         return batch(s, y.T.reshape(columns * runs, -1), np.tile(P, (columns, 1))).reshape(columns, -1).T
 
-    return solve_ivp(f, (0.0, t_final), y0, method="Radau", vectorized=True, **options)
+    with np.errstate(all="ignore"):  # tiny states underflow scipy's error norm, as they do ours
+        return solve_ivp(f, (0.0, t_final), y0, method="Radau", vectorized=True, **options)
 
 
 def test_a_stiff_stack_takes_scipys_steps(van_der_pol):
@@ -42,7 +43,7 @@ def test_a_stiff_stack_takes_scipys_steps(van_der_pol):
 
 
 @settings(max_examples=20, deadline=None)
-@given(st.floats(0.1, 200.0), st.floats(-2.5, 2.5), st.floats(-2.5, 2.5), st.sampled_from([1e-5, 1e-8, 1e-10]))
+@given(st.floats(0.1, 200.0), st.floats(-2.5, 2.5, allow_subnormal=False), st.floats(-2.5, 2.5, allow_subnormal=False), st.sampled_from([1e-5, 1e-8, 1e-10]))
 def test_random_van_der_pol_runs_agree_with_scipy(van_der_pol, stiffness, x0, v0, rtol):
     P = np.array([[stiffness]])
     y0 = np.array([x0, v0])

@@ -157,23 +157,23 @@ def split_assignments(targets: Sequence[str], expressions: Sequence[sympy.Expr],
     return before, after
 
 
-def compile_source(source: str, function: str, signature, constants: dict | None = None):
+def compile_source(source: str, function: str, signature: str):
     """numba-compile ``function`` of our own generated source (the model's expressions, never outside text),
-    with the project's settings: IEEE arithmetic (no fast-math) and numpy's error model. ``signature``: a numba
-    signature or its text; ``constants``: numbers the source reads as globals. Returns the compiled function and
-    the seconds numba took."""
-    return _compile(source, function, signature, tuple(sorted((constants or {}).items())))
+    with the project's settings: IEEE arithmetic (no fast-math) and numpy's error model. The source's other
+    functions are compiled too, as functions ``function`` calls. Returns the compiled function and the seconds
+    numba took."""
+    return _compile(source, function, signature)
 
 
 @functools.lru_cache(maxsize=64)
 def _compile(source: str, function: str = "kernel",
-             signature="(float64, float64[:, ::1], float64[:, ::1], float64[:, ::1])", constants: tuple = ()):
+             signature: str = "(float64, float64[:, ::1], float64[:, ::1], float64[:, ::1])"):
     import math
 
     import numba
 
     namespace = {name: getattr(math, name) for name in _MATH_NAMES}
-    namespace.update(isfinite=math.isfinite, inf=math.inf, np=np, **dict(constants))
+    namespace.update(isfinite=math.isfinite, inf=math.inf, np=np)
     code = compile(source, "<lyapcert.engine.compiled kernel>", "exec")
     exec(code, namespace)  # our own generated source (the model's expressions), never outside text
     started = time.perf_counter()

@@ -19,7 +19,7 @@ from lyapcert.engine.compiled import assignments, compile_source
 from lyapcert.papers.ecf.example import S
 
 __all__ = ["FROZEN_NOT_UNIQUE", "FROZEN_FAR", "FROZEN_NOT_FINITE", "GAIN_SYMBOLS", "PARAMETERS", "field_source",
-           "compiled_field"]
+           "compiled_field", "kernel_row", "memory_of"]
 
 #: why a member was frozen (the simulator's event kinds)
 FROZEN_NOT_UNIQUE, FROZEN_FAR, FROZEN_NOT_FINITE = 1, 2, 3
@@ -90,6 +90,53 @@ def field_source(references, time_symbol, sigma, loop_terms, u1_given_lamhat, ou
     return "\n".join(lines) + "\n"
 
 
+#: the parameter row of ``kernel``: the field's p, then its reference code, lagged flag and member count, then the
+#: field's event memory (frozen, kind, when; n members each), which the kernel reads and writes back at every call
+ROW_REFERENCE, ROW_LAGGED, ROW_MEMBERS, ROW_MEMORY = len(PARAMETERS), len(PARAMETERS) + 1, len(PARAMETERS) + 2, \
+    len(PARAMETERS) + 3
+
+_KERNEL = f"""
+
+def kernel(t, X, P, out):
+    n = int(P[0, {ROW_MEMBERS}])
+    p = P[0, :{len(PARAMETERS)}].copy()
+    frozen = np.empty(n, np.bool_)
+    kind = np.empty(n, np.int64)
+    when = np.empty(n)
+    for k in range(n):
+        frozen[k] = P[0, {ROW_MEMORY} + k] != 0.0
+        kind[k] = int(P[0, {ROW_MEMORY} + n + k])
+        when[k] = P[0, {ROW_MEMORY} + 2 * n + k]
+    d = field(t, X[0].copy(), n, p, int(P[0, {ROW_REFERENCE}]), P[0, {ROW_LAGGED}] != 0.0, frozen, kind, when)
+    for k in range(n):
+        P[0, {ROW_MEMORY} + k] = 1.0 if frozen[k] else 0.0
+        P[0, {ROW_MEMORY} + n + k] = kind[k]
+        P[0, {ROW_MEMORY} + 2 * n + k] = when[k]
+    for j in range(d.size):
+        out[0, j] = d[j]
+"""
+
+
 def compiled_field(source: str):
-    """The numba-compiled field of ``field_source`` and the seconds numba took."""
-    return compile_source(source, "field", _SIGNATURE)
+    """The numba-compiled field of ``field_source``, the same field as a batched kernel ``kernel(t, X, P, out)`` of
+    one run (X: the state as one row; P: the row of ``kernel_row``, event memory included) for engine.dop853, and
+    the seconds numba took. Both come from one compilation."""
+    kernel, seconds = compile_source(source + _KERNEL, "kernel", "(float64, float64[:, ::1], float64[:, ::1], "
+                                                                 "float64[:, ::1])")
+    field = kernel.py_func.__globals__["field"]
+    field.compile(_SIGNATURE)  # the signature the simulator calls it with directly
+    return field, kernel, seconds
+
+
+def kernel_row(p, reference: int, lagged: bool, frozen, kind, when):
+    """The parameter row of ``compiled_field``'s kernel."""
+    import numpy as np
+
+    head = list(p) + [float(reference), 1.0 if lagged else 0.0, float(len(frozen))]
+    return np.array([head + [float(f) for f in frozen] + [float(k) for k in kind] + list(map(float, when))])
+
+
+def memory_of(row, members: int):
+    """(frozen, kind, when) as the kernel left them in its parameter row."""
+    memory = row[0, ROW_MEMORY:]
+    return memory[:members] != 0.0, memory[members:2 * members].astype("int64"), memory[2 * members:3 * members]

@@ -35,7 +35,7 @@ from lyapcert.core.expression_reader import as_sympy
 from lyapcert.core.offline import require_online
 from lyapcert.core.tolerances import DEFAULT_TOLERANCES, Tolerances
 from lyapcert.papers.ecf.compiled import (
-    FROZEN_FAR, FROZEN_NOT_UNIQUE, GAIN_SYMBOLS, PARAMETERS, compiled_field, field_source,
+    FROZEN_FAR, FROZEN_NOT_UNIQUE, GAIN_SYMBOLS, PARAMETERS, compiled_field, field_source, kernel_row, memory_of,
 )
 from lyapcert.core.errors import IntegrationError
 from lyapcert.engine.dop853 import STEP_BUDGET, TOO_SMALL_STEP, dop853
@@ -184,6 +184,17 @@ class EcfController:
 def reading_field(reading: ObserverReading):
     """The compiled reduced-loop field for an observer reading: the controller's expressions with the gains as
     symbols, compiled once and shared by every gain set, reference and lag."""
+    return _reading_compiled(reading)[0]
+
+
+@lru_cache(maxsize=8)
+def reading_kernel(reading: ObserverReading):
+    """The same field as a batched kernel with its event memory in the parameter row (ecf.compiled.kernel_row)."""
+    return _reading_compiled(reading)[1]
+
+
+@lru_cache(maxsize=8)
+def _reading_compiled(reading: ObserverReading):
     g = EcfGains(*GAIN_SYMBOLS)
     obs, ctl = printed_observer(g, reading), printed_controller(g, reading)
     loop = loop_coefficients(g, reading)
@@ -192,7 +203,7 @@ def reading_field(reading: ObserverReading):
     source = field_source([REFERENCES[name][1] for name in REFERENCE_CODES], _t, SIGMA,
                           [measured(e) for e in (loop.a, loop.beta, loop.r)], measured(ctl["u1"]), outputs,
                           printed_reduced()["x2ddot"][0])
-    return compiled_field(source)[0]
+    return compiled_field(source)
 
 
 @dataclass
@@ -240,16 +251,19 @@ def _integrate(rhs, y0, t_final, settings, compiled=None):
 
     A run that turns stiff (explicit steps collapse, e.g. a diverging observer's cubic) is stopped at the budget
     and returned up to that time with the reason; the budget counts steps, so the cut is reproducible.
-    Solver failure raises IntegrationError. ``compiled``: the field and its context (engine.dop853's "field"
-    convention), integrated by the compiled DOP853 when that is the method: the same steps, without Python."""
+    Solver failure raises IntegrationError. ``compiled``: the field's kernel, its parameter row, the member count
+    and the (frozen, kind, when) arrays to fill, integrated by the compiled DOP853 when that is the method: the
+    same steps, without Python."""
     require_online("a closed-loop simulation of the reduced or DAE loop")
 
     t_eval = np.linspace(0.0, t_final, int(settings["samples"]))
     if compiled is not None and settings["method"] == "DOP853":
-        field, context = compiled
-        run = dop853("field", field, context, y0, t_final, rtol=settings["rtol"], atol=settings["atol"],
+        kernel, row, members, memory = compiled
+        run = dop853(kernel, row, 1, y0, t_final, rtol=settings["rtol"], atol=settings["atol"],
                      max_step=settings["max_step"], t_eval=t_eval, sample_slack=1e-12,
                      max_steps=int(settings["max_steps"]))
+        for target, value in zip(memory, memory_of(row, members)):  # the events, as the field recorded them
+            target[:] = value
         if run.status == TOO_SMALL_STEP:
             raise IntegrationError(f"DOP853 failed at t = {run.t_last:.4g}: {run.message}")
         return _Solution(run.t, run.y, _budget_spent(settings, run.t_last) if run.status == STEP_BUDGET else None)
@@ -303,8 +317,9 @@ def simulate_reduced(controller: EcfController, x0, *, reference="ramp", lamd=10
     _hold_to_numpy(lambda *state: field(0.0, np.ascontiguousarray(y0, dtype=float), N, p, code, lagged, *state),
                    controller, y0, N, width, ref_of, float(lamd), margin, divergence)
     # a frozen member integrates on at zero derivative to t_final, so every run of a horizon has the same samples
+    row = kernel_row(p, code, lagged, frozen, kind, when)
     sol = _integrate(rhs, y0, float(settings["t_final"]), settings,
-                     compiled=(field, (N, p, code, lagged, frozen, kind, when)))
+                     compiled=(reading_kernel(controller.reading), row, N, (frozen, kind, when)))
     frozen_at = [{"kind": _freeze_kind(kind[k] == FROZEN_NOT_UNIQUE, kind[k] == FROZEN_FAR, divergence),
                   "t": float(when[k])} if frozen[k] else None for k in range(N)]
     Y = sol.y.reshape(width, N, -1).transpose(0, 2, 1)  # (width, T, N)

@@ -189,7 +189,7 @@ class TrackingSimulator:
             options["max_step"] = max_step
         started = time.perf_counter()
         if method == "DOP853":  # scipy's DOP853 step for step, compiled with the field: no Python per call
-            run = dop853("kernel", self._rhs.kernel, (rows, k), x0, t_final, rtol=options["rtol"],
+            run = dop853(self._rhs.kernel, rows, k, x0, t_final, rtol=options["rtol"],
                          atol=options["atol"], max_step=max_step, t_eval=t_eval)
             solution = SimpleNamespace(t=run.t, y=run.y, status=run.status, message=run.message)
             calls[0] = run.nfev
