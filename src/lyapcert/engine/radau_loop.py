@@ -39,6 +39,18 @@ def rhs(f, P, runs, t, y):
 
 
 @_jit
+def times(M, X):  # M · X for the 3 × 3 transformations of the collocation system, as scipy's dot
+    out = np.empty((M.shape[0], X.shape[1]))
+    for i in range(M.shape[0]):
+        for j in range(X.shape[1]):
+            total = 0.0
+            for r in range(M.shape[1]):
+                total += M[i, r] * X[r, j]
+            out[i, j] = total
+    return out
+
+
+@_jit
 def rms_scaled(x, scale):  # scipy's norm(x / scale)
     total = 0.0
     for j in range(x.size):
@@ -323,13 +335,7 @@ def integrate(f, P, runs, t0, t_bound, y0, rtol, atol, max_step, t_eval, bound,
                 # solve_collocation_system
                 m_real = MU_REAL / h
                 m_complex = mu_complex / h
-                W = np.zeros((3, dim))
-                for i in range(3):
-                    for j in range(dim):
-                        total = 0.0
-                        for r in range(3):
-                            total += TI[i, r] * Z0[r, j]
-                        W[i, j] = total
+                W = times(TI, Z0)
                 Z = Z0.copy()
                 F = np.empty((3, dim))
                 dW = np.empty((3, dim))
@@ -375,12 +381,7 @@ def integrate(f, P, runs, t0, t_bound, y0, rtol, atol, max_step, t_eval, bound,
                     if rate >= 0 and (rate >= 1 or rate ** (NEWTON_MAXITER - k) / (1 - rate) * dW_norm > newton_tol):
                         break
                     W += dW
-                    for i in range(3):
-                        for j in range(dim):
-                            total = 0.0
-                            for r in range(3):
-                                total += T[i, r] * W[r, j]
-                            Z[i, j] = total
+                    Z = times(T, W)
                     if dW_norm == 0 or (rate >= 0 and rate / (1 - rate) * dW_norm < newton_tol):
                         converged = True
                         break
