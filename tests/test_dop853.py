@@ -122,3 +122,15 @@ def test_a_kernel_may_keep_memory_in_its_parameter_row():
     np.testing.assert_allclose(row[0, 3:], scipy_row[0, 3:], rtol=1e-7)
     assert np.log(2.0) < row[0, 3] < row[0, 4] and np.log(4.0) < row[0, 4]  # past the crossing, at an evaluation
     np.testing.assert_allclose(run.y, theirs.y, rtol=1e-7)  # frozen where the member froze
+
+
+def test_the_loops_constants_are_the_installed_scipys():
+    """The compiled loop's file holds scipy's constants as literals (numba's cache keeps a file's globals)."""
+    from scipy.integrate import DOP853
+    from scipy.integrate._ivp import rk
+
+    from lyapcert.engine import dop853_loop
+
+    assert (dop853_loop.SAFETY, dop853_loop.MIN_FACTOR, dop853_loop.MAX_FACTOR) == (rk.SAFETY, rk.MIN_FACTOR,
+                                                                                   rk.MAX_FACTOR)
+    assert dop853_loop.ERROR_EXPONENT == -1 / (DOP853.error_estimator_order + 1)

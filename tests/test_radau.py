@@ -81,3 +81,17 @@ def test_a_blow_up_fails_as_in_scipy():
     theirs = _scipy(blow_up, P, np.array([1.0]), 2.0, rtol=1e-9, atol=1e-12)
     assert theirs.status == -1 and ours.status == TOO_SMALL_STEP
     assert ours.t_last == pytest.approx(float(theirs.t[-1]), rel=1e-6)
+
+
+def test_the_loops_constants_are_the_installed_scipys():
+    """The compiled loop's file holds scipy's constants as literals (numba's cache keeps a file's globals)."""
+    from scipy.integrate._ivp import common, radau as scipy_radau
+
+    from lyapcert.engine import radau_loop
+
+    assert radau_loop.EPS == common.EPS and radau_loop.NEWTON_MAXITER == scipy_radau.NEWTON_MAXITER
+    assert (radau_loop.MIN_STEP_FACTOR, radau_loop.MAX_STEP_FACTOR) == (scipy_radau.MIN_FACTOR, scipy_radau.MAX_FACTOR)
+    assert (radau_loop.DIFF_REJECT, radau_loop.DIFF_SMALL, radau_loop.DIFF_BIG, radau_loop.MIN_FACTOR) == (
+        common.NUM_JAC_DIFF_REJECT, common.NUM_JAC_DIFF_SMALL, common.NUM_JAC_DIFF_BIG, common.NUM_JAC_MIN_FACTOR)
+    assert (radau_loop.FACTOR_INCREASE, radau_loop.FACTOR_DECREASE) == (common.NUM_JAC_FACTOR_INCREASE,
+                                                                        common.NUM_JAC_FACTOR_DECREASE)

@@ -2,15 +2,18 @@
 first-class function.
 
 A module of its own, imported only when a DOP853 run starts: its functions are compiled on import, or loaded from
-numba's cache of this file's compilations (numba checks the file's stamp and its own version), so the loop
-compiles once per installation, not once per process.
+numba's cache of this file's compilations, so the loop compiles once per installation, not once per process.
+numba re-validates that cache by this file's stamp only: a cached function keeps the globals it was compiled with
+and does not see changes in other files. So every constant the loop reads is written here, and everything this
+file calls is defined here (the two loops' small helpers are repeated on purpose); tests/test_dop853.py holds
+the constants to the installed scipy's.
 """
 
 import numba
 import numpy as np
 from numba import types
 
-SAFETY, MIN_FACTOR, MAX_FACTOR = 0.9, 0.2, 10.0
+SAFETY, MIN_FACTOR, MAX_FACTOR = 0.9, 0.2, 10.0  # scipy.integrate._ivp.rk's
 ERROR_EXPONENT = -1.0 / 8.0  # DOP853's error estimator is of order 7
 
 _jit = numba.njit(cache=True, fastmath=False, error_model="numpy")

@@ -2,22 +2,23 @@
 kernel of engine.compiled passed as a first-class function.
 
 A module of its own, imported only when a Radau run starts: its functions are compiled on import, or loaded
-from numba's cache of this file's compilations (numba checks the file's stamp and its own version), so the
-loop compiles once per installation, not once per process.
+from numba's cache of this file's compilations, so the loop compiles once per installation, not once per process.
+numba re-validates that cache by this file's stamp only: a cached function keeps the globals it was compiled
+with and does not see changes in other files. So every constant the loop reads is written here, and everything
+this file calls is defined here; tests/test_radau.py holds the constants to the installed scipy's.
 """
 
 import numba
 import numpy as np
 from numba import types
-from scipy.integrate._ivp import common, radau as _scipy_radau
 
-EPS = float(common.EPS)
-NEWTON_MAXITER = int(_scipy_radau.NEWTON_MAXITER)
-MIN_STEP_FACTOR, MAX_STEP_FACTOR = float(_scipy_radau.MIN_FACTOR), float(_scipy_radau.MAX_FACTOR)
-DIFF_REJECT, DIFF_SMALL, DIFF_BIG = (float(common.NUM_JAC_DIFF_REJECT), float(common.NUM_JAC_DIFF_SMALL),
-                                     float(common.NUM_JAC_DIFF_BIG))
-MIN_FACTOR = float(common.NUM_JAC_MIN_FACTOR)
-FACTOR_INCREASE, FACTOR_DECREASE = float(common.NUM_JAC_FACTOR_INCREASE), float(common.NUM_JAC_FACTOR_DECREASE)
+# scipy.integrate._ivp: common.EPS, radau.NEWTON_MAXITER / MIN_FACTOR / MAX_FACTOR, common.NUM_JAC_*
+EPS = 2.220446049250313e-16
+NEWTON_MAXITER = 6
+MIN_STEP_FACTOR, MAX_STEP_FACTOR = 0.2, 10.0
+DIFF_REJECT, DIFF_SMALL, DIFF_BIG = EPS ** 0.875, EPS ** 0.75, EPS ** 0.25
+MIN_FACTOR = 1e3 * EPS
+FACTOR_INCREASE, FACTOR_DECREASE = 10.0, 0.1
 
 _jit = numba.njit(cache=True, fastmath=False, error_model="numpy")
 
