@@ -277,18 +277,8 @@ def certify_below(expr, box: Box, threshold, *, strict: bool = True, tolerances:
         if local.witness is not None:
             stats = CoverStats(local=local.to_dict(), stopped_by="local witness")
             return BoundOutcome("refuted", None, local.witness, local.witness_value, stats)
-    x, v, nsamples = search_max(expr, symbols, box, tolerances)
-    if equilibrium or outside_ball:
-        # the witness must lie in the claimed region: re-search away from the excluded set
-        x, v = _search_outside(expr, symbols, box, tolerances, local_radius, outside_ball, x, v)
-    stats = CoverStats(samples=nsamples)
-    if v >= float(threshold_iv.lo):
-        exact = high_precision_value(expr, symbols, x, tolerances.identity_probe_digits)
-        if confirms(expr, symbols, x, threshold, at_least=True, strict=not strict):
-            return BoundOutcome("refuted", None, [float(c) for c in x], exact, stats)
     enclose = _enclosure(expr, symbols)
     cover = _Cover(box, tolerances)
-    cover.stats.samples = nsamples
     best_upper = [-np.inf]
 
     excluded_cells = [0]
@@ -309,17 +299,31 @@ def certify_below(expr, box: Box, threshold, *, strict: bool = True, tolerances:
         bad = (value.lo >= threshold_iv.hi if strict else value.lo > threshold_iv.hi) & ~skip
         return ok, (int(np.argmax(bad)) if bad.any() else None)
 
+    # The cover alone decides a proof, so it runs first; the witness search runs only when the cover does not
+    # prove, and a witness it confirms is reported before the cover's own, exactly as when the search ran first
+    # (the cover is deterministic, so its outcome does not depend on the order). A proved claim skips the search.
     status, info = cover.run(decide, _sensitive_axis(enclose), progress)
     cover.stats.excluded_cells = excluded_cells[0]
     if local is not None:
         cover.stats.local = local.to_dict()
+    if status == "proved":
+        return BoundOutcome(status, best_upper[0], None, None, cover.stats)
+    x, v, nsamples = search_max(expr, symbols, box, tolerances)
+    if equilibrium or outside_ball:
+        # the witness must lie in the claimed region: re-search away from the excluded set
+        x, v = _search_outside(expr, symbols, box, tolerances, local_radius, outside_ball, x, v)
+    if v >= float(threshold_iv.lo):
+        exact = high_precision_value(expr, symbols, x, tolerances.identity_probe_digits)
+        if confirms(expr, symbols, x, threshold, at_least=True, strict=not strict):
+            return BoundOutcome("refuted", None, [float(c) for c in x], exact, CoverStats(samples=nsamples))
+    cover.stats.samples = nsamples
     if status == "refuted":
         centre = 0.5 * (info[0] + info[1])
         exact = high_precision_value(expr, symbols, centre, tolerances.identity_probe_digits)
         if confirms(expr, symbols, centre, threshold, at_least=True, strict=not strict):
             return BoundOutcome("refuted", None, [float(c) for c in centre], exact, cover.stats)
         return BoundOutcome("inconclusive", None, None, None, cover.stats)
-    return BoundOutcome(status, best_upper[0] if status == "proved" else None, None, None, cover.stats)
+    return BoundOutcome(status, None, None, None, cover.stats)
 
 
 @dataclass
