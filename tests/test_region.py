@@ -98,3 +98,36 @@ def test_rigorous_reevaluation_encloses_an_independent_80_digit_value(a, b):
         value = mpmath.mpf(str(exact))
         assert lower <= value <= upper
         assert upper - lower < mpmath.mpf(10) ** -40
+
+
+def test_the_compiled_programs_kept_per_process_change_no_outcome():
+    """compile_interval and compile_float keep each expression's program; a claim decided with them cleared and
+    again with them warm gives the same outcome, bound, witness and cover."""
+    import dataclasses
+
+    import sympy
+
+    from lyapcert.certify import interval
+    from lyapcert.certify.region import Box, certify_below
+
+    x, y = sympy.symbols("x y", real=True)
+    claims = [(-(x**2) - y**2 + x**3 * y / 4, 0.05), (x**2 - y**2 / 2, 0.1)]  # one proved, one refuted
+    box = Box.of({x: (-1, 1), y: (-1, 1)})
+
+    def decide():
+        return [dataclasses.asdict(certify_below(f, box, 0, outside_ball=r)) for f, r in claims]
+
+    interval._compiled_interval.cache_clear()
+    interval._compiled_float.cache_clear()
+    cold = decide()
+    assert interval._compiled_interval.cache_info().currsize > 0
+    warm = decide()
+    assert interval._compiled_interval.cache_info().hits > 0
+
+    def without_time(outcomes):
+        for o in outcomes:
+            o["stats"]["seconds"] = None
+        return outcomes
+
+    assert without_time(cold) == without_time(warm)
+    assert [o["status"] for o in cold] == ["proved", "refuted"]

@@ -13,6 +13,8 @@ is accurate; beyond that the enclosure falls back to [-1, 1].
 
 from __future__ import annotations
 
+import functools
+
 from fractions import Fraction
 
 import numpy as np
@@ -277,12 +279,27 @@ def compile_interval(exprs, symbols):
     """Compile sympy expressions into ``f(*intervals) -> list[Interval]``.
 
     Common subexpressions are evaluated once (sympy.cse); each input is an
-    Interval of arrays, so one call evaluates thousands of cells.
+    Interval of arrays, so one call evaluates thousands of cells. The compiled
+    program is kept per process for each (expressions, symbols): a region
+    search asks about the same expression many times, and the program is a
+    pure function of it.
     """
     single = not isinstance(exprs, (list, tuple))
-    exprs = [exprs] if single else list(exprs)
-    exprs = [as_sympy(e) for e in exprs]
-    replacements, reduced = sympy.cse(exprs, optimizations="basic")
+    exprs = tuple(as_sympy(e) for e in ([exprs] if single else exprs))
+    return _memoised(_compiled_interval, exprs, tuple(symbols), single)
+
+
+def _memoised(compiler, exprs, symbols: tuple, single: bool):
+    try:
+        hash((exprs, symbols))
+    except TypeError:  # a mutable sympy matrix among them: compile it afresh
+        return compiler.__wrapped__(exprs, symbols, single)
+    return compiler(exprs, symbols, single)
+
+
+@functools.lru_cache(maxsize=256)
+def _compiled_interval(exprs: tuple, symbols: tuple, single: bool):
+    replacements, reduced = sympy.cse(list(exprs), optimizations="basic")
     symbols = list(symbols)
     program, constants, outputs = _flatten(replacements, reduced, symbols)
 
@@ -340,6 +357,12 @@ def _flatten(replacements, reduced, symbols):
 
 
 def compile_float(exprs, symbols):
-    """Plain numpy evaluator (for sampling and local optimisation)."""
-    fn = sympy.lambdify(list(symbols), exprs, modules="numpy", cse=True)
-    return fn
+    """Plain numpy evaluator (for sampling and local optimisation), kept per process like compile_interval's."""
+    single = not isinstance(exprs, (list, tuple))
+    return _memoised(_compiled_float, as_sympy(exprs) if single else tuple(as_sympy(e) for e in exprs),
+                     tuple(symbols), single)
+
+
+@functools.lru_cache(maxsize=256)
+def _compiled_float(exprs, symbols: tuple, single: bool):
+    return sympy.lambdify(list(symbols), exprs if single else list(exprs), modules="numpy", cse=True)
