@@ -134,10 +134,12 @@ def search_max(expr, symbols, box, tolerances, seed_offset=0):
 
 
 def _search_outside(expr, symbols, box, tolerances, inner_radius, ball, x, v):
-    """Witness search restricted to the claimed region (outside the box B_r / the ball)."""
+    """Witness search restricted to the claimed region (outside the box B_r / the ball). Returns the best point
+    and value (``x`` and −inf when no sample lies in the region) and how many points were drawn."""
     fn = compile_float(expr, symbols)
     lo, hi = box.float_bounds
     pts = _sample(lo, hi, tolerances.witness_samples, tolerances.seed + 1)
+    drawn = pts.shape[0]
     keep = np.max(np.abs(pts), axis=1) > 0  # the claim never includes the excluded equilibrium itself
     if inner_radius > 0:
         keep &= np.max(np.abs(pts), axis=1) > inner_radius
@@ -145,12 +147,12 @@ def _search_outside(expr, symbols, box, tolerances, inner_radius, ball, x, v):
         keep &= np.linalg.norm(pts, axis=1) >= float(ball)
     pts = pts[keep]
     if not pts.shape[0]:
-        return x, -np.inf
+        return x, -np.inf, drawn
     with np.errstate(all="ignore"):
         values = _eval_points(fn, pts)
     values = np.where(np.isfinite(values), values, -np.inf)
     i = int(np.argmax(values))
-    return pts[i], values[i]
+    return pts[i], values[i], drawn
 
 
 @dataclass
@@ -277,8 +279,23 @@ def certify_below(expr, box: Box, threshold, *, strict: bool = True, tolerances:
         if local.witness is not None:
             stats = CoverStats(local=local.to_dict(), stopped_by="local witness")
             return BoundOutcome("refuted", None, local.witness, local.witness_value, stats)
+    if equilibrium or outside_ball:
+        # the witness must lie in the claimed region: a search away from the excluded set, whose samples replace
+        # the whole-box search's point; that search (its L-BFGS climbs) is needed only when no sample is left
+        x, v, nsamples = _search_outside(expr, symbols, box, tolerances, local_radius, outside_ball, None, None)
+        if x is None:
+            x, v, nsamples = search_max(expr, symbols, box, tolerances)
+            x, v, _ = _search_outside(expr, symbols, box, tolerances, local_radius, outside_ball, x, v)
+    else:
+        x, v, nsamples = search_max(expr, symbols, box, tolerances)
+    stats = CoverStats(samples=nsamples)
+    if v >= float(threshold_iv.lo):
+        exact = high_precision_value(expr, symbols, x, tolerances.identity_probe_digits)
+        if confirms(expr, symbols, x, threshold, at_least=True, strict=not strict):
+            return BoundOutcome("refuted", None, [float(c) for c in x], exact, stats)
     enclose = _enclosure(expr, symbols)
     cover = _Cover(box, tolerances)
+    cover.stats.samples = nsamples
     best_upper = [-np.inf]
 
     excluded_cells = [0]
@@ -299,31 +316,17 @@ def certify_below(expr, box: Box, threshold, *, strict: bool = True, tolerances:
         bad = (value.lo >= threshold_iv.hi if strict else value.lo > threshold_iv.hi) & ~skip
         return ok, (int(np.argmax(bad)) if bad.any() else None)
 
-    # The cover alone decides a proof, so it runs first; the witness search runs only when the cover does not
-    # prove, and a witness it confirms is reported before the cover's own, exactly as when the search ran first
-    # (the cover is deterministic, so its outcome does not depend on the order). A proved claim skips the search.
     status, info = cover.run(decide, _sensitive_axis(enclose), progress)
     cover.stats.excluded_cells = excluded_cells[0]
     if local is not None:
         cover.stats.local = local.to_dict()
-    if status == "proved":
-        return BoundOutcome(status, best_upper[0], None, None, cover.stats)
-    x, v, nsamples = search_max(expr, symbols, box, tolerances)
-    if equilibrium or outside_ball:
-        # the witness must lie in the claimed region: re-search away from the excluded set
-        x, v = _search_outside(expr, symbols, box, tolerances, local_radius, outside_ball, x, v)
-    if v >= float(threshold_iv.lo):
-        exact = high_precision_value(expr, symbols, x, tolerances.identity_probe_digits)
-        if confirms(expr, symbols, x, threshold, at_least=True, strict=not strict):
-            return BoundOutcome("refuted", None, [float(c) for c in x], exact, CoverStats(samples=nsamples))
-    cover.stats.samples = nsamples
     if status == "refuted":
         centre = 0.5 * (info[0] + info[1])
         exact = high_precision_value(expr, symbols, centre, tolerances.identity_probe_digits)
         if confirms(expr, symbols, centre, threshold, at_least=True, strict=not strict):
             return BoundOutcome("refuted", None, [float(c) for c in centre], exact, cover.stats)
         return BoundOutcome("inconclusive", None, None, None, cover.stats)
-    return BoundOutcome(status, None, None, None, cover.stats)
+    return BoundOutcome(status, best_upper[0] if status == "proved" else None, None, None, cover.stats)
 
 
 @dataclass
