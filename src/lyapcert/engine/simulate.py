@@ -98,9 +98,12 @@ def _integrate(name, states, f, x0, t_final, method, tolerances, samples, max_st
     diverged.terminal = True
     started = time.perf_counter()
     with np.errstate(all="ignore"):  # a diverging run overflows; the solver then reports failure, handled below
-        solution = solve(t_eval, bound) if solve is not None else solve_ivp(f, (0.0, float(t_final)), np.asarray(x0, dtype=float), method=method, t_eval=t_eval,
-                             rtol=tolerances.sim_rtol, atol=tolerances.sim_atol, max_step=max_step, events=diverged,
-                             **options)
+        if solve is not None:
+            solution = solve(t_eval, bound)
+        else:
+            solution = solve_ivp(f, (0.0, float(t_final)), np.asarray(x0, dtype=float), method=method,
+                                 t_eval=t_eval, rtol=tolerances.sim_rtol, atol=tolerances.sim_atol, max_step=max_step,
+                                 events=diverged, **options)
     seconds = time.perf_counter() - started
     extras = {}
     if solution.status == 1:  # the divergence event: the run ends at the bound, evidence, not a failure
