@@ -145,7 +145,19 @@ def tangent_basis(loop: PfpLoop):
 
 
 def reduced_matrix(F0: sympy.Matrix, B0: sympy.Matrix):
-    """A_r with F0B0 = B0A_r when it exists: A_r = (B0ᵀB0)⁻¹B0ᵀF0B0 and the exact residual F0B0 − B0A_r."""
-    G = B0.T * B0
-    A_r = G.LUsolve(B0.T * F0 * B0)
-    return A_r, F0 * B0 - B0 * A_r
+    """A_r with F0B0 = B0A_r when it exists: A_r = (B0ᵀB0)⁻¹B0ᵀF0B0 and the exact residual F0B0 − B0A_r.
+
+    The products and the solve are exact, over the entries' own domain (ℚ for the shipped loops) with sympy's
+    DomainMatrix: the same numbers as Matrix arithmetic gives, about ten times sooner (the gain scans derive
+    A_r for dozens of loops)."""
+    from sympy.polys.matrices import DomainMatrix
+    from sympy.polys.matrices.exceptions import DMNonInvertibleMatrixError
+
+    F, B = DomainMatrix.from_Matrix(F0).unify(DomainMatrix.from_Matrix(B0))
+    F, B = F.to_field(), B.to_field()
+    FB = F * B
+    try:
+        A_r = (B.transpose() * B).lu_solve(B.transpose() * FB)
+    except DMNonInvertibleMatrixError:  # as Matrix.LUsolve says it, for the callers that catch ValueError
+        raise ValueError("Matrix det == 0; not invertible.") from None
+    return A_r.to_Matrix(), (FB - B * A_r).to_Matrix()
