@@ -1,6 +1,7 @@
 """vobcde-known-robot for an arm named in the gain file: its verdicts, the structural identity behind O9, and the
 refusals of bad [model], [trajectory] and [gains] tables."""
 
+import re
 import shutil
 import subprocess
 import sys
@@ -131,3 +132,20 @@ def test_synthesis_for_your_own_arm_writes_a_file_that_finds_the_urdf_and_rechec
     check = subprocess.run([sys.executable, "-m", "lyapcert", "check", "--gains", str(out)], capture_output=True,
                            text=True, cwd=tmp_path)
     assert check.returncode == 0, check.stdout[-1500:] + check.stderr
+
+
+def test_an_arm_is_built_once_per_table_and_urdf_bytes(tmp_path):
+    """The same table and URDF give the same arm again; an edited URDF gives a new one, from the new bytes."""
+    from lyapcert.models.robot_table import arm_from_model_table
+
+    shutil.copy(EXAMPLE.parent / "arm3.urdf", tmp_path / "arm3.urdf")
+    holder = str(tmp_path / "gains.toml")
+    first = arm_from_model_table({"urdf": "arm3.urdf"}, holder)
+    assert arm_from_model_table({"urdf": "arm3.urdf"}, holder) is first
+    urdf = tmp_path / "arm3.urdf"
+    text = urdf.read_text()
+    heavier = re.sub(r'mass value="([0-9.]+)"', lambda m: f'mass value="{2 * float(m.group(1))}"', text)
+    assert heavier != text
+    urdf.write_text(heavier)
+    second = arm_from_model_table({"urdf": "arm3.urdf"}, holder)
+    assert second is not first and second.model.D != first.model.D

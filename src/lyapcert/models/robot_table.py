@@ -15,7 +15,10 @@ or, instead of ``urdf``, ``dh = [ {a = …, alpha = …, d = …, theta = …, m
 
 from __future__ import annotations
 
+import hashlib
+import json
 import os
+from collections import OrderedDict
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -47,8 +50,54 @@ class Arm:
                 for q, joint, lo, hi in zip(self.model.q, self.description.dof, self.domain.lower, self.domain.upper)]
 
 
+#: arms already built in this process, by their table, its file and the URDF's bytes (the model's symbolic D is
+#: the expensive part, and a synthesis or a check of several sets of one arm asks for it again)
+_BUILT: OrderedDict = OrderedDict()
+_BUILT_KEEP = 16
+
+
 def arm_from_model_table(table: dict, path: str = "<input>") -> Arm:
-    """The arm a ``[model]`` table names (see the module docstring); ``path`` is the file that holds it."""
+    """The arm a ``[model]`` table names (see the module docstring); ``path`` is the file that holds it. An arm
+    built before in this process from the same table, file and URDF bytes is returned again."""
+    key = _arm_key(table, path)
+    if key is not None and key in _BUILT:
+        _BUILT.move_to_end(key)
+        return _BUILT[key]
+    arm = _built_arm(table, path)
+    if key is not None:
+        _BUILT[key] = arm
+        while len(_BUILT) > _BUILT_KEEP:
+            _BUILT.popitem(last=False)
+    return arm
+
+
+def _arm_key(table, path: str):
+    """The memo key of a table, or None when it cannot have one (not a table, or a URDF that cannot be read: the
+    build then says why)."""
+    if not isinstance(table, dict):
+        return None
+    urdf_bytes = b""
+    if isinstance(table.get("urdf"), str) and table["urdf"]:
+        try:
+            urdf_bytes = _urdf_file(table["urdf"], _directory_of(path)).read_bytes()
+        except OSError:
+            return None
+    text = json.dumps(table, sort_keys=True, default=repr)
+    return text, path, hashlib.sha256(urdf_bytes).hexdigest()
+
+
+def _directory_of(path: str) -> Path | None:
+    return None if path == "<input>" else Path(path).parent
+
+
+def _urdf_file(text: str, directory: Path | None) -> Path:
+    """A ``[model] urdf`` path: relative to the directory of the file that names it (as it stands, for a table
+    that comes from no file)."""
+    urdf = Path(text)
+    return urdf if urdf.is_absolute() or directory is None else directory / urdf
+
+
+def _built_arm(table: dict, path: str) -> Arm:
     if not isinstance(table, dict):
         raise InputError(f"{path}: model: expected a table")
     unknown = sorted(set(table) - set(MODEL_KEYS))
@@ -65,10 +114,7 @@ def arm_from_model_table(table: dict, path: str = "<input>") -> Arm:
         lock = table.get("lock", {})
         if not isinstance(lock, dict):
             raise InputError(f"{path}: model.lock: expected a table of joint = value")
-        urdf = Path(table["urdf"])
-        if not urdf.is_absolute() and path != "<input>":
-            urdf = Path(path).parent / urdf
-        description = urdf_description(urdf, base=table.get("base"), tip=table.get("tip"),
+        description = urdf_description(_urdf_file(table["urdf"], _directory_of(path)), base=table.get("base"), tip=table.get("tip"),
                                        lock={k: exact_number(v, f"model.lock.{k}", path) for k, v in lock.items()})
     else:
         if any(k in table for k in ("base", "tip", "lock")):
@@ -120,10 +166,7 @@ def urdf_path_rebased(document: dict, read_from: Path | None = None, written_to:
     model = document.get("model")
     if not isinstance(model, dict) or not isinstance(model.get("urdf"), str) or not model["urdf"]:
         return document
-    urdf = Path(model["urdf"])
-    if not urdf.is_absolute():
-        urdf = (read_from or Path.cwd()) / urdf
-    urdf = urdf.resolve()
+    urdf = _urdf_file(model["urdf"], read_from or Path.cwd()).resolve()
     if written_to is not None:
         urdf = Path(os.path.relpath(urdf, written_to.resolve()))
     return {**document, "model": {**model, "urdf": urdf.as_posix()}}

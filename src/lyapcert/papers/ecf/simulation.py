@@ -180,14 +180,12 @@ class EcfController:
         return u1, u2, lamhat, xh_dot, vh_dot, unique
 
 
-@lru_cache(maxsize=8)
 def reading_field(reading: ObserverReading):
     """The compiled reduced-loop field for an observer reading: the controller's expressions with the gains as
     symbols, compiled once and shared by every gain set, reference and lag."""
     return _reading_compiled(reading)[0]
 
 
-@lru_cache(maxsize=8)
 def reading_kernel(reading: ObserverReading):
     """The same field as a batched kernel with its event memory in the parameter row (ecf.compiled.kernel_row)."""
     return _reading_compiled(reading)[1]
