@@ -36,7 +36,7 @@ __all__ = ["DiskCache", "active_cache", "bypassed", "configure", "register_memo"
 CACHE_DIR_ENV = "LYAPCERT_CACHE_DIR"
 NO_CACHE_ENV = "LYAPCERT_NO_CACHE"
 _MAGIC = b"lyapcert-cache/1\n"
-_PACKAGES = ("sympy", "numpy", "scipy", "mpmath", "cvxpy", "clarabel", "numba", "llvmlite")
+_PACKAGES = ("sympy", "numpy", "scipy", "mpmath", "cvxpy", "clarabel", "numba", "llvmlite", "python-flint", "symengine")
 
 
 @lru_cache(maxsize=1)

@@ -30,10 +30,11 @@ RESULT_FORMAT = "lyapcert-result/1"
 
 def versions() -> dict:
     import cvxpy
+    import flint
     import numpy
     import scipy
+    import symengine
     import sympy
-
 
     return {
         "lyapcert": __version__,
@@ -41,6 +42,8 @@ def versions() -> dict:
         "numpy": numpy.__version__,
         "scipy": scipy.__version__,
         "sympy": sympy.__version__,
+        "python-flint": flint.__version__,
+        "symengine": symengine.__version__,
         "cvxpy": cvxpy.__version__,
     }
 

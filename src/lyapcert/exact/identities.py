@@ -6,7 +6,10 @@ Decision procedure, cheapest first:
 1. bring to one fraction and expand the numerator, trig functions expanded
    into sin/cos of the symbols; substitute sᵢ = sin(qᵢ), cᵢ = cos(qᵢ) and
    reduce modulo sᵢ² + cᵢ² − 1. The remainder is canonical (affine in each
-   sᵢ), so it is zero iff the identity holds: ``proved``.
+   sᵢ), so it is zero iff the identity holds: ``proved``. FLINT's exact
+   polynomials decide this first (``exact.trig_polynomial``); sympy's
+   expansion runs only for a numerator they cannot represent or do not
+   reduce to zero, and gives the residual that is reported.
 2. otherwise, probe at seeded random rational points with 50-digit
    arithmetic: a residual above threshold is an exact counterexample
    (``refuted``, with the point); all probes zero means ``holds-numerically``.
@@ -25,6 +28,7 @@ import sympy
 from lyapcert.core.cache import ProcessMemo, cached
 from lyapcert.core.tolerances import DEFAULT_TOLERANCES, Tolerances
 from lyapcert.core.expression_reader import as_sympy
+from lyapcert.exact.trig_polynomial import numerator_vanishes, trig_numerator
 
 __all__ = ["IdentityOutcome", "canonical_srepr", "check_zero", "canonical_trig_form"]
 
@@ -39,9 +43,11 @@ class IdentityOutcome:
 
 def canonical_trig_form(expr):
     """Numerator of expr as a polynomial reduced modulo sin² + cos² = 1."""
-    expr = sympy.together(sympy.expand_trig(as_sympy(expr)))
-    numerator, _ = sympy.fraction(expr)
-    numerator = sympy.expand(sympy.expand_trig(numerator))
+    return _canonical_numerator(trig_numerator(as_sympy(expr)))
+
+
+def _canonical_numerator(numerator):
+    numerator = sympy.expand(numerator)
     atoms = sorted(numerator.atoms(sympy.sin, sympy.cos), key=sympy.default_sort_key)
     arguments = sorted({a.args[0] for a in atoms}, key=sympy.default_sort_key)
     if any(not arg.is_Symbol for arg in arguments):
@@ -156,7 +162,10 @@ def _decide_entries(expr, tolerances: Tolerances) -> IdentityOutcome:
                 "refuted", "(not canonicalised: refuted by a probe)",
                 {"point": {str(k): str(v) for k, v in point.items()}, "residual": str(value)}, where,
             )
-        canonical = canonical_trig_form(entry)
+        numerator = trig_numerator(entry)
+        if numerator_vanishes(numerator):  # the same decision as a zero canonical form, in FLINT's arithmetic
+            continue
+        canonical = _canonical_numerator(numerator)
         if canonical == 0:
             continue
         if sympy.simplify(canonical) == 0:

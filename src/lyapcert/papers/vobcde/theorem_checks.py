@@ -16,6 +16,7 @@ import numpy as np
 import sympy
 
 from lyapcert.certify import pointwise
+from lyapcert.exact.derivatives import hessian
 from lyapcert.exact.eigen import lambda_min_bracket
 from lyapcert.exact.hurwitz import hurwitz_verdict
 from lyapcert.exact.identities import check_zero
@@ -117,7 +118,7 @@ def _one_dof_quadratic(o):
     """Ḣ = ζᵀSζ and ζ̇ = Aζ for a 1-DOF reduction, ζ = (E, Ė, q̃̇, Ed) (O20 and O33 share it)."""
     zeta = list(o.error_vector)
     Hdot = sympy.expand(o.Hdot_along_loop())
-    S = (sympy.hessian(Hdot, zeta) / 2).applyfunc(sympy.cancel)
+    S = (hessian(Hdot, zeta) / 2).applyfunc(sympy.cancel)
     A = o.error_rates().jacobian(zeta).applyfunc(sympy.cancel)
     return S, A
 
@@ -176,8 +177,8 @@ def _n_link_witness(ctx, o, trajectory, rbar) -> dict:
     along = {**dict(zip(o.vd, trajectory.derivative(1))), **dict(zip(o.ad, trajectory.derivative(2))),
              **{qi: qdi - ei for qi, qdi, ei in zip(o.q, trajectory.derivative(0), o.e)}}
     Hdot = o.Hdot_along_loop().xreplace(along)  # a state (t, E, Ė, q̃̇, Ed) of the loop tracking qd(t)
-    hessian = sympy.hessian(Hdot, errors).xreplace({s: 0 for s in errors})
-    hess_fn = sympy.lambdify([t], hessian, modules="numpy")
+    quadratic = hessian(Hdot, errors, at={s: 0 for s in errors})
+    hess_fn = sympy.lambdify([t], quadratic, modules="numpy", cse=True)
     best = None
     for t_star in np.linspace(float(trajectory.start), float(trajectory.end), 11):
         Hq = np.array(hess_fn(t_star), dtype=float)
