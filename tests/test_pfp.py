@@ -150,3 +150,48 @@ def test_positivity_for_all_orientations_needs_gamma_nonzero():
     ctx = _context(gains=G_B, constants={"beta": 2, "gamma": 0, "delta": "1/2", "rho": "21/2"})
     ctx.results["O12-printed"] = condition11_implies_P("printed", samples=200)(ctx)
     assert positivity_all_orientations(ctx).verdict is Verdict.REFUTED  # the w̃ block of P is zero
+
+
+def test_grid_problems_from_the_one_derivation_equal_those_built_at_each_point():
+    """The LMI data evaluated from the loop's one parametric derivation are, Fraction for Fraction, what
+    AffineMatrix.from_sympy reads from the matrices built symbolically at the grid point."""
+    from lyapcert.certify.lmi import AffineMatrix
+    from lyapcert.papers.pfp import local_lmi as L
+    from lyapcert.papers.pfp.lyapunov import PParams, printed_params, sym_P
+
+    loop = _context(gains=G_B).loop
+
+    def direct(P, variables, space, positivity, extra=()):
+        blocks = tuple(AffineMatrix.from_sympy(label, M, variables)
+                       for label, M in L._matrices(loop, P, space, positivity, extra))
+        return L.LmiProblem(tuple(str(v) for v in variables), blocks, None,
+                            bounds={str(v): (L.LOWER, None) for v in variables})
+
+    for gamma in (Fraction(1, 1000), Fraction(-7, 3), Fraction(25, 2)):
+        for Lambda, space, positivity, with11 in (("printed", "R24", "R24", True), ("swap", "M", "M", False)):
+            P = sym_P(loop, printed_params(L.BETA, sympy.Rational(gamma.numerator, gamma.denominator), L.DELTA, L.RHO,
+                                           Lambda))
+            extra = L.condition11_blocks(loop) if with11 else ()
+            assert L.printed_problem(loop, gamma, Lambda=Lambda, space=space, positivity=positivity,
+                                     with11=with11) == direct(P, (L.BETA, L.DELTA, L.RHO), space, positivity, extra)
+    b, r, dR, dP, lR, lP = L.CANDIDATE_VARIABLES
+    for gR, gP in L.candidate_grid(2):
+        P = sym_P(loop, PParams(b, r, dR, dP, lR, lP, sympy.Rational(gR.numerator, gR.denominator),
+                                sympy.Rational(gP.numerator, gP.denominator)))
+        assert L.candidate_problem(loop, gR, gP) == direct(P, L.CANDIDATE_VARIABLES, "M", "M")
+
+
+def test_numeric_P_is_exactly_symmetric_and_its_upper_triangle_is_the_printed_P():
+    from lyapcert.papers.pfp.lyapunov import numeric_P, sym_P
+
+    ctx = _context(gains=G_B)
+    loop, params = ctx.loop, ctx.setting.params
+    rng = np.random.default_rng(7)
+    raw = rng.standard_normal((5, 6, 6))
+    D = raw @ np.swapaxes(raw, -1, -2) + 6 * np.eye(6)
+    D[..., 1, 0] += 1e-9  # symmetric only up to rounding, as D(R) is: the upper triangle defines P
+    P = numeric_P(loop, params, D)
+    assert np.array_equal(P, np.swapaxes(P, -1, -2))
+    assert np.array_equal(np.triu(P[..., 0:6, 0:6]), np.triu(2 * D))
+    exact = np.array(sym_P(loop, params, sympy.Matrix(D[0])).tolist(), dtype=float)
+    assert np.allclose(np.triu(P[0]), np.triu(exact), rtol=1e-12, atol=1e-12)

@@ -9,12 +9,16 @@ margin t is common to all blocks. Every optimal point is rounded to rationals an
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from fractions import Fraction
+from functools import lru_cache
 
 import numpy as np
 import sympy
 
 from lyapcert.certify.lmi import AffineMatrix, LmiProblem, solve_lmi
+from lyapcert.core.errors import ModelError
+from lyapcert.exact.rational import to_fraction
 from lyapcert.papers.pfp.lyapunov import PParams, printed_params, sym_P
 from lyapcert.papers.pfp.setting import cached_exact
 from lyapcert.papers.pfp.symbols import rat
@@ -38,18 +42,81 @@ def candidate_grid(points: int) -> list:
             for a in np.logspace(-2.5, 0.5, points) for b in np.logspace(-3.5, -0.5, points)]
 
 
-def _problem(loop, P, variables, space: str, positivity: str, extra=()):
+#: the grid's constants, kept symbolic while a problem's matrices are derived once per loop
+GAMMA, GAMMA_R, GAMMA_P = sympy.symbols("gamma gamma_R gamma_P")
+
+
+def _matrices(loop, P, space: str, positivity: str, extra=()) -> list:
     exact = cached_exact(loop)
     F0, B0 = exact["F0"], exact["B0"]
     S = P * F0 + F0.T * P
     Q = -(S if space == "R24" else B0.T * S * B0)
     Pm = B0.T * P * B0 if positivity == "M" else P
-    names = [str(v) for v in variables]
-    blocks = [AffineMatrix.from_sympy("P − εI" if positivity != "M" else "B0ᵀPB0 − εI", Pm - EPSILON * sympy.eye(Pm.rows),
-                                      variables),
-              AffineMatrix.from_sympy("−Sym(PF0)" if space == "R24" else "−B0ᵀSym(PF0)B0", Q, variables)]
-    blocks += [AffineMatrix.from_sympy(label, M, variables) for label, M in extra]
-    return LmiProblem(tuple(names), tuple(blocks), None, bounds={n: (LOWER, None) for n in names})
+    return [("P − εI" if positivity != "M" else "B0ᵀPB0 − εI", Pm - EPSILON * sympy.eye(Pm.rows)),
+            ("−Sym(PF0)" if space == "R24" else "−B0ᵀSym(PF0)B0", Q), *extra]
+
+
+@dataclass(frozen=True)
+class _ParametricProblem:
+    """An LMI problem whose data are polynomials over ℚ in the grid's constants: each matrix entry a list of
+    (exponents of the constants, rational coefficient) for the constant part and for each variable."""
+
+    variables: tuple
+    constants: tuple
+    blocks: tuple  # (label, constant terms, {variable name: terms}), terms[i][j] = ((exponents, Fraction), …)
+
+    @staticmethod
+    def derive(matrices, variables, constants) -> "_ParametricProblem":
+        names = [str(v) for v in variables]
+        blocks = []
+        for label, matrix in matrices:
+            matrix = sympy.Matrix(matrix)
+            n = matrix.rows
+            constant = [[() for _ in range(n)] for _ in range(n)]
+            coefficients = {name: [[() for _ in range(n)] for _ in range(n)] for name in names}
+            for i in range(n):
+                for j in range(n):
+                    if matrix[i, j] == 0:
+                        continue
+                    poly = sympy.Poly(matrix[i, j], *variables, *constants, domain="QQ")
+                    by_slot = {}
+                    for monomial, c in poly.as_dict(native=True).items():
+                        degrees, exponents = monomial[:len(variables)], monomial[len(variables):]
+                        if sum(degrees) > 1:
+                            raise ModelError(f"LMI {label}: not affine in {', '.join(names)}")
+                        slot = names[degrees.index(1)] if sum(degrees) else None
+                        by_slot.setdefault(slot, []).append((exponents, Fraction(int(c.numerator), int(c.denominator))))
+                    for slot, terms in by_slot.items():
+                        (constant if slot is None else coefficients[slot])[i][j] = tuple(sorted(terms))
+            for rows in (constant, *coefficients.values()):  # symmetric as polynomials, so at every point
+                if any(rows[i][j] != rows[j][i] for i in range(n) for j in range(i)):
+                    raise ModelError(f"LMI {label}: matrix is not symmetric")
+            freeze = lambda rows: tuple(tuple(row) for row in rows)  # noqa: E731
+            blocks.append((label, freeze(constant), {k: freeze(v) for k, v in coefficients.items()}))
+        return _ParametricProblem(tuple(names), tuple(constants), tuple(blocks))
+
+    def at(self, values) -> LmiProblem:
+        """The problem at rational values of the constants: the exact data AffineMatrix.from_sympy reads from the
+        matrices built at those values."""
+        values = [to_fraction(v) for v in values]
+        powers = {}
+
+        def evaluate(terms):
+            total = Fraction(0)
+            for exponents, c in terms:
+                key = exponents
+                if key not in powers:
+                    product = Fraction(1)
+                    for v, e in zip(values, exponents):
+                        product *= v ** e
+                    powers[key] = product
+                total += c * powers[key]
+            return total
+
+        freeze = lambda rows: tuple(tuple(evaluate(t) for t in row) for row in rows)  # noqa: E731
+        inequalities = tuple(AffineMatrix(label, freeze(constant), {k: freeze(v) for k, v in coefficients.items()})
+                             for label, constant, coefficients in self.blocks)
+        return LmiProblem(self.variables, inequalities, None, bounds={n: (LOWER, None) for n in self.variables})
 
 
 def condition11_blocks(loop):
@@ -64,14 +131,27 @@ def condition11_blocks(loop):
 
 
 def printed_problem(loop, gamma, *, Lambda="printed", space="M", positivity="R24", with11=False) -> LmiProblem:
-    P = sym_P(loop, printed_params(BETA, rat(gamma), DELTA, RHO, Lambda))
-    return _problem(loop, P, (BETA, DELTA, RHO), space, positivity, condition11_blocks(loop) if with11 else ())
+    return _printed_parametric(loop, Lambda, space, positivity, with11).at([gamma])
 
 
 def candidate_problem(loop, gamma_R, gamma_P) -> LmiProblem:
+    return _candidate_parametric(loop).at([gamma_R, gamma_P])
+
+
+# P is affine in the LMI's variables for fixed γ and polynomial in γ, so a grid's problems are one derivation per
+# loop evaluated at each γ, instead of the 24×24 symbolic products at every grid point
+@lru_cache(maxsize=64)
+def _printed_parametric(loop, Lambda, space, positivity, with11) -> _ParametricProblem:
+    P = sym_P(loop, printed_params(BETA, GAMMA, DELTA, RHO, Lambda))
+    extra = condition11_blocks(loop) if with11 else ()
+    return _ParametricProblem.derive(_matrices(loop, P, space, positivity, extra), (BETA, DELTA, RHO), (GAMMA,))
+
+
+@lru_cache(maxsize=16)
+def _candidate_parametric(loop) -> _ParametricProblem:
     b, r, dR, dP, lR, lP = CANDIDATE_VARIABLES
-    P = sym_P(loop, PParams(b, r, dR, dP, lR, lP, rat(gamma_R), rat(gamma_P)))
-    return _problem(loop, P, CANDIDATE_VARIABLES, "M", "M")
+    P = sym_P(loop, PParams(b, r, dR, dP, lR, lP, GAMMA_R, GAMMA_P))
+    return _ParametricProblem.derive(_matrices(loop, P, "M", "M"), CANDIDATE_VARIABLES, (GAMMA_R, GAMMA_P))
 
 
 def grid_search(make_problem, grid, tolerances, *, stop_at_first: bool = False, progress=None) -> dict:

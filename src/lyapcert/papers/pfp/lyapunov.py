@@ -100,8 +100,24 @@ def numeric_P(loop: PfpLoop, params: PParams, D: np.ndarray, *, constant_part: b
         P[..., 12:18, 12:18] = np.diag(2 * lam * KI)
         P[..., 12:18, 18:24] = np.diag(-gam * KI)
         P[..., 18:24, 18:24] = np.diag(gam ** 2 * KF)
-    upper = np.triu(P, 1)
-    return np.triu(P) + np.swapaxes(upper, -1, -2)
+    return _mirror_upper(P)
+
+
+#: the nonzero blocks of P above its diagonal blocks, as (rows, columns)
+_UPPER_BLOCKS = ((slice(0, 6), slice(6, 9)), (slice(0, 6), slice(9, 12)), (slice(0, 6), slice(12, 18)),
+                 (slice(12, 18), slice(18, 24)))
+_D_UPPER = np.triu_indices(6, 1)
+
+
+def _mirror_upper(P: np.ndarray) -> np.ndarray:
+    """P symmetric from its upper triangle, in place: the values np.triu(P) + np.triu(P, 1)ᵀ gives, without two
+    full-size temporaries per call (a stack of 40 000 matrices is 180 MB each). The 6×6 block of 2D is mirrored
+    entry by entry, D being symmetric only up to rounding; the other diagonal blocks are multiples of I or diagonal."""
+    i, j = _D_UPPER
+    P[..., j, i] = P[..., i, j]
+    for rows, columns in _UPPER_BLOCKS:
+        P[..., columns, rows] = np.swapaxes(P[..., rows, columns], -1, -2)
+    return P
 
 
 def lyapunov_value(loop, params, z, eta_hat, R):
