@@ -40,7 +40,7 @@ def test_the_compiled_6dof_field_is_the_numpy_loop(env_name, qsign):
     from fractions import Fraction
 
     from lyapcert.models.contact_env import make_environment
-    from lyapcert.papers.pfp.compiled import compiled_physical_rhs, parameter_rows
+    from lyapcert.papers.pfp.compiled import bounded, freezing_field, parameter_rows
     from lyapcert.papers.pfp.loop import physical_rhs
     from lyapcert.models.rigid_body import RigidBody
 
@@ -54,8 +54,17 @@ def test_the_compiled_6dof_field_is_the_numpy_loop(env_name, qsign):
     arrays["q_d"] /= np.linalg.norm(arrays["q_d"], axis=1, keepdims=True)
     X = rng.normal(size=(N, n))  # unnormalised q on purpose: both sides normalise it
     reference = physical_rhs(body, env, arrays, X, qsign)
-    compiled = compiled_physical_rhs(body, env, qsign)(0.0, X, parameter_rows(arrays))
+    field = freezing_field(body, env, qsign)
+    compiled = field(0.0, X, bounded(parameter_rows(arrays), np.inf))
     assert np.allclose(compiled, reference, rtol=1e-12, atol=1e-12 * np.abs(reference).max())
+    # a member whose twist or integrator leaves the bound is frozen: zero derivative, the others untouched
+    bound = float(np.median(np.abs(X[:, 7:19]).max(axis=1)))
+    X[0, 9] = np.nan  # NaN never freezes, as numpy's max(...) > bound decides it
+    frozen = (np.abs(X[:, 7:19]).max(axis=1) > bound)
+    held = field(0.0, X, bounded(parameter_rows(arrays), bound))
+    free = field(0.0, X, bounded(parameter_rows(arrays), np.inf))
+    assert frozen.any() and (~frozen).any() and not frozen[0]
+    assert np.all(held[frozen] == 0) and np.array_equal(held[~frozen], free[~frozen], equal_nan=True)
 
 
 def test_an_undefined_function_is_refused_before_any_source_is_generated():

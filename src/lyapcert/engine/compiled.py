@@ -194,6 +194,15 @@ def compile_batch(time_symbol: sympy.Symbol, states: Sequence[sympy.Symbol], par
     """Compile ``expressions`` of (t, states, parameters) into a batched kernel. Any symbol outside those
     lists is an error, named, since a compiled kernel cannot look it up at call time. With ``solve``, the
     expressions may also use its unknowns, solved numerically in every row before they are evaluated."""
+    source = batch_source(time_symbol, states, parameters, expressions, solve)
+    kernel, seconds = _compile(source)
+    return BatchFunction(kernel, len(expressions), source, seconds)
+
+
+def batch_source(time_symbol: sympy.Symbol, states: Sequence[sympy.Symbol], parameters: Sequence[sympy.Symbol],
+                 expressions: Sequence[sympy.Expr], solve: LinearSolve | None = None) -> str:
+    """The source of :func:`compile_batch`'s ``kernel(t, X, P, out)``, checked as it checks it, not compiled:
+    for a caller that compiles it inside a kernel of its own with :func:`compile_source`."""
     undefined = {f.func for e in expressions for f in as_sympy(e).atoms(AppliedUndef)}
     if undefined:  # the generated source may name only math functions, states and parameters
         raise ModelError(f"compile_batch: undefined function(s) {', '.join(sorted(map(str, undefined)))}")
@@ -205,6 +214,4 @@ def compile_batch(time_symbol: sympy.Symbol, states: Sequence[sympy.Symbol], par
     if stray:
         raise ModelError(f"compile_batch: free symbols not among the time, states or parameters: "
                          f"{', '.join(sorted(map(str, stray)))}")
-    source = _source(time_symbol, list(states), list(parameters), list(expressions), solve)
-    kernel, seconds = _compile(source)
-    return BatchFunction(kernel, len(expressions), source, seconds)
+    return _source(time_symbol, list(states), list(parameters), list(expressions), solve)

@@ -14,13 +14,13 @@ from functools import lru_cache
 import numpy as np
 import sympy
 
-from lyapcert.engine.compiled import BatchFunction, compile_batch
+from lyapcert.engine.compiled import BatchFunction, batch_source, compile_source
 from lyapcert.models.contact_env import Environment
 from lyapcert.papers.pfp.loop import physical_rhs
 from lyapcert.models.quaternion import sym_qmul, sym_rotation
 from lyapcert.models.rigid_body import RigidBody
 
-__all__ = ["PARAMETER_LAYOUT", "compiled_physical_rhs", "parameter_rows", "numpy_agreement"]
+__all__ = ["PARAMETER_LAYOUT", "freezing_field", "bounded", "parameter_rows", "numpy_agreement"]
 
 #: per-run parameters, in kernel order: the keys of ``PfpLoop.arrays()`` and their lengths
 PARAMETER_LAYOUT = (("KD", 6), ("KP", 6), ("KF", 6), ("KI", 6), ("w_d", 6), ("q_d", 4), ("p_d", 3))
@@ -63,10 +63,44 @@ def _symbolic(body: RigidBody, env: Environment, qsign: str):
     return X, parameter_symbols, list(rhs)
 
 
+#: the kernel that freezes a diverging member: the physical field, then a zero derivative for every row whose twist
+#: or integrator leaves the bound in the row's last parameter (max |X[7:19]| > bound, NaN never frozen, as numpy's
+#: np.abs(X[:, 7:19]).max(axis=1) > bound decides it)
+_FREEZING = """
+def kernel(t, X, P, out):
+    physical(t, X, P, out)
+    last = P.shape[1] - 1
+    for i in range(X.shape[0]):
+        largest = 0.0
+        undefined = False
+        for j in range(7, 19):
+            value = abs(X[i, j])
+            if value != value:
+                undefined = True
+            elif value > largest:
+                largest = value
+        if not undefined and largest > P[i, last]:
+            for j in range(out.shape[1]):
+                out[i, j] = 0.0
+"""
+
+
 @lru_cache(maxsize=16)
-def compiled_physical_rhs(body: RigidBody, env: Environment, qsign: str) -> BatchFunction:
+def freezing_field(body: RigidBody, env: Environment, qsign: str) -> BatchFunction:
+    """The physical loop as one compiled batched ``kernel(t, X, P, out)``, P being the rows of
+    :func:`parameter_rows` with the divergence bound appended (:func:`bounded`): a member whose twist or integrator
+    leaves the bound gets a zero derivative, so it cannot force tiny steps on the others; it is reported as
+    diverged. An infinite bound gives the field itself."""
     states, parameters, rhs = _symbolic(body, env, qsign)
-    return compile_batch(sympy.Symbol("t", real=True), states, parameters, rhs)
+    physical = batch_source(sympy.Symbol("t", real=True), states, parameters, rhs).replace("def kernel(", "def physical(", 1)
+    source = physical + _FREEZING
+    kernel, seconds = compile_source(source, "kernel", "(float64, float64[:, ::1], float64[:, ::1], float64[:, ::1])")
+    return BatchFunction(kernel, len(rhs), source, seconds)
+
+
+def bounded(rows: np.ndarray, bound: float) -> np.ndarray:
+    """Parameter rows with the divergence bound of :func:`freezing_field` as their last column."""
+    return np.ascontiguousarray(np.concatenate([rows, np.full((rows.shape[0], 1), float(bound))], axis=1))
 
 
 def parameter_rows(arrays: dict) -> np.ndarray:
@@ -81,11 +115,11 @@ def numpy_agreement(body: RigidBody, env: Environment, arrays: dict, X: np.ndarr
     largest |Ẋ| entry of each row."""
     X = np.ascontiguousarray(np.atleast_2d(X), dtype=float)
     rng = np.random.default_rng(seed)
-    kernel, rows = compiled_physical_rhs(body, env, qsign), parameter_rows(arrays)
+    field, rows = freezing_field(body, env, qsign), bounded(parameter_rows(arrays), np.inf)
     worst = 0.0
     for k in range(perturbations + 1):
         probe = X if k == 0 else np.ascontiguousarray(X + rng.normal(scale=0.5, size=X.shape))
         reference = physical_rhs(body, env, arrays, probe, qsign)
         scale = np.maximum(np.abs(reference).max(axis=-1, keepdims=True), 1.0)
-        worst = max(worst, float(np.max(np.abs(kernel(0.0, probe, rows) - reference) / scale)))
+        worst = max(worst, float(np.max(np.abs(field(0.0, probe, rows) - reference) / scale)))
     return worst

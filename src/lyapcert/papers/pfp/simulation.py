@@ -17,7 +17,10 @@ from scipy.integrate import solve_ivp
 from lyapcert.core.errors import IntegrationError
 from lyapcert.core.offline import require_online
 from lyapcert.core.tolerances import DEFAULT_TOLERANCES, Tolerances
-from lyapcert.papers.pfp.compiled import AGREEMENT_TOLERANCE, compiled_physical_rhs, numpy_agreement, parameter_rows
+from lyapcert.engine.dop853 import dop853
+from lyapcert.papers.pfp.compiled import (
+    AGREEMENT_TOLERANCE, bounded, freezing_field, numpy_agreement, parameter_rows,
+)
 from lyapcert.papers.pfp.loop import PfpLoop
 from lyapcert.models.quaternion import from_axis_angle, qconj, qmul, rotation
 
@@ -70,26 +73,21 @@ def simulate_batch(loops, X0, t_final: float, labels, *, qsign=None,
 
     limit = tolerances.sim_rigid_body_divergence
 
-    kernel, rows = compiled_physical_rhs(body, env, qsign), parameter_rows(arrays)
     disagreement = numpy_agreement(body, env, arrays, X0, qsign)
     if not disagreement <= AGREEMENT_TOLERANCE:  # the compiled field must be the loop O3 checks, or no run
         raise IntegrationError(f"the compiled 6-DOF field differs from pfp_loop.physical_rhs by {disagreement:.3g} "
                                f"(relative) at an initial state")
 
-    def rhs(t, y):
-        X = y.reshape(N, n)
-        dX = kernel(t, X, rows)
-        # a member whose twist or integrator leaves the divergence bound is frozen, so it cannot force tiny steps
-        # on the others; it is reported as diverged
-        frozen = np.abs(X[:, 7:19]).max(axis=1) > limit
-        dX[frozen] = 0.0
-        return dX.ravel()
-
+    field, rows = freezing_field(body, env, qsign), bounded(parameter_rows(arrays), limit)
     t_eval = np.linspace(0.0, float(t_final), tolerances.sim_rigid_body_samples)
     started = time.perf_counter()
-    sol = solve_ivp(rhs, (0.0, float(t_final)), X0.ravel(), method=tolerances.sim_precise_method,
-                    rtol=tolerances.sim_precise_rtol, atol=tolerances.sim_precise_atol,
-                    max_step=tolerances.sim_rigid_body_max_step, t_eval=t_eval)
+    if tolerances.sim_precise_method == "DOP853":  # scipy's DOP853 step for step, compiled with the field
+        sol = dop853(field.kernel, rows, N, X0.ravel(), float(t_final), rtol=tolerances.sim_precise_rtol,
+                     atol=tolerances.sim_precise_atol, max_step=tolerances.sim_rigid_body_max_step, t_eval=t_eval)
+    else:
+        sol = solve_ivp(lambda t, y: field(t, y.reshape(N, n), rows).ravel(), (0.0, float(t_final)), X0.ravel(),
+                        method=tolerances.sim_precise_method, rtol=tolerances.sim_precise_rtol,
+                        atol=tolerances.sim_precise_atol, max_step=tolerances.sim_rigid_body_max_step, t_eval=t_eval)
     seconds = time.perf_counter() - started
     Y = sol.y.T.reshape(len(sol.t), N, n)
     status = "ok" if sol.status == 0 else f"integration stopped: {sol.message}"
