@@ -12,8 +12,10 @@ from dataclasses import dataclass
 from fractions import Fraction
 from typing import Sequence
 
+import flint
 import numpy as np
 import sympy
+
 from lyapcert.core.expression_reader import as_sympy
 
 __all__ = [
@@ -71,29 +73,45 @@ def ldl(Q: Sequence[Sequence[Fraction]]) -> LdlOutcome:
 
     W[i][m] = L[i][m]·D[m] is kept beside L, and zero entries are skipped: the LMI blocks are sparse, and
     exact rational sums do not depend on the order or grouping of their terms, so the factors are the ones
-    the textbook recurrence gives."""
+    the textbook recurrence gives. The arithmetic is FLINT's exact rationals (fmpq), several times faster than
+    Python's Fraction on the LMI blocks; the factors come back as Fractions."""
     n = len(Q)
-    L = [[Fraction(int(i == j)) for j in range(n)] for i in range(n)]
+    Q = [[_fmpq(v) for v in row] for row in Q]
+    zero, one = flint.fmpq(0), flint.fmpq(1)
+    L = [[one if i == j else zero for j in range(n)] for i in range(n)]
     W = [[None] * n for _ in range(n)]
-    D: list[Fraction] = []
+    D = []
     for k in range(n):
         row_k = [(m, L[k][m]) for m in range(k) if L[k][m]]
-        pivot = Q[k][k] - sum((W[k][m] * l_km for m, l_km in row_k), Fraction(0))
+        pivot = Q[k][k] - sum((W[k][m] * l_km for m, l_km in row_k), zero)
         if pivot <= 0:
             # x = L^{-T} e_k restricted to the leading (k+1) block gives xᵀQx = pivot.
-            x = [Fraction(0)] * n
-            x[k] = Fraction(1)
+            x = [zero] * n
+            x[k] = one
             for i in range(k - 1, -1, -1):
-                x[i] = -sum((L[m][i] * x[m] for m in range(i + 1, k + 1) if L[m][i] and x[m]), Fraction(0))
+                x[i] = -sum((L[m][i] * x[m] for m in range(i + 1, k + 1) if L[m][i] and x[m]), zero)
             D.append(pivot)
-            return LdlOutcome(False, L, D, k, x)
+            return LdlOutcome(False, _fractions2(L), _fractions(D), k, _fractions(x))
         D.append(pivot)
         for i in range(k + 1, n):
-            total = Q[i][k] - sum((W[i][m] * l_km for m, l_km in row_k if L[i][m]), Fraction(0))
+            total = Q[i][k] - sum((W[i][m] * l_km for m, l_km in row_k if L[i][m]), zero)
             if total:
                 L[i][k] = total / pivot
                 W[i][k] = total
-    return LdlOutcome(True, L, D, None, None)
+    return LdlOutcome(True, _fractions2(L), _fractions(D), None, None)
+
+
+def _fmpq(value: Fraction) -> flint.fmpq:
+    value = value if isinstance(value, Fraction) else to_fraction(value)
+    return flint.fmpq(value.numerator, value.denominator)
+
+
+def _fractions(values) -> list[Fraction]:
+    return [Fraction(int(v.p), int(v.q)) for v in values]
+
+
+def _fractions2(rows) -> list[list[Fraction]]:
+    return [_fractions(row) for row in rows]
 
 
 def quadratic_form(Q, x) -> Fraction:
