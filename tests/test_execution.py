@@ -92,6 +92,22 @@ def test_a_worker_that_dies_gives_a_clear_error_not_a_missing_result():
         assert pool.map(pow, [(2, 10), (3, 2), (5, 1)], names=["a", "b", "c"]) == [1024, 9, 5]
 
 
+def started_after_a_pause(seconds):
+    started = time.time()
+    time.sleep(seconds)
+    return started
+
+
+def test_the_highest_priorities_start_first_on_idle_workers():
+    """The queue order is the priorities' (the check's longest units first), also for the first tasks, which the
+    scheduler hands out as they arrive."""
+    with executor(workers=2) as pool:
+        starts = pool.map(started_after_a_pause, [(0.5,)] * 6, names=[f"unit-{i}" for i in range(6)],
+                          priorities=[1.0, 2.0, 3.0, 4.0, 5.0, 6.0])
+    first_two = sorted(range(6), key=lambda i: starts[i])[:2]
+    assert sorted(first_two) == [4, 5]
+
+
 def test_unreachable_scheduler_and_bad_worker_count_are_input_errors():
     result = lyapcert("check", "--proof", "ecf-transform", "--scheduler", f"tcp://127.0.0.1:{_free_port()}")
     assert result.returncode == 1 and "cannot reach" in result.stderr and "Traceback" not in result.stderr

@@ -117,9 +117,12 @@ class Executor:
         if on_event is not None:
             self.client.subscribe_topic(topic, lambda record: on_event(record[1]))
         priorities = priorities or [0.0] * len(argument_lists)
-        futures = [self.client.submit(_run_unit, topic if on_event else None, function, args, key=f"{topic}-{i}",
-                                      pure=False, priority=priorities[i])
-                   for i, args in enumerate(argument_lists)]
+        # submitted highest priority first: the scheduler hands a task to an idle worker as soon as it arrives,
+        # before it has seen the priorities of the tasks submitted after it
+        order = sorted(range(len(argument_lists)), key=lambda i: -priorities[i])
+        submitted = {i: self.client.submit(_run_unit, topic if on_event else None, function, argument_lists[i],
+                                           key=f"{topic}-{i}", pure=False, priority=priorities[i]) for i in order}
+        futures = [submitted[i] for i in range(len(argument_lists))]
         index_of = {future.key: i for i, future in enumerate(futures)}
         results: dict[int, Any] = {}
         try:
