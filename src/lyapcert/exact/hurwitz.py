@@ -7,6 +7,7 @@ from fractions import Fraction
 
 import numpy as np
 import sympy
+from sympy.polys.matrices import DomainMatrix
 
 __all__ = ["hurwitz_verdict"]
 
@@ -33,10 +34,14 @@ def hurwitz_verdict(matrix) -> dict:
     in the open left half-plane), False if a sign change or a non-positive
     coefficient shows an eigenvalue with Re ≥ 0, None for a zero pivot.
     """
-    M = sympy.Matrix(matrix).applyfunc(sympy.nsimplify)
-    lam = sympy.Symbol("lambda")
-    poly = sympy.Poly(M.charpoly(lam).as_expr(), lam)
-    coefficients = [Fraction(int(sympy.fraction(c)[0]), int(sympy.fraction(c)[1])) for c in poly.all_coeffs()]
+    M = sympy.Matrix(matrix).applyfunc(lambda e: e if e.is_Rational else sympy.nsimplify(e))
+    if all(e.is_Rational for e in M):  # over ℚ: DomainMatrix's charpoly, the same exact coefficients, faster
+        coefficients = [Fraction(int(c.numerator), int(c.denominator))
+                        for c in DomainMatrix.from_Matrix(M).convert_to(sympy.QQ).charpoly()]
+    else:
+        lam = sympy.Symbol("lambda")
+        poly = sympy.Poly(M.charpoly(lam).as_expr(), lam)
+        coefficients = [Fraction(int(sympy.fraction(c)[0]), int(sympy.fraction(c)[1])) for c in poly.all_coeffs()]
     if coefficients[0] < 0:
         coefficients = [-c for c in coefficients]
     eigenvalues = np.linalg.eigvals(np.array(M.evalf(30).tolist(), dtype=float))
