@@ -1,15 +1,17 @@
 """Exact symbolic identities: decide expr ≡ 0 (or a matrix ≡ 0).
 
 Decision procedure, cheapest first:
-0. probe at two seeded rational points first (cheap): a residual above
-   threshold refutes at once, before any expensive canonicalisation;
+0. FLINT's exact polynomials (``exact.trig_polynomial``) decide the
+   canonical form of step 1 first; an identity they reduce to zero is
+   ``proved`` at once. Otherwise, probe at two seeded rational points
+   (cheap): a residual above threshold refutes at once, before sympy's
+   expensive canonicalisation;
 1. bring to one fraction and expand the numerator, trig functions expanded
    into sin/cos of the symbols; substitute sᵢ = sin(qᵢ), cᵢ = cos(qᵢ) and
    reduce modulo sᵢ² + cᵢ² − 1. The remainder is canonical (affine in each
-   sᵢ), so it is zero iff the identity holds: ``proved``. FLINT's exact
-   polynomials decide this first (``exact.trig_polynomial``); sympy's
-   expansion runs only for a numerator they cannot represent or do not
-   reduce to zero, and gives the residual that is reported.
+   sᵢ), so it is zero iff the identity holds: ``proved``. sympy's expansion
+   runs only for a numerator FLINT cannot represent or does not reduce to
+   zero, and gives the residual that is reported.
 2. otherwise, probe at seeded random rational points with 50-digit
    arithmetic: a residual above threshold is an exact counterexample
    (``refuted``, with the point); all probes zero means ``holds-numerically``.
@@ -153,6 +155,9 @@ def _decide_entries(expr, tolerances: Tolerances) -> IdentityOutcome:
         if entry == 0:
             continue
         where = divmod(index, shape[1]) if shape else None
+        numerator = trig_numerator(entry)
+        if numerator_vanishes(numerator):  # the same decision as a zero canonical form, in FLINT's arithmetic
+            continue  # (and before the probes: at 50 digits they cannot refute an identity that holds)
         try:
             point, value = _probe(entry, tolerances, tolerances.seed + index, points=2)
         except _Unevaluable:  # the cheap early probe only looks for a refutation: on to the canonical form
@@ -162,9 +167,6 @@ def _decide_entries(expr, tolerances: Tolerances) -> IdentityOutcome:
                 "refuted", "(not canonicalised: refuted by a probe)",
                 {"point": {str(k): str(v) for k, v in point.items()}, "residual": str(value)}, where,
             )
-        numerator = trig_numerator(entry)
-        if numerator_vanishes(numerator):  # the same decision as a zero canonical form, in FLINT's arithmetic
-            continue
         canonical = _canonical_numerator(numerator)
         if canonical == 0:
             continue
