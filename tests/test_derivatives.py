@@ -4,6 +4,7 @@ import sympy
 from hypothesis import given, settings, strategies as st
 
 from lyapcert.exact.derivatives import _symengine_form, hessian
+from symbolic_strategies import sums_of_products
 
 x, y = sympy.symbols("x y", real=True)
 t = sympy.Symbol("t")
@@ -11,10 +12,7 @@ ATOMS = [x, y, t, sympy.sin(x), sympy.cos(x - t), sympy.sin(x * y), x ** 3, symp
 
 
 def _expressions():
-    coefficient = st.fractions(min_value=-4, max_value=4, max_denominator=7).map(sympy.Rational)
-    monomial = st.lists(st.sampled_from(ATOMS), min_size=1, max_size=3).map(lambda fs: sympy.Mul(*fs))
-    return st.lists(st.tuples(coefficient, monomial), min_size=1, max_size=4).map(
-        lambda ts: sympy.Add(*[c * m for c, m in ts]))
+    return sums_of_products(ATOMS, bound=4, max_denominator=7, min_factors=1, max_terms=4)
 
 
 @settings(max_examples=40, deadline=None)

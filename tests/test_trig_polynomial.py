@@ -5,6 +5,7 @@ from hypothesis import given, settings, strategies as st
 
 from lyapcert.exact.identities import _canonical_numerator, check_zero
 from lyapcert.exact.trig_polynomial import numerator_vanishes, trig_numerator
+from symbolic_strategies import sums_of_products
 
 x, y, z = sympy.symbols("x y z", real=True)
 ATOMS = [x, y, z, sympy.sin(x), sympy.cos(x), sympy.sin(y), sympy.cos(y), sympy.sin(x + y), sympy.cos(2 * z),
@@ -13,10 +14,7 @@ PYTHAGORAS = sympy.sin(x) ** 2 + sympy.cos(x) ** 2 - 1
 
 
 def _terms():
-    coefficient = st.fractions(min_value=-3, max_value=3, max_denominator=5).map(sympy.Rational)
-    monomial = st.lists(st.sampled_from(ATOMS), min_size=0, max_size=3).map(lambda fs: sympy.Mul(*fs))
-    return st.lists(st.tuples(coefficient, monomial), min_size=1, max_size=5).map(
-        lambda ts: sympy.Add(*[c * m for c, m in ts]))
+    return sums_of_products(ATOMS, bound=3, max_denominator=5, min_factors=0, max_terms=5)
 
 
 @settings(max_examples=60, deadline=None)
