@@ -164,3 +164,18 @@ def test_the_runs_carry_vdot_and_torque_and_the_figure_marks_the_spurious_equili
     witness = marks["R7 witness: V^σ < 0"]
     value = plan.slice.value.subs(dict(zip(plan.slice.coordinates, witness)))
     assert float(value) < 0 and len(marks) == 4  # target, witness, two equilibria
+
+
+def test_the_gain_sets_of_one_model_and_target_share_one_plant_derivation():
+    from lyapcert.models.mechanics import PLANAR_TWO_LINK_PLANTS, planar_two_link
+    from lyapcert.papers.passivity.setpoint import RigidSetpoint
+
+    arm = planar_two_link().with_values(PLANAR_TWO_LINK_PLANTS["nominal"])
+    qd = sympy.Matrix([sympy.Rational(1, 3), sympy.Rational(-1, 2)])
+    a = RigidSetpoint(arm, qd, sympy.diag(10, 10)).plant
+    b = RigidSetpoint(planar_two_link().with_values(PLANAR_TWO_LINK_PLANTS["nominal"]), qd, sympy.diag(40, 20)).plant
+    assert a is b  # Kp is not in the plant
+    other = RigidSetpoint(arm, sympy.Matrix([0, 0]), sympy.diag(10, 10)).plant
+    assert other is not a and other.f != a.f
+    heavier = RigidSetpoint(planar_two_link().with_values(PLANAR_TWO_LINK_PLANTS["true"]), qd, sympy.diag(10, 10)).plant
+    assert heavier.f != a.f

@@ -18,6 +18,9 @@ from lyapcert.core.expression_reader import as_sympy
 
 __all__ = ["RigidSetpoint"]
 
+#: error-coordinate plants by model and target (insertion order: the oldest is dropped first)
+_PLANTS: dict = {}
+
 
 @dataclass(frozen=True)
 class RigidSetpoint:
@@ -69,10 +72,19 @@ class RigidSetpoint:
 
     @cached_property
     def plant(self) -> InputAffine:
-        """Derived from D q̈ + C q̇ + τg = τ with τ = u + τg(qd)."""
-        qdd = self.model.forward_dynamics(self.u + self.tau_g_target)
-        rhs = self.x2.col_join(qdd.subs(self.to_error))
-        return InputAffine.from_rhs(self.states, tuple(self.u), rhs, self.x1)
+        """Derived from D q̈ + C q̇ + τg = τ with τ = u + τg(qd). It does not depend on Kp, so the gain sets of one
+        model and target (a sweep) share one derivation; it is read, never changed."""
+        m = self.model
+        key = (sympy.ImmutableMatrix(m.D), m.potential, None if m.coriolis is None else sympy.ImmutableMatrix(m.coriolis),
+               m.simplify_coriolis, tuple(m.q), tuple(m.qdot), sympy.ImmutableMatrix(self.qd))
+        known = _PLANTS.get(key)
+        if known is None:
+            qdd = m.forward_dynamics(self.u + self.tau_g_target)
+            rhs = self.x2.col_join(qdd.subs(self.to_error))
+            known = _PLANTS[key] = InputAffine.from_rhs(self.states, tuple(self.u), rhs, self.x1)
+            while len(_PLANTS) > 16:
+                _PLANTS.pop(next(iter(_PLANTS)))
+        return known
 
     def printed_plant(self, u_reading: str = "restored") -> sympy.Matrix:
         """(4.1) as printed, f + g u; u_reading 'printed' takes u = τ + τg(qd) (OCR)."""
