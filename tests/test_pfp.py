@@ -195,3 +195,16 @@ def test_numeric_P_is_exactly_symmetric_and_its_upper_triangle_is_the_printed_P(
     assert np.array_equal(np.triu(P[..., 0:6, 0:6]), np.triu(2 * D))
     exact = np.array(sym_P(loop, params, sympy.Matrix(D[0])).tolist(), dtype=float)
     assert np.allclose(np.triu(P[0]), np.triu(exact), rtol=1e-12, atol=1e-12)
+
+
+def test_grid_problem_data_must_be_rational_polynomials():
+    import pytest
+
+    from lyapcert.core.errors import ModelError
+    from lyapcert.papers.pfp import local_lmi as L
+
+    for bad in (sympy.Float("0.1") * L.BETA, sympy.sqrt(2) * L.BETA, L.BETA * L.DELTA, sympy.sin(L.GAMMA)):
+        with pytest.raises(ModelError, match="LMI bad"):
+            L._ParametricProblem.derive([("bad", sympy.Matrix([[bad]]))], (L.BETA, L.DELTA, L.RHO), (L.GAMMA,))
+    with pytest.raises(ModelError, match="not symmetric"):
+        L._ParametricProblem.derive([("bad", sympy.Matrix([[1, L.BETA], [0, 1]]))], (L.BETA,), (L.GAMMA,))

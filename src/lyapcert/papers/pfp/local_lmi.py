@@ -76,9 +76,15 @@ class _ParametricProblem:
             coefficients = {name: [[() for _ in range(n)] for _ in range(n)] for name in names}
             for i in range(n):
                 for j in range(n):
-                    if matrix[i, j] == 0:
+                    entry = matrix[i, j]
+                    if entry == 0:
                         continue
-                    poly = sympy.Poly(matrix[i, j], *variables, *constants, domain="QQ")
+                    try:
+                        if entry.has(sympy.Float):  # Poly would coerce it to ℚ; from_sympy refuses it, as it must
+                            raise sympy.polys.polyerrors.CoercionFailed(entry)
+                        poly = sympy.Poly(entry, *variables, *constants, domain="QQ")
+                    except (sympy.PolynomialError, sympy.polys.polyerrors.CoercionFailed) as exc:
+                        raise ModelError(f"LMI {label}: coefficient is not rational ({exc})") from None
                     by_slot = {}
                     for monomial, c in poly.as_dict(native=True).items():
                         degrees, exponents = monomial[:len(variables)], monomial[len(variables):]
