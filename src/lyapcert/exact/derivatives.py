@@ -8,8 +8,10 @@ not know) is differentiated by sympy.
 
 from __future__ import annotations
 
-import symengine
 import sympy
+from symengine.lib.symengine_wrapper import sympy2symengine
+
+from lyapcert.core.expression_reader import as_sympy
 
 __all__ = ["hessian"]
 
@@ -33,14 +35,14 @@ def hessian(expr, variables, at: dict | None = None) -> sympy.Matrix:
     [0, 0],
     [0, 0]])
     """
-    variables, at = list(variables), {k: sympy.sympify(v) for k, v in (at or {}).items()}
+    variables, at = list(variables), {k: as_sympy(v) for k, v in (at or {}).items()}
     engine = _symengine_form(expr, variables)
     if engine is None or not all(isinstance(v, sympy.Rational) for v in at.values()):
-        return _rows(sympy.diff, sympy.sympify(expr), variables, lambda e: e.xreplace(at) if at else e)
+        return _rows(sympy.diff, as_sympy(expr), variables, lambda e: e.xreplace(at) if at else e)
     engine_expr, engine_vars, symbols = engine
-    engine_at = {symengine.sympify(k): symengine.sympify(v) for k, v in at.items()}
+    engine_at = {_engine(k): _engine(v) for k, v in at.items()}
     return _rows(lambda e, v: e.diff(v), engine_expr, engine_vars,
-                 lambda e: sympy.sympify(e.xreplace(engine_at) if at else e).xreplace(symbols))
+                 lambda e: (e.xreplace(engine_at) if at else e)._sympy_().xreplace(symbols))
 
 
 def _rows(diff, expr, variables, back) -> sympy.Matrix:
@@ -60,7 +62,7 @@ _FAITHFUL = (sympy.Symbol, sympy.Rational, sympy.core.numbers.Pi, sympy.Add, sym
 
 
 def _symengine_form(expr, variables):
-    expr = sympy.sympify(expr)
+    expr = as_sympy(expr)
     if not all(isinstance(node, _FAITHFUL) for node in sympy.preorder_traversal(expr)):
         return None
     if not all(isinstance(v, sympy.Symbol) for v in variables):
@@ -71,4 +73,9 @@ def _symengine_form(expr, variables):
     if len(by_name) < len(symbols):
         return None
     plain = {sympy.Symbol(name): s for name, s in by_name.items() if sympy.Symbol(name) != s}
-    return symengine.sympify(expr), [symengine.sympify(v) for v in variables], plain
+    return _engine(expr), [_engine(v) for v in variables], plain
+
+
+def _engine(expr: sympy.Basic):
+    """SymEngine's form of a sympy object: its converter of sympy trees, which parses no text."""
+    return sympy2symengine(expr, True)

@@ -11,6 +11,8 @@ from __future__ import annotations
 import flint
 import sympy
 
+from lyapcert.core.expression_reader import as_sympy
+
 __all__ = ["numerator_vanishes", "trig_numerator"]
 
 
@@ -45,7 +47,7 @@ def numerator_vanishes(numerator) -> bool | None:
     >>> numerator_vanishes(sympy.sqrt(2)*x) is None
     True
     """
-    numerator = sympy.sympify(numerator)
+    numerator = as_sympy(numerator)
     try:
         angles = sorted({a.args[0] for a in numerator.atoms(sympy.sin, sympy.cos)}, key=sympy.default_sort_key)
         if any(not angle.is_Symbol for angle in angles):
