@@ -9,6 +9,7 @@ margin t is common to all blocks. Every optimal point is rounded to rationals an
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from fractions import Fraction
 from functools import lru_cache
@@ -62,7 +63,6 @@ class _ParametricProblem:
     (exponents of the constants, rational coefficient) for the constant part and for each variable."""
 
     variables: tuple
-    constants: tuple
     blocks: tuple  # (label, constant terms, {variable name: terms}), terms[i][j] = ((exponents, Fraction), …)
 
     @staticmethod
@@ -99,24 +99,20 @@ class _ParametricProblem:
                     raise ModelError(f"LMI {label}: matrix is not symmetric")
             freeze = lambda rows: tuple(tuple(row) for row in rows)  # noqa: E731
             blocks.append((label, freeze(constant), {k: freeze(v) for k, v in coefficients.items()}))
-        return _ParametricProblem(tuple(names), tuple(constants), tuple(blocks))
+        return _ParametricProblem(tuple(names), tuple(blocks))
 
     def at(self, values) -> LmiProblem:
-        """The problem at rational values of the constants: the exact data AffineMatrix.from_sympy reads from the
-        matrices built at those values."""
+        """The problem at rational values of the constants (in the order ``derive`` was given them): the exact data
+        AffineMatrix.from_sympy reads from the matrices built at those values."""
         values = [to_fraction(v) for v in values]
-        powers = {}
+        powers = {}  # exponents -> the product of the values' powers, computed once per point
 
         def evaluate(terms):
             total = Fraction(0)
             for exponents, c in terms:
-                key = exponents
-                if key not in powers:
-                    product = Fraction(1)
-                    for v, e in zip(values, exponents):
-                        product *= v ** e
-                    powers[key] = product
-                total += c * powers[key]
+                if exponents not in powers:
+                    powers[exponents] = math.prod((v ** e for v, e in zip(values, exponents)), start=Fraction(1))
+                total += c * powers[exponents]
             return total
 
         freeze = lambda rows: tuple(tuple(evaluate(t) for t in row) for row in rows)  # noqa: E731
