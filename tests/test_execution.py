@@ -198,3 +198,22 @@ def test_a_ctrl_c_swallowed_by_a_finaliser_prints_no_traceback(monkeypatch, caps
     assert seen == ["ValueError"]
     with pytest.raises(KeyboardInterrupt):
         interrupt.raise_if_requested()
+
+
+def test_a_batch_of_runs_on_two_workers_gives_the_rows_of_the_runs_in_process():
+    """Paper 000's sensitivity runs as a batch: on two Dask workers, every row but its timing is the row the
+    runs give in this process, in the same order."""
+    from lyapcert.core.gainfile import load_gain_file
+    from lyapcert.engine.execution import ambient
+    from lyapcert.engine.runner import build_context
+    from lyapcert.papers.ecf.sim_checks import _sensitivity_runs
+    from lyapcert.registry import get_proof
+
+    proof = get_proof("ecf-separation")
+    gains = load_gain_file("proofs/gains/ecf-separation.paper.toml", proof.schema, proof.id)
+    untimed = lambda rows: [{k: v for k, v in row.items() if k != "seconds"} for row in rows]  # noqa: E731
+    here = untimed(_sensitivity_runs(build_context(proof, gains)))
+    with executor(2) as pool, ambient(pool):
+        assert not pool.auto  # asked for two workers: the batch is split whatever it costs
+        there = untimed(_sensitivity_runs(build_context(proof, gains)))
+    assert len(here) == 13 and json.dumps(there, default=str) == json.dumps(here, default=str)

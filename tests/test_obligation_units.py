@@ -1,8 +1,11 @@
 """verify split into units on several workers gives the serial report, whatever the split."""
 
+import dataclasses
 import json
+import time
 
 import pytest
+from lyapcert.core.affinity import shared_memo
 from lyapcert.core.gainfile import Schema, parse_gain_document
 from lyapcert.core.obligation import Kind, Obligation, Proof
 from lyapcert.core.results import Result, Verdict
@@ -138,3 +141,142 @@ def test_two_dask_workers_give_the_serial_report_of_a_shipped_set(tmp_path):
                                     sort_keys=True, default=str)
     assert strip(split) == strip(serial)
     assert split["verdict"] == serial["verdict"]
+
+
+# -- links and the default pool: where work runs, never what it gives -----------------------------------------
+
+
+def _shares(name, seconds):
+    """A check that asks a process memo for the work ``name`` (which takes ``seconds`` the first time)."""
+    def check(ctx):
+        CALLS.append(name)
+        _shared_work(name, seconds)
+        return Result(Verdict.PROVED, "EXACT", name)
+    return check
+
+
+@shared_memo(maxsize=None)
+def _shared_work(name, seconds):
+    time.sleep(seconds)
+    return name
+
+
+def _linked_proof(pid, seconds):
+    return dataclasses.replace(_toy([
+        _obligation("A", _shares(f"scan-{pid}", seconds), slow=True),
+        _obligation("B", _plain(message="B"), slow=True),
+        _obligation("C", _shares(f"scan-{pid}", seconds), slow=True),  # reuses A's work: no declared dependency
+    ]), id=pid)
+
+
+@pytest.fixture
+def own_cache(tmp_path):
+    """A cache directory of this test's own: its hints are the ones this test's runs wrote."""
+    from lyapcert.core import cache
+
+    yield cache.configure(True, tmp_path / "cache")
+    cache.configure(True)
+
+
+def test_work_shared_through_a_memo_links_the_obligations_and_keeps_them_in_one_unit(own_cache):
+    proof = _linked_proof("toy-linked", 1.1)
+    units_.verify_on(None, proof, _gains(proof), load_proof=lambda pid: proof)  # in process: learns the links
+    ids = ["A", "B", "C"]
+    links = units_.learned_links(proof, ids)
+    assert links.get("C") == {"A"} and not links.get("B")
+    costs = {"A": 1.0, "B": 1.0, "C": 1.0}
+    assert units_.plan_units(proof, ids, 2, costs) in ([["A", "B"], ["C"]], [["A"], ["B", "C"]], [["A", "C"], ["B"]])
+    assert units_.plan_units(proof, ids, 2, costs, links) == [["A", "C"], ["B"]]
+
+
+def test_cheap_shared_work_does_not_link(own_cache):
+    proof = _linked_proof("toy-cheap", 0.0)
+    units_.verify_on(None, proof, _gains(proof), load_proof=lambda pid: proof)
+    assert not units_.learned_links(proof, ["A", "B", "C"]).get("C")  # under SHARED_WORK_SECONDS: done twice
+
+
+def test_a_memo_reused_by_another_proof_or_outside_a_check_links_nothing():
+    from lyapcert.core import affinity
+
+    with affinity.running("p", "X"):
+        _shared_work("cross", 0.0)
+    with affinity.running("q", "Y"):
+        _shared_work("cross", 0.0)  # another proof's obligation
+    _shared_work("cross", 0.0)  # no obligation running
+    assert affinity.take_links("q") == {} and affinity.take_links("p") == {}
+    with affinity.running("p", "Z"):
+        _shared_work("cross", 0.0)
+    assert affinity.take_links("p") == {"Z": {"X": pytest.approx(0.0, abs=0.05)}}
+
+
+class PendingPool(Executor):
+    """The default pool before it has started: ``started`` counts how often it was asked to start."""
+
+    def __init__(self, size):
+        super().__init__(f"{size} pending", auto=True, start=self._start, pending_size=size)
+        self.started = 0
+
+    def _start(self):
+        self.started += 1
+        return object()
+
+    @property
+    def size(self):
+        return self.pending_size
+
+    def map(self, function, argument_lists, *, names, on_event=None, on_result=None, priorities=None):
+        self._started()
+        return [function(*args) for args in argument_lists]
+
+
+def test_the_default_pool_starts_only_when_the_estimate_says_a_split_pays(monkeypatch):
+    proof = _toy([_obligation("A", _plain(message="A")), _obligation("B", _plain(message="B"))])
+    gains = _gains(proof)
+    serial = _report_text(verify(proof, gains))
+    monkeypatch.setattr(units_, "estimated_seconds", lambda proof, ids: {"A": 1.0, "B": 1.0})
+    pool = PendingPool(2)
+    assert _report_text(verify_on(pool, proof, gains)) == serial
+    assert pool.started == 0  # 1.3 s + 4 s split against 2 s here: stays here, no cluster started
+    monkeypatch.setattr(units_, "estimated_seconds", lambda proof, ids: {"A": 60.0, "B": 60.0})
+    pool = PendingPool(2)
+    assert _report_text(verify_on(pool, proof, gains)) == serial
+    assert pool.started == 1
+    asked = PendingPool(2)
+    asked.auto = False  # --workers 2: split as asked, whatever the estimate
+    monkeypatch.setattr(units_, "estimated_seconds", lambda proof, ids: {"A": 1.0, "B": 1.0})
+    assert _report_text(verify_on(asked, proof, gains)) == serial and asked.started == 1
+
+
+def test_damaged_link_hints_read_as_none(tmp_path):
+    from lyapcert.core.hints import read_links
+
+    for text in ("{", "[1, 2]", '{"p/A": [1]}', '{"p/A": {"B": "x", "3": 1}}'):
+        (tmp_path / "links.json").write_text(text)
+        assert read_links(tmp_path / "links.json") in ({}, {"p/A": {}}, {"p/A": {"3": 1.0}})
+
+
+def test_a_lazy_local_pool_never_started_starts_no_cluster():
+    with executor(2, lazy=True) as pool:
+        assert pool.parallel and pool.size == 2 and pool.client is None
+    assert pool.client is None
+
+
+def _grid_value(proof, x, seconds):
+    time.sleep(seconds)
+    return x * x
+
+
+def test_a_synthesis_grid_on_the_default_pool_times_its_first_point_before_starting_workers(monkeypatch):
+    from lyapcert.engine import execution, synthesis
+
+    proof = _toy([])
+    points = [(x, 0.0) for x in range(6)]
+    pool = PendingPool(2)
+    grid = synthesis.Grid(proof, pool, load_proof=lambda pid: proof)
+    assert grid.map(_grid_value, points) == [x * x for x in range(6)]
+    assert pool.started == 0  # five more instant points never pay for a cluster
+    monkeypatch.setattr(execution, "split_overhead", lambda pool: 0.0)
+    slow = [(x, 0.05) for x in range(6)]
+    pool = PendingPool(2)
+    assert synthesis.Grid(proof, pool, load_proof=lambda pid: proof).map(_grid_value, slow) == [x * x for x in range(6)]
+    assert pool.started == 1

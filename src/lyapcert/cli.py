@@ -7,6 +7,7 @@ import json
 import os
 import sys
 import time
+from contextlib import contextmanager
 from pathlib import Path
 
 from lyapcert.core import interrupt
@@ -122,13 +123,15 @@ def cmd_verify(args) -> int:
     return status
 
 
+@contextmanager
 def _verify_pool(args):
-    """The executor of one gain set's check: --scheduler, or --workers N; by default this process (splitting one
-    set over two workers measured no faster: each worker derives the model's shared work again)."""
-    from lyapcert.engine.execution import executor
+    """The executor of one gain set's work, also for its batches of runs: --scheduler, or --workers N; by default
+    a local cluster sized to the machine's cores, started only when a split is estimated to pay
+    (engine.obligation_units.verify_on, engine.execution.adaptive_map)."""
+    from lyapcert.engine.execution import ambient, executor
 
-    use_cluster = args.scheduler or os.environ.get("LYAPCERT_SCHEDULER")
-    return executor(args.workers if args.workers is not None else (None if use_cluster else 1), args.scheduler)
+    with executor(args.workers, args.scheduler, lazy=True) as pool, ambient(pool):
+        yield pool
 
 
 def cmd_simulate(args) -> int:
@@ -150,8 +153,9 @@ def cmd_simulate(args) -> int:
         if args.plot and Path(args.plot).exists() and not Path(args.plot).is_dir():
             raise InputError(f"--plot: {args.plot} exists and is not a directory")
     say = _progress(True)
-    ctx = build_context(proof, gains, progress=say)
-    report = proof.simulation.report(ctx)
+    with _verify_pool(args):
+        ctx = build_context(proof, gains, progress=say)
+        report = proof.simulation.report(ctx)
     _clear_progress(say)
     print(f"{proof.id}: {report.get('title', 'simulation')} — gain set {gains.name}")
     for key, value in report["assumptions"].items():
@@ -562,8 +566,9 @@ def _execution_options(p, workers_help: str) -> None:
     _cache_option(p)
 
 
-_VERIFY_WORKERS_HELP = ("split the obligations over N local Dask worker processes (default 1: in this process); "
-                        "the verdicts are the same either way")
+_VERIFY_WORKERS_HELP = ("split the obligations over N local Dask worker processes (default: one per core, started "
+                        "only when this machine's timings say a split pays, else in this process; 1: in this "
+                        "process); the verdicts are the same either way")
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -603,7 +608,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--plot", metavar="OUT", help="save plots: a .png file, or a directory for proofs with several "
                    "figure groups (vobcde: one PNG per group of the paper's figures)")
     p.add_argument("--json", metavar="OUT", help="write the run summary as JSON")
-    _cache_option(p)
+    _execution_options(p, "run batches of independent runs on N local Dask worker processes (default: one per "
+                          "core, started only when the first run's time says it pays; 1: in this process)")
     p.set_defaults(run=cmd_simulate)
     p = sub.add_parser("synthesize", help="search gains meeting every obligation; re-verified before writing",
                        description="Example: lyapcert synthesize rigid-position-feedback --objective min-gain "
@@ -614,8 +620,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--option", action="append", metavar="NAME=VALUE", help="synthesis option (repeatable)")
     p.add_argument("--out", metavar="FILE", help="where to write the synthesized gain file")
     p.add_argument("--force", action="store_true", help="overwrite --out if it exists")
-    _execution_options(p, "re-verify the synthesized set's obligations on N local Dask worker processes "
-                          "(default as for verify)")
+    _execution_options(p, "evaluate the search's candidate points and re-verify the synthesized set on N local "
+                          "Dask worker processes (default: one per core, started only when the first point's time "
+                          "or this machine's timings say it pays; 1: in this process)")
     p.set_defaults(run=cmd_synthesize)
     p = sub.add_parser("check", help="verify every shipped gain set of every proof (or your own gain files) against "
                        "its expected verdicts",

@@ -31,6 +31,8 @@ from pathlib import Path
 from typing import Any, Callable
 from importlib import metadata, util
 
+from lyapcert.core.affinity import note_made, note_missed, note_reused
+
 __all__ = ["DiskCache", "active_cache", "bypassed", "configure", "register_memo", "forget_memos", "ProcessMemo", "cached", "code_fingerprint", "CACHE_DIR_ENV", "NO_CACHE_ENV"]
 
 CACHE_DIR_ENV = "LYAPCERT_CACHE_DIR"
@@ -190,11 +192,14 @@ class ProcessMemo:
         """The value kept under ``key`` (a copy), or None."""
         value = self._entries.get(key)
         if value is None:
+            note_missed((id(self), key))
             return None
+        note_reused((id(self), key))
         self._entries.move_to_end(key)
         return copy.deepcopy(value)
 
     def put(self, key, value) -> None:
+        note_made((id(self), key))
         self._entries[key] = copy.deepcopy(value)
         if len(self._entries) > self._limit:
             self._entries.popitem(last=False)

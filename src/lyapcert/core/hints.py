@@ -12,7 +12,7 @@ from pathlib import Path
 from lyapcert.core.cache import active_cache
 from lyapcert.core.outputs import write_atomic
 
-__all__ = ["hints_path", "read_hints", "record_hints"]
+__all__ = ["hints_path", "read_hints", "record_hints", "read_links", "record_links"]
 
 
 def hints_path(name: str) -> Path | None:
@@ -38,5 +38,37 @@ def record_hints(name: str, new: dict, base: dict | None = None) -> None:
     hints = (read_hints(path) if base is None else base) | {k: round(float(v), 2) for k, v in new.items()}
     try:
         write_atomic(path, json.dumps(hints, indent=1, sort_keys=True) + "\n")
+    except OSError:
+        pass
+
+
+def read_links(path: Path | None) -> dict[str, dict[str, float]]:
+    """key -> {name: seconds} from a link file; {} when there is none or it is damaged."""
+    try:
+        links = json.loads(path.read_text(encoding="utf-8")) if path else {}
+    except (OSError, ValueError):
+        return {}
+    if not isinstance(links, dict):
+        return {}
+    return {k: {n: float(x) for n, x in v.items() if isinstance(n, str) and isinstance(x, (int, float))}
+            for k, v in links.items() if isinstance(v, dict)}
+
+
+def record_links(name: str, new: dict[str, dict[str, float]]) -> None:
+    """Merge ``new`` (key -> {name: seconds}) into the link file ``name``, keeping each link's largest seconds:
+    links only ever group work, so they accumulate."""
+    path = hints_path(name)
+    if path is None or not any(new.values()):
+        return
+    links = read_links(path)
+    before = {k: dict(v) for k, v in links.items()}
+    for key, names in new.items():
+        kept = links.setdefault(key, {})
+        for n, seconds in names.items():
+            kept[n] = round(max(kept.get(n, 0.0), float(seconds)), 2)
+    if links == before:
+        return
+    try:
+        write_atomic(path, json.dumps(links, indent=1, sort_keys=True) + "\n")
     except OSError:
         pass

@@ -10,8 +10,11 @@ rebuilt from the model, as a live solve would. A simulation cannot be replayed; 
 from __future__ import annotations
 
 import functools
+import time
 from contextlib import contextmanager
 from contextvars import ContextVar
+
+from lyapcert.core.affinity import note_made, note_reused
 
 __all__ = ["NeedsOnline", "has_solve_log", "logged_cache", "unreplayed", "note_unrecorded", "offline", "record_solve", "recorded_certificates",
            "recorded_solve", "recording", "require_online", "unrecorded"]
@@ -118,9 +121,11 @@ def logged_cache(maxsize: int | None = 128):
 
         @functools.wraps(function)
         def cached(*args, **kwargs):
-            misses = computed.cache_info().misses
+            misses, began = computed.cache_info().misses, time.perf_counter()
             value, log = computed(*args, **kwargs)
             hit = computed.cache_info().misses == misses
+            entry = (id(computed), args, tuple(sorted(kwargs.items())))
+            note_reused(entry) if hit else note_made(entry, time.perf_counter() - began)
             if hit and _RECORDED.get() is not None:
                 for entry in log:  # a hit while re-deriving: these solves are this obligation's too
                     recorded_solve(entry["problem"])

@@ -9,20 +9,27 @@ obligation has a result (``"O9" in ctx.results``). Every unit therefore records 
 would have held, is checked again in this process, in declaration order, from the first such obligation
 on, with the merged results before it. The merged report is the serial report whatever the split, the
 number of workers or the scheduler. The split only decides how long that takes.
+
+The split keeps *linked* obligations in one unit: those that looked up another's result, and those that
+reused work another made in a process memo (``core.affinity``), as observed in earlier runs on this
+machine. With the default pool (``Executor.auto``) a set is split only when the estimate says it pays:
+each worker also imports, derives and warms its caches again.
 """
 
 from __future__ import annotations
 
 import time
 
+from lyapcert.core.affinity import current, take_links
 from lyapcert.core.cache import active_cache, configure
-from lyapcert.core.hints import hints_path, read_hints, record_hints
+from lyapcert.core.hints import hints_path, read_hints, read_links, record_hints, record_links
 from lyapcert.core.tolerances import DEFAULT_TOLERANCES
-from lyapcert.engine.execution import emit
-from lyapcert.engine.runner import ProofReport, build_context, check_one, run_obligations, selected_ids, verify
+from lyapcert.engine.execution import SPLIT_SLOWDOWN, emit, record_split_overhead, split_overhead
+from lyapcert.engine.runner import ProofReport, build_context, check_one, run_obligations, selected_ids
 
 __all__ = ["ReadTrackingResults", "selected_ids", "plan_units", "verify_on", "check_unit", "faithful_results",
-           "estimated_seconds", "record_seconds", "PRIOR_SECONDS", "EVERY_EARLIER"]
+           "estimated_seconds", "record_seconds", "learned_links", "split_estimate", "PRIOR_SECONDS",
+           "EVERY_EARLIER"]
 
 #: the cost assumed for an obligation never timed on this machine: simulation claims and obligations
 #: marked slow are assumed long, the rest short (a scheduling hint only)
@@ -31,6 +38,13 @@ PRIOR_SECONDS = {"long": 20.0, "short": 1.0}
 OBLIGATION_HINTS = "obligation-seconds.json"
 #: the lookup recorded when a check reads all of ctx.results (iterates, counts, copies it)
 EVERY_EARLIER = "*"
+#: which obligations of a proof were linked (looked up or reused each other's work), in the cache directory
+OBLIGATION_LINKS = "obligation-links.json"
+#: the weight of a link that records a lookup of another obligation's result: larger than any shared work, so
+#: the two stay in one unit (apart, the lookup would make the merge check the obligation again here)
+LOOKED_UP = 1e9
+#: shared work cheaper than this is done again by each unit rather than keeping its obligations together
+SHARED_WORK_SECONDS = 1.0
 
 
 class ReadTrackingResults(dict):
@@ -38,12 +52,13 @@ class ReadTrackingResults(dict):
 
     def __init__(self, *args, **kwargs):
         super().__init__(*args, **kwargs)
-        self.reader: str | None = None
         self.lookups: dict[str, set] = {}
 
     def _note(self, key):
-        if self.reader is not None:
-            self.lookups.setdefault(self.reader, set()).add(key)
+        running = current()
+        reader = running[1] if running is not None else None
+        if reader is not None:
+            self.lookups.setdefault(reader, set()).add(key)
 
     def __getitem__(self, key):
         self._note(key)
@@ -87,19 +102,71 @@ def estimated_seconds(proof, ids: list[str]) -> dict:
     return {i: hints.get(f"{proof.id}/{i}", prior[i]) for i in ids}
 
 
-def record_seconds(proof, results: dict) -> None:
-    record_hints(OBLIGATION_HINTS, {f"{proof.id}/{i}": r.seconds for i, r in results.items()})
+def record_seconds(proof, results: dict, slowdown: float = 1.0) -> None:
+    """Keep each result's seconds as this machine's hint, in this process's terms (``slowdown``: how much
+    slower the results ran, on workers side by side)."""
+    record_hints(OBLIGATION_HINTS, {f"{proof.id}/{i}": r.seconds / slowdown for i, r in results.items()})
 
 
-def plan_units(proof, ids: list[str], workers: int, costs: dict) -> list[list[str]]:
-    """At most ``workers`` units, each closed under depends_on, balanced by estimated seconds (longest
-    first, each to the unit that stays lightest). A unit repeats the dependencies it shares with another."""
+def learned_links(proof, ids: list[str]) -> dict[str, set]:
+    """The links earlier runs on this machine observed among ``ids`` that keep obligations in one unit
+    (obligation -> linked obligations): every lookup, and work shared that took SHARED_WORK_SECONDS or more."""
+    links = read_links(hints_path(OBLIGATION_LINKS))
+    wanted, prefix = set(ids), f"{proof.id}/"
+    out: dict[str, set] = {}
+    for key, names in links.items():
+        if key.startswith(prefix) and key[len(prefix):] in wanted:
+            kept = {n for n, seconds in names.items() if seconds >= SHARED_WORK_SECONDS}
+            out[key[len(prefix):]] = set(ids) if EVERY_EARLIER in kept else kept & wanted
+    return out
+
+
+def _record_links(proof, lookups: dict, reused: list[dict]) -> None:
+    """Keep this run's links: ``lookups`` (obligation -> ids it looked up) and ``reused`` (core.affinity's
+    obligation -> {maker: seconds}, one per process)."""
+    observed: dict[str, dict[str, float]] = {}
+    for makers in reused:
+        for obligation_id, found in makers.items():
+            kept = observed.setdefault(obligation_id, {})
+            for maker, seconds in found.items():
+                kept[maker] = max(kept.get(maker, 0.0), seconds)
+    for obligation_id, found in lookups.items():
+        observed.setdefault(obligation_id, {}).update({k: LOOKED_UP for k in found})
+    record_links(OBLIGATION_LINKS, {f"{proof.id}/{k}": {n: s for n, s in v.items() if n != k}
+                                    for k, v in observed.items()})
+
+
+def _groups(ids: list[str], links: dict) -> list[set]:
+    """The obligations linked directly or through others, as sets (the connected components)."""
+    parent = {i: i for i in ids}
+
+    def root(i):
+        while parent[i] != i:
+            parent[i] = parent[parent[i]]
+            i = parent[i]
+        return i
+
+    for a, linked in links.items():
+        for b in linked:
+            if a in parent and b in parent:
+                parent[root(a)] = root(b)
+    groups: dict[str, set] = {}
+    for i in ids:
+        groups.setdefault(root(i), set()).add(i)
+    return list(groups.values())
+
+
+def plan_units(proof, ids: list[str], workers: int, costs: dict, links: dict | None = None) -> list[list[str]]:
+    """At most ``workers`` units, each closed under depends_on and ``links``, balanced by estimated seconds
+    (the costliest group first, each to the unit that stays lightest). A unit repeats the dependencies it
+    shares with another."""
     order = {i: n for n, i in enumerate(ids)}
     units: list[set] = [set() for _ in range(max(1, workers))]
-    for obligation_id in sorted(ids, key=lambda i: (-costs[i], order[i])):
-        if any(obligation_id in unit for unit in units):
+    groups = _groups(ids, links or {})
+    for group in sorted(groups, key=lambda g: (-sum(costs[i] for i in g), min(order[i] for i in g))):
+        if all(any(i in unit for unit in units) for i in group):
             continue
-        needed = set(selected_ids(proof, {obligation_id}))
+        needed = set(selected_ids(proof, group))
 
         def load_with(unit):
             return sum(costs[i] for i in unit | needed)
@@ -122,13 +189,12 @@ def check_unit(proof_ref, gains, tolerances, ids: list[str], cache_enabled: bool
     for obligation in proof.obligations:
         if obligation.id not in wanted:
             continue
-        ctx.results.reader = obligation.id
         result = check_one(ctx, obligation)
-        ctx.results.reader = None
         ctx.results[obligation.id] = result
         emit({"event": "obligation", "id": obligation.id, "seconds": result.seconds, "verdict": result.verdict.value})
     return {"results": {i: dict.__getitem__(ctx.results, i) for i in ids},
-            "lookups": {k: sorted(v) for k, v in ctx.results.lookups.items()}, "seconds": time.perf_counter() - started}
+            "lookups": {k: sorted(v) for k, v in ctx.results.lookups.items()}, "reused": take_links(proof.id),
+            "seconds": time.perf_counter() - started}
 
 
 def faithful_results(ids: list[str], units: list[list[str]], outs: list[dict]) -> dict:
@@ -149,18 +215,34 @@ def faithful_results(ids: list[str], units: list[list[str]], outs: list[dict]) -
     return trusted
 
 
+def split_estimate(costs: dict, units: list[list[str]], overhead: float) -> tuple[float, float]:
+    """(seconds in this process, seconds split into ``units``) as estimated from this machine's hints."""
+    here = sum(costs.values())
+    split = SPLIT_SLOWDOWN * max(sum(costs[i] for i in unit) for unit in units) + overhead
+    return here, split
+
+
 def verify_on(pool, proof, gains, *, tolerances=DEFAULT_TOLERANCES, progress=None, only: set | None = None,
               on_result=None, load_proof=None) -> ProofReport:
-    """``runner.verify``, with the obligations split over ``pool``'s workers when it has several.
+    """``runner.verify``, with the obligations split over ``pool``'s workers when it has several (and, for
+    the default pool, when the split is estimated to pay).
 
     ``load_proof``: a function id -> proof that a worker can call (the registry's get_proof) to import only
     the proof's own module; without it the proof itself is sent. The report is the serial report."""
-    if pool is None or pool.client is None or pool.size < 2:
-        return verify(proof, gains, tolerances=tolerances, progress=progress, only=only, on_result=on_result)
-    started = time.perf_counter()
     say = progress or (lambda message: None)
     ids = selected_ids(proof, only)
-    units = plan_units(proof, ids, pool.size, estimated_seconds(proof, ids))
+    if pool is None or not pool.parallel or pool.size < 2:
+        return _here(proof, gains, tolerances, progress, only, on_result, load_proof)
+    costs = estimated_seconds(proof, ids)
+    units = plan_units(proof, ids, pool.size, costs, learned_links(proof, ids))
+    if len(units) < 2:
+        say(f"{proof.id}: in this process (its obligations are linked: one unit)")
+        return _here(proof, gains, tolerances, progress, only, on_result, load_proof)
+    here, split = split_estimate(costs, units, split_overhead(pool))
+    if pool.auto and split >= here:
+        say(f"{proof.id}: in this process (estimated {here:.0f} s here, {split:.0f} s split over {pool.size} workers)")
+        return _here(proof, gains, tolerances, progress, only, on_result, load_proof)
+    started = time.perf_counter()
     say(f"{proof.id}: {len(ids)} obligations in {len(units)} units on {pool.where}")
 
     def on_event(event):
@@ -171,12 +253,35 @@ def verify_on(pool, proof, gains, *, tolerances=DEFAULT_TOLERANCES, progress=Non
     outs = pool.map(check_unit, [(reference, gains, tolerances, unit, active_cache() is not None) for unit in units],
                     names=[f"{proof.id} [{', '.join(unit)}]" for unit in units], on_event=on_event,
                     priorities=[float(len(unit)) for unit in units])
+    mapped = time.perf_counter() - started
     results = _merged(proof, gains, tolerances, progress, ids, faithful_results(ids, units, outs))
-    if load_proof is not None:  # a shipped proof: its times are this machine's hints for the next split
-        record_seconds(proof, results)
+    if load_proof is not None:  # a shipped proof: its times and links are this machine's hints for the next split
+        record_seconds(proof, results, slowdown=SPLIT_SLOWDOWN)
+        lookups: dict = {}
+        for out in outs:
+            for obligation_id, found in out["lookups"].items():
+                lookups.setdefault(obligation_id, set()).update(found)
+        _record_links(proof, lookups, [out["reused"] for out in outs])
+        record_split_overhead(pool, mapped - max(out["seconds"] for out in outs))
     if on_result is not None:
         for obligation_id, result in results.items():
             on_result(proof.obligation(obligation_id), result)
+    return ProofReport(proof, gains, results, tolerances, time.perf_counter() - started,
+                       selection=sorted(only) if only else None)
+
+
+def _here(proof, gains, tolerances, progress, only, on_result, load_proof) -> ProofReport:
+    """``runner.verify`` in this process; for a shipped proof, its times and links become hints."""
+    started = time.perf_counter()
+    ctx = build_context(proof, gains, tolerances=tolerances, progress=progress)
+    ctx.results = ReadTrackingResults()
+    run_obligations(ctx, only, on_result)
+    results = dict(ctx.results.items())
+    if load_proof is not None:
+        record_seconds(proof, results)
+        _record_links(proof, ctx.results.lookups, [take_links(proof.id)])
+    else:
+        take_links(proof.id)
     return ProofReport(proof, gains, results, tolerances, time.perf_counter() - started,
                        selection=sorted(only) if only else None)
 

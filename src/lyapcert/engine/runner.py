@@ -14,6 +14,7 @@ import time
 import traceback
 from dataclasses import dataclass, field
 
+from lyapcert.core.affinity import running
 from lyapcert.core.errors import InternalInconsistency, LyapcertError
 from lyapcert.core.gainfile import GainSet
 from lyapcert.core.obligation import Context, Proof, consequence_of
@@ -186,7 +187,7 @@ def check_one(ctx: Context, obligation) -> Result:
     t0 = time.perf_counter()
     log: list = []
     try:
-        with recording() as log:
+        with recording() as log, running(ctx.proof.id, obligation.id):
             result = obligation.check(ctx)
     except InternalInconsistency as exc:  # reported, never an aborted run: the report says which checks disagree
         result = Result(Verdict.INCONCLUSIVE, obligation.method,

@@ -12,6 +12,7 @@ from typing import Callable
 from lyapcert.core.errors import InputError, LyapcertError
 from lyapcert.core.gainfile import dump_gain_document, parse_gain_document
 from lyapcert.models.robot_table import urdf_path_rebased
+from lyapcert.engine.execution import adaptive_map
 from lyapcert.engine.obligation_units import verify_on
 from lyapcert.engine.runner import exit_status
 from lyapcert.core.tolerances import DEFAULT_TOLERANCES, Tolerances
@@ -51,14 +52,10 @@ class Grid:
             self.progress(f"synthesis: {done[0]}/{len(points)} {what}s evaluated")
 
         names = [f"{what} {i + 1} {point}" for i, point in enumerate(points)]
-        if self.pool is None or self.pool.size <= 1 or self.load_proof is None:
-            out = []
-            for index, point in enumerate(points):
-                out.append(function(self.proof, *point))
-                arrived(index, out[-1])
-            return out
-        return self.pool.map(_grid_point, [(self.load_proof, self.proof.id, function, p) for p in points],
-                             names=names, on_result=arrived)
+        if self.load_proof is None:  # a proof that cannot be loaded on a worker is evaluated here
+            return adaptive_map(None, function, [(self.proof, *p) for p in points], names=names, on_result=arrived)
+        return adaptive_map(self.pool, _grid_point, [(self.load_proof, self.proof.id, function, p) for p in points],
+                            names=names, on_result=arrived)
 
 
 @dataclass(frozen=True)

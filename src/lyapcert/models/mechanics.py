@@ -9,7 +9,7 @@ substitutes exact numbers.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from functools import lru_cache
+from lyapcert.core.affinity import shared_memo
 
 import sympy
 from lyapcert.core.expression_reader import as_sympy
@@ -26,7 +26,7 @@ def christoffel_coriolis(D, q, qdot, simplify: bool = True):
     return _christoffel_coriolis(sympy.ImmutableMatrix(D), tuple(q), tuple(qdot), simplify).as_mutable()
 
 
-@lru_cache(maxsize=64)
+@shared_memo(maxsize=64)
 def _christoffel_coriolis(D, q, qdot, simplify):
     n = len(q)
     C = sympy.zeros(n, n)

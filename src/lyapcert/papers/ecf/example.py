@@ -11,7 +11,7 @@ plant (lyapcert.models.constrained) and compares it with the printed equations.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from functools import lru_cache
+from lyapcert.core.affinity import shared_memo
 
 import sympy
 
@@ -58,7 +58,7 @@ def example_robot(constraint: str, inertia: str) -> ConstrainedManipulator:
                                   sympy.Matrix([q1 + q2, q2 + q2dot]))
 
 
-@lru_cache(maxsize=None)
+@shared_memo(maxsize=None)
 def example_reduction(constraint: str, inertia: str):
     """The reduction eliminating the coordinate φ is affine in (so Q is unique)."""
     robot = example_robot(constraint, inertia)

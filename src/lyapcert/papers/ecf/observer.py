@@ -10,7 +10,7 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
-from functools import lru_cache
+from lyapcert.core.affinity import shared_memo
 
 import sympy
 
@@ -53,7 +53,7 @@ def _plant_acceleration():
     return -R(1, 100) * S.v ** 3 - S.x2 + R(2, 100) * S.x2 * S.u1 + R(1, 100) * S.u2
 
 
-@lru_cache(maxsize=64)  # bisections and synthesis ask for the same gains' M many times
+@shared_memo(maxsize=64)  # bisections and synthesis ask for the same gains' M many times
 def error_dynamics(g: EcfGains, reading: ObserverReading = ObserverReading()) -> dict:
     """ė for e = [ẋ2 − v̂; x2 − x̂2] with u free, and its factorisation ė = M(w̄, u1, |u1|)e.
 
@@ -132,7 +132,7 @@ class LoopCoefficients:
         return sympy.cancel(self.beta / self.a)
 
 
-@lru_cache(maxsize=64)
+@shared_memo(maxsize=64)
 def loop_coefficients(g: EcfGains, reading: ObserverReading = ObserverReading()) -> LoopCoefficients:
     obs = printed_observer(g, reading)
     ctl = printed_controller(g, reading)

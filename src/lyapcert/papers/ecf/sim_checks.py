@@ -17,6 +17,7 @@ from lyapcert.papers.ecf.simulation import (
     plant_reduced, run_key, run_settings, simulate_reduced,
 )
 from lyapcert.core.results import Result, Verdict
+from lyapcert.engine.execution import batch_map
 from lyapcert.engine.simulate import envelope_test
 from lyapcert.certify.observer_lmi import max_decay_certificate, observer_certificate
 from lyapcert.exact.hurwitz import hurwitz_verdict
@@ -245,19 +246,21 @@ def _sensitivity_runs(ctx):
              ("lag(0.01)", key, {"lag": 0.01})]
     for g1, g2 in (("-1", "9/2"), ("1", "4"), ("2", "6"), ("1/2", "3"), ("5", "5")):  # spec §8 observer gains
         cases.append((f"observer ({g1}, {g2})", ((g1, g2, *gk[2:]), *key[1:]), {}))
-    out = []
-    for label, k, options in cases:
-        ctx.progress(f"sensitivity run: {label}")
-        try:
-            run = cached_run(k, **options, divergence=ctx.tolerances.sim_record_divergence_bound,
-                             tolerances=ctx.tolerances)
-            errs = _errors(run)
-            final = {name: float(abs(v[-1])) for name, v in errs.items()}
-            out.append({"case": label, "event": run.events[0], "final |errors|": final,
-                        "max |κ|": float(np.max(np.abs(run.signals["kappa"]))), "seconds": round(run.seconds, 2)})
-        except Exception as exc:  # an integration failure is a result of the run, reported
-            out.append({"case": label, "integration failed": str(exc)})
-    return out
+    ctx.progress(f"{len(cases)} sensitivity runs")
+    return batch_map(sensitivity_row, [(label, k, options, ctx.tolerances) for label, k, options in cases],
+                     names=[f"sensitivity run {label}" for label, _, _ in cases])
+
+
+def sensitivity_row(label, key, options, tolerances):
+    """One sensitivity run's row (a unit of a batch: plain arguments, plain data back)."""
+    try:
+        run = cached_run(key, **options, divergence=tolerances.sim_record_divergence_bound, tolerances=tolerances)
+        errs = _errors(run)
+        final = {name: float(abs(v[-1])) for name, v in errs.items()}
+        return {"case": label, "event": run.events[0], "final |errors|": final,
+                "max |κ|": float(np.max(np.abs(run.signals["kappa"]))), "seconds": round(run.seconds, 2)}
+    except Exception as exc:  # an integration failure is a result of the run, reported
+        return {"case": label, "integration failed": str(exc)}
 
 
 def sensitivity(ctx) -> Result:

@@ -20,7 +20,7 @@ from __future__ import annotations
 import math
 import time
 from dataclasses import dataclass, field
-from functools import lru_cache
+from lyapcert.core.affinity import shared_memo
 
 import numpy as np
 import sympy
@@ -191,7 +191,7 @@ def reading_kernel(reading: ObserverReading):
     return _reading_compiled(reading)[1]
 
 
-@lru_cache(maxsize=8)
+@shared_memo(maxsize=8)
 def _reading_compiled(reading: ObserverReading):
     g = EcfGains(*GAIN_SYMBOLS)
     obs, ctl = printed_observer(g, reading), printed_controller(g, reading)
@@ -225,7 +225,7 @@ def _reference(name):
     return REFERENCES[name][0]
 
 
-@lru_cache(maxsize=1)
+@shared_memo(maxsize=1)
 def plant_reduced():
     pr = printed_reduced()
     args = [S.x2, S.v, S.u1, S.u2]
@@ -500,12 +500,12 @@ def run_key(ctx):
             tuple(float(ctx.gains[f"initial.{k}"]) for k in ("x2", "x2dot", "xhat2", "vhat")))
 
 
-@lru_cache(maxsize=None)
+@shared_memo(maxsize=None)
 def cached_controller(gains_key, reading=ObserverReading(), lag=None):
     return EcfController(EcfGains(*(sympy.nsimplify(v) for v in gains_key)), reading, lag)
 
 
-@lru_cache(maxsize=16)
+@shared_memo(maxsize=16)
 def cached_run(key, reading=ObserverReading(), lag=None, reference=None, lamd=None, t_final=None, divergence=None,
                tolerances: Tolerances = DEFAULT_TOLERANCES):
     gains_key, ref, lamd0, t0, x0 = key
@@ -515,7 +515,7 @@ def cached_run(key, reading=ObserverReading(), lag=None, reference=None, lamd=No
                             tolerances=tolerances)
 
 
-@lru_cache(maxsize=4)
+@shared_memo(maxsize=4)
 def cached_dae(key, pair, tolerances: Tolerances = DEFAULT_TOLERANCES):
     gains_key, ref, lamd0, t0, x0 = key
     return simulate_dae(cached_controller(gains_key), example_reduction(*pair), np.array(x0), reference=ref,

@@ -9,7 +9,7 @@ against F(z)z) at given states; ``simulate_batch`` calls it on every batch befor
 
 from __future__ import annotations
 
-from functools import lru_cache
+from lyapcert.core.affinity import shared_memo
 
 import numpy as np
 import sympy
@@ -85,7 +85,7 @@ def kernel(t, X, P, out):
 """
 
 
-@lru_cache(maxsize=16)
+@shared_memo(maxsize=16)
 def freezing_field(body: RigidBody, env: Environment, qsign: str) -> BatchFunction:
     """The physical loop as one compiled batched ``kernel(t, X, P, out)``, P being the rows of
     :func:`parameter_rows` with the divergence bound appended (:func:`bounded`): a member whose twist or integrator

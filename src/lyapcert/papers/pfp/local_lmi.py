@@ -12,7 +12,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 from fractions import Fraction
-from functools import lru_cache
+from lyapcert.core.affinity import shared_memo
 
 import numpy as np
 import sympy
@@ -142,14 +142,14 @@ def candidate_problem(loop, gamma_R, gamma_P) -> LmiProblem:
 
 # P is affine in the LMI's variables for fixed γ and polynomial in γ, so a grid's problems are one derivation per
 # loop evaluated at each γ, instead of the 24×24 symbolic products at every grid point
-@lru_cache(maxsize=64)
+@shared_memo(maxsize=64)
 def _printed_parametric(loop, Lambda, space, positivity, with11) -> _ParametricProblem:
     P = sym_P(loop, printed_params(BETA, GAMMA, DELTA, RHO, Lambda))
     extra = condition11_blocks(loop) if with11 else ()
     return _ParametricProblem.derive(_matrices(loop, P, space, positivity, extra), (BETA, DELTA, RHO), (GAMMA,))
 
 
-@lru_cache(maxsize=16)
+@shared_memo(maxsize=16)
 def _candidate_parametric(loop) -> _ParametricProblem:
     b, r, dR, dP, lR, lP = CANDIDATE_VARIABLES
     P = sym_P(loop, PParams(b, r, dR, dP, lR, lP, GAMMA_R, GAMMA_P))

@@ -6,7 +6,7 @@ from __future__ import annotations
 
 from dataclasses import replace
 from fractions import Fraction
-from functools import lru_cache
+from lyapcert.core.affinity import shared_memo
 
 import numpy as np
 import sympy
@@ -92,7 +92,7 @@ def local_R24(ctx) -> Result:
                   details={"LMI grid (γ log-spaced on [1e-3, 10^1.5]; common margin t)": table})
 
 
-@lru_cache(maxsize=16)
+@shared_memo(maxsize=16)
 def _translational_block(loop):
     """The (v_z, p̂_z, s_z) principal block of −B0ᵀSym(PF0)B0 for the printed P with symbolic Π, and the
     translational reduction evaluated at this loop's numbers: the two must be equal."""
@@ -234,7 +234,7 @@ def reduction_values(loop) -> dict:
     return out
 
 
-@lru_cache(maxsize=256)
+@shared_memo(maxsize=256)
 def exact_hurwitz(loop) -> dict:
     return hurwitz_verdict(cached_exact(loop)["A_r"])
 

@@ -15,7 +15,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 from fractions import Fraction
-from functools import lru_cache
+from lyapcert.core.affinity import shared_memo
 
 import sympy
 
@@ -165,7 +165,7 @@ def pfp_build(gains, tolerances):
     return {"setting": setting, "loop": setting.loop}
 
 
-@lru_cache(maxsize=64)
+@shared_memo(maxsize=64)
 def cached_exact(loop: PfpLoop, H_form: str = "eps_hat"):
     """F0, B0, U_K, A_r and the F0B0 − B0A_r residual of a loop (derived once per loop)."""
 

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import time
 from dataclasses import dataclass
-from functools import lru_cache
+from lyapcert.core.affinity import shared_memo
 
 import numpy as np
 from scipy.integrate import solve_ivp
@@ -110,7 +110,7 @@ def initial_state(loop: PfpLoop, angle: float, offset, axis=MAIN_AXIS):
     return np.concatenate(parts)
 
 
-@lru_cache(maxsize=8)
+@shared_memo(maxsize=8)
 def main_runs(loop: PfpLoop, t_final: float = 15.0, tolerances: Tolerances = DEFAULT_TOLERANCES):
     """The main run (0.4 rad, T = t_final) and the small run (0.05 rad, T = 8 s), batched."""
     X0 = [initial_state(loop, 0.4, (0.05, -0.04, 0.02)), initial_state(loop, 0.05, (0.005, -0.004, 0.002))]
@@ -120,7 +120,7 @@ def main_runs(loop: PfpLoop, t_final: float = 15.0, tolerances: Tolerances = DEF
     return main, small
 
 
-@lru_cache(maxsize=4)
+@shared_memo(maxsize=4)
 def e3_runs(loop: PfpLoop, t_final: float = 20.0, tolerances: Tolerances = DEFAULT_TOLERANCES):
     """O10: E3 from R(0) = I, p(0) = (0.1, −0.05, 0.02), δ(0) = K⁻¹w_d, I_w(0) = 0, v(0) = 0, three ω(0)."""
     X0 = []

@@ -8,7 +8,6 @@ the results of the constant obligations (O1, O5, O6, O7, O15).
 
 from __future__ import annotations
 
-import functools
 from fractions import Fraction
 
 import mpmath
@@ -16,6 +15,7 @@ import numpy as np
 import sympy
 
 from lyapcert.certify import pointwise
+from lyapcert.core.affinity import shared_memo
 from lyapcert.exact.derivatives import hessian
 from lyapcert.exact.eigen import lambda_min_bracket
 from lyapcert.exact.hurwitz import hurwitz_verdict
@@ -113,7 +113,7 @@ def realises_43b(get_loop):
 
 
 # -- O20 ------------------------------------------------------------------------------------
-@functools.lru_cache(maxsize=None)
+@shared_memo(maxsize=None)
 def _one_dof_quadratic(o):
     """Ḣ = ζᵀSζ and ζ̇ = Aζ for a 1-DOF reduction, ζ = (E, Ė, q̃̇, Ed) (O20 and O33 share it)."""
     zeta = list(o.error_vector)
