@@ -17,7 +17,7 @@ from lyapcert.core import cache
 from lyapcert.core.hints import hints_path, read_hints, record_hints
 from lyapcert.core.errors import GainFileError, InputError
 from lyapcert.core.gainfile import load_gain_file
-from lyapcert.engine.runner import verify
+from lyapcert.engine.obligation_units import verify_on
 from lyapcert.registry import gains_dir, get_proof, proof_ids
 
 __all__ = ["check_gain_set", "check_gain_sets", "user_gain_units", "SLOW_OBLIGATION_SECONDS"]
@@ -57,7 +57,8 @@ def check_gain_set(proof_id: str, path: str, cache_enabled: bool = True, html: b
             emit({"event": "obligation", "unit": unit, "id": obligation.id, "seconds": result.seconds,
                   "verdict": result.verdict.value})
 
-    report = verify(proof, gains, on_result=announce)
+    # in this process (the check spreads whole sets over the workers); it keeps the timings and links a verify's split reads
+    report = verify_on(None, proof, gains, on_result=announce, load_proof=get_proof)
     mismatches = {m[0] for m in report.expectation_mismatches()}
     rows = []
     for obligation in proof.obligations:

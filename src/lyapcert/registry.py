@@ -18,6 +18,7 @@ from pathlib import Path
 from lyapcert.core.errors import InputError
 from lyapcert.core.obligation import Proof
 from lyapcert.core.cache import cached
+from lyapcert.core.hints import ship_hints_from
 
 __all__ = ["all_proofs", "get_proof", "proof_ids", "proof_listing", "computed_listing", "shipped_listing",
            "write_shipped_listing", "proofs_digest", "gains_dir", "shipped_gain_files", "LISTING_FILE"]
@@ -54,6 +55,7 @@ def all_proofs() -> dict[str, Proof]:
 
 def get_proof(proof_id: str, *, option: str | None = None) -> Proof:
     """The proof ``proof_id``; imports only its own module (and what that module needs)."""
+    ship_hints_from(gains_dir())  # the shipped sets' timings: how to split work until this machine has its own
     module_name = proof_id.replace("-", "_")
     if module_name.isidentifier() and module_name in _module_names():
         proof = getattr(importlib.import_module(f"{_proofs_package().__name__}.{module_name}"), "PROOF", None)

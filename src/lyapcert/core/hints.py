@@ -12,7 +12,31 @@ from pathlib import Path
 from lyapcert.core.cache import active_cache
 from lyapcert.core.outputs import write_atomic
 
-__all__ = ["hints_path", "read_hints", "record_hints", "read_links", "record_links"]
+__all__ = ["hints_path", "read_hints", "record_hints", "read_links", "record_links", "ship_hints_from",
+           "shipped_hints", "shipped_links"]
+
+#: directories of hint files shipped with the code (the shipped gain sets' timings on a reference machine):
+#: the estimates until this machine has its own
+_SHIPPED: list[Path] = []
+
+
+def ship_hints_from(directory: Path) -> None:
+    if directory not in _SHIPPED:
+        _SHIPPED.append(directory)
+
+
+def shipped_hints(name: str) -> dict:
+    out: dict = {}
+    for directory in _SHIPPED:
+        out |= read_hints(directory / name)
+    return out
+
+
+def shipped_links(name: str) -> dict:
+    out: dict = {}
+    for directory in _SHIPPED:
+        out |= read_links(directory / name)
+    return out
 
 
 def hints_path(name: str) -> Path | None:

@@ -22,7 +22,7 @@ import time
 
 from lyapcert.core.affinity import current, take_links
 from lyapcert.core.cache import active_cache, configure
-from lyapcert.core.hints import hints_path, read_hints, read_links, record_hints, record_links
+from lyapcert.core.hints import hints_path, read_hints, read_links, record_hints, record_links, shipped_hints, shipped_links
 from lyapcert.core.tolerances import DEFAULT_TOLERANCES
 from lyapcert.engine.execution import SPLIT_SLOWDOWN, emit, record_split_overhead, split_overhead
 from lyapcert.engine.runner import ProofReport, build_context, check_one, run_obligations, selected_ids
@@ -94,24 +94,27 @@ class ReadTrackingResults(dict):
         return super().items()
 
 
-def estimated_seconds(proof, ids: list[str]) -> dict:
-    """Seconds each obligation took last time on this machine, or the prior for its kind."""
-    hints = read_hints(hints_path(OBLIGATION_HINTS))
+def estimated_seconds(proof, ids: list[str], gain_set: str | None = None) -> dict:
+    """Seconds each obligation took last time on this machine (for this gain set, else for any set of the
+    proof: sets differ in scope), as shipped for the shipped sets, or the prior for its kind."""
+    hints = shipped_hints(OBLIGATION_HINTS) | read_hints(hints_path(OBLIGATION_HINTS))
     by_id = {o.id: o for o in proof.obligations}
     prior = {i: PRIOR_SECONDS["long" if by_id[i].slow or by_id[i].method == "SIM" else "short"] for i in ids}
-    return {i: hints.get(f"{proof.id}/{i}", prior[i]) for i in ids}
+    return {i: hints.get(f"{proof.id}/{gain_set}/{i}", hints.get(f"{proof.id}/{i}", prior[i])) for i in ids}
 
 
-def record_seconds(proof, results: dict, slowdown: float = 1.0) -> None:
+def record_seconds(proof, results: dict, gain_set: str | None = None, slowdown: float = 1.0) -> None:
     """Keep each result's seconds as this machine's hint, in this process's terms (``slowdown``: how much
-    slower the results ran, on workers side by side)."""
-    record_hints(OBLIGATION_HINTS, {f"{proof.id}/{i}": r.seconds / slowdown for i, r in results.items()})
+    slower the results ran, on workers side by side), for the gain set and for the proof."""
+    seconds = {i: r.seconds / slowdown for i, r in results.items()}
+    record_hints(OBLIGATION_HINTS, {f"{proof.id}/{i}": s for i, s in seconds.items()}
+                 | ({f"{proof.id}/{gain_set}/{i}": s for i, s in seconds.items()} if gain_set else {}))
 
 
 def learned_links(proof, ids: list[str]) -> dict[str, set]:
     """The links earlier runs on this machine observed among ``ids`` that keep obligations in one unit
     (obligation -> linked obligations): every lookup, and work shared that took SHARED_WORK_SECONDS or more."""
-    links = read_links(hints_path(OBLIGATION_LINKS))
+    links = shipped_links(OBLIGATION_LINKS) | read_links(hints_path(OBLIGATION_LINKS))
     wanted, prefix = set(ids), f"{proof.id}/"
     out: dict[str, set] = {}
     for key, names in links.items():
@@ -233,7 +236,7 @@ def verify_on(pool, proof, gains, *, tolerances=DEFAULT_TOLERANCES, progress=Non
     ids = selected_ids(proof, only)
     if pool is None or not pool.parallel or pool.size < 2:
         return _here(proof, gains, tolerances, progress, only, on_result, load_proof)
-    costs = estimated_seconds(proof, ids)
+    costs = estimated_seconds(proof, ids, gains.name)
     units = plan_units(proof, ids, pool.size, costs, learned_links(proof, ids))
     if len(units) < 2:
         say(f"{proof.id}: in this process (its obligations are linked: one unit)")
@@ -256,7 +259,7 @@ def verify_on(pool, proof, gains, *, tolerances=DEFAULT_TOLERANCES, progress=Non
     mapped = time.perf_counter() - started
     results = _merged(proof, gains, tolerances, progress, ids, faithful_results(ids, units, outs))
     if load_proof is not None:  # a shipped proof: its times and links are this machine's hints for the next split
-        record_seconds(proof, results, slowdown=SPLIT_SLOWDOWN)
+        record_seconds(proof, results, gains.name, slowdown=SPLIT_SLOWDOWN)
         lookups: dict = {}
         for out in outs:
             for obligation_id, found in out["lookups"].items():
@@ -278,7 +281,7 @@ def _here(proof, gains, tolerances, progress, only, on_result, load_proof) -> Pr
     run_obligations(ctx, only, on_result)
     results = dict(ctx.results.items())
     if load_proof is not None:
-        record_seconds(proof, results)
+        record_seconds(proof, results, gains.name)
         _record_links(proof, ctx.results.lookups, [take_links(proof.id)])
     else:
         take_links(proof.id)
