@@ -5,8 +5,8 @@
 SET is a shipped gain set (``pfp-theorem.ga``; default: the six below). For every repeat, each set is
 verified with ``--workers 1`` (in this process) and with the default (a local cluster sized to the cores,
 started only when this machine's timings say a split pays), alternating which goes first. Both share one
-warm cache directory, so both read the same timings, links and gain-independent work; a first warm-up run
-per set records them. The table gives the median wall seconds of each side, the ratio, where the default
+warm cache directory, so both read the same timings, links and gain-independent work; a warm-up run per set
+in each mode records them (the default then knows how long the set takes here and split, and takes the faster). The table gives the median wall seconds of each side, the ratio, where the default
 ran, and whether both sides gave the same verdicts, margins and witnesses (they must).
 """
 
@@ -36,7 +36,7 @@ def _verify(name: str, workers: int | None, out: Path, env: dict) -> tuple[float
     seconds = time.perf_counter() - started
     if done.returncode not in (0, 1, 3):
         raise SystemExit(f"{' '.join(cmd)} failed ({done.returncode}):\n{done.stderr[-2000:]}")
-    where = "split" if " units on " in done.stderr else "in process"
+    where = "split" if ", split into " in done.stdout else "in process"
     return seconds, where
 
 
@@ -56,6 +56,7 @@ def main() -> int:
         print(f"{'gain set':34} {'--workers 1':>12} {'default':>9} {'ratio':>6}  default ran  same evidence")
         for name in args.sets:
             _verify(name, 1, work / "warm.json", env)  # records this machine's timings and links
+            _verify(name, None, work / "warm.json", env)  # and, where the estimate splits, the split's time
             times = {1: [], None: []}
             wheres = set()
             for repeat in range(args.repeats):

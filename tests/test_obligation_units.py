@@ -233,17 +233,17 @@ def test_the_default_pool_starts_only_when_the_estimate_says_a_split_pays(monkey
     proof = _toy([_obligation("A", _plain(message="A")), _obligation("B", _plain(message="B"))])
     gains = _gains(proof)
     serial = _report_text(verify(proof, gains))
-    monkeypatch.setattr(units_, "estimated_seconds", lambda proof, ids: {"A": 1.0, "B": 1.0})
+    monkeypatch.setattr(units_, "estimated_seconds", lambda proof, ids, gain_set=None: {"A": 1.0, "B": 1.0})
     pool = PendingPool(2)
     assert _report_text(verify_on(pool, proof, gains)) == serial
     assert pool.started == 0  # 1.3 s + 4 s split against 2 s here: stays here, no cluster started
-    monkeypatch.setattr(units_, "estimated_seconds", lambda proof, ids: {"A": 60.0, "B": 60.0})
+    monkeypatch.setattr(units_, "estimated_seconds", lambda proof, ids, gain_set=None: {"A": 60.0, "B": 60.0})
     pool = PendingPool(2)
     assert _report_text(verify_on(pool, proof, gains)) == serial
     assert pool.started == 1
     asked = PendingPool(2)
     asked.auto = False  # --workers 2: split as asked, whatever the estimate
-    monkeypatch.setattr(units_, "estimated_seconds", lambda proof, ids: {"A": 1.0, "B": 1.0})
+    monkeypatch.setattr(units_, "estimated_seconds", lambda proof, ids, gain_set=None: {"A": 1.0, "B": 1.0})
     assert _report_text(verify_on(asked, proof, gains)) == serial and asked.started == 1
 
 
@@ -280,3 +280,21 @@ def test_a_synthesis_grid_on_the_default_pool_times_its_first_point_before_start
     pool = PendingPool(2)
     assert synthesis.Grid(proof, pool, load_proof=lambda pid: proof).map(_grid_value, slow) == [x * x for x in range(6)]
     assert pool.started == 1
+
+
+def test_once_a_set_ran_both_ways_the_default_takes_the_faster(own_cache, monkeypatch):
+    from lyapcert.core.hints import record_hints
+
+    proof = _toy([_obligation("A", _plain(message="A")), _obligation("B", _plain(message="B"))])
+    gains = _gains(proof)
+    serial = _report_text(verify(proof, gains))
+    monkeypatch.setattr(units_, "estimated_seconds", lambda proof, ids, gain_set=None: {"A": 60.0, "B": 60.0})
+    record_hints(units_.SET_MODE_HINTS, {"toy/t/here": 10.0, "toy/t/local-2": 15.0})  # the estimate was wrong
+    pool = PendingPool(2)
+    report = verify_on(pool, proof, gains)
+    assert pool.started == 0 and _report_text(report) == serial
+    assert report.execution.startswith("in this process (measured 10 s here, 15 s split")
+    record_hints(units_.SET_MODE_HINTS, {"toy/t/local-2": 6.0})
+    pool = PendingPool(2)
+    report = verify_on(pool, proof, gains)
+    assert pool.started == 1 and _report_text(report) == serial and report.execution.startswith("split into 2 units")

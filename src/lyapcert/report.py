@@ -84,7 +84,8 @@ def format_report(report, *, exit_code: int | None = None) -> str:
         lines.append("  argument structure:      " + "; ".join(chain))
     lines.append("")
     status = f" (exit {exit_code})" if exit_code is not None else ""
-    lines.append(f"verdict: {report.verdict.value}{status} — {len(report.results)} obligations in {report.seconds:.1f} s")
+    lines.append(f"verdict: {report.verdict.value}{status} — {len(report.results)} obligations in {report.seconds:.1f} s"
+                 + (f", {report.execution}" if getattr(report, "execution", None) else ""))
     lines.append("versions: " + ", ".join(f"{k} {v}" for k, v in report.versions.items()))
     tol = report.tolerances
     lines.append(f"tolerances: LMI back-off {tol.lmi_backoff}, sim rtol/atol {tol.sim_rtol}/{tol.sim_atol}, "

@@ -176,6 +176,31 @@ def bisect_cells(lo, hi, axis):
     return np.vstack([lo, lo_right]), np.vstack([hi_left, hi])
 
 
+def bisect_until_decided(decide, lo0, hi0, max_cells: int, choose_axis=None, progress=None):
+    """Bisect the cell [lo0, hi0] until ``decide(lo, hi) -> (done_mask, refuted_index_or_None)`` settles every
+    cell. Returns (status, cells, depth, payload): ("refuted", …, (lo, hi) of the refuting cell),
+    ("inconclusive", …, (lo, hi) of the open cells) when the next level would pass ``max_cells``, or
+    ("proved", …, None). The budget is of cells, never of seconds: the verdict must not depend on the
+    machine's load."""
+    lo, hi = lo0[None, :].copy(), hi0[None, :].copy()
+    cells = depth = 0
+    while lo.shape[0]:
+        cells += lo.shape[0]
+        done, refuted = decide(lo, hi)
+        if refuted is not None:
+            return "refuted", cells, depth, (lo[refuted], hi[refuted])
+        lo, hi = lo[~done], hi[~done]
+        if not lo.shape[0]:
+            break
+        if cells + 2 * lo.shape[0] > max_cells:
+            return "inconclusive", cells, depth, (lo, hi)
+        lo, hi = bisect_cells(lo, hi, choose_axis(lo, hi) if choose_axis else np.argmax(hi - lo, axis=1))
+        depth += 1
+        if progress:
+            progress(f"cover depth {depth}, {lo.shape[0]} open cells")
+    return "proved", cells, depth, None
+
+
 class _Cover:
     """Vectorised bisection over cells; subclasses decide cells."""
 
@@ -188,32 +213,15 @@ class _Cover:
     def run(self, decide, choose_axis=None, progress=None):
         """``decide(lo, hi) -> (done_mask, refuted_index_or_None)``."""
         start = time.perf_counter()
-        lo, hi = self.lo0[None, :].copy(), self.hi0[None, :].copy()
-        depth = 0
-        while lo.shape[0]:
-            self.stats.cells += lo.shape[0]
-            done, refuted = decide(lo, hi)
-            if refuted is not None:
-                self.stats.seconds = time.perf_counter() - start
-                self.stats.stopped_by = "witness"
-                return "refuted", (lo[refuted], hi[refuted])
-            lo, hi = lo[~done], hi[~done]
-            if not lo.shape[0]:
-                break
-            # a budget of cells, never of seconds: the verdict must not depend on the machine's load
-            if self.stats.cells + 2 * lo.shape[0] > self.tol.region_max_cells:
-                self.stats.stopped_by = "cell budget"
-                self._record_undecided(lo, hi)
-                self.stats.seconds = time.perf_counter() - start
-                return "inconclusive", (lo, hi)
-            lo, hi = bisect_cells(lo, hi, choose_axis(lo, hi) if choose_axis else np.argmax(hi - lo, axis=1))
-            depth += 1
-            self.stats.max_depth = depth
-            if progress:
-                progress(f"cover depth {depth}, {lo.shape[0]} open cells")
+        status, cells, depth, payload = bisect_until_decided(decide, self.lo0, self.hi0, self.tol.region_max_cells,
+                                                             choose_axis, progress)
+        self.stats.cells += cells
+        self.stats.max_depth = depth
+        self.stats.stopped_by = {"refuted": "witness", "inconclusive": "cell budget", "proved": "covered"}[status]
+        if status == "inconclusive":
+            self._record_undecided(*payload)
         self.stats.seconds = time.perf_counter() - start
-        self.stats.stopped_by = "covered"
-        return "proved", None
+        return status, payload
 
     def _record_undecided(self, lo, hi):
         volumes = np.prod(hi - lo, axis=1)

@@ -32,7 +32,7 @@ from scipy import optimize
 from lyapcert.certify.interval import Interval, compile_float, compile_interval
 from lyapcert.certify.local import local_negativity
 from lyapcert.certify.pointwise import confirms, rigorous_enclosure
-from lyapcert.certify.region import Box, bisect_cells, enclose_max
+from lyapcert.certify.region import Box, bisect_until_decided, enclose_max
 from lyapcert.core.errors import InputError
 from lyapcert.core.expression_reader import as_sympy
 from lyapcert.core.tolerances import DEFAULT_TOLERANCES, Tolerances
@@ -141,21 +141,9 @@ class _LevelOutcome:
 
 
 def _cover(decide, lo0, hi0, max_cells, choose_axis):
-    """Bisect cells until ``decide`` settles them all; (status, cells, info)."""
-    lo, hi = lo0[None, :].copy(), hi0[None, :].copy()
-    cells = 0
-    while lo.shape[0]:
-        cells += lo.shape[0]
-        done, bad = decide(lo, hi)
-        if bad is not None:
-            return "refuted", cells, 0.5 * (lo[bad] + hi[bad])
-        lo, hi = lo[~done], hi[~done]
-        if not lo.shape[0]:
-            break
-        if cells + 2 * lo.shape[0] > max_cells:  # a budget of cells, never of seconds: verdicts must not
-            return "inconclusive", cells, None   # depend on the machine's load
-        lo, hi = bisect_cells(lo, hi, choose_axis(lo, hi))
-    return "proved", cells, None
+    """Bisect cells until ``decide`` settles them all; (status, cells, the refuting cell's midpoint or None)."""
+    status, cells, _, payload = bisect_until_decided(decide, lo0, hi0, max_cells, choose_axis)
+    return status, cells, 0.5 * (payload[0] + payload[1]) if status == "refuted" else None
 
 
 def _faces_exceed(model: _Shifted, level: float, R: float, max_cells: int):

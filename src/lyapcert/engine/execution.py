@@ -22,7 +22,7 @@ from typing import Any, Callable, Iterable
 from lyapcert.core.errors import InputError, LyapcertError
 
 __all__ = ["ExecutionError", "Executor", "executor", "default_workers", "emit", "in_worker_process", "SCHEDULER_ENV",
-           "ambient", "batch_map", "adaptive_map", "split_overhead", "record_split_overhead", "SPLIT_SLOWDOWN",
+           "ambient", "batch_map", "pool_key", "adaptive_map", "split_overhead", "record_split_overhead", "SPLIT_SLOWDOWN",
            "PRIOR_SPLIT_OVERHEAD"]
 
 SCHEDULER_ENV = "LYAPCERT_SCHEDULER"
@@ -181,7 +181,8 @@ class Executor:
         return [results[i] for i in range(len(futures))]
 
 
-def _overhead_key(pool) -> str:
+def pool_key(pool) -> str:
+    """A pool's kind and size, naming its measured figures: local-2, cluster-8."""
     return f"cluster-{pool.size}" if pool.start is None and not pool.start_seconds else f"local-{pool.size}"
 
 
@@ -189,13 +190,13 @@ def split_overhead(pool) -> float:
     """The seconds sending work to ``pool`` adds, as last measured on this machine."""
     from lyapcert.core.hints import hints_path, read_hints
 
-    return read_hints(hints_path(SPLIT_OVERHEAD_HINTS)).get(_overhead_key(pool), PRIOR_SPLIT_OVERHEAD)
+    return read_hints(hints_path(SPLIT_OVERHEAD_HINTS)).get(pool_key(pool), PRIOR_SPLIT_OVERHEAD)
 
 
 def record_split_overhead(pool, seconds: float) -> None:
     from lyapcert.core.hints import record_hints
 
-    record_hints(SPLIT_OVERHEAD_HINTS, {_overhead_key(pool): max(0.0, seconds)})
+    record_hints(SPLIT_OVERHEAD_HINTS, {pool_key(pool): max(0.0, seconds)})
 
 
 def adaptive_map(pool, function: Callable, argument_lists: list, *, names: list[str],

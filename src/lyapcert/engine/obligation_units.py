@@ -24,7 +24,7 @@ from lyapcert.core.affinity import current, take_links
 from lyapcert.core.cache import active_cache, configure
 from lyapcert.core.hints import hints_path, read_hints, read_links, record_hints, record_links, shipped_hints, shipped_links
 from lyapcert.core.tolerances import DEFAULT_TOLERANCES
-from lyapcert.engine.execution import SPLIT_SLOWDOWN, emit, record_split_overhead, split_overhead
+from lyapcert.engine.execution import SPLIT_SLOWDOWN, emit, in_worker_process, pool_key, record_split_overhead, split_overhead
 from lyapcert.engine.runner import ProofReport, build_context, check_one, run_obligations, selected_ids
 
 __all__ = ["ReadTrackingResults", "selected_ids", "plan_units", "verify_on", "check_unit", "faithful_results",
@@ -43,6 +43,9 @@ OBLIGATION_LINKS = "obligation-links.json"
 #: the weight of a link that records a lookup of another obligation's result: larger than any shared work, so
 #: the two stay in one unit (apart, the lookup would make the merge check the obligation again here)
 LOOKED_UP = 1e9
+#: the wall seconds of whole runs of a gain set, in this process and split (proof/set/mode), in the cache directory:
+#: once a set has run both ways on this machine, the default takes the faster
+SET_MODE_HINTS = "set-mode-seconds.json"
 #: shared work cheaper than this is done again by each unit rather than keeping its obligations together
 SHARED_WORK_SECONDS = 1.0
 
@@ -235,16 +238,21 @@ def verify_on(pool, proof, gains, *, tolerances=DEFAULT_TOLERANCES, progress=Non
     say = progress or (lambda message: None)
     ids = selected_ids(proof, only)
     if pool is None or not pool.parallel or pool.size < 2:
-        return _here(proof, gains, tolerances, progress, only, on_result, load_proof)
+        return _here(proof, gains, tolerances, progress, only, on_result, load_proof, "in this process")
     costs = estimated_seconds(proof, ids, gains.name)
     units = plan_units(proof, ids, pool.size, costs, learned_links(proof, ids))
     if len(units) < 2:
-        say(f"{proof.id}: in this process (its obligations are linked: one unit)")
-        return _here(proof, gains, tolerances, progress, only, on_result, load_proof)
+        return _here(proof, gains, tolerances, progress, only, on_result, load_proof,
+                     "in this process (its obligations are linked: one unit)")
     here, split = split_estimate(costs, units, split_overhead(pool))
+    modes = read_hints(hints_path(SET_MODE_HINTS)) if only is None else {}
+    split_mode = f"{proof.id}/{gains.name}/{pool_key(pool)}"
+    here_seen, split_seen = modes.get(f"{proof.id}/{gains.name}/here"), modes.get(split_mode)
+    here, split = here_seen or here, split_seen or split
+    basis = "measured" if here_seen and split_seen else "estimated"
     if pool.auto and split >= here:
-        say(f"{proof.id}: in this process (estimated {here:.0f} s here, {split:.0f} s split over {pool.size} workers)")
-        return _here(proof, gains, tolerances, progress, only, on_result, load_proof)
+        return _here(proof, gains, tolerances, progress, only, on_result, load_proof,
+                     f"in this process ({basis} {here:.0f} s here, {split:.0f} s split over {pool.size} workers)")
     started = time.perf_counter()
     say(f"{proof.id}: {len(ids)} obligations in {len(units)} units on {pool.where}")
 
@@ -266,14 +274,18 @@ def verify_on(pool, proof, gains, *, tolerances=DEFAULT_TOLERANCES, progress=Non
                 lookups.setdefault(obligation_id, set()).update(found)
         _record_links(proof, lookups, [out["reused"] for out in outs])
         record_split_overhead(pool, mapped - max(out["seconds"] for out in outs))
+        if only is None:
+            record_hints(SET_MODE_HINTS, {split_mode: time.perf_counter() - started})
     if on_result is not None:
         for obligation_id, result in results.items():
             on_result(proof.obligation(obligation_id), result)
+    estimate = f"{basis} {split:.0f} s against {here:.0f} s here" if pool.auto else "as asked"
     return ProofReport(proof, gains, results, tolerances, time.perf_counter() - started,
-                       selection=sorted(only) if only else None)
+                       selection=sorted(only) if only else None,
+                       execution=f"split into {len(units)} units on {pool.where} ({estimate})")
 
 
-def _here(proof, gains, tolerances, progress, only, on_result, load_proof) -> ProofReport:
+def _here(proof, gains, tolerances, progress, only, on_result, load_proof, where: str) -> ProofReport:
     """``runner.verify`` in this process; for a shipped proof, its times and links become hints."""
     started = time.perf_counter()
     ctx = build_context(proof, gains, tolerances=tolerances, progress=progress)
@@ -283,10 +295,15 @@ def _here(proof, gains, tolerances, progress, only, on_result, load_proof) -> Pr
     if load_proof is not None:
         record_seconds(proof, results, gains.name)
         _record_links(proof, ctx.results.lookups, [take_links(proof.id)])
+        if only is None:
+            # a set of `check` ran beside another on the other worker: in its own terms, as a verify would run it
+            slowdown = SPLIT_SLOWDOWN if in_worker_process() else 1.0
+            record_hints(SET_MODE_HINTS, {f"{proof.id}/{gains.name}/here": (time.perf_counter() - started) / slowdown})
     else:
         take_links(proof.id)
+    (progress or (lambda message: None))(f"{proof.id}: {where}")
     return ProofReport(proof, gains, results, tolerances, time.perf_counter() - started,
-                       selection=sorted(only) if only else None)
+                       selection=sorted(only) if only else None, execution=where)
 
 
 def _merged(proof, gains, tolerances, progress, ids, trusted) -> dict:

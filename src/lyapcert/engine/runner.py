@@ -58,6 +58,8 @@ class ProofReport:
     seconds: float
     versions: dict = field(default_factory=versions)
     selection: list | None = None  # the obligations asked for (--only), None for all
+    #: where the obligations ran and why (for the text report only: it never enters a result or its digest)
+    execution: str = "in this process"
 
     def _checked(self):
         return [o for o in self.proof.obligations if o.id in self.results]
