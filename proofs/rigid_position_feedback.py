@@ -130,10 +130,12 @@ OBLIGATIONS = (
                    "skew": (lambda S: S + S.T)(MODEL.D_dot - 2 * MODEL.C),
                    "euler-lagrange": MODEL.C * sympy.Matrix(MODEL.qdot) - MODEL.euler_lagrange_velocity_terms(),
                }, "Ḋ − 2C skew and Cq̇ Euler–Lagrange")),
-    Obligation("R2", "(4.1)", "the error model (4.1) with u = τ − τg(qd), derived from the physical model, equals f + g u",
-               "ẋ = f(x) + g(x)u with f = (x2, −D⁻¹[Cx2 + τg(x1+qd) − τg(qd)]), g = (0, D⁻¹)", Kind.PROOF_STEP, "EXACT",
-               identity(lambda ctx: sym(ctx).setpoint.plant.rhs(sym(ctx).setpoint.u) - sym(ctx).setpoint.printed_plant(),
-                        "derived error model = printed (4.1)")),
+    Obligation("R2", "(4.1)", "the error model (4.1) with u = τ − τg(qd), derived from the physical model, equals f + g u "
+               "(both in mass-matrix form: multiplied by diag(I, D), so D is never inverted)",
+               "ẋ = f(x) + g(x)u with f = (x2, −D⁻¹[Cx2 + τg(x1+qd) − τg(qd)]), g = (0, D⁻¹): "
+               "diag(I, D)(f + g u) = (x2, −[Cx2 + τg(x1+qd) − τg(qd)] + u)", Kind.PROOF_STEP, "EXACT",
+               identity(lambda ctx: sym(ctx).setpoint.mass_form_plant.force(sym(ctx).setpoint.u)
+                        - sym(ctx).setpoint.printed_plant_premultiplied(), "derived error model = printed (4.1)")),
     Obligation("R3", "Sec. 4.1, γ of ‖τg(q1) − τg(q2)‖ ≤ γ‖q1 − q2‖", "the model constant γ = sup_q ‖∂τg/∂q(q)‖₂",
                "γ = sup_q ‖∂τg/∂q‖₂", Kind.MODEL_CONSTANT, "ENCL",
                vertex_spectral_norm(lambda ctx: ctx.model.gravity_jacobian, lambda ctx: Q, lambda ctx: FEATURES,

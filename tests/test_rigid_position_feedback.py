@@ -166,16 +166,45 @@ def test_the_runs_carry_vdot_and_torque_and_the_figure_marks_the_spurious_equili
     assert float(value) < 0 and len(marks) == 4  # target, witness, two equilibria
 
 
-def test_the_gain_sets_of_one_model_and_target_share_one_plant_derivation():
+def _paper_loop(kp=(40, 20)):
     from lyapcert.models.mechanics import PLANAR_TWO_LINK_PLANTS, planar_two_link
-    from lyapcert.papers.passivity.setpoint import RigidSetpoint
+    from lyapcert.papers.passivity.rigid import setpoint_objects
 
-    arm = planar_two_link().with_values(PLANAR_TWO_LINK_PLANTS["nominal"])
-    qd = sympy.Matrix([sympy.Rational(1, 3), sympy.Rational(-1, 2)])
-    a = RigidSetpoint(arm, qd, sympy.diag(10, 10)).plant
-    b = RigidSetpoint(planar_two_link().with_values(PLANAR_TWO_LINK_PLANTS["nominal"]), qd, sympy.diag(40, 20)).plant
-    assert a is b  # Kp is not in the plant
-    other = RigidSetpoint(arm, sympy.Matrix([0, 0]), sympy.diag(10, 10)).plant
-    assert other is not a and other.f != a.f
-    heavier = RigidSetpoint(planar_two_link().with_values(PLANAR_TWO_LINK_PLANTS["true"]), qd, sympy.diag(10, 10)).plant
-    assert heavier.f != a.f
+    objects = setpoint_objects(planar_two_link(), PLANAR_TWO_LINK_PLANTS["nominal"],
+                               [sympy.pi / 2, 0], sympy.diag(*kp), sympy.Rational(1, 2), 3)
+    return objects["injection"], objects["setpoint"]
+
+
+def test_the_mass_matrix_loop_agrees_with_a_numeric_solve_of_the_plant_at_random_states():
+    """V̇^σ = wᵀF (the momentum form, no D⁻¹) equals ∇V^σ · M⁻¹F computed by a numeric solve, and the numeric
+    Jacobian equals central differences of the numeric right-hand side, at seeded random states."""
+    injection, _ = _paper_loop()
+    loop = injection.closed_loop
+    states = list(loop.states)
+    vdot = sympy.lambdify(states, loop.derivative(injection.lyapunov), modules="numpy")
+    grad = sympy.lambdify(states, [sympy.diff(injection.lyapunov, s) for s in states], modules="numpy")
+    f, J = loop.numeric_rhs(), loop.numeric_jacobian()
+    rng = np.random.default_rng(20261222)
+    for x in rng.uniform(-2, 2, size=(20, len(states))):
+        assert vdot(*x) == pytest.approx(float(np.dot(grad(*x), f(0.0, x))), rel=1e-10, abs=1e-10)
+        h = 1e-6
+        differences = np.column_stack([(f(0.0, x + h * e) - f(0.0, x - h * e)) / (2 * h) for e in np.eye(len(x))])
+        assert np.allclose(J(0.0, x), differences, rtol=1e-6, atol=1e-6)
+    exact = np.array(loop.jacobian_at(dict(zip(states, [0] * len(states)))).evalf(30).tolist(), dtype=float)
+    assert np.allclose(exact, J(0.0, np.zeros(len(states))), rtol=1e-12, atol=1e-12)
+
+
+def test_a_momentum_form_that_does_not_hold_is_refused():
+    from lyapcert.core.errors import ModelError
+
+    injection, setpoint = _paper_loop()
+    loop = injection.closed_loop
+    wrong = sympy.Matrix([[sympy.diff(injection.lyapunov, s) for s in loop.states]])  # ∇V itself: ignores D
+    with pytest.raises(ModelError, match="momentum form"):
+        loop.derivative(injection.lyapunov, wrong)
+    with pytest.raises(ModelError, match="no momentum form"):
+        loop.derivative(setpoint.storage)  # none declared for V_SF on the closed loop
+    with pytest.raises(ModelError, match="inertial rows"):
+        plant = setpoint.mass_form_plant
+        type(plant)(plant.states, plant.inputs, plant.mass, plant.drift, plant.input_matrix, setpoint.x2,
+                    plant.unit_rows).output_rate(setpoint.u)  # an output of velocities: ẏ would need D⁻¹

@@ -248,7 +248,7 @@ def _exactly_unstable_target(plan) -> Result | None:
     spec = plan.runs[0]
     at = dict(zip(spec.loop.states, [sympy.nsimplify(v) for v in spec.target]))
     try:
-        verdict = hurwitz_verdict(spec.loop.jacobian().subs(at).applyfunc(sympy.nsimplify))
+        verdict = hurwitz_verdict(spec.loop.jacobian_at(at).applyfunc(sympy.nsimplify))
     except (TypeError, ValueError, ZeroDivisionError):
         return None  # entries not rational: leave it to the simulation
     if verdict["stable"] is not False:

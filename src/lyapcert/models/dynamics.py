@@ -14,7 +14,7 @@ import sympy
 from lyapcert.core.errors import ModelError
 from lyapcert.core.expression_reader import as_sympy
 
-__all__ = ["ClosedLoop", "InputAffine"]
+__all__ = ["ClosedLoop", "InputAffine", "MassMatrixLoop", "MassMatrixPlant"]
 
 
 @dataclass(frozen=True)
@@ -34,6 +34,10 @@ class ClosedLoop:
 
     def jacobian(self) -> sympy.Matrix:
         return self.rhs.jacobian(self.states)
+
+    def jacobian_at(self, point: dict) -> sympy.Matrix:
+        """The exact Jacobian at a point (state symbol -> value; other symbols stay)."""
+        return self.jacobian().subs(point)
 
     def linearisation(self, point) -> np.ndarray:
         subs = dict(zip(self.states, point))
@@ -85,3 +89,120 @@ class InputAffine:
 
     def rhs(self, u) -> sympy.Matrix:
         return self.f + self.g * sympy.Matrix(u)
+
+
+def _exactly_zero(expr) -> bool:
+    return sympy.expand(expr) == 0
+
+
+@dataclass(frozen=True)
+class MassMatrixLoop:
+    """A closed loop in mass-matrix form, M(x) ẋ = F(x), never solved symbolically.
+
+    A simulation solves M(x) ẋ = F(x) numerically at every evaluation. The time derivative of a function V along
+    the loop needs V's *momentum form*: a row w with ∇V = wᵀM (for the mechanical storages, w is the velocity
+    where M holds the inertia), so that V̇ = ∇V·M⁻¹F = wᵀF without M⁻¹. Each form is checked exactly before it
+    is used. At a point, M is a constant matrix, so the Jacobian there is an exact linear solve."""
+
+    name: str
+    states: tuple
+    mass: sympy.Matrix
+    force: sympy.Matrix
+    #: (V, w) pairs whose momentum forms the builder knows (derivative(V) finds them by V)
+    momenta: tuple = ()
+
+    def derivative(self, V, momentum=None) -> sympy.Expr:
+        """dV/dt = wᵀF, after checking ∇V = wᵀM exactly (``momentum`` w; default: the one declared for V)."""
+        V = as_sympy(V)
+        if momentum is None:
+            found = [w for known, w in self.momenta if sympy.expand(known - V) == 0]
+            if not found:
+                raise ModelError(f"{self.name}: no momentum form is declared for this function, so its derivative "
+                                 "along the loop would need M⁻¹")
+            momentum = found[0]
+        w = sympy.Matrix(momentum).reshape(1, len(self.states))
+        gradient = sympy.Matrix([[sympy.diff(V, s) for s in self.states]])
+        residual = gradient - w * self.mass
+        if not all(_exactly_zero(e) for e in residual):
+            raise ModelError(f"{self.name}: the momentum form does not satisfy ∇V = wᵀM")
+        return (w * self.force)[0, 0]
+
+    def jacobian_at(self, point: dict) -> sympy.Matrix:
+        """The exact Jacobian of ẋ = M⁻¹F at a point: ∂ẋ/∂x_k = M⁻¹(∂F/∂x_k − ∂M/∂x_k ẋ), with M constant there."""
+        M = self.mass.subs(point)
+        F = self.force.subs(point)
+        xdot = M.LUsolve(F)
+        columns = []
+        for s in self.states:
+            columns.append(M.LUsolve(sympy.diff(self.force, s).subs(point) - sympy.diff(self.mass, s).subs(point) * xdot))
+        return sympy.Matrix.hstack(*columns).applyfunc(sympy.cancel)
+
+    def linearisation(self, point) -> np.ndarray:
+        return self.numeric_jacobian()(0.0, np.asarray(point, dtype=float))
+
+    @cached_property
+    def _numeric(self):
+        args = list(self.states)
+        mass = sympy.lambdify(args, self.mass.tolist(), modules="numpy", cse=True)
+        force = sympy.lambdify(args, list(self.force), modules="numpy", cse=True)
+        d_force = sympy.lambdify(args, self.force.jacobian(self.states).tolist(), modules="numpy", cse=True)
+        d_mass = sympy.lambdify(args, [sympy.diff(self.mass, s).tolist() for s in self.states], modules="numpy",
+                                cse=True)
+        return mass, force, d_force, d_mass
+
+    def numeric_rhs(self):
+        mass, force, _, _ = self._numeric
+
+        def f(t, x):
+            return np.linalg.solve(np.asarray(mass(*x), dtype=float), np.asarray(force(*x), dtype=float).ravel())
+
+        return f
+
+    def numeric_jacobian(self):
+        mass, force, d_force, d_mass = self._numeric
+
+        def J(t, x):
+            M = np.asarray(mass(*x), dtype=float)
+            xdot = np.linalg.solve(M, np.asarray(force(*x), dtype=float).ravel())
+            dM = np.asarray(d_mass(*x), dtype=float)  # (k, i, j) = ∂M_ij/∂x_k
+            return np.linalg.solve(M, np.asarray(d_force(*x), dtype=float) - np.einsum("kij,j->ik", dM, xdot))
+
+        return J
+
+
+@dataclass(frozen=True)
+class MassMatrixPlant:
+    """M(x) ẋ = F(x) + B u, y = h(x): an input-affine plant in mass-matrix form (nothing solved symbolically).
+
+    ``unit_rows`` are the states whose row of M is the identity's (the kinematic rows ẋ_i = F_i): an output
+    that depends only on them has ẏ = ∂h/∂x · F without M⁻¹."""
+
+    states: tuple
+    inputs: tuple
+    mass: sympy.Matrix
+    drift: sympy.Matrix  # F(x)
+    input_matrix: sympy.Matrix  # B
+    h: sympy.Matrix
+    unit_rows: tuple
+
+    def force(self, u) -> sympy.Matrix:
+        return self.drift + self.input_matrix * sympy.Matrix(u)
+
+    def loop(self, u, name="plant", momenta=()) -> MassMatrixLoop:
+        return MassMatrixLoop(name, tuple(self.states), self.mass, self.force(u), tuple(momenta))
+
+    def input_gain_row(self, momentum) -> sympy.Matrix:
+        """L_gV = ∇V · M⁻¹B = wᵀB for V with momentum form w (checked by the caller's derivative)."""
+        return sympy.Matrix(momentum).reshape(1, len(self.states)) * self.input_matrix
+
+    def output_rate(self, u) -> sympy.Matrix:
+        """ẏ along the plant with input u; refused unless h depends only on the kinematic rows."""
+        other = [s for s in self.states if s not in self.unit_rows]
+        if any(self.h.has(s) for s in other):
+            raise ModelError("ẏ of an output that depends on the inertial rows would need M⁻¹")
+        index = {s: i for i, s in enumerate(self.states)}
+        eye = sympy.eye(len(self.states))
+        if any(self.mass.row(index[s]) != eye.row(index[s]) for s in self.unit_rows):
+            raise ModelError("a row declared kinematic is not the identity's row of M")
+        rows = sympy.Matrix([self.force(u)[index[s]] for s in self.unit_rows])
+        return self.h.jacobian(list(self.unit_rows)) * rows

@@ -21,7 +21,9 @@ __all__ = ["setpoint_objects", "configuration_box", "configuration_sup_norm", "g
 def setpoint_objects(model, parameters: dict, qd, Kp, lam, k) -> dict:
     instance = model.with_values(parameters) if parameters else model
     setpoint = RigidSetpoint(instance, sympy.Matrix(qd), sympy.Matrix(Kp))
-    injection = OutputInjection.build(setpoint.plant, setpoint.storage, setpoint.u_sf, lam, k)
+    # in mass-matrix form: the proof's identities and the simulation never invert D(q)
+    injection = OutputInjection.build(setpoint.mass_form_plant, setpoint.storage, setpoint.u_sf, lam, k,
+                                      storage_momentum=setpoint.storage_momentum)
     n = instance.n
 
     def describe_equilibrium(x1):

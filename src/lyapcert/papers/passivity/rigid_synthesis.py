@@ -98,7 +98,7 @@ def search_rigid(proof, base: dict, objective: str, options: dict, tolerances, p
     qd = [exact_number(v, "target.qd") for v in base["target"]["qd"]]
     objects = setpoint_objects(model, {k: exact_number(v, k) for k, v in parameters.items()}, qd, Kp_value, lam_s, k_s)
     loop = objects["injection"].closed_loop
-    jac = loop.jacobian().subs({s_: 0 for s_ in loop.states})
+    jac = loop.jacobian_at({s_: 0 for s_ in loop.states})
     jac_fn = sympy.lambdify((lam_s, k_s), jac, modules="numpy")
     best = None
     for lam in np.logspace(-2, 1, 13):

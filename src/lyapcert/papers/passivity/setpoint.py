@@ -12,15 +12,11 @@ from functools import cached_property
 
 import sympy
 
-from lyapcert.models.dynamics import InputAffine
+from lyapcert.models.dynamics import MassMatrixPlant
 from lyapcert.models.mechanics import Manipulator
 from lyapcert.core.expression_reader import as_sympy
 
 __all__ = ["RigidSetpoint"]
-
-#: error-coordinate plants by model and target (insertion order: the oldest is dropped first)
-_PLANTS: dict = {}
-
 
 @dataclass(frozen=True)
 class RigidSetpoint:
@@ -71,32 +67,26 @@ class RigidSetpoint:
         return self.model.tau_g.subs(self.to_error)
 
     @cached_property
-    def plant(self) -> InputAffine:
-        """Derived from D q̈ + C q̇ + τg = τ with τ = u + τg(qd). It does not depend on Kp, so the gain sets of one
-        model and target (a sweep) share one derivation; it is read, never changed."""
-        m = self.model
-        key = (sympy.ImmutableMatrix(m.D), m.potential, None if m.coriolis is None else sympy.ImmutableMatrix(m.coriolis),
-               m.simplify_coriolis, tuple(m.q), tuple(m.qdot), sympy.ImmutableMatrix(self.qd))
-        known = _PLANTS.get(key)
-        if known is None:
-            qdd = m.forward_dynamics(self.u + self.tau_g_target)
-            rhs = self.x2.col_join(qdd.subs(self.to_error))
-            known = _PLANTS[key] = InputAffine.from_rhs(self.states, tuple(self.u), rhs, self.x1)
-            while len(_PLANTS) > 16:
-                _PLANTS.pop(next(iter(_PLANTS)))
-        return known
-
-    def printed_plant(self, u_reading: str = "restored") -> sympy.Matrix:
-        """(4.1) as printed, f + g u; u_reading 'printed' takes u = τ + τg(qd) (OCR)."""
+    def mass_form_plant(self) -> MassMatrixPlant:
+        """D q̈ + C q̇ + τg = τ with τ = u + τg(qd), in error coordinates and mass-matrix form: diag(I, D(x1 + qd))
+        times (ẋ1, ẋ2) equals (x2, −Cx2 − τg(x1 + qd) + τg(qd) + u). Nothing is inverted."""
         n = self.model.n
-        Dinv = self.D.inv()
-        f = self.x2.col_join(-Dinv * (self.C * self.x2 + self.tau_g - self.tau_g_target))
-        g = sympy.zeros(n, n).col_join(Dinv)
-        if u_reading == "printed":
-            # The printed u_p = τ + τg(qd) equals u + 2τg(qd) in terms of the derived input
-            # u = τ − τg(qd), for the same physical torque τ.
-            return f + g * (self.u + 2 * self.tau_g_target)
-        return f + g * self.u
+        mass = sympy.diag(sympy.eye(n), self.D)
+        drift = self.x2.col_join(-self.C * self.x2 - self.tau_g + self.tau_g_target)
+        return MassMatrixPlant(self.states, tuple(self.u), mass, drift, sympy.zeros(n, n).col_join(sympy.eye(n)),
+                               self.x1, tuple(self.x1))
+
+    @property
+    def storage_momentum(self) -> sympy.Matrix:
+        """w with ∇V_SF = wᵀ diag(I, D): (∂V_SF/∂x1, x2) (V_SF = ½x2ᵀDx2 + U(x1), D symmetric)."""
+        return sympy.Matrix([[sympy.diff(self.storage, x) for x in self.x1] + list(self.x2)])
+
+    def printed_plant_premultiplied(self, u_reading: str = "restored") -> sympy.Matrix:
+        """diag(I, D) times (4.1) as printed: f2 = −D⁻¹[Cx2 + τg − τg(qd)] and g2 = D⁻¹ become −[…] and I, so the
+        printed model is compared with the derived one without inverting D."""
+        f = self.x2.col_join(-(self.C * self.x2 + self.tau_g - self.tau_g_target))
+        u = self.u + 2 * self.tau_g_target if u_reading == "printed" else self.u
+        return f + sympy.zeros(self.model.n, self.model.n).col_join(sympy.eye(self.model.n)) * u
 
     @cached_property
     def potential(self) -> sympy.Expr:
