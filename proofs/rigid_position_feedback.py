@@ -16,14 +16,17 @@ from lyapcert.checks.generic import (
     negative_at_witness, vertex_lambda_min, vertex_spectral_norm,
 )
 from lyapcert.engine.confirmation import VSlice, lasalle_equilibria, plan_simulation, setpoint_plan, simulation_claim
-from lyapcert.core.gainfile import Choice, Matrix, Scalar, Schema, Vector
-from lyapcert.models.mechanics import PLANAR_TWO_LINK_PLANTS, planar_two_link
+from lyapcert.checks.arm_cover import cover_lambda_min_positive, cover_matrix_bound, cover_spectral_norm
+from lyapcert.core.errors import GainFileError
+from lyapcert.core.gainfile import Choice, Matrix, Raw, Scalar, Schema, Text, Vector, square_of_size, vector_of_size
+from lyapcert.models.mechanics import PLANAR_TWO_LINK_PLANTS, christoffel_coriolis, generic_manipulator, planar_two_link
+from lyapcert.models.robot_table import arm_from_model_table, own_arm_table
 from lyapcert.core.obligation import Kind, Obligation, Proof
 from lyapcert.papers.passivity.rigid import (
     configuration_box, gravity_bound_radius, potential_search_radius, setpoint_objects,
 )
 from lyapcert.checks.potential import potential_positive, unique_critical_point
-from lyapcert.core.results import Verdict
+from lyapcert.core.results import Result, Verdict
 from lyapcert.papers.passivity.rigid_synthesis import RIGID_SYNTHESIS
 
 PROOF_ID = "rigid-position-feedback"
@@ -33,17 +36,25 @@ SCHEMA = Schema(
         "model": {
             "plant": Choice("parameter set of the two-link arm", ("nominal", "true"), default="nominal"),
             **{p: Scalar(f"override of {p} (exact)", sign="positive", required=False) for p in ("m1", "m2", "l1", "l2", "g")},
+            "urdf": Text("your own arm: a URDF file, relative to the gain file (default: the paper's 2-link arm)"),
+            "dh": Raw("your own arm as a DH table: a list of {a, alpha, d, theta, mass, com, inertia} rows", list),
+            "base": Text("with urdf: the base link (default the URDF's root)"),
+            "tip": Text("with urdf: the tip link (default the end of the one chain of moving joints)"),
+            "lock": Raw("with urdf: joints held fixed, { joint = value }"),
+            "gravity": Raw("gravity [gx, gy, gz] in the base frame [m/s²] (default [0, 0, -9.81])", list),
+            "limits": Raw("a joint's domain { joint = [lo, hi] } (the theorem's claims are global: R3–R13 read every "
+                          "revolute joint over the full circle)"),
         },
-        "target": {"qd": Vector("desired configuration qd [rad], e.g. [\"pi/2\", 0]", 2)},
+        "target": {"qd": Vector("desired configuration qd [rad], one entry per joint, e.g. [\"pi/2\", 0]", None)},
         "gains": {
-            "Kp": Matrix("proportional gain Kp, symmetric positive definite (2x2, or 2 diagonal entries)", 2,
+            "Kp": Matrix("proportional gain Kp, symmetric positive definite (n x n, or n diagonal entries)", None,
                          positive_definite=True),
             "lambda": Scalar("output-injection constant λ > 0 of (3.16)", sign="positive"),
             "k": Scalar("filter gain k > 0 of σ̇ = k(y − σ)", sign="positive"),
         },
         "constants": {"epsilon": Scalar("named margin ε of R5: Kp + ∂τg/∂q ⪰ εI", sign="positive", default="1/100")},
         "simulation": {
-            "q0": Vector("initial configuration q(0), at rest", 2, default=[0, 0]),
+            "q0": Vector("initial configuration q(0), at rest (default: zero)", None, required=False),
             "sigma0": Choice("σ(0): 'output' = y(0), 'zero' = 0", ("output", "zero"), default="output"),
             "t_final": Scalar("horizon [s] (default: from the slowest linearised mode, at least 40 s)",
                               sign="positive", required=False),
@@ -59,19 +70,82 @@ INERTIA_FEATURES = (sympy.cos(Q[1]),)  # D is affine in this
 
 
 def build(gains, tolerances):
-    parameters = dict(PLANAR_TWO_LINK_PLANTS[gains["model.plant"]])
-    parameters.update({p: gains[f"model.{p}"] for p in ("m1", "m2", "l1", "l2", "g") if gains[f"model.{p}"] is not None})
-    return setpoint_objects(MODEL, parameters, gains["target.qd"], gains["gains.Kp"], gains["gains.lambda"],
-                            gains["gains.k"]) | {"symbolic": symbolic_instance()}
+    table = own_arm_table(gains)
+    if table is None:
+        parameters = dict(PLANAR_TWO_LINK_PLANTS[gains["model.plant"]])
+        parameters.update({p: gains[f"model.{p}"] for p in PAPER_PARAMETERS if gains[f"model.{p}"] is not None})
+        q0 = vector_of_size(gains, "simulation.q0", 2, default_zero=True)
+        return setpoint_objects(MODEL, parameters, vector_of_size(gains, "target.qd", 2),
+                                square_of_size(gains, "gains.Kp", 2), gains["gains.lambda"],
+                                gains["gains.k"]) | {"symbolic": symbolic_instance(None), "own_arm": False, "q0": q0}
+    for p in PAPER_PARAMETERS:
+        if gains[f"model.{p}"] is not None:
+            raise GainFileError(gains.path, f"model.{p}", "no value with an arm of your own (it overrides the paper's "
+                                "2-link arm)", str(gains[f"model.{p}"]))
+    arm = arm_from_model_table(table, gains.path)
+    prismatic = [j for j in arm.description.dof if arm.description.joint(j).kind == "prismatic"]
+    if prismatic:
+        raise GainFileError(gains.path, "model", "an arm of revolute joints (the theorem's potential bounds read each "
+                            "joint over the full circle)", f"prismatic joint '{prismatic[0]}'")
+    model, n = arm.model, arm.model.n
+    return setpoint_objects(model, {}, vector_of_size(gains, "target.qd", n), square_of_size(gains, "gains.Kp", n),
+                            gains["gains.lambda"], gains["gains.k"]) | {
+        "symbolic": symbolic_instance(n), "own_arm": True,
+        "q0": vector_of_size(gains, "simulation.q0", n, default_zero=True)}
 
 
-@lru_cache(maxsize=1)
-def symbolic_instance():
-    """Every parameter symbolic: masses, lengths, g, qd, diagonal Kp, λ, k (for R1, R2, R8–R11)."""
-    qd = sympy.Matrix(sympy.symbols("qd1 qd2", real=True))
-    kp = sympy.symbols("kp1 kp2", positive=True)
+PAPER_PARAMETERS = ("m1", "m2", "l1", "l2", "g")
+
+
+@lru_cache(maxsize=4)
+def symbolic_instance(joints: int | None):
+    """Every parameter symbolic (R1, R2, R8–R11): for the paper's arm (``joints`` None) its masses, lengths and g;
+    for an arm of your own, any arm of that many joints with symmetric D and Christoffel C (no arm's D is
+    expanded). And qd, diagonal Kp, λ, k."""
+    model = MODEL if joints is None else generic_manipulator(joints)
+    n = model.n
+    qd = sympy.Matrix(sympy.symbols(f"qd1:{n + 1}", real=True))
+    kp = sympy.symbols(f"kp1:{n + 1}", positive=True)
     lam, k = sympy.symbols("lambda k", positive=True)
-    return SimpleNamespace(**setpoint_objects(MODEL, {}, qd, sympy.diag(*kp), lam, k))
+    return SimpleNamespace(**setpoint_objects(model, {}, qd, sympy.diag(*kp), lam, k))
+
+
+def _for_arm(paper_check, arm_check):
+    """The check of the paper's 2-link arm, or the one for an arm of your own."""
+    return lambda ctx: (arm_check if ctx.own_arm else paper_check)(ctx)
+
+
+def _joint_circle(ctx):
+    """Every joint over the full circle: the theorem's claims hold for every configuration."""
+    return configuration_box(ctx.model.q)
+
+
+def _r11_for_arm(ctx):
+    """R11 for an arm of your own: the identity for any arm with symmetric D and Christoffel C, which holds for
+    yours only when R1 proves its model has that structure (expanding your arm's own V̇^σ takes minutes)."""
+    inj = sym(ctx).injection
+    generic = identity(lambda c: inj.closed_loop.derivative(inj.lyapunov) + inj.k * (inj.innovation.T * inj.innovation)[0, 0],
+                       "V̇^σ = −k‖y − σ‖² for any arm with symmetric D and Christoffel C")(ctx)
+    structure = ctx.result("R1").verdict
+    if generic.verdict is Verdict.PROVED and structure is not Verdict.PROVED:
+        return Result(Verdict.INCONCLUSIVE, generic.method, f"{generic.message}; but R1 ({structure.value}) does not "
+                      "establish that your arm's model has that structure", details={"identity": generic.to_dict()})
+    generic.message += "; R1 proves your arm's model has that structure"
+    return generic
+
+
+def _r1_parts(ctx):
+    """R1 for the paper's arm (symbolic masses and lengths), or for any n-joint arm with symmetric D and Christoffel
+    C together with the exact check that your arm's model has that structure."""
+    m = sym(ctx).model if ctx.own_arm else MODEL
+    parts = {"skew": (lambda S: S + S.T)(m.D_dot - 2 * m.C),
+             "euler-lagrange": m.C * sympy.Matrix(m.qdot) - m.euler_lagrange_velocity_terms()}
+    if ctx.own_arm:
+        arm = ctx.model
+        parts["the arm's D is symmetric"] = arm.D - arm.D.T
+        parts["the arm's C is the Christoffel matrix of its D"] = (
+            arm.C - christoffel_coriolis(arm.D, arm.q, arm.qdot, simplify=False))
+    return parts
 
 
 def _plan(ctx):
@@ -83,7 +157,7 @@ def _plan(ctx):
         sigma = x1 if ctx.gains["simulation.sigma0"] == "output" else np.zeros(n)
         return np.concatenate([x1, np.zeros(n), sigma])
 
-    q0 = np.array([float(v) for v in ctx.gains["simulation.q0"]])
+    q0 = np.array([float(v) for v in ctx.q0])
     return setpoint_plan(
         ctx, loop=loop, V=V, start=(f"q(0) = {q0.round(4).tolist()}", start(q0 - qd)),
         near_target=start(np.full(n, 1e-3)), lasalle="R13",
@@ -126,10 +200,7 @@ OBLIGATIONS = (
     Obligation("R1", "Sec. 4.1, skew-symmetry of Ḋ − 2C",
                "Ḋ − 2C is skew-symmetric and C(q, q̇)q̇ is the Euler–Lagrange Coriolis vector (symbolic masses, lengths)",
                "(Ḋ − 2C) + (Ḋ − 2C)ᵀ ≡ 0;  C q̇ ≡ d/dt ∂T/∂q̇ − ∂T/∂q − D q̈", Kind.HYPOTHESIS, "EXACT",
-               identity(lambda ctx: {
-                   "skew": (lambda S: S + S.T)(MODEL.D_dot - 2 * MODEL.C),
-                   "euler-lagrange": MODEL.C * sympy.Matrix(MODEL.qdot) - MODEL.euler_lagrange_velocity_terms(),
-               }, "Ḋ − 2C skew and Cq̇ Euler–Lagrange")),
+               identity(_r1_parts, "Ḋ − 2C skew and Cq̇ Euler–Lagrange")),
     Obligation("R2", "(4.1)", "the error model (4.1) with u = τ − τg(qd), derived from the physical model, equals f + g u "
                "(both in mass-matrix form: multiplied by diag(I, D), so D is never inverted)",
                "ẋ = f(x) + g(x)u with f = (x2, −D⁻¹[Cx2 + τg(x1+qd) − τg(qd)]), g = (0, D⁻¹): "
@@ -138,17 +209,20 @@ OBLIGATIONS = (
                         - sym(ctx).setpoint.printed_plant_premultiplied(), "derived error model = printed (4.1)")),
     Obligation("R3", "Sec. 4.1, γ of ‖τg(q1) − τg(q2)‖ ≤ γ‖q1 − q2‖", "the model constant γ = sup_q ‖∂τg/∂q(q)‖₂",
                "γ = sup_q ‖∂τg/∂q‖₂", Kind.MODEL_CONSTANT, "ENCL",
-               vertex_spectral_norm(lambda ctx: ctx.model.gravity_jacobian, lambda ctx: Q, lambda ctx: FEATURES,
-                                    lambda ctx: configuration_box(Q))),
+               _for_arm(vertex_spectral_norm(lambda ctx: ctx.model.gravity_jacobian, lambda ctx: Q, lambda ctx: FEATURES,
+                                             lambda ctx: configuration_box(Q)),
+                        cover_spectral_norm(lambda ctx: ctx.model.gravity_jacobian, _joint_circle))),
     Obligation("R4", "Sec. 4.1, λmin(Kp) > γ", "the paper's sufficient condition λmin(Kp) > γ", "λmin(Kp) − γ > 0",
                Kind.HYPOTHESIS, "EXACT", eigenvalue_exceeds_constant(lambda ctx: ctx.setpoint.Kp, "R3", "λmin(Kp) > γ"),
                depends_on=("R3",)),
     Obligation("R5", "Sec. 4.1, ∇²U ≻ 0 (the property λmin(Kp) > γ is meant to ensure)",
                "Kp + ∂τg/∂q(q) ⪰ εI for every configuration q", "∀q: Kp + ∂τg/∂q(q) − εI ⪰ 0", Kind.HYPOTHESIS,
                "LMI (vertices) + REGION",
-               matrix_bound_at_vertices(lambda ctx: ctx.setpoint.Kp + ctx.model.gravity_jacobian, lambda ctx: Q,
-                                        lambda ctx: FEATURES, lambda ctx: configuration_box(Q),
-                                        lambda ctx: ctx.gains["constants.epsilon"], "Kp + ∂τg/∂q ⪰ εI")),
+               _for_arm(matrix_bound_at_vertices(lambda ctx: ctx.setpoint.Kp + ctx.model.gravity_jacobian, lambda ctx: Q,
+                                                 lambda ctx: FEATURES, lambda ctx: configuration_box(Q),
+                                                 lambda ctx: ctx.gains["constants.epsilon"], "Kp + ∂τg/∂q ⪰ εI"),
+                        cover_matrix_bound(lambda ctx: ctx.setpoint.Kp + ctx.model.gravity_jacobian, _joint_circle,
+                                           lambda ctx: ctx.gains["constants.epsilon"], "Kp + ∂τg/∂q ⪰ εI"))),
     Obligation("R6", "Sec. 4.1, λmin(Kp) > γ ⇒ ∇²U ≻ 0", "R4 implies R5 (Weyl; ∂τg/∂q symmetric)",
                "λmin(Kp + A) ≥ λmin(Kp) − ‖A‖₂ ≥ λmin(Kp) − γ", Kind.PROOF_STEP, "LOGIC",
                implication(("R4",), "R5", "Weyl's inequality for symmetric Kp and ∂τg/∂q",
@@ -159,8 +233,9 @@ OBLIGATIONS = (
     Obligation("R7", "Thm 2 (H1), V_SF positive definite and proper",
                "V_SF is positive definite with its unique global minimum at 0 and proper (from R5 and D ⪰ d·I, d > 0)",
                "V_SF ≥ ½ d‖x2‖² + (ε/2)‖x1‖²", Kind.HYPOTHESIS, "LOGIC, REGION",
-               all_of(vertex_lambda_min(lambda ctx: ctx.model.D, lambda ctx: Q, lambda ctx: INERTIA_FEATURES,
-                                        "D(q) ⪰ d·I with d > 0"),
+               all_of(_for_arm(vertex_lambda_min(lambda ctx: ctx.model.D, lambda ctx: Q, lambda ctx: INERTIA_FEATURES,
+                                                 "D(q) ⪰ d·I with d > 0"),
+                               cover_lambda_min_positive(lambda ctx: ctx.model.D, _joint_circle, "D(q) ⪰ d·I with d > 0")),
                       potential_positive(lambda ctx: ctx.setpoint.potential, lambda ctx: ctx.setpoint.x1,
                                          potential_search_radius, "R5")),
                depends_on=("R5",)),
@@ -179,12 +254,13 @@ OBLIGATIONS = (
                "V̇_SF|_{u = −Kp x1} ≡ 0", Kind.HYPOTHESIS, "EXACT",
                identity(lambda ctx: sym(ctx).injection.storage_rate(sym(ctx).setpoint.u_sf), "α_SF = 0")),
     Obligation("R11", "Thm 2 proof (T2.2), V̇^σ = −k‖y − σ‖²",
-               "along the closed loop (3.16), V̇^σ = −k‖x1 − σ‖² (symbolic parameters, and the gain-set instance)",
+               "along the closed loop (3.16), V̇^σ = −k‖x1 − σ‖² (symbolic parameters, and the gain-set instance; for "
+               "an arm of your own, any arm with symmetric D and Christoffel C, which R1 checks your arm's model has)",
                "V̇^σ + k‖x1 − σ‖² ≡ 0", Kind.PROOF_STEP, "EXACT",
-               identity(lambda ctx: {
+               _for_arm(identity(lambda ctx: {
                    name: inj.closed_loop.derivative(inj.lyapunov) + inj.k * (inj.innovation.T * inj.innovation)[0, 0]
                    for name, inj in (("symbolic", sym(ctx).injection), ("instance", ctx.injection))
-               }, "V̇^σ = −k‖y − σ‖²")),
+               }, "V̇^σ = −k‖y − σ‖²"), _r11_for_arm), depends_on=("R1",)),
     Obligation("R12", "Thm 2 proof (T2.1)", "λ > 0, k > 0 and V^σ = λV_SF + ½‖y − σ‖² positive definite and proper in (x, σ)",
                "V^σ ≻ 0, V^σ → ∞", Kind.PROOF_STEP, "LOGIC",
                logic(("R7",), "V^σ = λV_SF + ½‖y − σ‖² with λ > 0 is positive definite and proper when V_SF is",

@@ -36,7 +36,7 @@ __all__ = [
     "parse_gain_document",
     "exact_number",
     "format_number",
-    "square_of_size",
+    "square_of_size", "vector_of_size",
 ]
 
 _VERDICTS = {v.value for v in Verdict}
@@ -103,16 +103,20 @@ class Scalar:
 
 @dataclass(frozen=True)
 class Vector:
+    """A list of exact numbers; ``length`` None: any non-empty length (a proof whose arm is named in the gain file
+    checks it against the arm when it builds: vector_of_size)."""
+
     doc: str
-    length: int
+    length: int | None
     default: Any = None
     required: bool = True
     sign: str = "any"  # "any", "positive": every entry
 
     def parse(self, raw, where, path):
-        if not isinstance(raw, list) or len(raw) != self.length:
+        if not isinstance(raw, list) or not raw or (self.length is not None and len(raw) != self.length):
             found = f"a list of length {len(raw)}" if isinstance(raw, list) else _describe(raw)
-            raise GainFileError(path, where, f"a list of {self.length} numbers", found)
+            expected = f"a list of {self.length} numbers" if self.length is not None else "a non-empty list of numbers"
+            raise GainFileError(path, where, expected, found)
         vector = sympy.Matrix([exact_number(v, f"{where}[{i}]", path) for i, v in enumerate(raw)])
         if self.sign == "positive":
             bad = next((i for i, v in enumerate(vector) if not v > 0), None)
@@ -379,6 +383,18 @@ def dump_gain_document(document: dict, header: str = "") -> str:
                     bare = name if name.replace("_", "").replace("-", "").isalnum() else _toml_value(name)
                     lines.append(f"{bare} = {_toml_value(entry)}")
     return "\n".join(lines) + "\n"
+
+
+def vector_of_size(gains: GainSet, key: str, n: int, default_zero: bool = False) -> sympy.Matrix:
+    """The n-vector field ``key`` (a Vector field of any length), refused naming the field when its length is not
+    the model's n; ``default_zero``: an absent field is the zero vector."""
+    vector = gains[key]
+    if vector is None and default_zero:
+        return sympy.zeros(n, 1)
+    if vector is None or vector.rows != n:
+        raise GainFileError(gains.path, key, f"a list of {n} numbers (the model has {n} joints)",
+                            "no value" if vector is None else f"a list of length {vector.rows}")
+    return vector
 
 
 def square_of_size(gains: GainSet, key: str, n: int) -> sympy.Matrix:

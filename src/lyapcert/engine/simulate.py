@@ -16,7 +16,7 @@ from scipy.integrate import solve_ivp
 
 from lyapcert.engine.compiled import LinearSolve, compile_batch
 from lyapcert.engine.radau import EVENT as RADAU_EVENT, radau
-from lyapcert.models.dynamics import ClosedLoop
+from lyapcert.models.dynamics import ClosedLoop, MassMatrixLoop
 from lyapcert.core.errors import IntegrationError
 from lyapcert.core.offline import require_online
 from lyapcert.core.tolerances import DEFAULT_TOLERANCES, Tolerances
@@ -44,9 +44,15 @@ class Trajectory:
 
 def simulate(loop: ClosedLoop, x0, t_final: float, *, V=None, method: str | None = None,
              tolerances: Tolerances = DEFAULT_TOLERANCES, samples: int = 2001, max_step: float = np.inf) -> Trajectory:
-    """Integrate the loop from x0 over [0, t_final] (``method``: tolerances.sim_method unless given)."""
+    """Integrate the loop from x0 over [0, t_final] (``method``: tolerances.sim_method unless given). A loop in
+    mass-matrix form is compiled with its linear solve: M(x)ẋ = F(x) is solved numerically at every evaluation."""
     require_online("a closed-loop simulation")
     method = method or tolerances.sim_method
+    if isinstance(loop, MassMatrixLoop):
+        rates = sympy.symbols(f"_xdot1:{len(loop.states) + 1}", real=True)
+        return simulate_compiled(loop.name, sympy.Symbol("_t"), loop.states, list(rates), x0, t_final,
+                                 solve=LinearSolve(tuple(rates), loop.mass, loop.force), V=V, method=method,
+                                 tolerances=tolerances, samples=samples, max_step=max_step)
     options = {"jac": loop.numeric_jacobian()} if method in ("Radau", "BDF", "LSODA") else {}
     V_fn = None if V is None else sympy.lambdify(list(loop.states), V, modules="numpy", cse=True)
     return _integrate(loop.name, loop.states, loop.numeric_rhs(), x0, t_final, method, tolerances, samples, max_step,

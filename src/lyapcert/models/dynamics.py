@@ -123,13 +123,21 @@ class MassMatrixLoop:
         w = sympy.Matrix(momentum).reshape(1, len(self.states))
         gradient = sympy.Matrix([[sympy.diff(V, s) for s in self.states]])
         residual = gradient - w * self.mass
-        if not all(_exactly_zero(e) for e in residual):
+        # M's entries, where V and w hold them as whole subexpressions, become symbols first: a residual that
+        # vanishes identically in those symbols vanishes with the entries put back, and an arm's long entries are
+        # then never expanded. Otherwise (an entry rewritten inside V) the residual is expanded as it is.
+        entries = {e: sympy.Dummy() for e in set(self.mass) if not (e.is_number or e.is_Symbol)}
+        if not all(_exactly_zero(e.xreplace(entries)) or _exactly_zero(e) for e in residual):
             raise ModelError(f"{self.name}: the momentum form does not satisfy ∇V = wᵀM")
         return (w * self.force)[0, 0]
 
     def jacobian_at(self, point: dict) -> sympy.Matrix:
-        """The exact Jacobian of ẋ = M⁻¹F at a point: ∂ẋ/∂x_k = M⁻¹(∂F/∂x_k − ∂M/∂x_k ẋ), with M constant there."""
+        """The exact Jacobian of ẋ = M⁻¹F at a point: ∂ẋ/∂x_k = M⁻¹(∂F/∂x_k − ∂M/∂x_k ẋ), with M constant there.
+        Refused (ValueError) where M is not rational: an arm's trigonometric entries at such a point are radicals,
+        and the exact solve would take minutes for nothing a caller can decide exactly."""
         M = self.mass.subs(point)
+        if not all(e.is_Rational for e in M):
+            raise ValueError("M is not rational at this point: no exact Jacobian here")
         F = self.force.subs(point)
         xdot = M.LUsolve(F)
         columns = []
