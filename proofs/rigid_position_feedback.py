@@ -120,11 +120,15 @@ def _joint_circle(ctx):
     return configuration_box(ctx.model.q)
 
 
+def _r11_residual(inj):
+    """V̇^σ + k‖y − σ‖² along the loop (3.16): zero when R11 holds."""
+    return inj.closed_loop.derivative(inj.lyapunov) + inj.k * (inj.innovation.T * inj.innovation)[0, 0]
+
+
 def _r11_for_arm(ctx):
     """R11 for an arm of your own: the identity for any arm with symmetric D and Christoffel C, which holds for
     yours only when R1 proves its model has that structure (expanding your arm's own V̇^σ takes minutes)."""
-    inj = sym(ctx).injection
-    generic = identity(lambda c: inj.closed_loop.derivative(inj.lyapunov) + inj.k * (inj.innovation.T * inj.innovation)[0, 0],
+    generic = identity(lambda c: _r11_residual(sym(c).injection),
                        "V̇^σ = −k‖y − σ‖² for any arm with symmetric D and Christoffel C")(ctx)
     structure = ctx.result("R1").verdict
     if generic.verdict is Verdict.PROVED and structure is not Verdict.PROVED:
@@ -257,10 +261,9 @@ OBLIGATIONS = (
                "along the closed loop (3.16), V̇^σ = −k‖x1 − σ‖² (symbolic parameters, and the gain-set instance; for "
                "an arm of your own, any arm with symmetric D and Christoffel C, which R1 checks your arm's model has)",
                "V̇^σ + k‖x1 − σ‖² ≡ 0", Kind.PROOF_STEP, "EXACT",
-               _for_arm(identity(lambda ctx: {
-                   name: inj.closed_loop.derivative(inj.lyapunov) + inj.k * (inj.innovation.T * inj.innovation)[0, 0]
-                   for name, inj in (("symbolic", sym(ctx).injection), ("instance", ctx.injection))
-               }, "V̇^σ = −k‖y − σ‖²"), _r11_for_arm), depends_on=("R1",)),
+               _for_arm(identity(lambda ctx: {"symbolic": _r11_residual(sym(ctx).injection),
+                                              "instance": _r11_residual(ctx.injection)}, "V̇^σ = −k‖y − σ‖²"),
+                        _r11_for_arm), depends_on=("R1",)),
     Obligation("R12", "Thm 2 proof (T2.1)", "λ > 0, k > 0 and V^σ = λV_SF + ½‖y − σ‖² positive definite and proper in (x, σ)",
                "V^σ ≻ 0, V^σ → ∞", Kind.PROOF_STEP, "LOGIC",
                logic(("R7",), "V^σ = λV_SF + ½‖y − σ‖² with λ > 0 is positive definite and proper when V_SF is",

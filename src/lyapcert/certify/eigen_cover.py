@@ -7,6 +7,7 @@ inf λmin(Q) is the same enclosure of −Q, negated.
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from fractions import Fraction
 
 import numpy as np
@@ -16,7 +17,30 @@ from lyapcert.certify.interval import Interval, compile_float, compile_interval,
 from lyapcert.certify.region import Box, Enclosure, _Cover, cell_matrices
 from lyapcert.core.tolerances import DEFAULT_TOLERANCES, Tolerances
 
-__all__ = ["enclose_largest_eigenvalue"]
+__all__ = ["enclose_largest_eigenvalue", "enclose_spectral_norm", "NormEnclosure"]
+
+
+@dataclass(frozen=True)
+class NormEnclosure:
+    """sup_θ ‖A(θ)‖₂ of a symmetric A lies in [lower, upper]; ``argmax`` is where the inner end was found."""
+
+    lower: float
+    upper: float
+    argmax: list
+    status: str  # "proved" when both covers closed to their gap, else "inconclusive" (the bracket still holds)
+    covers: tuple  # the Enclosures of λmax(A) and of λmax(−A)
+
+
+def enclose_spectral_norm(matrix, box: Box, *, relative_gap: float | None = None,
+                          tolerances: Tolerances = DEFAULT_TOLERANCES, progress=None) -> NormEnclosure:
+    """sup over the box of ‖A(θ)‖₂ for symmetric A: ‖A‖₂ = max(λmax(A), λmax(−A)), each by
+    :func:`enclose_largest_eigenvalue`."""
+    matrix = sympy.Matrix(matrix)
+    up = enclose_largest_eigenvalue(matrix, box, relative_gap=relative_gap, tolerances=tolerances, progress=progress)
+    down = enclose_largest_eigenvalue(-matrix, box, relative_gap=relative_gap, tolerances=tolerances, progress=progress)
+    inner = up if up.attained >= down.attained else down
+    return NormEnclosure(max(up.attained, down.attained, 0.0), max(up.upper, down.upper, 0.0), inner.argmax,
+                         "proved" if up.status == down.status == "proved" else "inconclusive", (up, down))
 
 
 def enclose_largest_eigenvalue(matrix, box: Box, *, relative_gap: float | None = None,

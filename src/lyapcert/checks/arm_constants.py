@@ -13,7 +13,7 @@ from __future__ import annotations
 import time
 from dataclasses import dataclass
 
-from lyapcert.certify.eigen_cover import enclose_largest_eigenvalue
+from lyapcert.certify.eigen_cover import enclose_largest_eigenvalue, enclose_spectral_norm
 from lyapcert.core.tolerances import DEFAULT_TOLERANCES, Tolerances
 
 __all__ = ["ConstantBracket", "arm_constants"]
@@ -68,12 +68,10 @@ def arm_constants(arm, *, relative_gap: float = 1e-6, tolerances: Tolerances = D
     out.append(ConstantBracket("MM", "sup_q λmax(M(q))", high.attained, high.upper, high.status, at(high.argmax),
                                high.stats.cells, seconds))
     say("γ = sup ‖∂τg/∂q‖₂")
-    hessian = arm.model.gravity_jacobian  # the Hessian of the potential: symmetric, so ‖·‖₂ = max |λ|
-    up, seconds_up = _enclose(hessian, arm, relative_gap, tolerances, say)
-    down, seconds_down = _enclose(-hessian, arm, relative_gap, tolerances, say)
-    inner = up if up.attained >= down.attained else down
-    status = "proved" if up.status == down.status == "proved" else "inconclusive"
-    out.append(ConstantBracket("gamma", "sup_q ‖∂τg/∂q(q)‖₂", max(up.attained, down.attained, 0.0),
-                               max(up.upper, down.upper, 0.0), status, at(inner.argmax),
-                               up.stats.cells + down.stats.cells, seconds_up + seconds_down))
+    started = time.perf_counter()
+    # the Hessian of the potential: symmetric, so ‖·‖₂ = max |λ|
+    norm = enclose_spectral_norm(arm.model.gravity_jacobian, arm.domain, relative_gap=relative_gap,
+                                 tolerances=tolerances, progress=say)
+    out.append(ConstantBracket("gamma", "sup_q ‖∂τg/∂q(q)‖₂", norm.lower, norm.upper, norm.status, at(norm.argmax),
+                               sum(c.stats.cells for c in norm.covers), time.perf_counter() - started))
     return out

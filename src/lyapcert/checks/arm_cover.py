@@ -15,7 +15,7 @@ from fractions import Fraction
 
 import sympy
 
-from lyapcert.certify.eigen_cover import enclose_largest_eigenvalue
+from lyapcert.certify.eigen_cover import enclose_largest_eigenvalue, enclose_spectral_norm
 from lyapcert.certify.region import certify_matrix_lower_bound
 from lyapcert.core.errors import ModelError
 from lyapcert.core.results import Result, Verdict
@@ -39,18 +39,15 @@ def cover_spectral_norm(get_matrix, get_box):
     def check(ctx) -> Result:
         A, box = sympy.Matrix(get_matrix(ctx)), get_box(ctx)
         _symmetric(A)
-        top = enclose_largest_eigenvalue(A, box, tolerances=ctx.tolerances)
-        bottom = enclose_largest_eigenvalue(-A, box, tolerances=ctx.tolerances)
-        best = top if top.attained >= bottom.attained else bottom
-        lower, upper = Fraction(max(top.attained, bottom.attained)), Fraction(max(top.upper, bottom.upper))
-        closed = top.status == bottom.status == "proved"
+        norm = enclose_spectral_norm(A, box, tolerances=ctx.tolerances)
+        lower, upper = Fraction(norm.lower), Fraction(norm.upper)
         return Result(
             Verdict.PROVED, "ENCL (branch-and-bound covers of λmax(A) and λmax(−A))",
             f"sup ‖·‖₂ ∈ [{float(lower):.10g}, {float(upper):.10g}], attained near q = "
-            f"({', '.join(f'{v:.6g}' for v in best.argmax)})"
-            + ("" if closed else " (a cover ended on its cell budget: the bracket is wider, and still holds)"),
-            value={"lower": lower, "upper": upper, "argmax": [repr(float(v)) for v in best.argmax]},
-            details={"cover of λmax(A)": top.to_dict(), "cover of λmax(−A)": bottom.to_dict()})
+            f"({', '.join(f'{v:.6g}' for v in norm.argmax)})"
+            + ("" if norm.status == "proved" else " (a cover ended on its cell budget: the bracket is wider, and still holds)"),
+            value={"lower": lower, "upper": upper, "argmax": [repr(float(v)) for v in norm.argmax]},
+            details={"cover of λmax(A)": norm.covers[0].to_dict(), "cover of λmax(−A)": norm.covers[1].to_dict()})
 
     return check
 

@@ -18,6 +18,7 @@ each worker also imports, derives and warms its caches again.
 
 from __future__ import annotations
 
+import dataclasses
 import time
 
 from lyapcert.core.affinity import current, take_links
@@ -25,7 +26,7 @@ from lyapcert.core.cache import active_cache, configure
 from lyapcert.core.hints import hints_path, read_hints, read_links, record_hints, record_links, shipped_hints, shipped_links
 from lyapcert.core.tolerances import DEFAULT_TOLERANCES
 from lyapcert.engine.execution import SPLIT_SLOWDOWN, emit, in_worker_process, pool_key, record_split_overhead, split_overhead
-from lyapcert.engine.runner import ProofReport, build_context, check_one, run_obligations, selected_ids
+from lyapcert.engine.runner import ProofReport, build_context, check_one, run_obligations, selected_ids, verify
 
 __all__ = ["ReadTrackingResults", "selected_ids", "plan_units", "verify_on", "check_unit", "faithful_results",
            "estimated_seconds", "record_seconds", "learned_links", "split_estimate", "PRIOR_SECONDS",
@@ -287,23 +288,21 @@ def verify_on(pool, proof, gains, *, tolerances=DEFAULT_TOLERANCES, progress=Non
 
 def _here(proof, gains, tolerances, progress, only, on_result, load_proof, where: str) -> ProofReport:
     """``runner.verify`` in this process; for a shipped proof, its times and links become hints."""
-    started = time.perf_counter()
-    ctx = build_context(proof, gains, tolerances=tolerances, progress=progress)
-    ctx.results = ReadTrackingResults()
-    run_obligations(ctx, only, on_result)
-    results = dict(ctx.results.items())
+    tracking = ReadTrackingResults()
+    report = verify(proof, gains, tolerances=tolerances, progress=progress, only=only, on_result=on_result,
+                    results=tracking)
+    results = dict(tracking.items())
     if load_proof is not None:
         record_seconds(proof, results, gains.name)
-        _record_links(proof, ctx.results.lookups, [take_links(proof.id)])
+        _record_links(proof, tracking.lookups, [take_links(proof.id)])
         if only is None:
             # a set of `check` ran beside another on the other worker: in its own terms, as a verify would run it
             slowdown = SPLIT_SLOWDOWN if in_worker_process() else 1.0
-            record_hints(SET_MODE_HINTS, {f"{proof.id}/{gains.name}/here": (time.perf_counter() - started) / slowdown})
+            record_hints(SET_MODE_HINTS, {f"{proof.id}/{gains.name}/here": report.seconds / slowdown})
     else:
         take_links(proof.id)
     (progress or (lambda message: None))(f"{proof.id}: {where}")
-    return ProofReport(proof, gains, results, tolerances, time.perf_counter() - started,
-                       selection=sorted(only) if only else None, execution=where)
+    return dataclasses.replace(report, results=results, execution=where)
 
 
 def _merged(proof, gains, tolerances, progress, ids, trusted) -> dict:

@@ -206,11 +206,14 @@ def check_one(ctx: Context, obligation) -> Result:
 
 
 def verify(proof: Proof, gains: GainSet, *, tolerances: Tolerances = DEFAULT_TOLERANCES, progress=None,
-           only: set | None = None, on_result=None) -> ProofReport:
+           only: set | None = None, on_result=None, results: dict | None = None) -> ProofReport:
     """Check every obligation of ``proof`` (or ``only`` these and their dependencies) against ``gains``, in
-    this process (``engine.obligation_units.verify_on`` splits them over workers)."""
+    this process (``engine.obligation_units.verify_on`` splits them over workers). ``results``: the empty mapping
+    the checks write their results into (one that records what they look up, say)."""
     started = time.perf_counter()
     ctx = build_context(proof, gains, tolerances=tolerances, progress=progress)
+    if results is not None:
+        ctx.results = results
     run_obligations(ctx, only, on_result)
     return ProofReport(proof, gains, ctx.results, tolerances, time.perf_counter() - started,
                        selection=sorted(only) if only else None)
