@@ -57,15 +57,17 @@ def symbolic(name, eta="sec44"):
 
 
 def _theta_equation(lf):
-    """(3.1): ϑ̇ = f21(y)ϑz + f22(y) + g2(y)u with f21 = [[0, I], [−D2⁻¹K, 0]], f22 = (0, D2⁻¹Ky), g2 = (0, D2⁻¹)."""
+    """(3.1): ϑ̇ = f21(y)ϑz + f22(y) + g2(y)u with f21 = [[0, I], [−D2⁻¹K, 0]], f22 = (0, D2⁻¹Ky), g2 = (0, D2⁻¹).
+    The plant's ϑ rows are diag(I, D2)ϑ̇ (D2 the constant motor inertia), so (3.1) is compared multiplied by it."""
     ej, n = lf.ej, lf.ej.n
     u = sympy.Matrix(ej.u)
-    rhs = ej.plant.rhs(u)
+    force = ej.plant.force(u)
     f21 = sympy.Matrix(sympy.BlockMatrix([[sympy.zeros(n, n), sympy.eye(n)], [-ej.D2.inv() * ej.K, sympy.zeros(n, n)]]))
     f22 = sympy.zeros(n, 1).col_join(ej.D2.inv() * ej.K * lf.y)
     g2 = sympy.zeros(n, n).col_join(ej.D2.inv())
-    return {"ϑ̇ = f21ϑz + f22 + g2u": rhs[2 * n:, :] - (f21 * lf.theta_z + f22 + g2 * u),
-            "g1 = 0": ej.plant.g[:2 * n, :]}
+    motor_mass = sympy.diag(sympy.eye(n), ej.D2)
+    return {"diag(I, D2)(ϑ̇ − f21ϑz − f22 − g2u) = 0": force[2 * n:, :] - motor_mass * (f21 * lf.theta_z + f22 + g2 * u),
+            "g1 = 0": ej.plant.input_matrix[:2 * n, :]}
 
 
 def _phi_claims(lf):
@@ -96,10 +98,10 @@ def _oi_claims(lf):
 def _h3_claims(lf):
     ej = lf.ej
     x2 = ej.x[1]
-    grad0 = sympy.Matrix([[sympy.diff(lf.V0, s) for s in ej.plant.states]])
-    Lfh = lf.y.jacobian(ej.plant.states) * ej.plant.f
-    return {"L_gV⁰_SF = 0": (grad0 * ej.plant.g).applyfunc(sympy.cancel), "L_fh = x2 (ϱ1 = 0, ϱ2 = x2)": Lfh - x2,
-            "g1 = 0": ej.plant.g[:2 * ej.n, :]}
+    zero_u = sympy.zeros(ej.n, 1)
+    return {"L_gV⁰_SF = 0": ej.plant.input_gain_row(lf.V0, ej.momentum(lf.V0)).applyfunc(sympy.cancel),
+            "L_fh = x2 (ϱ1 = 0, ϱ2 = x2)": ej.with_output(lf.y).output_rate(zero_u) - x2,
+            "g1 = 0": ej.plant.input_matrix[:2 * ej.n, :]}
 
 
 def _l5_claims(ctx):
@@ -124,7 +126,7 @@ def _h4_chain(ctx):
         x1, x2, x3, x4 = ej.x
         s1, s2 = lf.sigma
         eta = lf.eta_of()
-        rhs = ej.plant.rhs(lf.u_sf_sigma)
+        force = ej.plant.force(lf.u_sf_sigma)  # rows of diag(I, D1, I, D2)·ẋ
         no_s2 = {s: 0 for s in s2}
         eq = ej.equilibrium_equations(lf.Kp)
         out[f"{name}: 1. σ2 ≡ 0 ⇒ σ̇1 = 0"] = eta[:n, :].subs(no_s2)
@@ -132,9 +134,9 @@ def _h4_chain(ctx):
         out[f"{name}: 2. D2σ̇2|σ2=0 = K(y − σ1) − Kpσ1"] = (ej.D2 * eta[n:, :].subs(no_s2)) - (ej.K * (x1 - s1) - lf.Kp * s1)
         # 3. x2 ≡ 0 in the link equation: ẋ2 = 0 ⇔ (4.2a), so x3 is a function of the constant x1, and x4 = 0
         at_rest = {**{s: 0 for s in x2}, **{s: 0 for s in x4}}
-        out[f"{name}: 3. D1ẋ2|x2=0 = −(4.2a)"] = (ej.D1 * rhs[n:2 * n, :].subs(at_rest)).applyfunc(sympy.cancel) + eq[:n, :]
+        out[f"{name}: 3. D1ẋ2|x2=0 = −(4.2a)"] = force[n:2 * n, :].subs(at_rest) + eq[:n, :]
         # 4. ẋ4 = 0 with u = −Kpσ1 reads K(x1 − x3) − Kpσ1 = 0; with step 2 this gives x3 = σ1
-        motor = (ej.D2 * rhs[3 * n:, :].subs({**at_rest, **no_s2})).applyfunc(sympy.cancel)
+        motor = force[3 * n:, :].subs({**at_rest, **no_s2})
         out[f"{name}: 4. D2ẋ4 − D2σ̇2 = K(σ1 − x3)"] = motor - ej.D2 * eta[n:, :].subs(no_s2) - ej.K * (s1 - x3)
         # 5. with x3 = σ1, (4.2b) is step 2
         out[f"{name}: 5. (4.2b) at x3 = σ1 is −(step 2)"] = eq[n:, :].subs(dict(zip(x3, s1))) + (ej.K * (x1 - s1) - lf.Kp * s1)
@@ -145,9 +147,9 @@ def _h4_second(ctx):
     """u = 0 and y ≡ 0: x2 = ẏ = 0, then D1ẋ2 = K x3 must vanish, so x3 = 0 and x4 = ẋ3 = 0."""
     ej, n = ctx.ej, ctx.ej.n
     x1, x2, x3, x4 = ej.x
-    rhs = ej.plant.rhs(sympy.zeros(n, 1))
+    force = ej.plant.force(sympy.zeros(n, 1))  # rows of diag(I, D1, I, D2)·ẋ
     at = {**{s: 0 for s in x1}, **{s: 0 for s in x2}}
-    return {"D1ẋ2|y=0,x2=0 = K x3": (ej.D1 * rhs[n:2 * n, :].subs(at)).applyfunc(sympy.cancel) - ej.K * x3,
+    return {"D1ẋ2|y=0,x2=0 = K x3": force[n:2 * n, :].subs(at) - ej.K * x3,
             "K invertible": sympy.Matrix([0 if ej.K.det() != 0 else 1])}
 
 

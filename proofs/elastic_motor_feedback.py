@@ -92,25 +92,26 @@ def _detectability_chain(ctx):
     """x4 ≡ 0 (so ẋ4 = 0) with u = u_SF gives (4.2b); then x3, x1 constant, x2 = 0, ẋ2 = 0 gives (4.2a)."""
     ej, Kp = ctx.ej, ctx.Kp
     x1, x2, x3, x4 = ej.x
-    rhs = ej.plant.rhs(-Kp * x3)
+    force = ej.plant.force(-Kp * x3)  # the rows of diag(I, D1, I, D2)·ẋ: D1ẋ2 and D2ẋ4 without inverting D1
     n = ej.n
     at_rest = {**{s: 0 for s in x2}, **{s: 0 for s in x4}}
     eq = ej.equilibrium_equations(Kp)
-    return {"D2·ẋ4 |x4=0 = −(4.2b)": ej.D2 * rhs[3 * n:, :].subs(at_rest) + eq[n:, :],
-            "D1·ẋ2 |x2=0 = −(4.2a)": (ej.D1 * rhs[n:2 * n, :].subs(at_rest)).applyfunc(sympy.cancel) + eq[:n, :],
+    return {"D2·ẋ4 |x4=0 = −(4.2b)": force[3 * n:, :].subs(at_rest) + eq[n:, :],
+            "D1·ẋ2 |x2=0 = −(4.2a)": force[n:2 * n, :].subs(at_rest) + eq[:n, :],
             "(4.2b) fixes x1 = K⁻¹(K + Kp)x3 (K invertible), so x3 constant ⇒ x1 constant":
                 eq[n:, :].subs(dict(zip(x1, ej.K.inv() * (ej.K + Kp) * x3)))}
 
 
 OBLIGATIONS = (
     Obligation("M1", "Sec. 4.2", "the error model of §5 follows from the physical model with u = τ − τg(qd), and the "
-               "desired state is an equilibrium for τ = τg(qd) (instance, generic link, two-link arm)",
-               "derived f + g u − printed ≡ 0; f(0) = 0", Kind.PROOF_STEP, "EXACT",
+               "desired state is an equilibrium for τ = τg(qd) (instance, generic link, two-link arm; both models in "
+               "mass-matrix form, multiplied by diag(I, D1, I, D2), so D1 is never inverted)",
+               "diag(I, D1, I, D2)(derived f + g u − printed) ≡ 0; f(0) = 0", Kind.PROOF_STEP, "EXACT",
                identity(lambda ctx: {
-                   **{f"{name}: derived = printed": ej.plant.rhs(ej.u) - ej.printed_rhs()
+                   **{f"{name}: derived = printed": ej.plant.force(ej.u) - ej.printed_premultiplied()
                       for name, (ej, _, _) in symbolic_instances().items()},
-                   "instance: derived = printed": ctx.ej.plant.rhs(ctx.ej.u) - ctx.ej.printed_rhs(),
-                   "instance: f(0) = 0": ctx.ej.plant.f.subs({s: 0 for s in ctx.ej.states})}, "error model (§5)")),
+                   "instance: derived = printed": ctx.ej.plant.force(ctx.ej.u) - ctx.ej.printed_premultiplied(),
+                   "instance: f(0) = 0": ctx.ej.plant.drift.subs({s: 0 for s in ctx.ej.states})}, "error model (§5)")),
     *positivity_obligations(),
     Obligation("M5", "(4.2)", "∇P_SF equals the left-hand sides of (4.2)", "∇P_SF − (4.2) ≡ 0", Kind.PROOF_STEP,
                "EXACT", identity(lambda ctx: {

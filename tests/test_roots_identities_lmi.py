@@ -39,6 +39,22 @@ def test_true_trig_identity_is_proved_and_a_false_one_refuted_with_a_witness():
     assert abs(value) > 1e-30
 
 
+def test_a_derivative_of_an_undefined_function_is_one_value_however_sympy_writes_it():
+    # G'(x + y) appears as Subs(∂G(q)/∂q, q, x + y) (a model's τg moved to error coordinates) and as the Subs
+    # sympy writes for ∂G(x + y)/∂x: the probes give both one value, so a false identity is refuted at a number
+    # and a true one is never refuted
+    x, y, q = sympy.symbols("x y q", real=True)
+    G = sympy.Function("G")
+    moved = sympy.Derivative(G(q), q).subs(q, x + y)
+    chain = sympy.diff(G(x + y), x)
+    assert isinstance(moved, sympy.Subs) and isinstance(chain, sympy.Subs)
+    assert check_zero(moved - chain).status != "refuted"
+    wrong = check_zero(moved - 2 * chain + x * G(y))
+    assert wrong.status == "refuted" and wrong.witness["point"]
+    # the same derivative at another point is another value: G'(x + y) − G'(y) is not an identity
+    assert check_zero(moved - sympy.Derivative(G(y), y)).status == "refuted"
+
+
 def test_lmi_margin_is_certified_exactly():
     a = sympy.Symbol("a")
     F = AffineMatrix.from_sympy("F", sympy.Matrix([[a, 1], [1, 2]]), [a])

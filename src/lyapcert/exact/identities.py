@@ -71,15 +71,46 @@ class _Unevaluable(Exception):
     """A probe did not evaluate to a number: it is no evidence either way."""
 
 
+def _applied_value(atom):
+    """(function, derivative order per argument, arguments) of G(a), ∂G(q)/∂q (q a symbol argument) or
+    Subs(∂G(ξ)/∂ξ, ξ, a): the value of one derivative of G at one point, however sympy happened to write it.
+    None for anything else."""
+    if isinstance(atom, sympy.core.function.AppliedUndef):
+        return atom.func, (0,) * len(atom.args), atom.args
+    if isinstance(atom, sympy.Derivative) and isinstance(atom.expr, sympy.core.function.AppliedUndef):
+        args = atom.expr.args
+        if not all(v in args and args.count(v) == 1 for v, _ in atom.variable_count):
+            return None
+        orders = dict(atom.variable_count)
+        return atom.expr.func, tuple(int(orders.get(a, 0)) for a in args), args
+    if isinstance(atom, sympy.Subs):
+        inner = _applied_value(atom.expr)
+        if inner is None:
+            return None
+        func, orders, args = inner
+        at = dict(zip(atom.variables, atom.point))
+        return func, orders, tuple(a.xreplace(at) for a in args)
+    return None
+
+
 def _jet(expr):
     """Each undefined function applied to the variables, and each of its derivatives, replaced by a symbol of
     its own. At one point these values are free (a polynomial function realises any of them), so an identity in
-    undefined functions holds iff it holds with them as independent variables."""
-    applied = expr.atoms(sympy.Derivative) | expr.atoms(sympy.core.function.AppliedUndef)
+    undefined functions holds iff it holds with them as independent variables. The same derivative at the same
+    point gets one symbol whether sympy wrote it as a Derivative or as a Subs of one (the arguments compared
+    expanded), so equal values are never probed as independent ones."""
+    subs_atoms = {a for a in expr.atoms(sympy.Subs) if _applied_value(a) is not None}
+    applied = subs_atoms | {a for a in expr.atoms(sympy.Derivative) | expr.atoms(sympy.core.function.AppliedUndef)
+                            if not any(a.has(b) or b.has(a) for b in subs_atoms)}
     if not applied:
         return expr
-    ordered = sorted(applied, key=sympy.default_sort_key)
-    return expr.xreplace({a: sympy.Symbol(f"jet[{a}]", real=True) for a in ordered})
+    symbols, replacement = {}, {}
+    for atom in sorted(applied, key=sympy.default_sort_key):
+        value = _applied_value(atom)
+        key = str(atom) if value is None else (value[0], value[1], tuple(sympy.expand(a) for a in value[2]))
+        replacement[atom] = symbols.setdefault(key, sympy.Symbol(f"jet[{atom}]", real=True))
+    # the outermost atoms first: a Subs holds a Derivative that is not the same value
+    return expr.xreplace(replacement)
 
 
 def _probe(expr, tolerances: Tolerances, seed: int, points: int | None = None):

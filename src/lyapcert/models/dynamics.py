@@ -146,20 +146,35 @@ class MassMatrixLoop:
         return sympy.Matrix.hstack(*columns).applyfunc(sympy.cancel)
 
     def linearisation(self, point) -> np.ndarray:
-        return self.numeric_jacobian()(0.0, np.asarray(point, dtype=float))
+        """The Jacobian of ẋ = M⁻¹F at a point, numerically. Where F vanishes (an equilibrium), ẋ = 0 and the term
+        of ∂M/∂x drops out, so ∂M/∂x is compiled only for other points."""
+        x = np.asarray(point, dtype=float)
+        M = np.asarray(self._mass_function(*x), dtype=float)
+        F = np.asarray(self._force_function(*x), dtype=float).ravel()
+        dF = np.asarray(self._force_jacobian_function(*x), dtype=float)
+        if not F.any():
+            return np.linalg.solve(M, dF)
+        return self.numeric_jacobian()(0.0, x)
 
     @cached_property
-    def _numeric(self):
-        args = list(self.states)
-        mass = sympy.lambdify(args, self.mass.tolist(), modules="numpy", cse=True)
-        force = sympy.lambdify(args, list(self.force), modules="numpy", cse=True)
-        d_force = sympy.lambdify(args, self.force.jacobian(self.states).tolist(), modules="numpy", cse=True)
-        d_mass = sympy.lambdify(args, [sympy.diff(self.mass, s).tolist() for s in self.states], modules="numpy",
-                                cse=True)
-        return mass, force, d_force, d_mass
+    def _mass_function(self):
+        return sympy.lambdify(list(self.states), self.mass.tolist(), modules="numpy", cse=True)
+
+    @cached_property
+    def _force_function(self):
+        return sympy.lambdify(list(self.states), list(self.force), modules="numpy", cse=True)
+
+    @cached_property
+    def _force_jacobian_function(self):
+        return sympy.lambdify(list(self.states), self.force.jacobian(self.states).tolist(), modules="numpy", cse=True)
+
+    @cached_property
+    def _mass_derivative_function(self):
+        return sympy.lambdify(list(self.states), [sympy.diff(self.mass, s).tolist() for s in self.states],
+                              modules="numpy", cse=True)
 
     def numeric_rhs(self):
-        mass, force, _, _ = self._numeric
+        mass, force = self._mass_function, self._force_function
 
         def f(t, x):
             return np.linalg.solve(np.asarray(mass(*x), dtype=float), np.asarray(force(*x), dtype=float).ravel())
@@ -167,7 +182,8 @@ class MassMatrixLoop:
         return f
 
     def numeric_jacobian(self):
-        mass, force, d_force, d_mass = self._numeric
+        mass, force, d_force, d_mass = (self._mass_function, self._force_function, self._force_jacobian_function,
+                                        self._mass_derivative_function)
 
         def J(t, x):
             M = np.asarray(mass(*x), dtype=float)
@@ -199,8 +215,9 @@ class MassMatrixPlant:
     def loop(self, u, name="plant", momenta=()) -> MassMatrixLoop:
         return MassMatrixLoop(name, tuple(self.states), self.mass, self.force(u), tuple(momenta))
 
-    def input_gain_row(self, momentum) -> sympy.Matrix:
-        """L_gV = ∇V · M⁻¹B = wᵀB for V with momentum form w (checked by the caller's derivative)."""
+    def input_gain_row(self, V, momentum) -> sympy.Matrix:
+        """L_gV = ∇V · M⁻¹B = wᵀB for V with momentum form w, after checking ∇V = wᵀM exactly."""
+        self.loop(sympy.zeros(len(self.inputs), 1)).derivative(V, momentum)
         return sympy.Matrix(momentum).reshape(1, len(self.states)) * self.input_matrix
 
     def output_rate(self, u) -> sympy.Matrix:

@@ -88,11 +88,6 @@ class Manipulator:
             {str(k): v for k, v in subs.items()}, coriolis, self.simplify_coriolis,
         )
 
-    def forward_dynamics(self, tau) -> sympy.Matrix:
-        """q̈ = D⁻¹(τ − C q̇ − τg), as cancelled rational functions."""
-        rhs = sympy.Matrix(tau) - self.C * sympy.Matrix(self.qdot) - self.tau_g
-        return self.D.LUsolve(rhs).applyfunc(sympy.cancel)
-
 
 #: Parameter sets of the planar two-link arm (paper 002, Sec. 4; spec 003 §4).
 PLANAR_TWO_LINK_PLANTS = {

@@ -14,7 +14,7 @@ from functools import cached_property
 import sympy
 
 from lyapcert.core.errors import InputError
-from lyapcert.models.dynamics import ClosedLoop
+from lyapcert.models.dynamics import MassMatrixLoop
 from lyapcert.papers.passivity.elastic_joint import ElasticJoint
 from lyapcert.models.mechanics import Manipulator, planar_two_link
 from lyapcert.papers.passivity.output_injection import OutputInjection
@@ -28,7 +28,8 @@ ETA_READINGS = ("sec44", "derived")
 def motor_feedback(ej: ElasticJoint, Kp, lam, k) -> OutputInjection:
     """Theorem 2 with y = x3: u_SF = −Kp x3, controller (3.16), V^σ = λV_SF + ½‖x3 − σ‖²."""
     x3 = ej.x[2]
-    return OutputInjection.build(ej.with_output(x3), ej.storage(Kp), -Kp * x3, lam, k)
+    storage = ej.storage(Kp)
+    return OutputInjection.build(ej.with_output(x3), storage, -Kp * x3, lam, k, storage_momentum=ej.momentum(storage))
 
 
 def generic_single_link() -> ElasticJoint:
@@ -144,16 +145,19 @@ class LinkFeedback:
 
     @property
     def v_OI(self):
-        """Injection (0, −D1⁻¹Kp x1, 0, 0) added to the ẋ2 equation."""
+        """The injection v_OI = (0, −D1⁻¹Kp x1, 0, 0) of the ẋ2 equation, multiplied by the plant's mass matrix
+        diag(I, D1, I, D2): (0, −Kp x1, 0, 0), so D1 is never inverted."""
         n = self.ej.n
         z = sympy.zeros(n, 1)
-        return sympy.Matrix.vstack(z, -self.ej.D1.inv() * self.Kp * self.y, z, z)
+        return sympy.Matrix.vstack(z, -self.Kp * self.y, z, z)
 
     def rate(self, V, u, extra=None):
-        """∂V/∂x·[f + g u (+ extra)] along the plant (no controller)."""
+        """∂V/∂x·[f + g u (+ extra)] along the plant (no controller), from V's momentum form (V = ½x2ᵀD1x2 +
+        terms without x2): ``extra`` is an injection already multiplied by the mass matrix (as v_OI is)."""
         p = self.ej.plant
-        rhs = p.rhs(u) + (extra if extra is not None else sympy.zeros(len(p.states), 1))
-        return ClosedLoop("plant", p.states, rhs).derivative(V)
+        force = p.force(u) + (extra if extra is not None else sympy.zeros(len(p.states), 1))
+        loop = MassMatrixLoop("plant", tuple(p.states), p.mass, force)
+        return loop.derivative(V, self.ej.momentum(V))
 
     # -- the controller -----------------------------------------------------------------------------
     def eta_of(self, reading=None):
@@ -178,10 +182,18 @@ class LinkFeedback:
         raise InputError(f"eta: expected one of {', '.join(ETA_READINGS)}, found {reading!r}")
 
     @cached_property
-    def closed_loop(self) -> ClosedLoop:
+    def closed_loop(self) -> MassMatrixLoop:
+        """The plant in mass-matrix form with σ̇ = η(y, σ) (unit rows): V^e's momentum form is declared, λx2 on
+        the link's rows (V^e = λV_SF + terms without x2)."""
         p = self.ej.plant
-        rhs = p.rhs(self.u_sf_sigma).col_join(self.eta_of())
-        return ClosedLoop(f"elastic joint, link feedback ({self.eta})", tuple(p.states) + tuple(self.sigma_vector), rhs)
+        states = tuple(p.states) + tuple(self.sigma_vector)
+        mass = sympy.diag(p.mass, sympy.eye(len(self.sigma_vector)))
+        force = p.force(self.u_sf_sigma).col_join(self.eta_of())
+        V = self.lyapunov
+        on_plant = self.ej.momentum(V, kinetic_weight=self.lam)
+        on_sigma = sympy.Matrix([[sympy.diff(V, s) for s in self.sigma_vector]])
+        return MassMatrixLoop(f"elastic joint, link feedback ({self.eta})", states, mass, force,
+                              ((V, on_plant.row_join(on_sigma)),))
 
     @property
     def lyapunov(self):

@@ -14,7 +14,7 @@ from functools import cached_property
 
 import sympy
 
-from lyapcert.models.dynamics import InputAffine
+from lyapcert.models.dynamics import MassMatrixPlant
 from lyapcert.models.mechanics import Manipulator
 
 __all__ = ["ElasticJoint", "single_link", "ELASTIC_SINGLE_LINK"]
@@ -80,27 +80,47 @@ class ElasticJoint:
         subs.update(zip(qmdot, x4))
         return subs
 
-    def physical_rhs(self, tau) -> sympy.Matrix:
-        """(q̈l, q̈m) of the physical model for motor torque τ."""
+    def physical_force(self, tau) -> sympy.Matrix:
+        """The right-hand sides of D1 q̈l = −Cq̇l − K(ql − qm) − τg(ql) and D2 q̈m = K(ql − qm) + τ for motor torque
+        τ: the physical model in mass-matrix form (nothing inverted)."""
         link, (qm, _) = self.link, self.qm
-        ql = sympy.Matrix(link.q)
+        ql, qldot = sympy.Matrix(link.q), sympy.Matrix(link.qdot)
         spring = self.K * (ql - qm)
-        qldd = link.forward_dynamics(-spring)
-        qmdd = self.D2.LUsolve(spring + sympy.Matrix(tau))
-        return qldd.col_join(qmdd)
+        return (-link.C * qldot - spring - link.tau_g).col_join(spring + sympy.Matrix(tau))
 
     @cached_property
-    def plant(self) -> InputAffine:
-        """The error model, derived: τ = u + τg(qd) in the physical equations."""
-        x1, x2, x3, x4 = self.x
-        acc = self.physical_rhs(self.u + self.tau_g_target).subs(self.to_error).applyfunc(sympy.cancel)
-        n = self.n
-        rhs = sympy.Matrix.vstack(x2, acc[:n, :], x4, acc[n:, :])
-        return InputAffine.from_rhs(self.states, tuple(self.u), rhs, x3)
+    def mass(self) -> sympy.Matrix:
+        """diag(I, D1(x1 + qd), I, D2): the mass matrix of the error model's rows (x1, x2, x3, x4)."""
+        eye = sympy.eye(self.n)
+        return sympy.diag(eye, self.D1, eye, self.D2)
 
-    def with_output(self, output) -> InputAffine:
-        p = self.plant
-        return InputAffine(p.states, p.inputs, p.f, p.g, sympy.Matrix(output))
+    def mass_form_plant(self, output=None) -> MassMatrixPlant:
+        """The error model, derived: τ = u + τg(qd) in the physical equations, in mass-matrix form
+        diag(I, D1, I, D2)(ẋ1, ẋ2, ẋ3, ẋ4) = (x2, F2, x4, F4) + (0, 0, 0, I)u, with output x3 unless given."""
+        x1, x2, x3, x4 = self.x
+        n = self.n
+        at_zero_input = self.physical_force(self.tau_g_target).subs(self.to_error)
+        drift = sympy.Matrix.vstack(x2, at_zero_input[:n, :], x4, at_zero_input[n:, :])
+        z = sympy.zeros(n, n)
+        B = sympy.Matrix.vstack(z, z, z, sympy.eye(n))
+        return MassMatrixPlant(self.states, tuple(self.u), self.mass, drift, B,
+                               sympy.Matrix(x3 if output is None else output), tuple(x1) + tuple(x3))
+
+    @cached_property
+    def plant(self) -> MassMatrixPlant:
+        return self.mass_form_plant()
+
+    def with_output(self, output) -> MassMatrixPlant:
+        return self.mass_form_plant(output)
+
+    def momentum(self, V, kinetic_weight=1) -> sympy.Matrix:
+        """w with ∇V = wᵀ diag(I, D1, I, D2) for V = kinetic_weight·½x2ᵀD1x2 + terms without x2: the gradient on
+        the kinematic rows, kinetic_weight·x2 on the link's, and D2⁻¹∂V/∂x4 on the motor's (D2 a constant
+        matrix). The loop checks the form exactly before using it."""
+        x1, x2, x3, x4 = self.x
+        grad = lambda block: sympy.Matrix([sympy.diff(V, s) for s in block])  # noqa: E731
+        motor = self.D2.inv() * grad(x4)
+        return sympy.Matrix([list(grad(x1)) + list(kinetic_weight * x2) + list(grad(x3)) + list(motor)])
 
     @cached_property
     def D1(self):
@@ -110,13 +130,15 @@ class ElasticJoint:
     def tau_g(self):
         return self.link.tau_g.subs(self.to_error)
 
-    def printed_rhs(self) -> sympy.Matrix:
-        """§5 of the spec: the error model as printed (restored), f + g u."""
+    def printed_premultiplied(self) -> sympy.Matrix:
+        """§5 of the spec: the error model as printed (restored), f + g u with ẋ2 = −D1⁻¹(Cx2 + K(x1 − x3) + τg −
+        τg(qd)) and ẋ4 = D2⁻¹(K(x1 − x3) + u), multiplied by diag(I, D1, I, D2): compared with the derived model
+        without inverting D1."""
         x1, x2, x3, x4 = self.x
         C = self.link.C.subs(self.to_error)
-        xd2 = -self.D1.inv() * (C * x2 + self.K * (x1 - x3) + self.tau_g - self.tau_g_target)
-        xd4 = self.D2.inv() * (self.K * (x1 - x3) + self.u)
-        return sympy.Matrix.vstack(x2, xd2, x4, xd4)
+        link_row = -(C * x2 + self.K * (x1 - x3) + self.tau_g - self.tau_g_target)
+        motor_row = self.K * (x1 - x3) + self.u
+        return sympy.Matrix.vstack(x2, link_row, x4, motor_row)
 
     def potential(self, Kp) -> sympy.Expr:
         """P_SF(x1, x3) = ½[x1;x3]ᵀ[[K, −K],[−K, K+Kp]][x1;x3] + G(x1+qd) − G(qd) − x1ᵀτg(qd)."""

@@ -92,8 +92,7 @@ class OutputInjection:
     def lgv(self) -> sympy.Matrix:
         """L_gV_SF = ∂V_SF/∂x · g(x) (a row)."""
         if self._mass_form:
-            self.storage_rate(sympy.zeros(len(self.plant.inputs), 1))  # checks ∇V_SF = wᵀM exactly first
-            return self.plant.input_gain_row(self.storage_momentum).applyfunc(sympy.cancel)
+            return self.plant.input_gain_row(self.storage, self.storage_momentum).applyfunc(sympy.cancel)
         grad = sympy.Matrix([[sympy.diff(self.storage, s) for s in self.plant.states]])
         return (grad * self.plant.g).applyfunc(sympy.cancel)
 

@@ -262,10 +262,6 @@ class KnownRobotTracking:
     def tau(self):  # (16)
         return self.Mn * self.ad + self.model.C * self.vd + self.Gn + self.Kv * self.Edot + self.Kp * self.E
 
-    @cached_property
-    def acceleration(self):
-        return self.model.forward_dynamics(self.tau)
-
     def plant_dynamics(self, plant: Manipulator) -> tuple:
         """(M, b) with M(q)q̈ = b for a physical plant (its own Coriolis matrix) driven by the controller (16), in
         the controller's coordinates: a simulation solves it numerically, never through M⁻¹."""
@@ -273,12 +269,6 @@ class KnownRobotTracking:
         back = {v: k for k, v in to_plant.items()}
         b = self.tau.xreplace(to_plant) - plant.C * sympy.Matrix(plant.qdot) - plant.tau_g
         return plant.D.xreplace(back), b.xreplace(back)
-
-    @cached_property
-    def closed_loop(self) -> ClosedLoop:
-        states = tuple(self.q) + tuple(self.qdot) + tuple(self.qd) + tuple(self.vd) + tuple(self.ad)
-        rhs = sympy.Matrix.vstack(self.qdot, self.acceleration, self.vd, self.ad, self.jd)
-        return ClosedLoop(f"{self.model.name}, known-robot tracking (16)", states, rhs)
 
     @property
     def inertia_times_error_acceleration(self):
