@@ -1,10 +1,12 @@
-"""vobcde-known-robot on arms of your own: seconds per obligation, for the example arm and a UR5.
+"""Proofs on arms of your own: seconds per obligation, for the example arm's gain files and a UR5.
 
-Run: python benchmarks/own_arm_proof.py [--ur5 path/to/ur5_robot.urdf]
+Run: python benchmarks/own_arm_proof.py [--ur5 path/to/ur5_robot.urdf] [--no-ur5]
 
-The example arm's gain file is examples/arm3/vobcde-known-robot.toml; the UR5 (found in the example-robot-data
-package unless --ur5 names its URDF) gets the gains and trajectory of tests/test_own_arm_tracking.py. Each arm is
-verified in a fresh process with the on-disk cache bypassed, so nothing derived for one run is reused.
+The example arm's gain files are examples/arm3/*.toml (vobcde-known-robot, rigid-position-feedback and
+elastic-motor-feedback); the UR5 (found in the example-robot-data package unless --ur5 names its URDF) gets
+vobcde-known-robot with the gains and trajectory of tests/test_own_arm_tracking.py. Each set is verified in a
+fresh process, in that process (--workers 1), with the on-disk cache bypassed, so nothing derived for one run is
+reused.
 """
 
 import argparse
@@ -14,6 +16,7 @@ import subprocess
 import sys
 import tempfile
 import time
+import tomllib
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -30,10 +33,11 @@ def _ur5(path):
 
 
 def run(gain_file: Path) -> tuple[float, dict]:
+    proof = tomllib.loads(gain_file.read_text())["proof"]
     with tempfile.TemporaryDirectory() as directory:
         out = Path(directory) / "r.json"
         started = time.perf_counter()
-        subprocess.run([sys.executable, "-m", "lyapcert", "verify", "vobcde-known-robot", "--gains", str(gain_file),
+        subprocess.run([sys.executable, "-m", "lyapcert", "verify", proof, "--gains", str(gain_file), "--workers", "1",
                         "--quiet", "--no-cache", "--json", str(out)], check=False, capture_output=True)
         seconds = time.perf_counter() - started
         body = json.loads(out.read_text())
@@ -43,6 +47,7 @@ def run(gain_file: Path) -> tuple[float, dict]:
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--ur5", metavar="URDF")
+    parser.add_argument("--no-ur5", action="store_true", help="only the example arm's sets")
     args = parser.parse_args()
     from test_own_arm_tracking import UR5_GAINS
 
@@ -50,12 +55,16 @@ def main():
         shutil.copy(_ur5(args.ur5), Path(directory) / "ur5_robot.urdf")
         ur5 = Path(directory) / "ur5.toml"
         ur5.write_text(UR5_GAINS)
-        arms = [("example arm (3 joints)", ROOT / "examples" / "arm3" / "vobcde-known-robot.toml"), ("UR5 (6 joints)", ur5)]
-        print(f"{'arm':<24} {'whole (s)':>10}  per obligation: verdict, seconds")
+        example = ROOT / "examples" / "arm3"
+        arms = [(f"arm3, {proof}", example / f"{proof}.toml")
+                for proof in ("vobcde-known-robot", "rigid-position-feedback", "elastic-motor-feedback")]
+        if not args.no_ur5:
+            arms.append(("UR5, vobcde-known-robot", ur5))
+        print(f"{'arm, proof':<36} {'whole (s)':>10}  per obligation: verdict, seconds")
         for name, path in arms:
             seconds, results = run(path)
             parts = ", ".join(f"{k} {v} {s:.1f}" for k, (v, s) in results.items())
-            print(f"{name:<24} {seconds:>10.1f}  {parts}", flush=True)
+            print(f"{name:<36} {seconds:>10.1f}  {parts}", flush=True)
 
 
 if __name__ == "__main__":

@@ -42,10 +42,11 @@ SCHEMA = Schema(
 
 
 def build(gains, tolerances):
-    ej = elastic_instance(gains)
+    ej, _ = elastic_instance(gains)  # this proof's schema names no arm of your own: the spec's single link
     Kp, Kd = sympy.Matrix([[gains["gains.Kp"]]]), sympy.Matrix([[gains["gains.Kd"]]])
     link = {r: LinkFeedback(ej, Kp, Kd, gains["gains.lambda"], r) for r in ETA_READINGS}
-    return {"ej": ej, "Kp": Kp, "Kd": Kd, "q": ej.link.q[0], "links": link, "link": link[gains["variants.eta"]]}
+    return {"ej": ej, "Kp": Kp, "Kd": Kd, "q": ej.link.q[0], "links": link, "link": link[gains["variants.eta"]],
+            "own_arm": False}
 
 
 @lru_cache(maxsize=None)

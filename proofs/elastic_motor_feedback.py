@@ -2,8 +2,11 @@
 control of an elastic-joint robot from motor positions only.
 
 Spec: shared/spec/passivity-output-injection.md §5–§6 and obligations M1–M12.
-The gain sets use the spec's single-link example; the structural identities
-are also checked for a generic link (undefined G) and for the two-link arm.
+The shipped gain sets use the spec's single-link example; the structural identities
+are also checked for a generic link (undefined G) and for the two-link arm. A gain
+file's [model] may instead name an arm of your own (URDF or DH) with its joints'
+stiffness and motor inertias: the identities then hold for any n-joint arm with
+symmetric D and Christoffel C, and the bounds are covers over every joint's circle.
 This module only declares.
 """
 
@@ -18,74 +21,138 @@ from lyapcert.papers.passivity.elastic_checks import storage_positive
 from lyapcert.papers.passivity.elastic_obligations import (
     elastic_instance, elastic_schema_sections, positivity_obligations, potential_quadratic_part, unique_root_obligation,
 )
-from lyapcert.papers.passivity.elastic_feedback import generic_single_link, motor_feedback, two_link_elastic
+from lyapcert.papers.passivity.elastic_feedback import (
+    generic_elastic_arm, generic_single_link, motor_feedback, two_link_elastic,
+)
 from lyapcert.papers.passivity.elastic_synthesis import MOTOR_SYNTHESIS
-from lyapcert.core.gainfile import Choice, Scalar, Schema
+from lyapcert.core.gainfile import Choice, Matrix, Scalar, Schema, square_of_size, vector_of_size
 from lyapcert.core.obligation import Kind, Obligation, Proof
-from lyapcert.core.results import Verdict
+from lyapcert.core.results import Result, Verdict
+from lyapcert.models.mechanics import christoffel_coriolis
 
 PROOF_ID = "elastic-motor-feedback"
 
 SCHEMA = Schema(
     elastic_schema_sections(
-        gains={"Kp": Scalar("proportional gain Kp > 0", sign="positive"),
+        gains={"Kp": Matrix("proportional gain Kp, symmetric positive definite (a number for the single link; n x n, "
+                            "or n diagonal entries, for your arm)", None, positive_definite=True, scalar_ok=True),
                "lambda": Scalar("output-injection constant λ > 0 of (3.16)", sign="positive"),
                "k": Scalar("filter gain k > 0 of σ̇ = k(x3 − σ)", sign="positive")},
         epsilon_doc="named margin ε of M4: H_SF ⪰ εI",
         variants={"sigma0": Choice("σ(0): 'output' = x3(0), 'zero' = 0", ("output", "zero"), default="output")},
+        own_arm=True,
     ),
     obligation_ids=("M1", "M2-global", "M2-at-target", "M3-global", "M3-at-target", "M4", "M5", "M6", "M7", "M8",
                     "M9", "M10", "M11", "M12"),
 )
 
 
-@lru_cache(maxsize=None)
-def symbolic_instances():
+@lru_cache(maxsize=4)
+def symbolic_instances(joints: int | None = None):
+    """Every parameter symbolic: the generic link (undefined G) and the two-link arm for the spec's example
+    (``joints`` None), or any arm of that many joints with symmetric D1 and Christoffel C for an arm of your own."""
     kp = sympy.Symbol("kp", positive=True)
     lam, k = sympy.symbols("lambda k", positive=True)
+    arms = ((("generic link", generic_single_link()), ("two-link", two_link_elastic())) if joints is None
+            else ((f"any {joints}-joint arm", generic_elastic_arm(joints)),))
     out = {}
-    for name, ej in (("generic link", generic_single_link()), ("two-link", two_link_elastic())):
-        Kp = sympy.eye(ej.n) * kp if ej.n == 1 else sympy.diag(*sympy.symbols("kp1 kp2", positive=True))
+    for name, ej in arms:
+        Kp = sympy.eye(ej.n) * kp if ej.n == 1 else sympy.diag(*sympy.symbols(f"kp1:{ej.n + 1}", positive=True))
         out[name] = (ej, Kp, motor_feedback(ej, Kp, lam, k))
     return out
 
 
 def build(gains, tolerances):
-    ej = elastic_instance(gains)
-    Kp = sympy.Matrix([[gains["gains.Kp"]]])
+    ej, own_arm = elastic_instance(gains)
+    n = ej.n
+    Kp = square_of_size(gains, "gains.Kp", n)
     injection = motor_feedback(ej, Kp, gains["gains.lambda"], gains["gains.k"])
-    return {"ej": ej, "Kp": Kp, "injection": injection, "q": ej.link.q[0]}
+    return {"ej": ej, "Kp": Kp, "injection": injection, "q": ej.link.q[0], "own_arm": own_arm,
+            "symbolic": symbolic_instances(n if own_arm else None),
+            "q0": vector_of_size(gains, "simulation.q0", n, default_zero=True) if own_arm else sympy.zeros(1, 1)}
 
 
 def _plan(ctx):
-    ej = ctx.ej
-    qd = float(ej.qd[0])
-    x1, x3 = -qd, -qd - float(ej.motor_offset[0])  # hanging at rest: ql = qm = 0
-    sigma = x3 if ctx.gains["variants.sigma0"] == "output" else 0.0
+    ej, n = ctx.ej, ctx.ej.n
+    qd = np.array([float(v) for v in ej.qd])
+    offset = np.array([float(v) for v in ej.motor_offset])
+    q0 = np.array([float(v) for v in ctx.q0])
+    x1, x3 = q0 - qd, q0 - qd - offset  # at rest with ql = qm = q0 (the single link: hanging, q0 = 0)
+    sigma = x3 if ctx.gains["variants.sigma0"] == "output" else np.zeros(n)
+    zeros, near = np.zeros(n), np.full(n, 1e-3)
+    index = lambda block: [block * n + i for i in range(n)]  # noqa: E731 - the columns of x1, x3 and σ
+    joint = (lambda i: "") if n == 1 else (lambda i: f"_{i + 1}")  # noqa: E731
+    if ctx.own_arm:
+        start, model = f"at rest, ql = qm = q0 = {q0.round(4).tolist()}", "your arm"
+    else:
+        start, model = "hanging at rest (ql = qm = 0)", "spec §5 single link (D1 = 1, D2 = 0.5, K = 100, mgl = 10 unless set)"
     return setpoint_plan(
         ctx, loop=ctx.injection.closed_loop, V=ctx.injection.lyapunov,
-        start=("hanging at rest (ql = qm = 0)", [x1, 0, x3, 0, sigma]), near_target=[1e-3, 0, 1e-3, 0, 1e-3],
-        lasalle="M11",
+        start=(start, np.concatenate([x1, zeros, x3, zeros, sigma])),
+        near_target=np.concatenate([near, zeros, near, zeros, near]), lasalle="M11",
         equilibrium_label=lambda e: f"(x1*, x3*) = {np.round(e['x1'] + e['x3'], 6).tolist()}",
-        error_labels=["x1 = ql − qd (link)", "x3 (motor)", "σ (estimate of x3)"], error_of=lambda tr: tr.x[:, [0, 2, 4]],
+        error_labels=([f"x1{joint(i)} = ql{joint(i)} − qd{joint(i)} (link)" for i in range(n)]
+                      + [f"x3{joint(i)} (motor)" for i in range(n)] + [f"σ{joint(i)} (estimate of x3{joint(i)})" for i in range(n)]),
+        error_of=lambda tr: tr.x[:, index(0) + index(2) + index(4)],
         title="elastic joint, motor-position feedback (3.16)", V_label="V^σ(t)",
-        assumptions={"start": "spec §8: hanging at rest", "sigma0": ctx.gains["variants.sigma0"],
-                     "model": "spec §5 single link (D1 = 1, D2 = 0.5, K = 100, mgl = 10 unless set)"})
+        assumptions={"start": "spec §8: hanging at rest" if not ctx.own_arm else "at rest at q0",
+                     "sigma0": ctx.gains["variants.sigma0"], "model": model})
 
 
-def _sym(name):
-    return symbolic_instances()[name]
+def _structure(ctx):
+    """For your arm: the exact check that its model has the structure the generic identities assume."""
+    arm = ctx.ej.link
+    return {"the arm's D is symmetric": arm.D - arm.D.T,
+            "the arm's C is the Christoffel matrix of its D": arm.C - christoffel_coriolis(arm.D, arm.q, arm.qdot,
+                                                                                          simplify=False)}
+
+
+def _error_model_claims(ctx):
+    out = {f"{name}: derived = printed": ej.plant.force(ej.u) - ej.printed_premultiplied()
+           for name, (ej, _, _) in ctx.symbolic.items()}
+    if ctx.own_arm:
+        out.update(_structure(ctx))
+    else:
+        out["instance: derived = printed"] = ctx.ej.plant.force(ctx.ej.u) - ctx.ej.printed_premultiplied()
+    out["instance: f(0) = 0"] = ctx.ej.plant.drift.subs({s: 0 for s in ctx.ej.states})
+    return out
+
+
+def _on_structure(check):
+    """An identity of the generic arm, for your arm: it holds for yours only when M1 proves your arm's model has
+    that structure (expanding your arm's own storage rate takes minutes). The spec's example is checked as is."""
+
+    def run(ctx):
+        result = check(ctx)
+        if not ctx.own_arm:
+            return result
+        structure = ctx.result("M1").verdict
+        if result.verdict is Verdict.PROVED and structure is not Verdict.PROVED:
+            return Result(Verdict.INCONCLUSIVE, result.method, f"{result.message}; but M1 ({structure.value}) does not "
+                          "establish that your arm's model has that structure", details={"identity": result.to_dict()})
+        if result.verdict is Verdict.PROVED:
+            result.message += "; M1 proves your arm's model has that structure"
+        return result
+
+    return run
 
 
 def _storage_rate_claims(ctx):
     out = {}
-    for name in ("generic link", "two-link"):
-        ej, Kp, inj = _sym(name)
+    for name, (ej, Kp, inj) in ctx.symbolic.items():
         u = sympy.Matrix(ej.u)
         out[name] = inj.storage_rate(u) - (ej.x[3].T * (Kp * ej.x[2] + u))[0, 0]
-    ej, Kp, inj = ctx.ej, ctx.Kp, ctx.injection
-    out["instance"] = inj.storage_rate(sympy.Matrix(ej.u)) - (ej.x[3].T * (Kp * ej.x[2] + sympy.Matrix(ej.u)))[0, 0]
+    if not ctx.own_arm:
+        ej, Kp, inj = ctx.ej, ctx.Kp, ctx.injection
+        out["instance"] = inj.storage_rate(sympy.Matrix(ej.u)) - (ej.x[3].T * (Kp * ej.x[2] + sympy.Matrix(ej.u)))[0, 0]
     return out
+
+
+def _lyapunov_rate_claims(ctx):
+    loops = ([(name, inj) for name, (_, _, inj) in ctx.symbolic.items()] if ctx.own_arm
+             else [("instance", ctx.injection), ("generic link", ctx.symbolic["generic link"][2])])
+    return {name: inj.closed_loop.derivative(inj.lyapunov) + inj.k * (inj.innovation.T * inj.innovation)[0, 0]
+            for name, inj in loops}
 
 
 def _detectability_chain(ctx):
@@ -107,32 +174,27 @@ OBLIGATIONS = (
                "desired state is an equilibrium for τ = τg(qd) (instance, generic link, two-link arm; both models in "
                "mass-matrix form, multiplied by diag(I, D1, I, D2), so D1 is never inverted)",
                "diag(I, D1, I, D2)(derived f + g u − printed) ≡ 0; f(0) = 0", Kind.PROOF_STEP, "EXACT",
-               identity(lambda ctx: {
-                   **{f"{name}: derived = printed": ej.plant.force(ej.u) - ej.printed_premultiplied()
-                      for name, (ej, _, _) in symbolic_instances().items()},
-                   "instance: derived = printed": ctx.ej.plant.force(ctx.ej.u) - ctx.ej.printed_premultiplied(),
-                   "instance: f(0) = 0": ctx.ej.plant.drift.subs({s: 0 for s in ctx.ej.states})}, "error model (§5)")),
+               identity(_error_model_claims, "error model (§5)")),
     *positivity_obligations(),
     Obligation("M5", "(4.2)", "∇P_SF equals the left-hand sides of (4.2)", "∇P_SF − (4.2) ≡ 0", Kind.PROOF_STEP,
                "EXACT", identity(lambda ctx: {
                    "instance": ctx.ej.potential_gradient(ctx.Kp) - ctx.ej.equilibrium_equations(ctx.Kp),
                    **{name: ej.potential_gradient(Kp) - ej.equilibrium_equations(Kp)
-                      for name, (ej, Kp, _) in symbolic_instances().items()}}, "∇P_SF = (4.2)")),
-    Obligation("M6", "Sec. 4.3, V̇_SF", "V̇_SF = x4ᵀ(Kp x3 + u) (generic link with undefined τg, two-link arm, instance)",
-               "V̇_SF − x4ᵀ(Kp x3 + u) ≡ 0", Kind.PROOF_STEP, "EXACT", identity(_storage_rate_claims, "V̇_SF = x4ᵀ(Kp x3 + u)")),
+                      for name, (ej, Kp, _) in ctx.symbolic.items()}}, "∇P_SF = (4.2)")),
+    Obligation("M6", "Sec. 4.3, V̇_SF", "V̇_SF = x4ᵀ(Kp x3 + u) (generic link with undefined τg, two-link arm, instance; "
+               "for your arm, any arm with symmetric D and Christoffel C, which M1 checks your arm's model has)",
+               "V̇_SF − x4ᵀ(Kp x3 + u) ≡ 0", Kind.PROOF_STEP, "EXACT",
+               _on_structure(identity(_storage_rate_claims, "V̇_SF = x4ᵀ(Kp x3 + u)")), depends_on=("M1",)),
     Obligation("M7", "Thm 2 (H1), L_gV_SF = ẏᵀ", "L_gV_SF = x4ᵀ = ẏᵀ, and ẏ does not depend on u",
                "L_gV_SF − x4ᵀ ≡ 0; ∂ẏ/∂u ≡ 0", Kind.HYPOTHESIS, "EXACT",
                identity(lambda ctx: {
                    "L_gV_SF = x4ᵀ": ctx.injection.lgv() - ctx.ej.x[3].T,
                    "∂ẏ/∂u = 0": ctx.injection.output_rate(sympy.Matrix(ctx.ej.u)).jacobian(list(ctx.ej.u))},
                    "L_gV_SF = ẏᵀ")),
-    Obligation("M8", "Thm 2 proof (T2.2)", "V̇^σ = −k‖x3 − σ‖² along the closed loop (3.16) (instance, generic link)",
+    Obligation("M8", "Thm 2 proof (T2.2)", "V̇^σ = −k‖x3 − σ‖² along the closed loop (3.16) (instance, generic link; "
+               "for your arm, any arm with symmetric D and Christoffel C, which M1 checks your arm's model has)",
                "V̇^σ + k‖x3 − σ‖² ≡ 0", Kind.PROOF_STEP, "EXACT",
-               identity(lambda ctx: {name: inj.closed_loop.derivative(inj.lyapunov)
-                                     + inj.k * (inj.innovation.T * inj.innovation)[0, 0]
-                                     for name, inj in (("instance", ctx.injection),
-                                                       ("generic link", _sym("generic link")[2]))},
-                        "V̇^σ = −k‖x3 − σ‖²")),
+               _on_structure(identity(_lyapunov_rate_claims, "V̇^σ = −k‖x3 − σ‖²")), depends_on=("M1",)),
     unique_root_obligation(lambda ctx, x1, x3: list(x3)),
     Obligation("M9", "Thm 2 proof (T2.1)", "λ > 0, k > 0 and V^σ = λV_SF + ½‖x3 − σ‖² positive definite and proper: "
                "from M4, or from M11 with the positive definite quadratic part of P_SF",
@@ -146,7 +208,8 @@ OBLIGATIONS = (
     Obligation("M10", "Sec. 4.3, detectability (H2)", "with u = u_SF: x4 ≡ 0 ⇒ (4.2b); x3 and hence x1 constant ⇒ x2 = 0 "
                "⇒ (4.2a), each step derived from the closed-loop equations", "x4 ≡ 0 ⇒ (x1, x3) solves (4.2)",
                Kind.PROOF_STEP, "EXACT, LOGIC", identity(_detectability_chain, "detectability chain")),
-    Obligation("M12", "Thm 2 conclusion: (x, σ) = 0 GAS", "in simulation from hanging at rest the loop converges with "
+    Obligation("M12", "Thm 2 conclusion: (x, σ) = 0 GAS", "in simulation from hanging at rest (your arm: at rest at "
+               "q0) the loop converges with "
                "V^σ non-increasing; every M11 root is confirmed as an equilibrium", "x(t), σ(t) → 0; V̇^σ ≤ 0",
                Kind.SIMULATION_CLAIM, "SIM", simulation_claim(_plan, "GAS of (3.16), motor feedback"),
                depends_on=("M11",), required=Verdict.HOLDS_NUMERICALLY),

@@ -18,9 +18,9 @@ from lyapcert.checks.generic import (
 from lyapcert.engine.confirmation import VSlice, lasalle_equilibria, plan_simulation, setpoint_plan, simulation_claim
 from lyapcert.checks.arm_cover import cover_lambda_min_positive, cover_matrix_bound, cover_spectral_norm
 from lyapcert.core.errors import GainFileError
-from lyapcert.core.gainfile import Choice, Matrix, Raw, Scalar, Schema, Text, Vector, square_of_size, vector_of_size
+from lyapcert.core.gainfile import Choice, Matrix, Scalar, Schema, Vector, square_of_size, vector_of_size
 from lyapcert.models.mechanics import PLANAR_TWO_LINK_PLANTS, christoffel_coriolis, generic_manipulator, planar_two_link
-from lyapcert.models.robot_table import arm_from_model_table, own_arm_table
+from lyapcert.models.robot_table import arm_from_model_table, own_arm_fields, own_arm_table
 from lyapcert.core.obligation import Kind, Obligation, Proof
 from lyapcert.papers.passivity.rigid import (
     configuration_box, gravity_bound_radius, potential_search_radius, setpoint_objects,
@@ -36,14 +36,9 @@ SCHEMA = Schema(
         "model": {
             "plant": Choice("parameter set of the two-link arm", ("nominal", "true"), default="nominal"),
             **{p: Scalar(f"override of {p} (exact)", sign="positive", required=False) for p in ("m1", "m2", "l1", "l2", "g")},
-            "urdf": Text("your own arm: a URDF file, relative to the gain file (default: the paper's 2-link arm)"),
-            "dh": Raw("your own arm as a DH table: a list of {a, alpha, d, theta, mass, com, inertia} rows", list),
-            "base": Text("with urdf: the base link (default the URDF's root)"),
-            "tip": Text("with urdf: the tip link (default the end of the one chain of moving joints)"),
-            "lock": Raw("with urdf: joints held fixed, { joint = value }"),
-            "gravity": Raw("gravity [gx, gy, gz] in the base frame [m/s²] (default [0, 0, -9.81])", list),
-            "limits": Raw("a joint's domain { joint = [lo, hi] } (the theorem's claims are global: R3–R13 read every "
-                          "revolute joint over the full circle)"),
+            **own_arm_fields("the paper's 2-link arm",
+                             "a joint's domain { joint = [lo, hi] } (the theorem's claims are global: R3–R13 read "
+                             "every revolute joint over the full circle)"),
         },
         "target": {"qd": Vector("desired configuration qd [rad], one entry per joint, e.g. [\"pi/2\", 0]", None)},
         "gains": {

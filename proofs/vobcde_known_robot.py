@@ -10,8 +10,8 @@ import sympy
 
 from lyapcert.checks.generic import conclusion_from, identity
 from lyapcert.core.errors import GainFileError
-from lyapcert.core.gainfile import Choice, Matrix, Raw, Scalar, Schema, Text, square_of_size
-from lyapcert.models.robot_table import arm_from_model_table, own_arm_table
+from lyapcert.core.gainfile import Choice, Matrix, Raw, Scalar, Schema, square_of_size
+from lyapcert.models.robot_table import arm_from_model_table, own_arm_fields, own_arm_table
 from lyapcert.models.trajectory import trajectory_from_gains
 from lyapcert.models.mechanics import (
     PLANAR_TWO_LINK_PLANTS, christoffel_coriolis, generic_manipulator, planar_two_link, two_link_printed_coriolis,
@@ -30,15 +30,7 @@ TEMPLATE = planar_two_link()
 
 SCHEMA = Schema(
     {
-        "model": {
-            "urdf": Text("your own arm: a URDF file, relative to the gain file (default: paper 002's 2-link arm)"),
-            "dh": Raw("your own arm as a DH table: a list of {a, alpha, d, theta, mass, com, inertia} rows", list),
-            "base": Text("with urdf: the base link (default the URDF's root)"),
-            "tip": Text("with urdf: the tip link (default the end of the one chain of moving joints)"),
-            "lock": Raw("with urdf: joints held fixed, { joint = value }"),
-            "gravity": Raw("gravity [gx, gy, gz] in the base frame [m/s²] (default [0, 0, -9.81])", list),
-            "limits": Raw("a joint's domain { joint = [lo, hi] }, overriding the file's limits"),
-        },
+        "model": own_arm_fields("paper 002's 2-link arm"),
         "trajectory": {
             "qd": Raw("desired trajectory: one expression in t per joint, e.g. [\"sin(t)\", \"cos(2*t)/2\"] "
                       "(default: paper 002's, for its 2-link arm)", list),

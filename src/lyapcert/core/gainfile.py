@@ -111,8 +111,11 @@ class Vector:
     default: Any = None
     required: bool = True
     sign: str = "any"  # "any", "positive": every entry
+    scalar_ok: bool = False  # a single number reads as the one-entry list (a proof of a 1-joint example)
 
     def parse(self, raw, where, path):
+        if self.scalar_ok and not isinstance(raw, (list, dict)):
+            raw = [raw]
         if not isinstance(raw, list) or not raw or (self.length is not None and len(raw) != self.length):
             found = f"a list of length {len(raw)}" if isinstance(raw, list) else _describe(raw)
             expected = f"a list of {self.length} numbers" if self.length is not None else "a non-empty list of numbers"
@@ -142,8 +145,11 @@ class Matrix:
     required: bool = True
     positive_definite: bool = False  # exactly, by Sylvester's criterion on the exact entries
     diagonal: bool = False
+    scalar_ok: bool = False  # a single number reads as the 1x1 matrix (a proof of a 1-joint example)
 
     def parse(self, raw, where, path):
+        if self.scalar_ok and not isinstance(raw, (list, dict)):
+            raw = [raw]
         n = self.size if self.size is not None else (len(raw) if isinstance(raw, list) and raw else 1)
         if isinstance(raw, list) and len(raw) == n and all(not isinstance(r, list) for r in raw):
             entries = [exact_number(v, f"{where}[{i}]", path) for i, v in enumerate(raw)]

@@ -24,14 +24,29 @@ from pathlib import Path
 
 from lyapcert.certify.region import Box
 from lyapcert.core.errors import InputError
-from lyapcert.core.gainfile import exact_number
+from lyapcert.core.gainfile import Raw, Text, exact_number
 from lyapcert.models.mechanics import Manipulator
 from lyapcert.models.robot_description import RobotDescription, dh_description, urdf_description
 from lyapcert.models.serial_arm import DEFAULT_GRAVITY, serial_manipulator
 
-__all__ = ["Arm", "MODEL_KEYS", "arm_from_model_table", "own_arm_table", "urdf_path_rebased"]
+__all__ = ["Arm", "MODEL_KEYS", "arm_from_model_table", "own_arm_fields", "own_arm_table", "urdf_path_rebased"]
 
 MODEL_KEYS = ("urdf", "dh", "base", "tip", "lock", "gravity", "limits")
+
+
+def own_arm_fields(paper_arm: str, limits_doc: str = "a joint's domain { joint = [lo, hi] }, overriding the "
+                                                       "file's limits") -> dict:
+    """The gain-file fields of a ``[model]`` table that names an arm of your own (MODEL_KEYS), for a proof whose
+    default plant is ``paper_arm``."""
+    return {
+        "urdf": Text(f"your own arm: a URDF file, relative to the gain file (default: {paper_arm})"),
+        "dh": Raw("your own arm as a DH table: a list of {a, alpha, d, theta, mass, com, inertia} rows", list),
+        "base": Text("with urdf: the base link (default the URDF's root)"),
+        "tip": Text("with urdf: the tip link (default the end of the one chain of moving joints)"),
+        "lock": Raw("with urdf: joints held fixed, { joint = value }"),
+        "gravity": Raw("gravity [gx, gy, gz] in the base frame [m/s²] (default [0, 0, -9.81])", list),
+        "limits": Raw(limits_doc),
+    }
 
 
 @dataclass(frozen=True)

@@ -16,10 +16,11 @@ import sympy
 from lyapcert.core.errors import InputError
 from lyapcert.models.dynamics import MassMatrixLoop
 from lyapcert.papers.passivity.elastic_joint import ElasticJoint
-from lyapcert.models.mechanics import Manipulator, planar_two_link
+from lyapcert.models.mechanics import Manipulator, generic_manipulator, planar_two_link
 from lyapcert.papers.passivity.output_injection import OutputInjection
 
-__all__ = ["motor_feedback", "LinkFeedback", "ETA_READINGS", "generic_single_link", "two_link_elastic"]
+__all__ = ["motor_feedback", "LinkFeedback", "ETA_READINGS", "generic_elastic_arm", "generic_single_link",
+           "two_link_elastic"]
 
 #: Readings of η in Theorem 3 (spec §3.3): the printed Sec. 4.4 instance and the reconstruction from (3.17).
 ETA_READINGS = ("sec44", "derived")
@@ -40,6 +41,14 @@ def generic_single_link() -> ElasticJoint:
     link = Manipulator("generic elastic link", (q,), (sympy.Symbol("qdot1", real=True),), sympy.Matrix([[d1]]),
                        sympy.Function("G")(q))
     return ElasticJoint(link, sympy.Matrix([[d2]]), sympy.Matrix([[kk]]), sympy.Matrix([qd]))
+
+
+def generic_elastic_arm(n: int) -> ElasticJoint:
+    """Any n-joint arm with symmetric D1 and Christoffel C as the link side (``generic_manipulator``), with symbolic
+    diagonal K and D2 and symbolic qd: an identity proved for it holds for every such elastic-joint arm."""
+    K = sympy.diag(*sympy.symbols(f"k_s1:{n + 1}", positive=True))
+    D2 = sympy.diag(*sympy.symbols(f"d2_1:{n + 1}", positive=True))
+    return ElasticJoint(generic_manipulator(n), D2, K, sympy.Matrix(sympy.symbols(f"qd1:{n + 1}", real=True)))
 
 
 def two_link_elastic() -> ElasticJoint:

@@ -3,7 +3,8 @@ positivity conditions (i), (ii) under both readings, H_SF ⪰ εI (M2–M4) and 
 unique root of (4.2) (M11), declared once and used by both proof modules.
 
 A proof using them provides, in its context: ``ej`` (ElasticJoint), ``Kp``
-(matrix) and ``q`` (the link configuration symbol).
+(matrix), ``q`` (the single link's configuration symbol) and ``own_arm`` (an arm
+of your own, whose checks are covers over every joint's circle).
 """
 
 from __future__ import annotations
@@ -12,19 +13,24 @@ from fractions import Fraction
 
 import sympy
 
+from lyapcert.checks.arm_cover import cover_lambda_min_positive, cover_matrix_bound
 from lyapcert.checks.generic import all_of, identity, matrix_bound_at_vertices, negative_at_witness
 from lyapcert.papers.passivity.elastic_checks import (
     equilibrium_box_radius, matrix_positive_at, scalar_field_positive, storage_positive,
 )
 from lyapcert.papers.passivity.elastic_joint import ELASTIC_SINGLE_LINK, ElasticJoint, single_link
-from lyapcert.core.gainfile import Scalar
+from lyapcert.core.errors import GainFileError, InputError
+from lyapcert.core.gainfile import Scalar, Vector, vector_of_size
+from lyapcert.exact.eigen import lambda_min_bracket
+from lyapcert.models.robot_table import arm_from_model_table, own_arm_fields, own_arm_table
+from lyapcert.papers.passivity.rigid import configuration_box, configuration_sup_norm
 from lyapcert.core.obligation import Kind, Obligation
 from lyapcert.core.results import Result, Verdict
 from lyapcert.exact.rational import positive_definite_certificate, to_fraction
 from lyapcert.checks.potential import unique_critical_point
 from lyapcert.certify.region import Box
 
-__all__ = ["MODEL_FIELDS", "elastic_schema_sections", "elastic_instance", "positivity_obligations", "unique_root_obligation",
+__all__ = ["MODEL_FIELDS", "ARM_ELASTIC_FIELDS", "elastic_schema_sections", "series_stiffness", "elastic_instance", "positivity_obligations", "unique_root_obligation",
            "potential_quadratic_part", "schur_condition", "link_pm_check", "link_storage_positive"]
 
 MODEL_FIELDS = {p: Scalar(f"{doc} (single-link example of the spec, an assumption)", sign="positive", default=v)
@@ -36,24 +42,62 @@ MODEL_FIELDS = {p: Scalar(f"{doc} (single-link example of the spec, an assumptio
 
 
 
-def elastic_schema_sections(gains: dict, epsilon_doc: str, variants: dict) -> dict:
-    """Gain-file sections shared by the elastic proofs: model, target, constants, simulation."""
+#: the fields that give an arm of your own its joints' elastic side (with ``[model] urdf`` or ``dh``)
+ARM_ELASTIC_FIELDS = {
+    "stiffness": Vector("with your own arm: joint stiffness K [N m/rad], one entry per joint", None, required=False,
+                        sign="positive"),
+    "motor_inertia": Vector("with your own arm: motor inertia D2 [kg m²], one entry per joint", None, required=False,
+                            sign="positive"),
+}
+
+
+def elastic_schema_sections(gains: dict, epsilon_doc: str, variants: dict, own_arm: bool = False) -> dict:
+    """Gain-file sections shared by the elastic proofs: model, target, constants, simulation; ``own_arm``: the
+    [model] table may name an arm of your own (URDF or DH) with its joints' stiffness and motor inertias."""
+    model = dict(MODEL_FIELDS)
+    simulation = {"t_final": Scalar("horizon [s] (default: 10/|Re s_slow|, at least 40 s)", sign="positive",
+                                    required=False)}
+    if own_arm:
+        model.update(own_arm_fields("the spec's single link",
+                                    "a joint's domain { joint = [lo, hi] } (the theorem's claims are global: M2-global, "
+                                    "M3-global, M4 and M11 read every revolute joint over the full circle)"))
+        model.update(ARM_ELASTIC_FIELDS)
+        simulation["q0"] = Vector("with your own arm: the configuration of links and motors at rest at t = 0 "
+                                  "(default: zero)", None, required=False)
     return {
-        "model": MODEL_FIELDS,
-        "target": {"qd": Scalar("desired link angle qd [rad] from hanging (spec §8: pi, upright)", default="pi")},
+        "model": model,
+        "target": {"qd": Vector("desired link configuration qd [rad], one entry per joint (the single link: from "
+                                "hanging, spec §8: pi, upright)", None, default="pi", scalar_ok=True)},
         "gains": gains,
         "constants": {"epsilon": Scalar(epsilon_doc, sign="positive", default="1/100")},
         "variants": variants,
-        "simulation": {"t_final": Scalar("horizon [s] (default: 10/|Re s_slow|, at least 40 s)", sign="positive",
-                                         required=False)},
+        "simulation": simulation,
     }
 
 
-def elastic_instance(gains) -> ElasticJoint:
-    """The spec's single-link example with the gain file's [model] and [target]."""
-    link = single_link(gains["model.D1"], gains["model.mgl"])
-    return ElasticJoint(link, sympy.Matrix([[gains["model.D2"]]]), sympy.Matrix([[gains["model.K"]]]),
-                        sympy.Matrix([gains["target.qd"]]))
+def elastic_instance(gains) -> tuple[ElasticJoint, bool]:
+    """The elastic-joint arm of a gain set, and whether it is an arm of your own: the spec's single-link example
+    with the gain file's [model] and [target], or the URDF/DH arm its [model] names with per-joint stiffness and
+    motor inertias."""
+    table = own_arm_table(gains) if "urdf" in gains.values["model"] else None
+    if table is None:
+        link = single_link(gains["model.D1"], gains["model.mgl"])
+        return ElasticJoint(link, sympy.Matrix([[gains["model.D2"]]]), sympy.Matrix([[gains["model.K"]]]),
+                            vector_of_size(gains, "target.qd", 1)), False
+    given = gains.raw.get("model", {})
+    for p in MODEL_FIELDS:
+        if p in given:
+            raise GainFileError(gains.path, f"model.{p}", "no value with an arm of your own (it sets the spec's single "
+                                "link; give stiffness and motor_inertia per joint)", str(given[p]))
+    arm = arm_from_model_table(table, gains.path)
+    prismatic = [j for j in arm.description.dof if arm.description.joint(j).kind == "prismatic"]
+    if prismatic:
+        raise GainFileError(gains.path, "model", "an arm of revolute joints (the theorem's potential bounds read each "
+                            "joint over the full circle)", f"prismatic joint '{prismatic[0]}'")
+    n = arm.model.n
+    K = sympy.diag(*vector_of_size(gains, "model.stiffness", n))
+    D2 = sympy.diag(*vector_of_size(gains, "model.motor_inertia", n))
+    return ElasticJoint(arm.model, D2, K, vector_of_size(gains, "target.qd", n)), True
 
 
 def _q_box(ctx):
@@ -61,7 +105,48 @@ def _q_box(ctx):
 
 
 def _at_target(ctx):
-    return {ctx.q: ctx.ej.qd[0]}
+    return dict(zip(ctx.ej.link.q, ctx.ej.qd))
+
+
+def _joint_circle(ctx):
+    """Every joint over the full circle: the theorem's global claims hold for every configuration."""
+    return configuration_box(ctx.ej.link.q)
+
+
+def _for_arm(paper_check, arm_check):
+    """The check of the spec's single link, or the one for an arm of your own."""
+    return lambda ctx: (arm_check if ctx.own_arm else paper_check)(ctx)
+
+
+def _link_stiffness(ctx):
+    """A(q) = K + ∂τg/∂q, condition (i)'s matrix."""
+    return ctx.ej.K + ctx.ej.link.gravity_jacobian
+
+
+def _at_target_box(ctx):
+    """The configuration qd as a box of zero width (its trigonometric values enclosed, not rounded)."""
+    return Box.of({q: (v, v) for q, v in zip(ctx.ej.link.q, ctx.ej.qd)})
+
+
+def _schur_from_cover(premise: str, get_box, claim: str):
+    """Condition (ii) for your arm, Kp + K − K A(q)⁻¹K ≻ 0 with A = K + ∂τg/∂q: where A ≻ 0 (``premise``), it
+    holds at q exactly when H_SF(q) ≻ 0 (the Schur complement lemma), and H_SF has no inverse in it. So a cover
+    of λmin(H_SF) decides it, and a configuration where H_SF is not positive definite refutes it."""
+    hessian = cover_lambda_min_positive(lambda ctx: ctx.ej.hessian_in_q(ctx.Kp), get_box, "H_SF ≻ 0")
+
+    def check(ctx) -> Result:
+        first = ctx.result(premise)
+        if first.verdict is not Verdict.PROVED:
+            return Result(Verdict.INCONCLUSIVE, "LOGIC", f"{claim}: needs A = K + ∂τg/∂q ≻ 0 ({premise} is "
+                          f"{first.verdict.value}), so that A⁻¹ exists and the Schur complement lemma applies",
+                          details={"premise": {premise: first.verdict.value}})
+        cover = hessian(ctx)
+        text = (f"{claim}: {premise} gives A ≻ 0, so (ii) ⇔ H_SF ≻ 0 (Schur complement lemma); {cover.message}")
+        return Result(cover.verdict, f"LOGIC + {cover.method}", text, margin=cover.margin, value=cover.value,
+                      witness=cover.witness, details={"premise": {premise: first.verdict.value},
+                                                      "H_SF cover": cover.to_dict()})
+
+    return check
 
 
 def schur_condition(ctx):
@@ -88,30 +173,66 @@ def potential_quadratic_part(ctx):
 def positivity_obligations() -> tuple:
     return (
     Obligation("M2-global", "Sec. 4.3 (i), reading 'global'", "K + ∂τg/∂q(q) ≻ 0 for every configuration q",
-               "inf_q λmin(K + ∂τg/∂q) > 0", Kind.HYPOTHESIS, "ENCL",
-               scalar_field_positive(lambda ctx: ctx.ej.K[0, 0] + ctx.ej.link.gravity_jacobian[0, 0], _q_box,
-                                     lambda ctx: 0, "K + ∂τg/∂q > 0 ∀q")),
+               "inf_q λmin(K + ∂τg/∂q) > 0", Kind.HYPOTHESIS, "ENCL (interval; your arm: eigenvalue cover)",
+               _for_arm(scalar_field_positive(lambda ctx: ctx.ej.K[0, 0] + ctx.ej.link.gravity_jacobian[0, 0], _q_box,
+                                              lambda ctx: 0, "K + ∂τg/∂q > 0 ∀q"),
+                        cover_lambda_min_positive(_link_stiffness, _joint_circle, "K + ∂τg/∂q ≻ 0 ∀q"))),
     Obligation("M2-at-target", "Sec. 4.3 (i), reading 'at-target'", "K + ∂τg/∂q(qd) ≻ 0 at the target",
-               "K + ∂τg/∂q(qd) ≻ 0", Kind.HYPOTHESIS, "EXACT",
-               matrix_positive_at(lambda ctx: ctx.ej.K + ctx.ej.link.gravity_jacobian, _at_target, lambda ctx: 0,
-                                  "K + ∂τg/∂q(qd) ≻ 0")),
+               "K + ∂τg/∂q(qd) ≻ 0", Kind.HYPOTHESIS, "EXACT (your arm: ENCL at qd)",
+               _for_arm(matrix_positive_at(_link_stiffness, _at_target, lambda ctx: 0, "K + ∂τg/∂q(qd) ≻ 0"),
+                        cover_lambda_min_positive(_link_stiffness, _at_target_box, "K + ∂τg/∂q(qd) ≻ 0"))),
     Obligation("M3-global", "Sec. 4.3 (ii), reading 'global'", "Kp + K − K(K + ∂τg/∂q)⁻¹K ≻ 0 for every q",
-               "inf_q [Kp + K − K²/(K + ∂τg/∂q)] > 0", Kind.HYPOTHESIS, "ENCL",
-               scalar_field_positive(schur_condition, _q_box, lambda ctx: 0, "Kp + K − K(K + ∂τg/∂q)⁻¹K > 0 ∀q"),
+               "inf_q [Kp + K − K²/(K + ∂τg/∂q)] > 0", Kind.HYPOTHESIS, "ENCL (your arm: LOGIC + ENCL)",
+               _for_arm(scalar_field_positive(schur_condition, _q_box, lambda ctx: 0, "Kp + K − K(K + ∂τg/∂q)⁻¹K > 0 ∀q"),
+                        _schur_from_cover("M2-global", _joint_circle, "Kp + K − K(K + ∂τg/∂q)⁻¹K ≻ 0 ∀q")),
                depends_on=("M2-global",)),
     Obligation("M3-at-target", "Sec. 4.3 (ii), reading 'at-target'", "Kp + K − K(K + ∂τg/∂q(qd))⁻¹K ≻ 0",
-               "Kp + K − K(K + ∂τg/∂q(qd))⁻¹K ≻ 0", Kind.HYPOTHESIS, "EXACT",
-               matrix_positive_at(lambda ctx: sympy.Matrix([[schur_condition(ctx)]]), _at_target, lambda ctx: 0,
-                                  "condition (ii) at qd"), depends_on=("M2-at-target",)),
+               "Kp + K − K(K + ∂τg/∂q(qd))⁻¹K ≻ 0", Kind.HYPOTHESIS, "EXACT (your arm: LOGIC + ENCL at qd)",
+               _for_arm(matrix_positive_at(lambda ctx: sympy.Matrix([[schur_condition(ctx)]]), _at_target,
+                                           lambda ctx: 0, "condition (ii) at qd"),
+                        _schur_from_cover("M2-at-target", _at_target_box, "condition (ii) at qd")),
+               depends_on=("M2-at-target",)),
     Obligation("M4", "Sec. 4.3, H_SF ⪰ εI", "the potential Hessian H_SF(q) = [[K + ∂τg/∂q, −K], [−K, K + Kp]] ⪰ εI for "
-               "every q; pointwise, H_SF ≻ 0 ⇔ (i) ∧ (ii) (Schur complement, exact). V_SF positive definite and "
-               "proper and a unique root of (4.2) need this 'global' reading; 'at-target' gives only a local minimum",
-               "∀q: H_SF(q) − εI ⪰ 0", Kind.HYPOTHESIS, "LMI (vertices) + REGION, EXACT",
-               all_of(matrix_bound_at_vertices(lambda ctx: ctx.ej.hessian_in_q(ctx.Kp), lambda ctx: [ctx.q],
-                                               lambda ctx: (sympy.cos(ctx.q),), _q_box,
-                                               lambda ctx: ctx.gains["constants.epsilon"], "H_SF ⪰ εI"),
-                      identity(_schur_identity, "block LDLᵀ: H_SF ≅ diag(K + ∂τg/∂q, Schur complement)"))),
+               "every q; pointwise, H_SF ≻ 0 ⇔ (i) ∧ (ii) (Schur complement, exact for the single link; the lemma for "
+               "your arm). V_SF positive definite and proper and a unique root of (4.2) need this 'global' reading; "
+               "'at-target' gives only a local minimum",
+               "∀q: H_SF(q) − εI ⪰ 0", Kind.HYPOTHESIS, "LMI (vertices) + REGION, EXACT (your arm: REGION)",
+               _for_arm(all_of(matrix_bound_at_vertices(lambda ctx: ctx.ej.hessian_in_q(ctx.Kp), lambda ctx: [ctx.q],
+                                                        lambda ctx: (sympy.cos(ctx.q),), _q_box,
+                                                        lambda ctx: ctx.gains["constants.epsilon"], "H_SF ⪰ εI"),
+                               identity(_schur_identity, "block LDLᵀ: H_SF ≅ diag(K + ∂τg/∂q, Schur complement)")),
+                        cover_matrix_bound(lambda ctx: ctx.ej.hessian_in_q(ctx.Kp), _joint_circle,
+                                           lambda ctx: ctx.gains["constants.epsilon"], "H_SF ⪰ εI"))),
     )
+
+
+def series_stiffness(ej, Kp) -> sympy.Matrix:
+    """K(K + Kp)⁻¹Kp = (K⁻¹ + Kp⁻¹)⁻¹: the link's stiffness at rest, the spring K in series with the gain Kp."""
+    return (ej.K * (ej.K + Kp).inv() * Kp).applyfunc(sympy.nsimplify)
+
+
+def _reduced_root_problem(ctx):
+    """(4.2b) gives x3 = (K + Kp)⁻¹K x1 (constant matrices), and with it (4.2a) reads
+    K(K + Kp)⁻¹Kp x1 + τg(x1 + qd) − τg(qd) = 0: the roots of (4.2) are those of this n-dimensional map."""
+    ej, Kp = ctx.ej, ctx.Kp
+    x1, _, x3, _ = ej.x
+    motor = (ej.K + Kp).inv() * ej.K * x1
+    return motor, series_stiffness(ej, Kp) * x1 + ej.tau_g - ej.tau_g_target
+
+
+def _reduction_identities(ctx):
+    motor, reduced = _reduced_root_problem(ctx)
+    ej = ctx.ej
+    eq = ej.equilibrium_equations(ctx.Kp).subs(dict(zip(ej.x[2], motor)))
+    return {"(4.2b) at x3 = (K + Kp)⁻¹K x1": eq[ej.n:, :], "(4.2a) at x3 = (K + Kp)⁻¹K x1 − reduced map": eq[:ej.n, :] - reduced}
+
+
+def _reduced_radius(ctx) -> float:
+    """Every root of the reduced map has ‖x1‖ ≤ 2 sup‖τg‖ / λmin(K(K + Kp)⁻¹Kp)."""
+    lam = float(lambda_min_bracket(series_stiffness(ctx.ej, ctx.Kp)).lower)
+    if lam <= 0:
+        raise InputError("K(K + Kp)⁻¹Kp must be positive definite for the a-priori root box")
+    return 2 * configuration_sup_norm(ctx.ej.link.tau_g, ctx.ej.link.q, ctx.tolerances) / lam * (1 + 1e-9) + 1e-9
 
 
 def unique_root_obligation(sigma_at_equilibrium) -> Obligation:
@@ -121,15 +242,23 @@ def unique_root_obligation(sigma_at_equilibrium) -> Obligation:
         n = ctx.ej.n
         return ctx.ej.describe_equilibrium(mid[:n], mid[n:], lambda x1, x3: sigma_at_equilibrium(ctx, x1, x3))
 
+    def describe_reduced(ctx, x1):
+        motor = (ctx.ej.K + ctx.Kp).inv() * ctx.ej.K
+        x3 = [float(v) for v in motor * sympy.Matrix([sympy.Float(v, 30) for v in x1])]
+        return ctx.ej.describe_equilibrium(x1, x3, lambda a, b: sigma_at_equilibrium(ctx, a, b))
+
+    paper = unique_critical_point(lambda ctx: ctx.ej.potential_gradient(ctx.Kp),
+                                  lambda ctx: list(ctx.ej.x[0]) + list(ctx.ej.x[2]),
+                                  lambda ctx: equilibrium_box_radius(ctx.ej, ctx.Kp, ctx.tolerances), "M4", describe)
+    arm = all_of(identity(_reduction_identities, "(4.2) reduced to n equations in x1"),
+                 unique_critical_point(lambda ctx: _reduced_root_problem(ctx)[1], lambda ctx: list(ctx.ej.x[0]),
+                                       _reduced_radius, "M4", describe_reduced))
     return (
     Obligation("M11", "Sec. 4.3, unique root of (4.2) ([2])", "(4.2) has the unique root (x1, x3) = (0, 0): implied by M4; "
-               "checked independently by a certified Krawczyk enclosure of every root in an a-priori box",
+               "checked independently by a certified Krawczyk enclosure of every root in an a-priori box (for your "
+               "arm, of the n equations in x1 that (4.2) reduces to exactly, x3 = (K + Kp)⁻¹K x1)",
                "∇P_SF(x1, x3) = 0 ⇒ (x1, x3) = 0", Kind.PROOF_STEP, "REGION",
-               unique_critical_point(lambda ctx: ctx.ej.potential_gradient(ctx.Kp),
-                                     lambda ctx: list(ctx.ej.x[0]) + list(ctx.ej.x[2]),
-                                     lambda ctx: equilibrium_box_radius(ctx.ej, ctx.Kp, ctx.tolerances), "M4",
-                                     describe),
-               depends_on=("M4",))
+               _for_arm(paper, arm), depends_on=("M4",))
     )
 
 

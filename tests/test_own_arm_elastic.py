@@ -1,0 +1,91 @@
+"""elastic-motor-feedback (paper 003, Theorem 2 for elastic joints) for an arm of your own: the 3-joint URDF
+example with a spring and a motor at every joint."""
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parent.parent
+EXAMPLE = ROOT / "examples" / "arm3" / "elastic-motor-feedback.toml"
+
+
+def _lyapcert(*args, cwd=ROOT):
+    return subprocess.run([sys.executable, "-m", "lyapcert", *args], capture_output=True, text=True, cwd=cwd)
+
+
+def _variant(tmp_path, replace: dict) -> Path:
+    text = EXAMPLE.read_text().split("[expected]")[0]
+    for old, new in replace.items():
+        assert old in text
+        text = text.replace(old, new)
+    (tmp_path / "arm3.urdf").write_text((EXAMPLE.parent / "arm3.urdf").read_text())
+    path = tmp_path / "mine.toml"
+    path.write_text(text)
+    return path
+
+
+def _verdicts(tmp_path, path, only):
+    out = tmp_path / "result.json"
+    done = _lyapcert("verify", "elastic-motor-feedback", "--gains", str(path), "--only", only, "--workers", "1",
+                     "--quiet", "--json", str(out))
+    assert done.returncode in (0, 1), done.stdout + done.stderr
+    return {o["id"]: o for o in json.loads(out.read_text())["obligations"]}
+
+
+@pytest.mark.slow
+def test_the_example_arm_meets_every_obligation_as_recorded():
+    done = _lyapcert("check", "--gains", str(EXAMPLE))
+    assert done.returncode == 0, done.stdout[-3000:] + done.stderr[-2000:]
+    assert "0 not as expected" in done.stdout
+
+
+def test_the_covers_and_the_reduced_root_problem_prove_the_example(tmp_path):
+    found = _verdicts(tmp_path, EXAMPLE, "M2-global,M3-global,M4,M11")
+    assert {k: found[k]["verdict"] for k in ("M2-global", "M3-global", "M4", "M11")} == dict.fromkeys(
+        ("M2-global", "M3-global", "M4", "M11"), "proved")
+    # inf λmin(K + ∂τg/∂q) = 20 − sup λmax(−∂τg/∂q): the arm's γ is about 7.44, so about 12.56
+    assert 12.5 < found["M2-global"]["margin"]["float"] < 12.6
+
+
+def test_springs_softer_than_gravity_are_refuted_at_a_configuration(tmp_path):
+    """K = 5 per joint is below the arm's gravity stiffness (γ ≈ 7.44): condition (i) fails somewhere, with the
+    configuration, and H_SF ⪰ εI fails with a configuration and a direction."""
+    path = _variant(tmp_path, {"stiffness = [20, 20, 20]": "stiffness = [5, 5, 5]"})
+    found = _verdicts(tmp_path, path, "M2-global,M3-global,M4")
+    assert found["M2-global"]["verdict"] == "refuted" and found["M2-global"]["witness"]["configuration"]
+    assert found["M4"]["verdict"] == "refuted" and found["M4"]["witness"]["direction"]
+    assert found["M3-global"]["verdict"] == "inconclusive"  # (ii) needs (K + ∂τg/∂q)⁻¹, and (i) failed
+
+
+def test_a_small_kp_is_refuted_through_the_schur_complement(tmp_path):
+    """Kp = 1/10: with K = 20 and K + ∂τg/∂q ≈ 12.6 at worst, Kp + K − K²/(K + ∂τg/∂q) < 0 there: (ii) is refuted at
+    a configuration while (i) holds."""
+    path = _variant(tmp_path, {"Kp = [20, 20, 20]": 'Kp = ["1/10", "1/10", "1/10"]'})
+    found = _verdicts(tmp_path, path, "M2-global,M3-global,M4")
+    assert found["M2-global"]["verdict"] == "proved"
+    assert found["M3-global"]["verdict"] == "refuted" and found["M3-global"]["witness"]["configuration"]
+    assert found["M4"]["verdict"] == "refuted"
+
+
+@pytest.mark.parametrize("replace, field", [
+    ({'qd = ["pi/4", "pi/6", 0]': 'qd = ["pi/4", 0]'}, "target.qd"),
+    ({"Kp = [20, 20, 20]": "Kp = [20, 20]"}, "gains.Kp"),
+    ({"stiffness = [20, 20, 20]": "stiffness = [20, 20]"}, "model.stiffness"),
+    ({'motor_inertia = ["1/20", "1/20", "1/20"]': ""}, "model.motor_inertia"),
+    ({'tip = "forearm"': 'tip = "forearm"\nmgl = 2'}, "model.mgl"),
+    ({"stiffness = [20, 20, 20]": "stiffness = [20, -1, 20]"}, "model.stiffness[1]"),
+])
+def test_a_gain_file_that_does_not_fit_the_arm_is_refused_naming_the_field(tmp_path, replace, field):
+    path = _variant(tmp_path, replace)
+    done = _lyapcert("verify", "elastic-motor-feedback", "--gains", str(path), "--workers", "1")
+    assert done.returncode == 2, done.stdout + done.stderr
+    assert field in done.stderr and "Traceback" not in done.stderr and len(done.stderr.strip().splitlines()) == 1
+
+
+def test_the_link_feedback_proof_names_no_arm_of_your_own(tmp_path):
+    path = _variant(tmp_path, {'proof = "elastic-motor-feedback"': 'proof = "elastic-link-feedback"'})
+    done = _lyapcert("verify", "elastic-link-feedback", "--gains", str(path), "--workers", "1")
+    assert done.returncode == 2 and "model.urdf" in done.stderr and "Traceback" not in done.stderr
