@@ -2,8 +2,8 @@
 
 Run: python benchmarks/own_arm_proof.py [--ur5 path/to/ur5_robot.urdf] [--no-ur5]
 
-The example arm's gain files are examples/arm3/*.toml (vobcde-known-robot, rigid-position-feedback and
-elastic-motor-feedback); the UR5 (found in the example-robot-data package unless --ur5 names its URDF) gets
+The example arm's gain files are examples/arm3/*.toml (vobcde-known-robot, rigid-position-feedback,
+elastic-motor-feedback and elastic-link-feedback); the UR5 (found in the example-robot-data package unless --ur5 names its URDF) gets
 vobcde-known-robot with the gains and trajectory of tests/test_own_arm_tracking.py. Each set is verified in a
 fresh process, in that process (--workers 1), with the on-disk cache bypassed, so nothing derived for one run is
 reused.
@@ -57,7 +57,8 @@ def main():
         ur5.write_text(UR5_GAINS)
         example = ROOT / "examples" / "arm3"
         arms = [(f"arm3, {proof}", example / f"{proof}.toml")
-                for proof in ("vobcde-known-robot", "rigid-position-feedback", "elastic-motor-feedback")]
+                for proof in ("vobcde-known-robot", "rigid-position-feedback", "elastic-motor-feedback",
+                              "elastic-link-feedback")]
         if not args.no_ur5:
             arms.append(("UR5, vobcde-known-robot", ur5))
         print(f"{'arm, proof':<36} {'whole (s)':>10}  per obligation: verdict, seconds")

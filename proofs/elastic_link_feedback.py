@@ -3,7 +3,9 @@ control of an elastic-joint robot from link positions only, with the observer-li
 controller σ̇ = η(y, σ) (the printed Sec. 4.4 instance, or the (3.17) reconstruction).
 
 Spec: shared/spec/passivity-output-injection.md §3.3, §5–§6 and obligations L1–L14,
-with the shared positivity obligations M2–M4 and M11. This module only declares.
+with the shared positivity obligations M2–M4 and M11. A gain file's [model] may name an
+arm of your own (URDF or DH) with its joints' stiffness and motor inertias, as for
+elastic-motor-feedback. This module only declares.
 """
 
 from functools import lru_cache
@@ -15,12 +17,16 @@ from lyapcert.checks.generic import all_of, identity, implication, matrix_bound_
 from lyapcert.engine.confirmation import plan_simulation, setpoint_plan, simulation_claim
 from lyapcert.papers.passivity.elastic_checks import matrix_positive_at
 from lyapcert.papers.passivity.elastic_obligations import (
-    elastic_instance, elastic_schema_sections, link_pm_check, link_storage_positive, positivity_obligations,
-    unique_root_obligation,
+    arm_structure_claims, elastic_instance, elastic_schema_sections, for_arm, link_pm_check, link_storage_positive,
+    positivity_obligations, resting_on_structure, unique_root_obligation,
 )
-from lyapcert.papers.passivity.elastic_feedback import ETA_READINGS, LinkFeedback, generic_single_link, two_link_elastic
+from lyapcert.papers.passivity.elastic_feedback import (
+    ETA_READINGS, LinkFeedback, generic_elastic_arm, generic_single_link, two_link_elastic,
+)
+from lyapcert.papers.passivity.rigid import configuration_box
+from lyapcert.checks.arm_cover import cover_matrix_bound
 from lyapcert.papers.passivity.elastic_synthesis import LINK_SYNTHESIS
-from lyapcert.core.gainfile import Choice, Scalar, Schema
+from lyapcert.core.gainfile import Choice, Matrix, Scalar, Schema, square_of_size, vector_of_size
 from lyapcert.core.obligation import Kind, Obligation, Proof
 from lyapcert.certify.region import Box
 from lyapcert.core.results import Verdict
@@ -29,12 +35,15 @@ PROOF_ID = "elastic-link-feedback"
 
 SCHEMA = Schema(
     elastic_schema_sections(
-        gains={"Kp": Scalar("gain Kp > 0 of u_SF = −Kp x3 − Kd x4", sign="positive"),
-               "Kd": Scalar("gain Kd > 0 of u_SF", sign="positive"),
+        gains={"Kp": Matrix("gain Kp of u_SF = −Kp x3 − Kd x4, diagonal positive (a number for the single link; n "
+                            "entries for your arm)", None, diagonal=True, positive_definite=True, scalar_ok=True),
+               "Kd": Matrix("gain Kd of u_SF, diagonal positive (a number, or n entries)", None, diagonal=True,
+                            positive_definite=True, scalar_ok=True),
                "lambda": Scalar("λ > 0 with P_m = P_OI − λP_SF ≻ 0 (L8)", sign="positive")},
         epsilon_doc="named margin ε of M4, L3, L5, L8",
         variants={"eta": Choice("reading of η: 'sec44' (printed instance) or 'derived' ((3.17) reconstruction)",
                                    ETA_READINGS, default="sec44")},
+        own_arm=True,
     ),
     obligation_ids=("M2-global", "M2-at-target", "M3-global", "M3-at-target", "M4", "M11", "L1", "L2", "L3", "L4",
                     "L5", "L6", "L7", "L8", "L9-sec44", "L9-derived", "L10", "L11", "L12", "L13", "L14"),
@@ -42,19 +51,32 @@ SCHEMA = Schema(
 
 
 def build(gains, tolerances):
-    ej, _ = elastic_instance(gains)  # this proof's schema names no arm of your own: the spec's single link
-    Kp, Kd = sympy.Matrix([[gains["gains.Kp"]]]), sympy.Matrix([[gains["gains.Kd"]]])
+    ej, own_arm = elastic_instance(gains)
+    n = ej.n
+    Kp, Kd = square_of_size(gains, "gains.Kp", n), square_of_size(gains, "gains.Kd", n)
     link = {r: LinkFeedback(ej, Kp, Kd, gains["gains.lambda"], r) for r in ETA_READINGS}
     return {"ej": ej, "Kp": Kp, "Kd": Kd, "q": ej.link.q[0], "links": link, "link": link[gains["variants.eta"]],
-            "own_arm": False}
+            "own_arm": own_arm,
+            "q0": vector_of_size(gains, "simulation.q0", n, default_zero=True) if own_arm else sympy.zeros(1, 1)}
 
 
 @lru_cache(maxsize=None)
-def symbolic(name, eta="sec44"):
-    ej = generic_single_link() if name == "generic link" else two_link_elastic()
+def symbolic(name, eta="sec44", joints=None):
+    """Every parameter symbolic: the generic link, the two-link arm, or (``name`` "arm") any arm of ``joints``
+    joints with symmetric D1 and Christoffel C."""
+    ej = {"generic link": generic_single_link, "two-link": two_link_elastic}.get(name, lambda: generic_elastic_arm(joints))()
     n = ej.n
     diag = lambda s: sympy.diag(*sympy.symbols(f"{s}1:{n + 1}", positive=True))  # noqa: E731
     return LinkFeedback(ej, diag("kp"), diag("kd"), sympy.Symbol("lambda", positive=True), eta)
+
+
+def _cases(ctx, *names, eta="sec44", instance=False):
+    """The instances an identity is checked on: for the spec's link, the gain set's (``instance``) and the
+    symbolic ``names``; for your arm, the gain set's (``instance``) and any arm of its many joints."""
+    out = [("instance", ctx.links[eta])] if instance else []
+    if ctx.own_arm:
+        return out + [(f"any {ctx.ej.n}-joint arm", symbolic("arm", eta, ctx.ej.n))]
+    return out + [(name, symbolic(name, eta)) for name in names]
 
 
 def _theta_equation(lf):
@@ -107,12 +129,14 @@ def _h3_claims(lf):
 
 def _l5_claims(ctx):
     lf, ej = ctx.link, ctx.ej
-    A = ej.link.gravity_jacobian[0, 0]
-    K, Kp = ej.K[0, 0], ctx.Kp[0, 0]
-    schur_ii = Kp + K - K**2 / (K + A)
-    return {"V_OI = V⁰_OI + ½ϑzᵀP_OIϑz + ϑzᵀζ_OI + ξ_OI": lf.V_OI - lf.V_OI_decomposed,
-            # the Schur complement of the V_OI Hessian is Kp + ∂τg/∂q = (ii) + A²/(K + A): (i) ∧ (ii) ⇒ L5 (n = 1)
-            "Kp + ∂τg/∂q = (ii) + (∂τg/∂q)²/(K + ∂τg/∂q)": (Kp + A) - schur_ii - A**2 / (K + A)}
+    out = {"V_OI = V⁰_OI + ½ϑzᵀP_OIϑz + ϑzᵀζ_OI + ξ_OI": lf.V_OI - lf.V_OI_decomposed}
+    if not ctx.own_arm:
+        A = ej.link.gravity_jacobian[0, 0]
+        K, Kp = ej.K[0, 0], ctx.Kp[0, 0]
+        schur_ii = Kp + K - K**2 / (K + A)
+        # the Schur complement of the V_OI Hessian is Kp + ∂τg/∂q = (ii) + A²/(K + A): (i) ∧ (ii) ⇒ L5 (n = 1)
+        out["Kp + ∂τg/∂q = (ii) + (∂τg/∂q)²/(K + ∂τg/∂q)"] = (Kp + A) - schur_ii - A**2 / (K + A)
+    return out
 
 
 def _lyapunov_rate(lf):
@@ -120,9 +144,10 @@ def _lyapunov_rate(lf):
 
 
 def _h4_chain(ctx):
-    """Steps 1–5 of (H4) along σ2 ≡ 0, from the closed-loop equations (instance and generic link)."""
+    """Steps 1–5 of (H4) along σ2 ≡ 0, from the closed-loop equations (instance, and the generic link or any arm
+    of your arm's many joints)."""
     out = {}
-    for name, lf in (("instance", ctx.link), ("generic link", symbolic("generic link", ctx.link.eta))):
+    for name, lf in _cases(ctx, "generic link", eta=ctx.link.eta, instance=True):
         ej, n = lf.ej, lf.ej.n
         x1, x2, x3, x4 = ej.x
         s1, s2 = lf.sigma
@@ -155,18 +180,30 @@ def _h4_second(ctx):
 
 
 def _plan(ctx):
-    lf, ej = ctx.link, ctx.ej
-    qd = float(ej.qd[0])
+    lf, ej, n = ctx.link, ctx.ej, ctx.ej.n
+    qd = np.array([float(v) for v in ej.qd])
+    offset = np.array([float(v) for v in ej.motor_offset])
+    q0 = np.array([float(v) for v in ctx.q0])
+    zeros = np.zeros(n)
+    x0 = np.concatenate([q0 - qd, zeros, q0 - qd - offset, zeros, zeros, zeros])  # at rest, ql = qm = q0, σ(0) = 0
+    near = np.concatenate([np.full(n, 1e-3), zeros, np.full(n, 1e-3), zeros, zeros, zeros])
+    block = lambda b: [b * n + i for i in range(n)]  # noqa: E731 - the columns of x1, x3, σ1, x4, σ2
+    joint = (lambda i: "") if n == 1 else (lambda i: f"_{i + 1}")  # noqa: E731
+    labels = [f"x1{joint(i)} = ql{joint(i)} − qd{joint(i)} (link)" for i in range(n)]
+    for name in ("x3 (motor)", "σ1 (estimate of x3)", "x4", "σ2 (estimate of x4)"):
+        symbol, _, rest = name.partition(" ")
+        labels += [f"{symbol}{joint(i)}{(' ' + rest) if rest else ''}" for i in range(n)]
+    if ctx.own_arm:
+        start, model, assumed = f"at rest, ql = qm = q0 = {q0.round(4).tolist()}, σ(0) = 0", "your arm", "at rest at q0, σ(0) = 0"
+    else:
+        start, assumed = "hanging at rest, σ(0) = 0", "spec §8: hanging at rest, σ(0) = 0"
+        model = "spec §5 single link (D1 = 1, D2 = 0.5, K = 100, mgl = 10 unless set)"
     return setpoint_plan(
-        ctx, loop=lf.closed_loop, V=lf.lyapunov,
-        start=("hanging at rest, σ(0) = 0", [-qd, 0, -qd - float(ej.motor_offset[0]), 0, 0, 0]),
-        near_target=[1e-3, 0, 1e-3, 0, 0, 0], lasalle="M11",
+        ctx, loop=lf.closed_loop, V=lf.lyapunov, start=(start, x0), near_target=near, lasalle="M11",
         equilibrium_label=lambda e: f"(x1*, x3*) = {np.round(e['x1'] + e['x3'], 6).tolist()}",
-        error_labels=["x1 = ql − qd (link)", "x3 (motor)", "σ1 (estimate of x3)", "x4", "σ2 (estimate of x4)"],
-        error_of=lambda tr: tr.x[:, [0, 2, 4, 3, 5]], title=f"elastic joint, link-position feedback (η {lf.eta})",
-        V_label="V^e(t)",
-        assumptions={"start": "spec §8: hanging at rest, σ(0) = 0", "eta": lf.eta,
-                     "model": "spec §5 single link (D1 = 1, D2 = 0.5, K = 100, mgl = 10 unless set)"})
+        error_labels=labels, error_of=lambda tr: tr.x[:, block(0) + block(2) + block(4) + block(3) + block(5)],
+        title=f"elastic joint, link-position feedback (η {lf.eta})", V_label="V^e(t)",
+        assumptions={"start": assumed, "eta": lf.eta, "model": model})
 
 
 def _obligations():
@@ -174,50 +211,56 @@ def _obligations():
         *positivity_obligations(),
         unique_root_obligation(lambda ctx, x1, x3: list(x3) + [0.0] * len(x3)),
         Obligation("L1", "(3.1), Sec. 4.4", "the structure (3.1): f21, f22, g2 as printed and g1 = 0; the ϑ-equation is "
-                   "affine in ϑz with coefficients depending on y only (instance, generic link, two-link arm)",
+                   "affine in ϑz with coefficients depending on y only (instance, generic link, two-link arm; for "
+                   "your arm, any arm of as many joints, and the exact check that your arm's D is symmetric and its C "
+                   "the Christoffel matrix, which L3, L4, L6 and L9 rest on)",
                    "ϑ̇ − (f21(y)ϑz + f22(y) + g2u) ≡ 0; g1 ≡ 0", Kind.HYPOTHESIS, "EXACT",
-                   identity(lambda ctx: {f"{name}: {k}": v for name, lf in (("instance", ctx.link),
-                                                                            ("generic link", symbolic("generic link")),
-                                                                            ("two-link", symbolic("two-link")))
-                                         for k, v in _theta_equation(lf).items()}, "(3.1) structure")),
+                   identity(lambda ctx: {**{f"{name}: {k}": v for name, lf in _cases(ctx, "generic link", "two-link",
+                                                                                     instance=True)
+                                            for k, v in _theta_equation(lf).items()},
+                                         **(arm_structure_claims(ctx.ej) if ctx.own_arm else {})},
+                            "(3.1) structure")),
         Obligation("L2", "Thm 3 (H1), decomposition", "V_SF = V⁰_SF + ½ϑzᵀP_SFϑz + ϑzᵀζ_SF(y) + ξ_SF(y) and "
                    "u_SF = q1ϑz + q2 with q1 = −(Kp Kd), q2 = 0", "V_SF − decomposition ≡ 0; q2(0) = 0", Kind.HYPOTHESIS,
                    "EXACT", identity(lambda ctx: {
                        "V_SF decomposition": ctx.link.V_SF - ctx.link.V_SF_decomposed,
                        "u_SF = q1ϑz + q2": ctx.link.u_sf_state - (-ctx.Kp).row_join(-ctx.Kd) * ctx.link.theta_z,
-                       "generic link: V_SF decomposition": symbolic("generic link").V_SF - symbolic("generic link").V_SF_decomposed},
+                       **{f"{name}: V_SF decomposition": lf.V_SF - lf.V_SF_decomposed
+                          for name, lf in _cases(ctx, "generic link")}},
                        "(H1) decomposition")),
         Obligation("L3", "Thm 3 (H1), V̇_SF = −α_SF", "V̇_SF = −x4ᵀKd x4 along u_SF, and Kd ⪰ εI", "V̇_SF + x4ᵀKd x4 ≡ 0; "
                    "Kd − εI ⪰ 0", Kind.HYPOTHESIS, "EXACT",
-                   all_of(identity(lambda ctx: {name: lf.rate(lf.V_SF, lf.u_sf_state) + (lf.ej.x[3].T * lf.Kd * lf.ej.x[3])[0, 0]
-                                                for name, lf in (("instance", ctx.link),
-                                                                 ("generic link", symbolic("generic link")),
-                                                                 ("two-link", symbolic("two-link")))}, "V̇_SF = −x4ᵀKd x4"),
+                   all_of(resting_on_structure("L1", identity(
+                       lambda ctx: {name: lf.rate(lf.V_SF, lf.u_sf_state) + (lf.ej.x[3].T * lf.Kd * lf.ej.x[3])[0, 0]
+                                    for name, lf in _cases(ctx, "generic link", "two-link", instance=not ctx.own_arm)},
+                       "V̇_SF = −x4ᵀKd x4")),
                           matrix_positive_at(lambda ctx: ctx.Kd, lambda ctx: {}, lambda ctx: ctx.gains["constants.epsilon"],
-                                             "Kd ⪰ εI"))),
+                                             "Kd ⪰ εI")), depends_on=("L1",)),
         Obligation("L4", "Thm 3 (H1), V̇⁰_SF", "V̇⁰_SF = Φ1ϑz + Φ2 with Φ1 = (x2ᵀK, 0), Φ2 = −x2ᵀ[Kx1 + τg(x1+qd) − τg(qd)], "
                    "Φj(0, 0) = 0", "V̇⁰_SF − Φ1ϑz − Φ2 ≡ 0", Kind.HYPOTHESIS, "EXACT",
-                   identity(lambda ctx: {f"{name}: {k}": v for name, lf in (("instance", ctx.link),
-                                                                            ("generic link", symbolic("generic link")))
-                                         for k, v in _phi_claims(lf).items()}, "(H1) Φ decomposition")),
+                   resting_on_structure("L1", identity(
+                       lambda ctx: {f"{name}: {k}": v for name, lf in _cases(ctx, "generic link", instance=not ctx.own_arm)
+                                    for k, v in _phi_claims(lf).items()}, "(H1) Φ decomposition")), depends_on=("L1",)),
         Obligation("L5", "Thm 3 (H2), V_OI", "V_OI decomposes with P_OI, ζ_OI, ξ_OI and is positive definite and proper: "
                    "[[K + Kp + ∂τg/∂q, −K], [−K, K]] ⪰ εI for every q. For n = 1 its Schur complement Kp + ∂τg/∂q "
                    "equals (ii) + (∂τg/∂q)²/(K + ∂τg/∂q), so the Sec. 4.3 conditions (i) ∧ (ii) imply it, as the paper asserts",
                    "∀q: Hessian of V_OI − εI ⪰ 0", Kind.HYPOTHESIS, "LMI (vertices) + REGION, EXACT",
-                   all_of(matrix_bound_at_vertices(lambda ctx: ctx.ej.hessian_in_q(ctx.Kp, extra=ctx.Kp), lambda ctx: [ctx.q],
-                                                   lambda ctx: (sympy.cos(ctx.q),),
-                                                   lambda ctx: Box.of({ctx.q: (0, 2 * sympy.pi)}),
-                                                   lambda ctx: ctx.gains["constants.epsilon"], "V_OI Hessian ⪰ εI"),
+                   all_of(for_arm(matrix_bound_at_vertices(lambda ctx: ctx.ej.hessian_in_q(ctx.Kp, extra=ctx.Kp),
+                                                            lambda ctx: [ctx.q], lambda ctx: (sympy.cos(ctx.q),),
+                                                            lambda ctx: Box.of({ctx.q: (0, 2 * sympy.pi)}),
+                                                            lambda ctx: ctx.gains["constants.epsilon"], "V_OI Hessian ⪰ εI"),
+                                   cover_matrix_bound(lambda ctx: ctx.ej.hessian_in_q(ctx.Kp, extra=ctx.Kp),
+                                                      lambda ctx: configuration_box(ctx.ej.link.q),
+                                                      lambda ctx: ctx.gains["constants.epsilon"], "V_OI Hessian ⪰ εI")),
                           identity(_l5_claims, "V_OI decomposition and the Schur relation to (ii)"))),
         Obligation("L6", "Thm 3 (H2), injection", "∂V_OI/∂x·[f + v_OI] = −α_OI with α_OI ≡ 0, and ∂V⁰_OI/∂x·[f + v_OI] = "
                    "Ψ1ϑz + Ψ2 with Ψj(0, 0) = 0 (instance and generic link)", "∂V_OI/∂x·[f + v_OI] ≡ 0", Kind.HYPOTHESIS,
-                   "EXACT", identity(lambda ctx: {f"{name}: {k}": v for name, lf in (("instance", ctx.link),
-                                                                                     ("generic link", symbolic("generic link")))
-                                                  for k, v in _oi_claims(lf).items()}, "(H2) identities")),
+                   "EXACT", resting_on_structure("L1", identity(
+                       lambda ctx: {f"{name}: {k}": v for name, lf in _cases(ctx, "generic link", instance=not ctx.own_arm)
+                                    for k, v in _oi_claims(lf).items()}, "(H2) identities")), depends_on=("L1",)),
         Obligation("L7", "Thm 3 (H3)", "g1 = 0, L_gV⁰_SF = 0, L_fh = x2 (ϱ1 = 0, ϱ2 = x2, ϱ2(0, 0) = 0)",
                    "L_gV⁰_SF ≡ 0; L_fh − x2 ≡ 0", Kind.HYPOTHESIS, "EXACT",
-                   identity(lambda ctx: {f"{name}: {k}": v for name, lf in (("instance", ctx.link),
-                                                                            ("two-link", symbolic("two-link")))
+                   identity(lambda ctx: {f"{name}: {k}": v for name, lf in _cases(ctx, "two-link", instance=True)
                                          for k, v in _h3_claims(lf).items()}, "(H3)")),
         Obligation("L8", "(2.14), Thm 1, P_m ≻ 0", "P_m = P_OI − λP_SF = blockdiag(K − λ(K + Kp), (1 − λ)D2) ⪰ εI; the "
                    "admissible interval of λ for the gains", "P_m − εI ⪰ 0", Kind.HYPOTHESIS, "EXACT", link_pm_check),
@@ -226,10 +269,10 @@ def _obligations():
         out.append(Obligation(f"L9-{eta}", "Thm 3 proof, V̇^e", f"V̇^e = −λσ2ᵀKdσ2 along the closed loop with η read as "
                               f"{eta} (instance, generic link with undefined τg, two-link arm with symbolic gains)",
                               "V̇^e + λσ2ᵀKdσ2 ≡ 0", Kind.PROOF_STEP, "EXACT",
-                              identity(lambda ctx, eta=eta: {"instance": _lyapunov_rate(ctx.links[eta]),
-                                                             "generic link": _lyapunov_rate(symbolic("generic link", eta)),
-                                                             "two-link": _lyapunov_rate(symbolic("two-link", eta))},
-                                       f"V̇^e = −λσ2ᵀKdσ2 ({eta})"), slow=eta == "derived"))
+                              resting_on_structure("L1", identity(
+                                  lambda ctx, eta=eta: {name: _lyapunov_rate(lf) for name, lf in _cases(
+                                      ctx, "generic link", "two-link", eta=eta, instance=not ctx.own_arm)},
+                                  f"V̇^e = −λσ2ᵀKdσ2 ({eta})")), slow=eta == "derived", depends_on=("L1",)))
     out += [
         Obligation("L10", "Thm 3, V^e", "V^e = λV_SF + ½(ϑz − σ)ᵀP_m(ϑz − σ) is positive definite and proper: V_SF from "
                    "M4 (or M11 with a positive definite quadratic part) and P_m ≻ 0 (L8)", "V^e ≻ 0, V^e → ∞",
@@ -244,11 +287,11 @@ def _obligations():
                    Kind.PROOF_STEP, "EXACT, LOGIC", identity(_h4_second, "u = 0, y ≡ 0 ⇒ x = 0")),
         Obligation("L13", "Sec. 4.4 vs (3.17)", "the sec44 and derived readings of η coincide (instance, generic link, "
                    "two-link arm)", "η_sec44 − η_derived ≡ 0", Kind.PROOF_STEP, "EXACT",
-                   identity(lambda ctx: {"instance": ctx.links["sec44"].eta_of("sec44") - ctx.links["sec44"].eta_of("derived"),
-                                         "generic link": symbolic("generic link").eta_of("sec44") - symbolic("generic link").eta_of("derived"),
-                                         "two-link": symbolic("two-link").eta_of("sec44") - symbolic("two-link").eta_of("derived")},
+                   identity(lambda ctx: {name: lf.eta_of("sec44") - lf.eta_of("derived")
+                                         for name, lf in _cases(ctx, "generic link", "two-link", instance=True)},
                             "η readings coincide")),
-        Obligation("L14", "Thm 3 conclusion: GAS", "in simulation from hanging at rest (σ(0) = 0) the loop converges with "
+        Obligation("L14", "Thm 3 conclusion: GAS", "in simulation from hanging at rest (your arm: at rest at q0; σ(0) = 0) the "
+                   "loop converges with "
                    "V^e non-increasing; every M11 root is confirmed as an equilibrium", "x(t), σ(t) → 0; V̇^e ≤ 0",
                    Kind.SIMULATION_CLAIM, "SIM", simulation_claim(_plan, "GAS, link feedback"), depends_on=("M11",),
                    required=Verdict.HOLDS_NUMERICALLY),

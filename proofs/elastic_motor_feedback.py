@@ -19,7 +19,8 @@ from lyapcert.checks.generic import identity
 from lyapcert.engine.confirmation import plan_simulation, setpoint_plan, simulation_claim
 from lyapcert.papers.passivity.elastic_checks import storage_positive
 from lyapcert.papers.passivity.elastic_obligations import (
-    elastic_instance, elastic_schema_sections, positivity_obligations, potential_quadratic_part, unique_root_obligation,
+    arm_structure_claims, elastic_instance, elastic_schema_sections, positivity_obligations, potential_quadratic_part,
+    resting_on_structure, unique_root_obligation,
 )
 from lyapcert.papers.passivity.elastic_feedback import (
     generic_elastic_arm, generic_single_link, motor_feedback, two_link_elastic,
@@ -27,8 +28,7 @@ from lyapcert.papers.passivity.elastic_feedback import (
 from lyapcert.papers.passivity.elastic_synthesis import MOTOR_SYNTHESIS
 from lyapcert.core.gainfile import Choice, Matrix, Scalar, Schema, square_of_size, vector_of_size
 from lyapcert.core.obligation import Kind, Obligation, Proof
-from lyapcert.core.results import Result, Verdict
-from lyapcert.models.mechanics import christoffel_coriolis
+from lyapcert.core.results import Verdict
 
 PROOF_ID = "elastic-motor-feedback"
 
@@ -99,42 +99,15 @@ def _plan(ctx):
                      "sigma0": ctx.gains["variants.sigma0"], "model": model})
 
 
-def _structure(ctx):
-    """For your arm: the exact check that its model has the structure the generic identities assume."""
-    arm = ctx.ej.link
-    return {"the arm's D is symmetric": arm.D - arm.D.T,
-            "the arm's C is the Christoffel matrix of its D": arm.C - christoffel_coriolis(arm.D, arm.q, arm.qdot,
-                                                                                          simplify=False)}
-
-
 def _error_model_claims(ctx):
     out = {f"{name}: derived = printed": ej.plant.force(ej.u) - ej.printed_premultiplied()
            for name, (ej, _, _) in ctx.symbolic.items()}
     if ctx.own_arm:
-        out.update(_structure(ctx))
+        out.update(arm_structure_claims(ctx.ej))
     else:
         out["instance: derived = printed"] = ctx.ej.plant.force(ctx.ej.u) - ctx.ej.printed_premultiplied()
     out["instance: f(0) = 0"] = ctx.ej.plant.drift.subs({s: 0 for s in ctx.ej.states})
     return out
-
-
-def _on_structure(check):
-    """An identity of the generic arm, for your arm: it holds for yours only when M1 proves your arm's model has
-    that structure (expanding your arm's own storage rate takes minutes). The spec's example is checked as is."""
-
-    def run(ctx):
-        result = check(ctx)
-        if not ctx.own_arm:
-            return result
-        structure = ctx.result("M1").verdict
-        if result.verdict is Verdict.PROVED and structure is not Verdict.PROVED:
-            return Result(Verdict.INCONCLUSIVE, result.method, f"{result.message}; but M1 ({structure.value}) does not "
-                          "establish that your arm's model has that structure", details={"identity": result.to_dict()})
-        if result.verdict is Verdict.PROVED:
-            result.message += "; M1 proves your arm's model has that structure"
-        return result
-
-    return run
 
 
 def _storage_rate_claims(ctx):
@@ -184,7 +157,7 @@ OBLIGATIONS = (
     Obligation("M6", "Sec. 4.3, V̇_SF", "V̇_SF = x4ᵀ(Kp x3 + u) (generic link with undefined τg, two-link arm, instance; "
                "for your arm, any arm with symmetric D and Christoffel C, which M1 checks your arm's model has)",
                "V̇_SF − x4ᵀ(Kp x3 + u) ≡ 0", Kind.PROOF_STEP, "EXACT",
-               _on_structure(identity(_storage_rate_claims, "V̇_SF = x4ᵀ(Kp x3 + u)")), depends_on=("M1",)),
+               resting_on_structure("M1", identity(_storage_rate_claims, "V̇_SF = x4ᵀ(Kp x3 + u)")), depends_on=("M1",)),
     Obligation("M7", "Thm 2 (H1), L_gV_SF = ẏᵀ", "L_gV_SF = x4ᵀ = ẏᵀ, and ẏ does not depend on u",
                "L_gV_SF − x4ᵀ ≡ 0; ∂ẏ/∂u ≡ 0", Kind.HYPOTHESIS, "EXACT",
                identity(lambda ctx: {
@@ -194,7 +167,7 @@ OBLIGATIONS = (
     Obligation("M8", "Thm 2 proof (T2.2)", "V̇^σ = −k‖x3 − σ‖² along the closed loop (3.16) (instance, generic link; "
                "for your arm, any arm with symmetric D and Christoffel C, which M1 checks your arm's model has)",
                "V̇^σ + k‖x3 − σ‖² ≡ 0", Kind.PROOF_STEP, "EXACT",
-               _on_structure(identity(_lyapunov_rate_claims, "V̇^σ = −k‖x3 − σ‖²")), depends_on=("M1",)),
+               resting_on_structure("M1", identity(_lyapunov_rate_claims, "V̇^σ = −k‖x3 − σ‖²")), depends_on=("M1",)),
     unique_root_obligation(lambda ctx, x1, x3: list(x3)),
     Obligation("M9", "Thm 2 proof (T2.1)", "λ > 0, k > 0 and V^σ = λV_SF + ½‖x3 − σ‖² positive definite and proper: "
                "from M4, or from M11 with the positive definite quadratic part of P_SF",

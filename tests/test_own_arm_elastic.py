@@ -1,5 +1,5 @@
-"""elastic-motor-feedback (paper 003, Theorem 2 for elastic joints) for an arm of your own: the 3-joint URDF
-example with a spring and a motor at every joint."""
+"""elastic-motor-feedback and elastic-link-feedback (paper 003, Theorems 2 and 3 for elastic joints) for an arm of
+your own: the 3-joint URDF example with a spring and a motor at every joint."""
 
 import json
 import subprocess
@@ -10,14 +10,15 @@ import pytest
 
 ROOT = Path(__file__).resolve().parent.parent
 EXAMPLE = ROOT / "examples" / "arm3" / "elastic-motor-feedback.toml"
+LINK_EXAMPLE = ROOT / "examples" / "arm3" / "elastic-link-feedback.toml"
 
 
 def _lyapcert(*args, cwd=ROOT):
     return subprocess.run([sys.executable, "-m", "lyapcert", *args], capture_output=True, text=True, cwd=cwd)
 
 
-def _variant(tmp_path, replace: dict) -> Path:
-    text = EXAMPLE.read_text().split("[expected]")[0]
+def _variant(tmp_path, replace: dict, example=EXAMPLE) -> Path:
+    text = example.read_text().split("[expected]")[0]
     for old, new in replace.items():
         assert old in text
         text = text.replace(old, new)
@@ -27,17 +28,18 @@ def _variant(tmp_path, replace: dict) -> Path:
     return path
 
 
-def _verdicts(tmp_path, path, only):
+def _verdicts(tmp_path, path, only, proof="elastic-motor-feedback"):
     out = tmp_path / "result.json"
-    done = _lyapcert("verify", "elastic-motor-feedback", "--gains", str(path), "--only", only, "--workers", "1",
+    done = _lyapcert("verify", proof, "--gains", str(path), "--only", only, "--workers", "1",
                      "--quiet", "--json", str(out))
     assert done.returncode in (0, 1), done.stdout + done.stderr
     return {o["id"]: o for o in json.loads(out.read_text())["obligations"]}
 
 
 @pytest.mark.slow
-def test_the_example_arm_meets_every_obligation_as_recorded():
-    done = _lyapcert("check", "--gains", str(EXAMPLE))
+@pytest.mark.parametrize("example", [EXAMPLE, LINK_EXAMPLE], ids=["motor", "link"])
+def test_the_example_arm_meets_every_obligation_as_recorded(example):
+    done = _lyapcert("check", "--gains", str(example))
     assert done.returncode == 0, done.stdout[-3000:] + done.stderr[-2000:]
     assert "0 not as expected" in done.stdout
 
@@ -85,7 +87,28 @@ def test_a_gain_file_that_does_not_fit_the_arm_is_refused_naming_the_field(tmp_p
     assert field in done.stderr and "Traceback" not in done.stderr and len(done.stderr.strip().splitlines()) == 1
 
 
-def test_the_link_feedback_proof_names_no_arm_of_your_own(tmp_path):
-    path = _variant(tmp_path, {'proof = "elastic-motor-feedback"': 'proof = "elastic-link-feedback"'})
+def test_link_feedback_lambda_beyond_its_admissible_interval_is_refuted_with_a_direction(tmp_path):
+    """L8 for your arm: P_m = blockdiag(K − λ(K + Kp), (1 − λ)D2) ⪰ εI needs λ < K/(K + Kp) = 5/7 per joint; λ = 4/5
+    gives an exact direction with dᵀP_m d ≤ 0, and V^e < 0 at the state built from it (L10)."""
+    path = _variant(tmp_path, {'lambda = "1/5"': 'lambda = "4/5"'}, LINK_EXAMPLE)
+    found = _verdicts(tmp_path, path, "L8,L10", proof="elastic-link-feedback")
+    assert found["L8"]["verdict"] == "refuted" and any(found["L8"]["witness"]["direction"])
+    assert found["L8"]["value"]["admissible_lambda"][1]["exact"] == "5/7"
+    assert found["L10"]["verdict"] == "refuted"
+
+
+def test_link_feedback_for_the_arm_rests_its_rates_on_the_arm_structure(tmp_path):
+    found = _verdicts(tmp_path, LINK_EXAMPLE, "L1,L3,L5", proof="elastic-link-feedback")
+    assert [found[k]["verdict"] for k in ("L1", "L3", "L5")] == ["proved"] * 3
+    assert "L1 proves your arm's model has that structure" in found["L3"]["message"]
+
+
+@pytest.mark.parametrize("replace, field", [
+    ({"Kd = [5, 5, 5]": "Kd = [5, 5]"}, "gains.Kd"),
+    ({"Kp = [20, 20, 20]": "Kp = [[20, 1, 0], [1, 20, 0], [0, 0, 20]]"}, "gains.Kp"),
+])
+def test_a_link_feedback_gain_file_that_does_not_fit_is_refused_naming_the_field(tmp_path, replace, field):
+    path = _variant(tmp_path, replace, LINK_EXAMPLE)
     done = _lyapcert("verify", "elastic-link-feedback", "--gains", str(path), "--workers", "1")
-    assert done.returncode == 2 and "model.urdf" in done.stderr and "Traceback" not in done.stderr
+    assert done.returncode == 2, done.stdout + done.stderr
+    assert field in done.stderr and "Traceback" not in done.stderr and len(done.stderr.strip().splitlines()) == 1

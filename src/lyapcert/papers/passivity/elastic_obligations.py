@@ -22,6 +22,7 @@ from lyapcert.papers.passivity.elastic_joint import ELASTIC_SINGLE_LINK, Elastic
 from lyapcert.core.errors import GainFileError, InputError
 from lyapcert.core.gainfile import Scalar, Vector, vector_of_size
 from lyapcert.exact.eigen import lambda_min_bracket
+from lyapcert.models.mechanics import christoffel_coriolis
 from lyapcert.models.robot_table import arm_from_model_table, own_arm_fields, own_arm_table
 from lyapcert.papers.passivity.rigid import configuration_box, configuration_sup_norm
 from lyapcert.core.obligation import Kind, Obligation
@@ -30,7 +31,7 @@ from lyapcert.exact.rational import positive_definite_certificate, to_fraction
 from lyapcert.checks.potential import unique_critical_point
 from lyapcert.certify.region import Box
 
-__all__ = ["MODEL_FIELDS", "ARM_ELASTIC_FIELDS", "elastic_schema_sections", "series_stiffness", "elastic_instance", "positivity_obligations", "unique_root_obligation",
+__all__ = ["MODEL_FIELDS", "ARM_ELASTIC_FIELDS", "arm_structure_claims", "for_arm", "resting_on_structure", "elastic_schema_sections", "series_stiffness", "elastic_instance", "positivity_obligations", "unique_root_obligation",
            "potential_quadratic_part", "schur_condition", "link_pm_check", "link_storage_positive"]
 
 MODEL_FIELDS = {p: Scalar(f"{doc} (single-link example of the spec, an assumption)", sign="positive", default=v)
@@ -100,6 +101,35 @@ def elastic_instance(gains) -> tuple[ElasticJoint, bool]:
     return ElasticJoint(arm.model, D2, K, vector_of_size(gains, "target.qd", n)), True
 
 
+def arm_structure_claims(ej) -> dict:
+    """For your arm: the exact check that its model has the structure the generic identities assume."""
+    arm = ej.link
+    return {"the arm's D is symmetric": arm.D - arm.D.T,
+            "the arm's C is the Christoffel matrix of its D": arm.C - christoffel_coriolis(arm.D, arm.q, arm.qdot,
+                                                                                          simplify=False)}
+
+
+def resting_on_structure(premise: str, check):
+    """An identity of the generic arm, for your arm: it holds for yours only when ``premise`` proves your arm's
+    model has that structure (expanding your arm's own storage rates takes minutes). The spec's example is
+    checked as is."""
+
+    def run(ctx):
+        result = check(ctx)
+        if not ctx.own_arm:
+            return result
+        structure = ctx.result(premise).verdict
+        if result.verdict is Verdict.PROVED and structure is not Verdict.PROVED:
+            return Result(Verdict.INCONCLUSIVE, result.method, f"{result.message}; but {premise} "
+                          f"({structure.value}) does not establish that your arm's model has that structure",
+                          details={"identity": result.to_dict()})
+        if result.verdict is Verdict.PROVED:
+            result.message += f"; {premise} proves your arm's model has that structure"
+        return result
+
+    return run
+
+
 def _q_box(ctx):
     return Box.of({ctx.q: (0, 2 * sympy.pi)})
 
@@ -113,7 +143,7 @@ def _joint_circle(ctx):
     return configuration_box(ctx.ej.link.q)
 
 
-def _for_arm(paper_check, arm_check):
+def for_arm(paper_check, arm_check):
     """The check of the spec's single link, or the one for an arm of your own."""
     return lambda ctx: (arm_check if ctx.own_arm else paper_check)(ctx)
 
@@ -174,21 +204,21 @@ def positivity_obligations() -> tuple:
     return (
     Obligation("M2-global", "Sec. 4.3 (i), reading 'global'", "K + ∂τg/∂q(q) ≻ 0 for every configuration q",
                "inf_q λmin(K + ∂τg/∂q) > 0", Kind.HYPOTHESIS, "ENCL (interval; your arm: eigenvalue cover)",
-               _for_arm(scalar_field_positive(lambda ctx: ctx.ej.K[0, 0] + ctx.ej.link.gravity_jacobian[0, 0], _q_box,
+               for_arm(scalar_field_positive(lambda ctx: ctx.ej.K[0, 0] + ctx.ej.link.gravity_jacobian[0, 0], _q_box,
                                               lambda ctx: 0, "K + ∂τg/∂q > 0 ∀q"),
                         cover_lambda_min_positive(_link_stiffness, _joint_circle, "K + ∂τg/∂q ≻ 0 ∀q"))),
     Obligation("M2-at-target", "Sec. 4.3 (i), reading 'at-target'", "K + ∂τg/∂q(qd) ≻ 0 at the target",
                "K + ∂τg/∂q(qd) ≻ 0", Kind.HYPOTHESIS, "EXACT (your arm: ENCL at qd)",
-               _for_arm(matrix_positive_at(_link_stiffness, _at_target, lambda ctx: 0, "K + ∂τg/∂q(qd) ≻ 0"),
+               for_arm(matrix_positive_at(_link_stiffness, _at_target, lambda ctx: 0, "K + ∂τg/∂q(qd) ≻ 0"),
                         cover_lambda_min_positive(_link_stiffness, _at_target_box, "K + ∂τg/∂q(qd) ≻ 0"))),
     Obligation("M3-global", "Sec. 4.3 (ii), reading 'global'", "Kp + K − K(K + ∂τg/∂q)⁻¹K ≻ 0 for every q",
                "inf_q [Kp + K − K²/(K + ∂τg/∂q)] > 0", Kind.HYPOTHESIS, "ENCL (your arm: LOGIC + ENCL)",
-               _for_arm(scalar_field_positive(schur_condition, _q_box, lambda ctx: 0, "Kp + K − K(K + ∂τg/∂q)⁻¹K > 0 ∀q"),
+               for_arm(scalar_field_positive(schur_condition, _q_box, lambda ctx: 0, "Kp + K − K(K + ∂τg/∂q)⁻¹K > 0 ∀q"),
                         _schur_from_cover("M2-global", _joint_circle, "Kp + K − K(K + ∂τg/∂q)⁻¹K ≻ 0 ∀q")),
                depends_on=("M2-global",)),
     Obligation("M3-at-target", "Sec. 4.3 (ii), reading 'at-target'", "Kp + K − K(K + ∂τg/∂q(qd))⁻¹K ≻ 0",
                "Kp + K − K(K + ∂τg/∂q(qd))⁻¹K ≻ 0", Kind.HYPOTHESIS, "EXACT (your arm: LOGIC + ENCL at qd)",
-               _for_arm(matrix_positive_at(lambda ctx: sympy.Matrix([[schur_condition(ctx)]]), _at_target,
+               for_arm(matrix_positive_at(lambda ctx: sympy.Matrix([[schur_condition(ctx)]]), _at_target,
                                            lambda ctx: 0, "condition (ii) at qd"),
                         _schur_from_cover("M2-at-target", _at_target_box, "condition (ii) at qd")),
                depends_on=("M2-at-target",)),
@@ -197,7 +227,7 @@ def positivity_obligations() -> tuple:
                "your arm). V_SF positive definite and proper and a unique root of (4.2) need this 'global' reading; "
                "'at-target' gives only a local minimum",
                "∀q: H_SF(q) − εI ⪰ 0", Kind.HYPOTHESIS, "LMI (vertices) + REGION, EXACT (your arm: REGION)",
-               _for_arm(all_of(matrix_bound_at_vertices(lambda ctx: ctx.ej.hessian_in_q(ctx.Kp), lambda ctx: [ctx.q],
+               for_arm(all_of(matrix_bound_at_vertices(lambda ctx: ctx.ej.hessian_in_q(ctx.Kp), lambda ctx: [ctx.q],
                                                         lambda ctx: (sympy.cos(ctx.q),), _q_box,
                                                         lambda ctx: ctx.gains["constants.epsilon"], "H_SF ⪰ εI"),
                                identity(_schur_identity, "block LDLᵀ: H_SF ≅ diag(K + ∂τg/∂q, Schur complement)")),
@@ -258,7 +288,7 @@ def unique_root_obligation(sigma_at_equilibrium) -> Obligation:
                "checked independently by a certified Krawczyk enclosure of every root in an a-priori box (for your "
                "arm, of the n equations in x1 that (4.2) reduces to exactly, x3 = (K + Kp)⁻¹K x1)",
                "∇P_SF(x1, x3) = 0 ⇒ (x1, x3) = 0", Kind.PROOF_STEP, "REGION",
-               _for_arm(paper, arm), depends_on=("M4",))
+               for_arm(paper, arm), depends_on=("M4",))
     )
 
 
@@ -266,13 +296,14 @@ def unique_root_obligation(sigma_at_equilibrium) -> Obligation:
 
 
 def link_pm_check(ctx):
-    """L8: P_m ⪰ εI (exact) and the admissible interval of λ for the gains (per-joint scalars)."""
+    """L8: P_m ⪰ εI (exact) and the admissible interval of λ for the gains: K, Kp and D2 diagonal, so
+    P_m = blockdiag(K − λ(K + Kp), (1 − λ)D2) ≻ 0 joint by joint."""
     lf, ej = ctx.link, ctx.ej
     eps = to_fraction(ctx.gains["constants.epsilon"])
-    K, Kp, D2 = (to_fraction(M[0, 0]) for M in (ej.K, ctx.Kp, ej.D2))
+    joints = [tuple(to_fraction(M[i, i]) for M in (ej.K, ctx.Kp, ej.D2)) for i in range(ej.n)]
     lam = to_fraction(lf.lam)
-    upper = min(K / (K + Kp), Fraction(1))
-    margin_upper = min((K - eps) / (K + Kp), 1 - eps / D2)
+    upper = min([K / (K + Kp) for K, Kp, _ in joints] + [Fraction(1)])
+    margin_upper = min([(K - eps) / (K + Kp) for K, Kp, _ in joints] + [1 - eps / D2 for _, _, D2 in joints])
     holds, cert = positive_definite_certificate(lf.P_m, eps, label="P_m − εI")
     value = {"lambda": lam, "admissible_lambda": [0, upper], "admissible_with_margin": [0, margin_upper]}
     text = f"λ = {lam} ∈ (0, {float(upper):.6g}) is required (K/(K + Kp) and 1); with margin ε: λ < {float(margin_upper):.6g}"
