@@ -17,8 +17,8 @@ from lyapcert.checks.generic import all_of, identity, implication, matrix_bound_
 from lyapcert.engine.confirmation import plan_simulation, setpoint_plan, simulation_claim
 from lyapcert.papers.passivity.elastic_checks import matrix_positive_at
 from lyapcert.papers.passivity.elastic_obligations import (
-    arm_structure_claims, elastic_instance, elastic_schema_sections, for_arm, link_pm_check, link_storage_positive,
-    positivity_obligations, resting_on_structure, unique_root_obligation,
+    arm_structure_claims, elastic_instance, elastic_schema_sections, elastic_storage_proper, for_arm, link_pm_check,
+    link_storage_positive, positivity_obligations, resting_on_structure, root_equilibrium_box, unique_root_obligation,
 )
 from lyapcert.papers.passivity.elastic_feedback import (
     ETA_READINGS, LinkFeedback, generic_elastic_arm, generic_single_link, two_link_elastic,
@@ -27,7 +27,8 @@ from lyapcert.papers.passivity.rigid import configuration_box
 from lyapcert.checks.arm_cover import cover_matrix_bound
 from lyapcert.papers.passivity.elastic_synthesis import LINK_SYNTHESIS
 from lyapcert.core.gainfile import Choice, Matrix, Scalar, Schema, square_of_size, vector_of_size
-from lyapcert.core.obligation import Kind, Obligation, Proof
+from lyapcert.core.obligation import Kind, LaSalleRegion, Obligation, Proof
+from lyapcert.exact.rational import positive_definite_certificate
 from lyapcert.certify.region import Box
 from lyapcert.core.results import Verdict
 
@@ -206,6 +207,28 @@ def _plan(ctx):
         assumptions={"start": assumed, "eta": lf.eta, "model": model})
 
 
+def _pm_positive(ctx):
+    """P_m ≻ 0 (V^e's controller term is positive definite) and Kd ≻ 0 (so L9's V̇^e = −λσ2ᵀKdσ2 ≤ 0), exactly."""
+    holds, _ = positive_definite_certificate(ctx.link.P_m, 0, label="P_m")
+    damped, _ = positive_definite_certificate(ctx.Kd, 0, label="Kd")
+    return holds and damped, f"P_m ≻ 0 (exact LDLᵀ): {holds}; Kd ≻ 0, so L9's V̇^e = −λσ2ᵀKdσ2 ≤ 0: {damped}"
+
+
+def _root_state(ctx, lower, upper):
+    """M11's root (x1, x3) is the closed-loop equilibrium (x1, 0, x3, 0, σ1 = x3, σ2 = 0) (L11's chain)."""
+    x1_lo, x1_hi, x3_lo, x3_hi = root_equilibrium_box(ctx, lower, upper)
+    zeros = [0.0] * ctx.ej.n
+    return x1_lo + zeros + x3_lo + zeros + x3_lo + zeros, x1_hi + zeros + x3_hi + zeros + x3_hi + zeros
+
+
+#: on an invariant subset of {V̇^e = 0} = {σ2 = 0} the (H4) chain of L11 puts the loop at such an equilibrium
+REGION = LaSalleRegion(
+    rate=lambda gains: f"L9-{gains['variants.eta']}", equilibria="M11", lyapunov=lambda ctx: ctx.link.lyapunov,
+    loop=lambda ctx: ctx.link.closed_loop, states=lambda ctx: ctx.link.closed_loop.states, chain=_h4_chain,
+    proper=lambda ctx: elastic_storage_proper(ctx, ctx.link.lam, _pm_positive), state_of_root=_root_state,
+    sample_scale=lambda ctx: ([np.pi] * ctx.ej.n + [1.0] * ctx.ej.n) * 3)
+
+
 def _obligations():
     out = [
         *positivity_obligations(),
@@ -313,4 +336,5 @@ PROOF = Proof(
     synthesis=LINK_SYNTHESIS,
     simulation=plan_simulation(_plan, needs=("M11",)),
     conclusion="with u = u_SF(y, σ) and σ̇ = η(y, σ), the closed loop is globally asymptotically stable",
+    region=REGION,
 )

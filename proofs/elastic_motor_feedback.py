@@ -19,15 +19,15 @@ from lyapcert.checks.generic import identity
 from lyapcert.engine.confirmation import plan_simulation, setpoint_plan, simulation_claim
 from lyapcert.papers.passivity.elastic_checks import storage_positive
 from lyapcert.papers.passivity.elastic_obligations import (
-    arm_structure_claims, elastic_instance, elastic_schema_sections, positivity_obligations, potential_quadratic_part,
-    resting_on_structure, unique_root_obligation,
+    arm_structure_claims, elastic_instance, elastic_schema_sections, elastic_storage_proper, positivity_obligations,
+    potential_quadratic_part, resting_on_structure, root_equilibrium_box, unique_root_obligation,
 )
 from lyapcert.papers.passivity.elastic_feedback import (
     generic_elastic_arm, generic_single_link, motor_feedback, two_link_elastic,
 )
 from lyapcert.papers.passivity.elastic_synthesis import MOTOR_SYNTHESIS
 from lyapcert.core.gainfile import Choice, Matrix, Scalar, Schema, square_of_size, vector_of_size
-from lyapcert.core.obligation import Kind, Obligation, Proof
+from lyapcert.core.obligation import Kind, LaSalleRegion, Obligation, Proof
 from lyapcert.core.results import Verdict
 
 PROOF_ID = "elastic-motor-feedback"
@@ -142,6 +142,39 @@ def _detectability_chain(ctx):
                 eq[n:, :].subs(dict(zip(x1, ej.K.inv() * (ej.K + Kp) * x3)))}
 
 
+def _invariance_chain(ctx):
+    """On an invariant subset of {V̇^σ = 0} = {σ = x3}: σ̇ = 0, so σ and x3 are constant and x4 = ẋ3 − σ̇ = 0; then
+    D2ẋ4 = 0 is (4.2b), which fixes x1 = K⁻¹(K + Kp)x3, so x1 is constant and x2 = 0; then D1ẋ2 = 0 is (4.2a):
+    the loop is at (x1, 0, x3, 0, x3) with (x1, x3) a root of (4.2) (M11's map)."""
+    ej, Kp, n = ctx.ej, ctx.Kp, ctx.ej.n
+    x1, x2, x3, x4 = ej.x
+    force, sigma = ctx.injection.closed_loop.force, list(ctx.injection.sigma)
+    on_set = dict(zip(sigma, x3))
+    rest = on_set | {s: 0 for s in list(x2) + list(x4)}
+    eq = ej.equilibrium_equations(Kp)
+    return {"σ̇ = 0 on σ = x3": force[4 * n:, :].subs(on_set),
+            "ẋ3 − σ̇ = x4 on σ = x3": (force[2 * n:3 * n, :] - force[4 * n:, :]).subs(on_set) - x4,
+            "D2ẋ4 = −(4.2b) at x2 = x4 = 0, σ = x3": force[3 * n:4 * n, :].subs(rest) + eq[n:, :],
+            "(4.2b) fixes x1 = K⁻¹(K + Kp)x3": eq[n:, :].subs(dict(zip(x1, ej.K.inv() * (ej.K + Kp) * x3))),
+            "D1ẋ2 = −(4.2a) at x2 = x4 = 0, σ = x3": force[n:2 * n, :].subs(rest) + eq[:n, :]}
+
+
+def _root_state(ctx, lower, upper):
+    x1_lo, x1_hi, x3_lo, x3_hi = root_equilibrium_box(ctx, lower, upper)
+    zeros = [0.0] * ctx.ej.n
+    return x1_lo + zeros + x3_lo + zeros + x3_lo, x1_hi + zeros + x3_hi + zeros + x3_hi
+
+
+REGION = LaSalleRegion(
+    rate="M8", equilibria="M11", lyapunov=lambda ctx: ctx.injection.lyapunov,
+    loop=lambda ctx: ctx.injection.closed_loop, states=lambda ctx: ctx.injection.closed_loop.states,
+    chain=_invariance_chain,
+    proper=lambda ctx: elastic_storage_proper(ctx, ctx.injection.lam, lambda c: (
+        c.injection.k > 0, f"k = {c.injection.k} > 0, so M8's V̇^σ = −k‖x3 − σ‖² ≤ 0: {c.injection.k > 0}")),
+    state_of_root=_root_state,
+    sample_scale=lambda ctx: ([np.pi] * ctx.ej.n + [1.0] * ctx.ej.n) * 2 + [np.pi] * ctx.ej.n)
+
+
 OBLIGATIONS = (
     Obligation("M1", "Sec. 4.2", "the error model of §5 follows from the physical model with u = τ − τg(qd), and the "
                "desired state is an equilibrium for τ = τg(qd) (instance, generic link, two-link arm; both models in "
@@ -200,4 +233,5 @@ PROOF = Proof(
     synthesis=MOTOR_SYNTHESIS,
     simulation=plan_simulation(_plan, needs=("M11",)),
     conclusion="for every λ > 0 and k > 0 the point (x, σ) = 0 is globally asymptotically stable",
+    region=REGION,
 )

@@ -21,7 +21,8 @@ from lyapcert.core.errors import GainFileError
 from lyapcert.core.gainfile import Choice, Matrix, Scalar, Schema, Vector, square_of_size, vector_of_size
 from lyapcert.models.mechanics import PLANAR_TWO_LINK_PLANTS, christoffel_coriolis, generic_manipulator, planar_two_link
 from lyapcert.models.robot_table import arm_from_model_table, own_arm_fields, own_arm_table
-from lyapcert.core.obligation import Kind, Obligation, Proof
+from lyapcert.core.obligation import Kind, LaSalleRegion, Obligation, Proof
+from lyapcert.exact.rational import positive_definite_certificate
 from lyapcert.papers.passivity.rigid import (
     configuration_box, gravity_bound_radius, potential_search_radius, setpoint_objects,
 )
@@ -188,6 +189,50 @@ def _slice(ctx):
                   ((-np.pi, np.pi), (-np.pi, np.pi)), marks)
 
 
+#: D(q) ⪰ d·I with d > 0 for every configuration (R7, and the properness of V^σ for `roa --proof`)
+_inertia_positive = _for_arm(vertex_lambda_min(lambda ctx: ctx.model.D, lambda ctx: Q, lambda ctx: INERTIA_FEATURES,
+                                               "D(q) ⪰ d·I with d > 0"),
+                             cover_lambda_min_positive(lambda ctx: ctx.model.D, _joint_circle, "D(q) ⪰ d·I with d > 0"))
+
+
+def _invariance_chain(ctx):
+    """On an invariant subset of {V̇^σ = 0} = {σ = x1}: σ̇ = 0, so σ and x1 are constant and x2 = ẋ1 − σ̇ = 0;
+    then ẋ2 = 0 and D ẋ2 = −∇U(x1): the loop is at (x1*, 0, x1*) with ∇U(x1*) = 0, a root of R13's map."""
+    inj, sp = ctx.injection, ctx.setpoint
+    n = len(sp.x1)
+    force, sigma = inj.closed_loop.force, list(inj.sigma)
+    on_set = dict(zip(sigma, sp.x1))
+    at_rest = on_set | {v: 0 for v in sp.x2}
+    return {"σ̇ = 0 on σ = x1": force[2 * n:, :].subs(on_set),
+            "ẋ1 − σ̇ = x2 on σ = x1": (force[:n, :] - force[2 * n:, :]).subs(on_set) - sp.x2,
+            "D ẋ2 = −∇U(x1) at x2 = 0, σ = x1": force[n:2 * n, :].subs(at_rest) + sp.potential_gradient}
+
+
+def _proper(ctx):
+    """V^σ = λ(½x2ᵀDx2 + U(x1)) + ½‖x1 − σ‖² is proper when λ > 0, D ⪰ dI (d > 0), Kp ≻ 0 and G is bounded (every
+    joint revolute: G is a trigonometric polynomial)."""
+    inertia = _inertia_positive(ctx)
+    kp_ok, _ = positive_definite_certificate(ctx.setpoint.Kp, 0, label="Kp")
+    lam_ok, k_ok = ctx.injection.lam > 0, ctx.injection.k > 0
+    text = (f"λ = {ctx.injection.lam} > 0: {lam_ok}; Kp ≻ 0 (exact LDLᵀ): {kp_ok}; {inertia.message} "
+            f"({inertia.verdict.value}); G bounded (revolute joints); k = {ctx.injection.k} > 0, so R11's "
+            f"V̇^σ = −k‖x1 − σ‖² ≤ 0: {k_ok}")
+    return lam_ok and k_ok and kp_ok and inertia.verdict is Verdict.PROVED, text
+
+
+def _root_state(ctx, lower, upper):
+    """R13's root x1* is the closed-loop equilibrium (x1*, 0, x1*)."""
+    n = len(lower)
+    return list(lower) + [0.0] * n + list(lower), list(upper) + [0.0] * n + list(upper)
+
+
+REGION = LaSalleRegion(
+    rate="R11", equilibria="R13", lyapunov=lambda ctx: ctx.injection.lyapunov,
+    loop=lambda ctx: ctx.injection.closed_loop, states=lambda ctx: ctx.injection.closed_loop.states,
+    chain=_invariance_chain, proper=_proper, state_of_root=_root_state,
+    sample_scale=lambda ctx: [np.pi] * len(ctx.setpoint.x1) + [1.0] * len(ctx.setpoint.x1) + [np.pi] * len(ctx.setpoint.x1))
+
+
 sym = lambda ctx: ctx.symbolic  # noqa: E731 - getters keep the declarations below on one line each
 
 
@@ -232,9 +277,7 @@ OBLIGATIONS = (
     Obligation("R7", "Thm 2 (H1), V_SF positive definite and proper",
                "V_SF is positive definite with its unique global minimum at 0 and proper (from R5 and D ⪰ d·I, d > 0)",
                "V_SF ≥ ½ d‖x2‖² + (ε/2)‖x1‖²", Kind.HYPOTHESIS, "LOGIC, REGION",
-               all_of(_for_arm(vertex_lambda_min(lambda ctx: ctx.model.D, lambda ctx: Q, lambda ctx: INERTIA_FEATURES,
-                                                 "D(q) ⪰ d·I with d > 0"),
-                               cover_lambda_min_positive(lambda ctx: ctx.model.D, _joint_circle, "D(q) ⪰ d·I with d > 0")),
+               all_of(_inertia_positive,
                       potential_positive(lambda ctx: ctx.setpoint.potential, lambda ctx: ctx.setpoint.x1,
                                          potential_search_radius, "R5")),
                depends_on=("R5",)),
@@ -294,4 +337,5 @@ PROOF = Proof(
     synthesis=RIGID_SYNTHESIS,
     simulation=plan_simulation(_plan, needs=("R7", "R13")),
     conclusion="for every λ > 0 and k > 0 the point (x, σ) = 0 is globally asymptotically stable",
+    region=REGION,
 )

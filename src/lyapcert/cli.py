@@ -442,8 +442,16 @@ def cmd_roa(args) -> int:
 
     json_path = check_output_file(args.json, "--json")
     plot_path = check_output_file(args.plot, "--plot")
+    if args.proof is not None or args.gains is not None:
+        return _roa_of_proof(args, json_path, plot_path)
+    for flag, value in (("--f", args.f), ("--V", args.V), ("--var", args.var)):
+        if not value:
+            raise InputError(f"{flag}: required for your own system (or give --proof ID --gains FILE for a shipped "
+                             "proof's loop)")
     if args.plot and len(args.var or []) != 2:
         raise InputError("--plot: draws two-state systems only; give exactly two --var")
+    if args.runs is None:
+        args.runs = 200
     if args.runs < 0:
         raise InputError(f"--runs: expected a count >= 0, found {args.runs}")
     say = _progress(True)
@@ -467,6 +475,62 @@ def cmd_roa(args) -> int:
               f"started in the certified set did not converge (exit 1); first: {mc['inside_failures'][:1]}")
         return EXIT_REFUTED
     return EXIT_OK if bracket.status == "met" else EXIT_INCONCLUSIVE
+
+
+def _roa_of_proof(args, json_path, plot_path) -> int:
+    """``roa --proof ID --gains FILE``: the proof's own region of attraction, by LaSalle (``engine.lasalle``)."""
+    from lyapcert.engine.lasalle import lasalle_region
+    from lyapcert.engine.runner import versions
+
+    if args.proof is None or args.gains is None:
+        raise InputError("--proof and --gains: give both (a shipped proof and a gain file of it)")
+    for flag, value in (("--f", args.f), ("--V", args.V), ("--var", args.var), ("--at", args.at), ("--plot", plot_path)):
+        if value:
+            raise InputError(f"{flag}: not with --proof (the proof gives the loop, V and x*)")
+    if args.runs is not None and args.runs < 0:
+        raise InputError(f"--runs: expected a count >= 0, found {args.runs}")
+    proof, gains = _load(args.proof, args.gains)
+    say = _progress(True)
+    bracket = lasalle_region(proof, gains, runs=20 if args.runs is None else args.runs, seed=args.seed, progress=say)
+    _clear_progress(say)
+    print(_lasalle_text(bracket))
+    if json_path is not None:
+        body = {"gains": args.gains, **bracket.to_dict(), "versions": versions()}
+        write_atomic(json_path, json.dumps(jsonable(body), indent=2) + "\n")
+        print(f"result written to {json_path}")
+    mc = bracket.monte_carlo
+    if mc is not None and not mc["all_inside_converged"]:
+        print(f"\nthe simulation disagrees with the certificate: {mc['runs_inside'] - mc['converged_inside']} runs "
+              f"started in the certified set did not converge (exit 1); first: {mc['inside_failures'][:1]}")
+        return EXIT_REFUTED
+    return EXIT_OK if bracket.status in ("global", "bracketed") else EXIT_INCONCLUSIVE
+
+
+def _lasalle_text(bracket) -> str:
+    lines = [f"{bracket.proof}, {bracket.gain_set}: region of attraction by LaSalle's principle ({bracket.status})",
+             "premises:  " + ", ".join(f"{k} {v}" for k, v in bracket.premises.items())
+             + (f"; invariance chain: {', '.join(f'{k}: {v}' for k, v in bracket.chain.items())}" if bracket.chain else "")]
+    if bracket.proper:
+        lines.append(f"proper:    {bracket.proper}")
+    if bracket.status == "global":
+        lines.append("proved:    every sublevel set of V lies in the region of attraction: it is the whole state space")
+    elif bracket.level_lower is not None:
+        lines.append(f"proved:    V − V(x*) < {bracket.level_lower:.15g} lies in the region of attraction")
+    if bracket.witness is not None:
+        shown = {k: round(v, 6) for k, v in bracket.witness.items() if isinstance(v, float) and k != "Vdot"}
+        lines.append(f"witness:   the equilibrium {shown} with V − V(x*) ∈ [{bracket.witness['V - V(x*)'][0]:.15g}, "
+                     f"{bracket.witness['V - V(x*)'][1]:.15g}] stays where it is")
+    if bracket.relative_width is not None:
+        lines.append(f"bracket:   [{bracket.level_lower:.15g}, {bracket.level_upper:.15g}], relative width "
+                     f"{bracket.relative_width:.3g}")
+    lines.append(f"why:       {bracket.reason}")
+    mc = bracket.monte_carlo
+    if mc is not None:
+        lines.append(f"simulated: {mc['converged_inside']}/{mc['runs_inside']} runs started inside converged; "
+                     f"{mc['converged_outside']}/{mc['runs_outside']} started above the witness's level converged "
+                     f"(seed {mc['seed']}, horizon {mc['horizon']:.4g} s)")
+    lines.append(f"time:      {bracket.seconds:.1f} s")
+    return "\n".join(lines)
 
 
 def _roa_text(bracket, width) -> str:
@@ -674,17 +738,20 @@ def build_parser() -> argparse.ArgumentParser:
                        "--V '3/2*x1**2 - x1*x2 + x2**2' --var x1 --var x2 --width 1e-9 --json out.json. Exit status: "
                        "0 the bracket meets --width, 3 a budget ran out first (the bracket reached is still "
                        "reported), 2 bad input, 1 a simulation from inside the certified set did not converge.")
-    p.add_argument("--f", required=True, metavar="'[f1, f2, ...]'", help="the right-hand side ẋ = f(x), one entry "
+    p.add_argument("--f", metavar="'[f1, f2, ...]'", help="the right-hand side ẋ = f(x), one entry "
                    "per --var (polynomials and sin, cos, tan, exp, log, sqrt)")
-    p.add_argument("--V", required=True, metavar="EXPR", help="the Lyapunov function candidate")
-    p.add_argument("--var", action="append", required=True, metavar="NAME", help="a state variable, in the order "
+    p.add_argument("--V", metavar="EXPR", help="the Lyapunov function candidate")
+    p.add_argument("--var", action="append", metavar="NAME", help="a state variable, in the order "
                    "of --f (repeatable)")
+    p.add_argument("--proof", metavar="ID", help="instead of --f/--V: a shipped set-point proof's own loop and V, "
+                   "bounded by LaSalle's principle from its results (with --gains)")
+    p.add_argument("--gains", metavar="FILE", help="with --proof: the gain file")
     p.add_argument("--at", metavar="A,B,...", help="the equilibrium x* (default the origin)")
     p.add_argument("--width", type=float, default=1e-6, help="relative width of the bracket to reach "
                    "(default 1e-6)")
     p.add_argument("--max-cells", type=int, metavar="N", help="cell budget of each cover (default 400000)")
-    p.add_argument("--runs", type=int, default=200, metavar="N", help="simulated starts inside and outside the "
-                   "certified set (default 200; 0: none)")
+    p.add_argument("--runs", type=int, metavar="N", help="simulated starts inside and outside the "
+                   "certified set (default 200, with --proof 20; 0: none)")
     p.add_argument("--seed", type=int, default=0, help="seed of the sampled starts and the witness search")
     p.add_argument("--plot", metavar="FILE.png", help="draw the certified set, V̇ = 0, the witness and the runs "
                    "(two variables)")

@@ -15,7 +15,7 @@ from typing import Any, Callable
 from lyapcert.core.results import Result, Verdict
 from lyapcert.core.tolerances import DEFAULT_TOLERANCES, Tolerances
 
-__all__ = ["Kind", "Obligation", "Proof", "Simulation", "Context", "consequence_of"]
+__all__ = ["Kind", "LaSalleRegion", "Obligation", "Proof", "Simulation", "Context", "consequence_of"]
 
 
 class Kind(str, enum.Enum):
@@ -102,6 +102,28 @@ class Simulation:
 
 
 @dataclass(frozen=True)
+class LaSalleRegion:
+    """How a set-point proof's own results bound its region of attraction (``engine.lasalle``): the obligation
+    whose exact identity gives V̇ ≤ 0 for every state, the one whose complete root cover encloses every
+    closed-loop equilibrium, and the pieces only the proof knows."""
+
+    rate: str | Callable  # an obligation id, or gains -> the id (when a variant names it)
+    equilibria: str
+    lyapunov: Callable  # ctx -> V
+    loop: Callable  # ctx -> the closed loop V belongs to
+    states: Callable  # ctx -> the loop's states, in order
+    #: ctx -> {claim: expression ≡ 0}: on an invariant subset of {V̇ = 0} the loop is at an equilibrium that a
+    #: root of the root map gives
+    chain: Callable
+    #: ctx -> (bool, text): V is proper (radially unbounded), so its sublevel sets are bounded
+    proper: Callable
+    #: (ctx, lower, upper) -> (lower, upper): the box of the equilibrium state from a root's box
+    state_of_root: Callable
+    #: ctx -> half-widths of the box whose seeded starts check a global region by simulation
+    sample_scale: Callable
+
+
+@dataclass(frozen=True)
 class Proof:
     id: str
     title: str
@@ -117,6 +139,8 @@ class Proof:
     #: proofs that name the same group reuse each other's in-process results (a shared run, an exact
     #: derivation of the same loop), so ``lyapcert check`` runs their gain sets one after another on one worker
     share_group: str | None = None
+    #: how ``lyapcert roa --proof`` bounds the region of attraction from this proof's results (None: it does not)
+    region: LaSalleRegion | None = None
 
     def obligation(self, obligation_id: str) -> Obligation:
         for obligation in self.obligations:

@@ -13,6 +13,9 @@ from fractions import Fraction
 
 import sympy
 
+import numpy as np
+
+from lyapcert.certify.interval import Interval, compile_interval
 from lyapcert.checks.arm_cover import cover_lambda_min_positive, cover_matrix_bound
 from lyapcert.checks.generic import all_of, identity, matrix_bound_at_vertices, negative_at_witness
 from lyapcert.papers.passivity.elastic_checks import (
@@ -31,7 +34,7 @@ from lyapcert.exact.rational import positive_definite_certificate, to_fraction
 from lyapcert.checks.potential import unique_critical_point
 from lyapcert.certify.region import Box
 
-__all__ = ["MODEL_FIELDS", "ARM_ELASTIC_FIELDS", "arm_structure_claims", "for_arm", "resting_on_structure", "elastic_schema_sections", "series_stiffness", "elastic_instance", "positivity_obligations", "unique_root_obligation",
+__all__ = ["MODEL_FIELDS", "ARM_ELASTIC_FIELDS", "arm_structure_claims", "for_arm", "resting_on_structure", "elastic_storage_proper", "root_equilibrium_box", "elastic_schema_sections", "series_stiffness", "elastic_instance", "positivity_obligations", "unique_root_obligation",
            "potential_quadratic_part", "schur_condition", "link_pm_check", "link_storage_positive"]
 
 MODEL_FIELDS = {p: Scalar(f"{doc} (single-link example of the spec, an assumption)", sign="positive", default=v)
@@ -338,3 +341,44 @@ def link_storage_positive(ctx):
                             lambda c: (c.link.lam > 0 and c.results["L8"].verdict is Verdict.PROVED,
                                        f"λ = {c.link.lam}, L8 {c.results['L8'].verdict.value}"),
                             "V^e positive definite and proper")(ctx)
+
+
+# ---------------------------------------------------------------- the region of attraction (`roa --proof`)
+
+
+def _link_inertia_positive(ctx):
+    """D1(q) ⪰ dI with d > 0: exact for a constant D1 (the spec's link), a cover over the circles for your arm."""
+    D1 = ctx.ej.link.D
+    if not D1.free_symbols & set(ctx.ej.link.q):
+        holds, _ = positive_definite_certificate(D1, 0, label="D1")
+        return holds, f"D1 = {D1.tolist()} ≻ 0 (exact LDLᵀ): {holds}"
+    result = cover_lambda_min_positive(lambda c: c.ej.link.D, _joint_circle, "D1(q) ⪰ d·I with d > 0")(ctx)
+    return result.verdict is Verdict.PROVED, f"{result.message} ({result.verdict.value})"
+
+
+def elastic_storage_proper(ctx, lam, extra=None):
+    """V = λV_SF + (a positive semidefinite quadratic in the controller's error) is proper when λ > 0, the
+    quadratic part of P_SF is positive definite, D1 ⪰ dI and D2 ≻ 0 (exact), and G is bounded (revolute joints):
+    ``extra`` (ctx -> (bool, text)) adds a proof's own premise (P_m ≻ 0, say)."""
+    quadratic, _ = positive_definite_certificate(potential_quadratic_part(ctx), 0, label="quadratic part of P_SF")
+    motors, _ = positive_definite_certificate(ctx.ej.D2, 0, label="D2")
+    links, link_text = _link_inertia_positive(ctx)
+    ok = lam > 0 and quadratic and motors and links
+    text = (f"λ = {lam} > 0: {lam > 0}; [[K, −K], [−K, K + Kp]] ≻ 0 (exact): {quadratic}; D2 ≻ 0 (exact): {motors}; "
+            f"{link_text}; G bounded (revolute joints)")
+    if extra is not None:
+        more, more_text = extra(ctx)
+        ok, text = ok and more, f"{text}; {more_text}"
+    return ok, text
+
+
+def root_equilibrium_box(ctx, lower, upper):
+    """M11's root box as a box of (x1, x3): for the spec's link the root is (x1, x3) itself; for your arm it is
+    x1 of the reduced map, and x3 = (K + Kp)⁻¹K x1 is enclosed in interval arithmetic."""
+    n = ctx.ej.n
+    if len(lower) == 2 * n:
+        return list(lower[:n]), list(upper[:n]), list(lower[n:]), list(upper[n:])
+    x1 = list(ctx.ej.x[0])
+    motor = compile_interval(list((ctx.ej.K + ctx.Kp).inv() * ctx.ej.K * sympy.Matrix(x1)), x1)
+    values = motor(*[Interval(np.array([a]), np.array([b])) for a, b in zip(lower, upper)])
+    return list(lower), list(upper), [float(v.lo[0]) for v in values], [float(v.hi[0]) for v in values]
