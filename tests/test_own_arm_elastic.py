@@ -2,35 +2,24 @@
 your own: the 3-joint URDF example with a spring and a motor at every joint."""
 
 import json
-import subprocess
-import sys
 from pathlib import Path
 
 import pytest
+
+from own_arm_files import assert_refused_naming, lyapcert, variant
 
 ROOT = Path(__file__).resolve().parent.parent
 EXAMPLE = ROOT / "examples" / "arm3" / "elastic-motor-feedback.toml"
 LINK_EXAMPLE = ROOT / "examples" / "arm3" / "elastic-link-feedback.toml"
 
 
-def _lyapcert(*args, cwd=ROOT):
-    return subprocess.run([sys.executable, "-m", "lyapcert", *args], capture_output=True, text=True, cwd=cwd)
-
-
 def _variant(tmp_path, replace: dict, example=EXAMPLE) -> Path:
-    text = example.read_text().split("[expected]")[0]
-    for old, new in replace.items():
-        assert old in text
-        text = text.replace(old, new)
-    (tmp_path / "arm3.urdf").write_text((EXAMPLE.parent / "arm3.urdf").read_text())
-    path = tmp_path / "mine.toml"
-    path.write_text(text)
-    return path
+    return variant(tmp_path, example, replace)
 
 
 def _verdicts(tmp_path, path, only, proof="elastic-motor-feedback"):
     out = tmp_path / "result.json"
-    done = _lyapcert("verify", proof, "--gains", str(path), "--only", only, "--workers", "1",
+    done = lyapcert("verify", proof, "--gains", str(path), "--only", only, "--workers", "1",
                      "--quiet", "--json", str(out))
     assert done.returncode in (0, 1), done.stdout + done.stderr
     return {o["id"]: o for o in json.loads(out.read_text())["obligations"]}
@@ -39,7 +28,7 @@ def _verdicts(tmp_path, path, only, proof="elastic-motor-feedback"):
 @pytest.mark.slow
 @pytest.mark.parametrize("example", [EXAMPLE, LINK_EXAMPLE], ids=["motor", "link"])
 def test_the_example_arm_meets_every_obligation_as_recorded(example):
-    done = _lyapcert("check", "--gains", str(example))
+    done = lyapcert("check", "--gains", str(example))
     assert done.returncode == 0, done.stdout[-3000:] + done.stderr[-2000:]
     assert "0 not as expected" in done.stdout
 
@@ -82,9 +71,8 @@ def test_a_small_kp_is_refuted_through_the_schur_complement(tmp_path):
 ])
 def test_a_gain_file_that_does_not_fit_the_arm_is_refused_naming_the_field(tmp_path, replace, field):
     path = _variant(tmp_path, replace)
-    done = _lyapcert("verify", "elastic-motor-feedback", "--gains", str(path), "--workers", "1")
-    assert done.returncode == 2, done.stdout + done.stderr
-    assert field in done.stderr and "Traceback" not in done.stderr and len(done.stderr.strip().splitlines()) == 1
+    done = lyapcert("verify", "elastic-motor-feedback", "--gains", str(path), "--workers", "1")
+    assert_refused_naming(done, field)
 
 
 def test_link_feedback_lambda_beyond_its_admissible_interval_is_refuted_with_a_direction(tmp_path):
@@ -109,6 +97,5 @@ def test_link_feedback_for_the_arm_rests_its_rates_on_the_arm_structure(tmp_path
 ])
 def test_a_link_feedback_gain_file_that_does_not_fit_is_refused_naming_the_field(tmp_path, replace, field):
     path = _variant(tmp_path, replace, LINK_EXAMPLE)
-    done = _lyapcert("verify", "elastic-link-feedback", "--gains", str(path), "--workers", "1")
-    assert done.returncode == 2, done.stdout + done.stderr
-    assert field in done.stderr and "Traceback" not in done.stderr and len(done.stderr.strip().splitlines()) == 1
+    done = lyapcert("verify", "elastic-link-feedback", "--gains", str(path), "--workers", "1")
+    assert_refused_naming(done, field)

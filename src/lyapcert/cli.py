@@ -464,17 +464,23 @@ def cmd_roa(args) -> int:
 
         plot_roa(bracket, plot_path)
         print(f"figure written to {plot_path}")
+    body = {"f": args.f, "V": args.V, "variables": args.var, "at": args.at, "requested_width": args.width,
+            **bracket.to_dict(), "versions": versions()}
+    return _roa_exit(body, json_path, bracket.monte_carlo, bracket.status == "met")
+
+
+def _roa_exit(body: dict, json_path, monte_carlo, met: bool) -> int:
+    """Write a region report's JSON, and its exit status: 1 when a run from inside the certified set did not
+    converge, 0 when the bracket is what was asked, 3 otherwise."""
     if json_path is not None:
-        body = {"f": args.f, "V": args.V, "variables": args.var, "at": args.at, "requested_width": args.width,
-                **bracket.to_dict(), "versions": versions()}
         write_atomic(json_path, json.dumps(jsonable(body), indent=2) + "\n")
         print(f"result written to {json_path}")
-    mc = bracket.monte_carlo
+    mc = monte_carlo
     if mc is not None and not mc["all_inside_converged"]:
         print(f"\nthe simulation disagrees with the certificate: {mc['runs_inside'] - mc['converged_inside']} runs "
               f"started in the certified set did not converge (exit 1); first: {mc['inside_failures'][:1]}")
         return EXIT_REFUTED
-    return EXIT_OK if bracket.status == "met" else EXIT_INCONCLUSIVE
+    return EXIT_OK if met else EXIT_INCONCLUSIVE
 
 
 def _roa_of_proof(args, json_path, plot_path) -> int:
@@ -484,7 +490,8 @@ def _roa_of_proof(args, json_path, plot_path) -> int:
 
     if args.proof is None or args.gains is None:
         raise InputError("--proof and --gains: give both (a shipped proof and a gain file of it)")
-    for flag, value in (("--f", args.f), ("--V", args.V), ("--var", args.var), ("--at", args.at), ("--plot", plot_path)):
+    for flag, value in (("--f", args.f), ("--V", args.V), ("--var", args.var), ("--at", args.at), ("--plot", plot_path),
+                        ("--max-cells", args.max_cells)):
         if value:
             raise InputError(f"{flag}: not with --proof (the proof gives the loop, V and x*)")
     if args.runs is not None and args.runs < 0:
@@ -494,16 +501,8 @@ def _roa_of_proof(args, json_path, plot_path) -> int:
     bracket = lasalle_region(proof, gains, runs=20 if args.runs is None else args.runs, seed=args.seed, progress=say)
     _clear_progress(say)
     print(_lasalle_text(bracket))
-    if json_path is not None:
-        body = {"gains": args.gains, **bracket.to_dict(), "versions": versions()}
-        write_atomic(json_path, json.dumps(jsonable(body), indent=2) + "\n")
-        print(f"result written to {json_path}")
-    mc = bracket.monte_carlo
-    if mc is not None and not mc["all_inside_converged"]:
-        print(f"\nthe simulation disagrees with the certificate: {mc['runs_inside'] - mc['converged_inside']} runs "
-              f"started in the certified set did not converge (exit 1); first: {mc['inside_failures'][:1]}")
-        return EXIT_REFUTED
-    return EXIT_OK if bracket.status in ("global", "bracketed") else EXIT_INCONCLUSIVE
+    body = {"gains": args.gains, **bracket.to_dict(), "versions": versions()}
+    return _roa_exit(body, json_path, bracket.monte_carlo, bracket.status in ("global", "bracketed"))
 
 
 def _lasalle_text(bracket) -> str:
@@ -735,9 +734,12 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(run=cmd_bound)
     p = sub.add_parser("roa", help="a certified region of attraction of your own system: the largest level of V "
                        "on which V̇ < 0, bracketed", description="Example: lyapcert roa --f '[-x2, x1 + (x1**2 - 1)*x2]' "
-                       "--V '3/2*x1**2 - x1*x2 + x2**2' --var x1 --var x2 --width 1e-9 --json out.json. Exit status: "
-                       "0 the bracket meets --width, 3 a budget ran out first (the bracket reached is still "
-                       "reported), 2 bad input, 1 a simulation from inside the certified set did not converge.")
+                       "--V '3/2*x1**2 - x1*x2 + x2**2' --var x1 --var x2 --width 1e-9 --json out.json; or a shipped set-point "
+                       "proof's own loop, by LaSalle's principle from its results: lyapcert roa --proof "
+                       "rigid-position-feedback --gains examples/rigid-hanging-weak-gain.toml. Exit status: "
+                       "0 the bracket meets --width (with --proof: a region is certified), 3 a budget ran out first "
+                       "(the bracket reached is still reported; with --proof: no region), 2 bad input, 1 a "
+                       "simulation from inside the certified set did not converge.")
     p.add_argument("--f", metavar="'[f1, f2, ...]'", help="the right-hand side ẋ = f(x), one entry "
                    "per --var (polynomials and sin, cos, tan, exp, log, sqrt)")
     p.add_argument("--V", metavar="EXPR", help="the Lyapunov function candidate")
