@@ -53,6 +53,32 @@ def quadratic_lyapunov_vdot(states, rhs):
     return sympy.expand(sum(sympy.diff(V, s) * f for s, f in zip(states, rhs)))
 
 
+def cyclic_cubic(n):
+    """ẋᵢ = −xᵢ + xᵢ₊₁xᵢ₊₂ (indices mod n), V = ½‖x‖²: V̇ = −‖x‖² + Σ xᵢxᵢ₊₁xᵢ₊₂ (cubic, one term per i)."""
+    x = sympy.symbols(f"x1:{n + 1}", real=True)
+    rhs = [-x[i] + x[(i + 1) % n] * x[(i + 2) % n] for i in range(n)]
+    return x, quadratic_lyapunov_vdot(list(x), rhs)
+
+
+def polynomial_claims():
+    """Polynomial claims of 2 to 6 states, for the polynomial (Bernstein) path and the other solvers alike."""
+    claims = []
+    th, w = sympy.symbols("theta omega", real=True)
+    claims.append(ScalarClaim("pendulum, sin ≈ x − x³/6, quadratic V",
+                              quadratic_lyapunov_vdot([th, w], [w, -(th - th**3 / 6) - w]),
+                              {th: (-1, 1), w: (-1, 1)}, sympy.Rational(1, 100), "proved"))
+    x1, x2 = sympy.symbols("x1 x2", real=True)
+    claims.append(ScalarClaim("Van der Pol (reversed), box 3 (must be refuted)",
+                              quadratic_lyapunov_vdot([x1, x2], [-x2, x1 + (x1**2 - 1) * x2]),
+                              {x1: (-3, 3), x2: (-3, 3)}, sympy.Rational(1, 100), "refuted"))
+    for n in (3, 4, 5, 6):
+        x, vdot = cyclic_cubic(n)
+        claims.append(ScalarClaim(f"cyclic cubic, {n} states, quadratic V", vdot,
+                                  {s: (-sympy.Rational(4, 5), sympy.Rational(4, 5)) for s in x},
+                                  sympy.Rational(1, 10), "proved"))
+    return claims
+
+
 def all_claims():
     claims = []
     vdot, bounds = two_link_strict_lyapunov(sympy.Rational(1, 2))
@@ -68,6 +94,7 @@ def all_claims():
                               quadratic_lyapunov_vdot([x1, x2], [-x2, x1 + (x1**2 - 1) * x2]),
                               {x1: (-sympy.Rational(4, 5), sympy.Rational(4, 5)),
                                x2: (-sympy.Rational(4, 5), sympy.Rational(4, 5))}, sympy.Rational(1, 100), "proved"))
+    claims += polynomial_claims()
     m = planar_two_link().with_values(PLANAR_TWO_LINK_PLANTS["nominal"])
     claims.append(MatrixClaim("rigid R5: 40·I + ∂τg/∂q ⪰ I", sympy.eye(2) * 40 + m.gravity_jacobian,
                               {q: (0, 2 * sympy.pi) for q in m.q}, 1, "proved"))

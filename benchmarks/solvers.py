@@ -129,8 +129,13 @@ def run_z3(claim, timeout):
     solver.add(tr(norm) == 0 if extra else tr(norm) >= 0)
     solver.add(tr(f) >= 0)
     answer = solver.check()
-    # unsat of the relaxation proves the claim; sat may be spurious (relaxation), so it decides nothing
-    return "proved" if answer == z3.unsat else "unknown" if answer == z3.unknown else "sat (relaxation)"
+    # unsat of the relaxation proves the claim; sat may be spurious when trigonometry was relaxed, so it then
+    # decides nothing; without trigonometry there is no relaxation and sat is a counterexample
+    if answer == z3.unsat:
+        return "proved"
+    if answer == z3.unknown:
+        return "unknown"
+    return "sat (relaxation)" if trig else "refuted"
 
 
 def _codac_expression(e, variables):

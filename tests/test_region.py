@@ -111,7 +111,8 @@ def test_the_compiled_programs_kept_per_process_change_no_outcome():
     from lyapcert.certify.region import Box, certify_below
 
     x, y = sympy.symbols("x y", real=True)
-    claims = [(-(x**2) - y**2 + x**3 * y / 4, 0.05), (x**2 - y**2 / 2, 0.1)]  # one proved, one refuted
+    # one proved, one refuted; not polynomials, so that the interval programs decide them
+    claims = [(-(x**2) - y**2 + sympy.sin(x)**3 * y / 4, 0.05), (sympy.sin(x)**2 - y**2 / 2, 0.1)]
     box = Box.of({x: (-1, 1), y: (-1, 1)})
 
     def decide():

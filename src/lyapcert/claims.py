@@ -101,7 +101,8 @@ def check_bound(expr, variables: dict, *, below=None, above=None, outside_ball=N
         details["cross_check"] = _smt_cross_check(g, box, c, strict, outcome, tolerances, ball, equilibrium)
     if dreal:
         details["dreal_cross_check"] = _dreal_cross_check(g, box, c, outcome, ball)
-    return Result(_verdict(outcome.status), "REGION (interval branch and bound" +
+    cover = "Bernstein" if outcome.stats.method == "bernstein" else "interval"
+    return Result(_verdict(outcome.status), f"REGION ({cover} branch and bound" +
                   (", local Taylor certificate at 0)" if equilibrium else ")"), message,
                   margin=(float(c) - outcome.certified_upper) if outcome.certified_upper is not None else None,
                   value={"certified_bound": bound}, witness=witness, details=details,

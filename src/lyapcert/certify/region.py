@@ -8,6 +8,7 @@ re-evaluation) or leave the claim undecided.
 
 from __future__ import annotations
 
+import functools
 import time
 from dataclasses import dataclass, field
 from fractions import Fraction
@@ -18,6 +19,7 @@ import sympy
 from scipy import optimize
 
 from lyapcert.core.expression_reader import as_sympy
+from lyapcert.certify.bernstein import bernstein_form, cell_range, choose_axes, halve, halve_every_axis
 from lyapcert.certify.interval import Interval, compile_float, compile_interval, interval_constant
 from lyapcert.certify.local import local_negativity
 from lyapcert.certify.pointwise import confirms, high_precision_value, rational_point, rigorous_enclosure  # noqa: F401 (re-exported)
@@ -64,13 +66,19 @@ class Box:
 
     @property
     def float_bounds(self):
-        """Float bounds enclosing the exact box (outward rounded)."""
-        lo = np.array([interval_constant(v).lo for v in self.lower], dtype=float)
-        hi = np.array([interval_constant(v).hi for v in self.upper], dtype=float)
-        return lo, hi
+        """Float bounds enclosing the exact box (outward rounded); fresh arrays each time."""
+        lo, hi = _outward_bounds(self.lower, self.upper)
+        return lo.copy(), hi.copy()
 
     def to_dict(self):
         return {str(s): [str(lo), str(hi)] for s, lo, hi in zip(self.symbols, self.lower, self.upper)}
+
+
+@functools.lru_cache(maxsize=1024)
+def _outward_bounds(lower: tuple, upper: tuple):
+    """The outward float rounding of exact box bounds, kept per process: a search asks about the same box often."""
+    return (np.array([interval_constant(v).lo for v in lower], dtype=float),
+            np.array([interval_constant(v).hi for v in upper], dtype=float))
 
 
 @dataclass
@@ -85,6 +93,8 @@ class CoverStats:
     stopped_by: str = ""
     excluded_cells: int = 0  # cells decided by the local certificate or outside the claim
     local: dict | None = None  # the equilibrium neighbourhood certificate, when used
+    method: str = "interval"  # "bernstein" (polynomial cover) or "interval" (natural and centred forms)
+    bernstein: dict | None = None  # the polynomial cover that left the claim undecided, before the interval one
 
     def to_dict(self):
         return self.__dict__.copy()
@@ -264,6 +274,148 @@ def _sensitive_axis(sensitivity_of):
     return choose
 
 
+@dataclass(frozen=True)
+class _ClaimedRegion:
+    """Where a claim f < threshold is made within its box: away from 0 when it is an equilibrium claim, and
+    outside the excluded ball ‖x‖₂ < R; cells within ``local_radius`` (‖x‖∞) are settled by the local
+    certificate."""
+
+    local_radius: float = 0.0
+    outside_ball: float | None = None
+    equilibrium: bool = False
+
+    def settled(self, lo, hi, pad: float = 0.0):
+        """Cells that need no cover: inside the local certificate's neighbourhood, or inside the excluded ball.
+        ``pad`` bounds how far the float bounds may lie inside the true cell's."""
+        far = np.maximum(np.abs(lo), np.abs(hi)) + pad
+        skip = np.zeros(lo.shape[0], dtype=bool)
+        if self.local_radius > 0:
+            skip |= np.all(far <= self.local_radius, axis=1)
+        if self.outside_ball:
+            skip |= np.sqrt((far**2).sum(axis=1)) < float(self.outside_ball) * (1 - 1e-12)
+        return skip
+
+    def holds(self, point, box: Box) -> bool:
+        """Whether a float point is one the claim is about (and not settled by the local certificate)."""
+        exact = [sympy.Rational(v.numerator, v.denominator) for v in rational_point(point)]
+        if not all(lo <= v <= hi for v, lo, hi in zip(exact, box.lower, box.upper)):
+            return False
+        far = float(np.max(np.abs(point)))
+        if far <= self.local_radius or (self.equilibrium and far == 0):
+            return False
+        return not self.outside_ball or float(np.linalg.norm(point)) >= float(self.outside_ball)
+
+
+def _confirmed_witness(expr, box: Box, threshold, strict: bool, candidates, tolerances, claimed: _ClaimedRegion):
+    """The first candidate point of the claimed region where f >= threshold (strict: >) is confirmed by the
+    high-precision re-evaluation, as (point, value); None if there is none."""
+    symbols = list(box.symbols)
+    for point in candidates:
+        if claimed.holds(point, box) and confirms(expr, symbols, point, threshold, at_least=True, strict=not strict):
+            return [float(c) for c in point], high_precision_value(expr, symbols, point,
+                                                                  tolerances.identity_probe_digits)
+    return None
+
+
+#: up to this many variables every cell is halved along every axis at each level: fewer levels, each of them
+#: costing numpy's fixed overhead, at the price of some cells that one halving would have settled
+_SPLIT_ALL_UP_TO = 3
+
+
+def _halve_cells(coefficients, cell_lo, cell_hi, axis: int):
+    left, right = halve(coefficients, axis + 2)
+    middle = 0.5 * (cell_lo[:, axis] + cell_hi[:, axis])
+    left_hi, right_lo = cell_hi.copy(), cell_lo.copy()
+    left_hi[:, axis], right_lo[:, axis] = middle, middle
+    return (np.concatenate([left, right], axis=1), np.concatenate([cell_lo, right_lo]),
+            np.concatenate([left_hi, cell_hi]))
+
+
+def _bernstein_refutation(expr, box, threshold, strict, tolerances, claimed, cell_lo, cell_hi, rows, whole,
+                          at_corner):
+    """A confirmed counterexample among the suspect cells' corners (those whose value is at or above the
+    threshold) and, for a cell wholly at or above it, its corners farthest from 0 and its centre."""
+    n = cell_lo.shape[1]
+    bits = np.array(np.unravel_index(np.arange(2**n), (2,) * n)).T
+    for i in rows:
+        points = cell_lo[i] + bits * (cell_hi[i] - cell_lo[i])
+        if whole[i]:
+            candidates = list(points[np.argsort(-np.linalg.norm(points, axis=1))]) + [0.5 * (cell_lo[i] + cell_hi[i])]
+        else:
+            candidates = list(points[at_corner[i]])
+        found = _confirmed_witness(expr, box, threshold, strict, candidates, tolerances, claimed)
+        if found is not None:
+            return found
+    return None
+
+
+def _bernstein_cover(form, expr, box: Box, threshold, strict: bool, tolerances: Tolerances, progress,
+                     claimed: _ClaimedRegion) -> BoundOutcome:
+    """Branch and bound on the Bernstein coefficients of a polynomial claim f < threshold. Proves when every cell
+    has all its coefficients below the threshold (or lies outside the claim); refutes only at a point whose value
+    the high-precision re-evaluation confirms; otherwise inconclusive, when the next level would pass the cell
+    budget."""
+    start = time.perf_counter()
+    symbols = list(box.symbols)
+    threshold_iv = interval_constant(threshold)
+    stats = CoverStats(method="bernstein")
+    coefficients = form.coefficients[:, None]  # (lo/hi, cell, d1 + 1, …, dn + 1)
+    cell_lo, cell_hi = form.root_lo[None].copy(), form.root_hi[None].copy()
+    corners = form.corner_index
+    n, best_upper, depth = len(symbols), -np.inf, 0
+    scale = np.finfo(float).eps * float(np.max(np.abs(np.concatenate([form.root_lo, form.root_hi]))))
+    split_all = n <= _SPLIT_ALL_UP_TO
+
+    def finish(status, upper=None, witness=None):
+        stats.max_depth, stats.seconds = depth, time.perf_counter() - start
+        stats.stopped_by = {"refuted": "witness", "inconclusive": "cell budget", "proved": "covered"}[status]
+        point, value = witness if witness else (None, None)
+        return BoundOutcome(status, upper, point, value, stats)
+
+    while coefficients.shape[1]:
+        count = coefficients.shape[1]
+        stats.cells += count
+        lower, upper = cell_range(coefficients)
+        ok = upper < threshold_iv.lo if strict else upper <= threshold_iv.lo
+        best_upper = max(best_upper, float(np.max(upper, where=ok, initial=-np.inf)))
+        below = ok.copy()
+        # the float bounds are rounded midpoints of the exact halvings the coefficients describe: each level
+        # moves a bound by at most half an ulp of the root box's largest bound
+        skip = claimed.settled(cell_lo, cell_hi, pad=(depth + 1) * n * scale)
+        ok |= skip
+        # a corner coefficient is the polynomial's value at that corner; a whole cell at or above the threshold
+        # has every point of it a counterexample
+        corner_lo = coefficients[0].reshape(count, -1)[:, corners]
+        at_corner = ((corner_lo >= threshold_iv.hi) if strict else (corner_lo > threshold_iv.hi)) & ~skip[:, None]
+        whole = (lower >= threshold_iv.hi if strict else lower > threshold_iv.hi) & ~skip
+        suspects = whole | at_corner.any(axis=1)
+        if suspects.any():
+            found = _bernstein_refutation(expr, box, threshold, strict, tolerances, claimed, cell_lo, cell_hi,
+                                          np.flatnonzero(suspects)[:8], whole, at_corner)
+            if found is not None:
+                return finish("refuted", witness=found)
+        stats.excluded_cells += int((skip & ~below).sum())
+        if ok.all():
+            break
+        keep = ~ok
+        coefficients, cell_lo, cell_hi = coefficients[:, keep], cell_lo[keep], cell_hi[keep]
+        growth = 2**n if split_all else 2
+        if stats.cells + growth * coefficients.shape[1] > tolerances.region_max_cells:
+            stats.undecided_cells = int(coefficients.shape[1])
+            return finish("inconclusive")
+        if split_all:
+            coefficients, cell_lo, cell_hi = halve_every_axis(coefficients, cell_lo, cell_hi, form.degrees)
+        else:
+            axes = choose_axes(coefficients, cell_hi - cell_lo)
+            parts = [_halve_cells(coefficients[:, axes == axis], cell_lo[axes == axis], cell_hi[axes == axis], axis)
+                     for axis in range(n) if (axes == axis).any()]
+            coefficients, cell_lo, cell_hi = (np.concatenate(x, axis=a) for x, a in zip(zip(*parts), (1, 0, 0)))
+        depth += 1
+        if progress:
+            progress(f"Bernstein cover depth {depth}, {coefficients.shape[1]} open cells")
+    return finish("proved", upper=best_upper)
+
+
 def certify_below(expr, box: Box, threshold, *, strict: bool = True, tolerances: Tolerances = DEFAULT_TOLERANCES,
                   progress=None, outside_ball: float | None = None, equilibrium: bool = False) -> BoundOutcome:
     """Decide f(x) < threshold (strict) or f(x) <= threshold for all x in the box.
@@ -287,6 +439,17 @@ def certify_below(expr, box: Box, threshold, *, strict: bool = True, tolerances:
         if local.witness is not None:
             stats = CoverStats(local=local.to_dict(), stopped_by="local witness")
             return BoundOutcome("refuted", None, local.witness, local.witness_value, stats)
+    form = bernstein_form(as_sympy(expr), tuple(symbols), *box.float_bounds)
+    tried = None
+    if form is not None:
+        # a polynomial: its Bernstein cover decides most claims without the witness search's samples
+        claimed = _ClaimedRegion(local_radius, outside_ball, equilibrium)
+        outcome = _bernstein_cover(form, expr, box, threshold, strict, tolerances, progress, claimed)
+        if local is not None:
+            outcome.stats.local = local.to_dict()
+        if outcome.status != "inconclusive":
+            return outcome
+        tried = outcome.stats.to_dict()
     if equilibrium or outside_ball:
         # the witness must lie in the claimed region: a search away from the excluded set, whose samples replace
         # the whole-box search's point; that search (its L-BFGS climbs) is needed only when no sample is left
@@ -296,7 +459,7 @@ def certify_below(expr, box: Box, threshold, *, strict: bool = True, tolerances:
             x, v, _ = _search_outside(expr, symbols, box, tolerances, local_radius, outside_ball, x, v)
     else:
         x, v, nsamples = search_max(expr, symbols, box, tolerances)
-    stats = CoverStats(samples=nsamples)
+    stats = CoverStats(samples=nsamples, bernstein=tried)
     if v >= float(threshold_iv.lo):
         exact = high_precision_value(expr, symbols, x, tolerances.identity_probe_digits)
         if confirms(expr, symbols, x, threshold, at_least=True, strict=not strict):
@@ -307,18 +470,14 @@ def certify_below(expr, box: Box, threshold, *, strict: bool = True, tolerances:
     best_upper = [-np.inf]
 
     excluded_cells = [0]
+    settled_here = _ClaimedRegion(local_radius, outside_ball)
 
     def decide(lo, hi):
         value, _ = enclose(lo, hi)
         ok = value.hi < threshold_iv.lo if strict else value.hi <= threshold_iv.lo
         if ok.any():
             best_upper[0] = max(best_upper[0], float(value.hi[ok].max()))
-        far = np.maximum(np.abs(lo), np.abs(hi))
-        skip = np.zeros(lo.shape[0], dtype=bool)
-        if local_radius > 0:
-            skip |= np.all(far <= local_radius, axis=1)
-        if outside_ball:
-            skip |= np.sqrt((far**2).sum(axis=1)) < float(outside_ball) * (1 - 1e-12)
+        skip = settled_here.settled(lo, hi)
         excluded_cells[0] += int((skip & ~ok).sum())
         ok = ok | skip
         bad = (value.lo >= threshold_iv.hi if strict else value.lo > threshold_iv.hi) & ~skip
@@ -326,6 +485,7 @@ def certify_below(expr, box: Box, threshold, *, strict: bool = True, tolerances:
 
     status, info = cover.run(decide, _sensitive_axis(enclose), progress)
     cover.stats.excluded_cells = excluded_cells[0]
+    cover.stats.bernstein = tried
     if local is not None:
         cover.stats.local = local.to_dict()
     if status == "refuted":
