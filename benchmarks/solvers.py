@@ -240,7 +240,7 @@ def main():
         for name, fn in solvers.items():
             answer, median = measure(lambda: fn(claim), args.runs, args.timeout)
             results[name] = (answer, median)
-            cells.append(f"{answer:>13} {median:9.3f}s")
+            cells.append(f"{answer:>13} {median:9.4f}s")
         others = [t for n, (a, t) in results.items() if n != "lyapcert" and a in ("proved", "refuted")]
         ratio = f"{min(others) / results['lyapcert'][1]:7.1f}x" if others else "   only"
         print(f"{claim.name:<42} {claim.expected:<9}" + "".join(f" {c:>24}" for c in cells) + f" {ratio:>8}")
