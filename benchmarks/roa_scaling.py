@@ -5,13 +5,18 @@ Run: python benchmarks/roa_scaling.py [--max-states N] [--width W]
 ẋᵢ = −xᵢ + xᵢ₊₁·xᵢ₊₂ (indices cyclic) with V = ‖x‖², for n = 3 … N: V̇ = −2‖x‖² + 2Σ xᵢxᵢ₊₁xᵢ₊₂, so the
 level set first touches V̇ = 0 at isolated points. Prints, per n, the bracket, its width, the cells of the
 covers, the seconds (median of --runs) and the status. No simulation (--runs of roa is 0 here).
+
+--compare runs each n a second time, right after, with the polynomial (Bernstein) cover withheld, so that the
+sublevel set is covered by interval forms as before it existed, and prints the ratio of the two times.
 """
 
 import argparse
 import statistics
 import time
+from unittest import mock
 
 from lyapcert.attraction import region_of_attraction
+from lyapcert.certify import roa
 
 
 def system(n: int):
@@ -25,22 +30,38 @@ def main():
     parser.add_argument("--max-states", type=int, default=6)
     parser.add_argument("--width", type=float, default=1e-6)
     parser.add_argument("--runs", type=int, default=1)
+    parser.add_argument("--compare", action="store_true", help="also run each n with the interval cover only")
     args = parser.parse_args()
-    print(f"{'n':>2} {'c_lo':>20} {'c_hi':>20} {'width':>8} {'cells':>9} {'seconds':>8}  status")
+    print(f"{'n':>2} {'cover':>9} {'c_lo':>20} {'c_hi':>20} {'width':>8} {'cells':>9} {'seconds':>8}  status")
     for n in range(3, args.max_states + 1):
         names, f, V = system(n)
-        seconds = []
-        for _ in range(args.runs):
-            started = time.perf_counter()
-            bracket = region_of_attraction(f, V, names, relative_width=args.width, runs=0)
-            seconds.append(time.perf_counter() - started)
-        cells = sum(a["cells"] for a in bracket.attempts)
-        lo = f"{bracket.level_lower:.15g}" if bracket.level_lower is not None else "-"
-        hi = f"{bracket.level_upper:.15g}" if bracket.level_upper is not None else "-"
-        width = f"{bracket.relative_width:.1e}" if bracket.relative_width is not None else "-"
-        print(f"{n:>2} {lo:>20} {hi:>20} {width:>8} {cells:>9} {statistics.median(seconds):>8.2f}  {bracket.status}"
-              + (f" ({bracket.reason})" if bracket.reason else ""), flush=True)
+        times = {}
+        for cover in ("bernstein", "interval") if args.compare else ("bernstein",):
+            withheld = mock.patch.object(roa, "polynomial_degrees", lambda *a: None)
+            with withheld if cover == "interval" else mock.patch.object(roa, "polynomial_degrees",
+                                                                         roa.polynomial_degrees):
+                times[cover], bracket = measure(f, V, names, args)
+            print(row(n, cover, bracket, times[cover]), flush=True)
+        if args.compare:
+            print(f"{n:>2} {'ratio':>9} interval / Bernstein = {times['interval'] / times['bernstein']:.2f}", flush=True)
 
+
+def measure(f, V, names, args):
+    seconds = []
+    for _ in range(args.runs):
+        started = time.perf_counter()
+        bracket = region_of_attraction(f, V, names, relative_width=args.width, runs=0)
+        seconds.append(time.perf_counter() - started)
+    return statistics.median(seconds), bracket
+
+
+def row(n, cover, bracket, seconds):
+    cells = sum(a["cells"] for a in bracket.attempts)
+    lo = f"{bracket.level_lower:.15g}" if bracket.level_lower is not None else "-"
+    hi = f"{bracket.level_upper:.15g}" if bracket.level_upper is not None else "-"
+    width = f"{bracket.relative_width:.1e}" if bracket.relative_width is not None else "-"
+    return (f"{n:>2} {cover:>9} {lo:>20} {hi:>20} {width:>8} {cells:>9} {seconds:>8.2f}  {bracket.status}"
+            + (f" ({bracket.reason})" if bracket.reason else ""))
 
 if __name__ == "__main__":
     main()

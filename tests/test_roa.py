@@ -159,3 +159,50 @@ def test_a_global_decrease_proves_every_level_tried_and_witnesses_none():
     assert bracket.status == "no witness" and bracket.level_upper is None
     assert bracket.level_lower is not None and bracket.level_lower >= 1e-2
     assert bracket.monte_carlo["all_inside_converged"]
+
+
+def _cyclic(n):
+    names = [f"x{i + 1}" for i in range(n)]
+    f = "[" + ", ".join(f"-{names[i]} + {names[(i + 1) % n]}*{names[(i + 2) % n]}" for i in range(n)) + "]"
+    return f, " + ".join(f"{v}**2" for v in names), names
+
+
+@pytest.mark.parametrize("n", [3, 4])
+def test_the_polynomial_cover_of_the_sublevel_set_brackets_the_known_supremum(n, monkeypatch):
+    """ẋᵢ = −xᵢ + xᵢ₊₁xᵢ₊₂ with V = ‖x‖² has c* = n. The Bernstein cover proves the lower end, and the interval
+    cover, given the same problem with the polynomial forms withheld, brackets the same c*."""
+    from lyapcert.certify import roa
+
+    f, V, names = _cyclic(n)
+    fast = region_of_attraction(f, V, names, relative_width=1e-6, runs=0)
+    assert fast.status == "met" and fast.level_lower <= n <= fast.level_upper * (1 + 1e-14)
+    assert {a["cover"] for a in fast.attempts if a["outcome"] == "proved"} == {"bernstein"}
+    monkeypatch.setattr(roa, "polynomial_degrees", lambda *args: None)
+    slow = region_of_attraction(f, V, names, relative_width=1e-6, runs=0)
+    assert {a["cover"] for a in slow.attempts if a["outcome"] == "proved"} == {"interval"}
+    assert slow.level_lower <= n <= slow.level_upper * (1 + 1e-14)
+    # the polynomial cover needs fewer cells for the same level
+    assert sum(a["cells"] for a in fast.attempts) < sum(a["cells"] for a in slow.attempts)
+
+
+@pytest.mark.parametrize("level, expected", [(2.9, {"proved"}), (3.2, {"refuted", "domain", "inconclusive"})])
+def test_the_polynomial_cover_proves_a_level_below_the_supremum_and_never_one_above(level, expected):
+    from lyapcert.certify.local import local_negativity
+    from lyapcert.certify.roa import prove_level
+
+    x = sympy.symbols("x1:4", real=True)
+    f = [-x[i] + x[(i + 1) % 3] * x[(i + 2) % 3] for i in range(3)]
+    model = _Shifted(f, sum(v**2 for v in x), list(x), [0, 0, 0])
+    assert model.degrees == (2, 2, 2)
+    radius = local_negativity(model.D, list(x), 1.0).radius
+    outcome = prove_level(model, level, 4.0, radius, 200_000)
+    assert outcome.status in expected
+    if outcome.status == "refuted":
+        point = outcome.witness
+        assert float(rigorous_enclosure(model.D, list(x), point)[0]) >= 0
+
+
+def test_a_trigonometric_system_keeps_the_interval_cover():
+    # ẋ1 = −sin x1, ẋ2 = −x2 with V = ‖x‖²: V̇ = −2x1 sin x1 − 2x2² < 0 for 0 < |x1| < π
+    bracket = region_of_attraction("[-sin(x1), -x2]", "x1**2 + x2**2", ["x1", "x2"], relative_width=1e-3, runs=0)
+    assert bracket.attempts and {a["cover"] for a in bracket.attempts} == {"interval"}

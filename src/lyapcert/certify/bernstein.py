@@ -27,7 +27,8 @@ from math import comb
 import numpy as np
 import sympy
 
-__all__ = ["BernsteinForm", "bernstein_form", "halve", "halve_every_axis", "cell_range", "choose_axes"]
+__all__ = ["BernsteinForm", "bernstein_form", "cell_range", "children_per_cell", "halve", "halve_every_axis",
+           "polynomial_degrees", "split_cells"]
 
 _INF = np.inf
 _UNIT = np.finfo(float).eps / 2  # unit roundoff of round-to-nearest doubles
@@ -50,6 +51,14 @@ class BernsteinForm:
         """Where the 2^n corner coefficients (the values at the cell's corners) sit in a flattened tensor."""
         grid = np.array(np.meshgrid(*[[0, d] for d in self.degrees], indexing="ij")).reshape(len(self.degrees), -1)
         return np.ravel_multi_index(grid, tuple(d + 1 for d in self.degrees))
+
+
+def polynomial_degrees(expr, symbols) -> tuple | None:
+    """The degree of ``expr`` in each symbol, or None when it is not a polynomial with rational coefficients."""
+    terms = polynomial_terms(expr, symbols)
+    if terms is None:
+        return None
+    return tuple(max((m[i] for m in terms), default=0) for i in range(len(symbols)))
 
 
 def polynomial_terms(expr, symbols) -> dict | None:
@@ -93,11 +102,13 @@ def _outward(values: np.ndarray):
     return lo.reshape(values.shape), hi.reshape(values.shape)
 
 
-def bernstein_form(expr, symbols, root_lo, root_hi) -> BernsteinForm | None:
+def bernstein_form(expr, symbols, root_lo, root_hi, degrees: tuple | None = None) -> BernsteinForm | None:
     """The Bernstein form of ``expr`` on the float box [root_lo, root_hi], or None when ``expr`` is not a
-    polynomial with rational coefficients in ``symbols``. Kept per process: a region search asks about the same
-    polynomial on the same box many times."""
-    key = (expr, tuple(symbols), tuple(map(float, root_lo)), tuple(map(float, root_hi)))
+    polynomial with rational coefficients in ``symbols`` (or has a degree above the one asked for). ``degrees``
+    asks for a basis of at least those degrees, so that forms of several polynomials share one tensor shape.
+    Kept per process: a region search asks about the same polynomial on the same box many times."""
+    key = (expr, tuple(symbols), tuple(map(float, root_lo)), tuple(map(float, root_hi)),
+           None if degrees is None else tuple(degrees))
     try:
         hash(key)
     except TypeError:
@@ -106,12 +117,14 @@ def bernstein_form(expr, symbols, root_lo, root_hi) -> BernsteinForm | None:
 
 
 @functools.lru_cache(maxsize=256)
-def _bernstein_form(expr, symbols: tuple, root_lo: tuple, root_hi: tuple) -> BernsteinForm | None:
+def _bernstein_form(expr, symbols: tuple, root_lo: tuple, root_hi: tuple, at_least: tuple | None = None):
     terms = polynomial_terms(expr, symbols)
     if terms is None:
         return None
     n = len(symbols)
     degrees = tuple(max((m[i] for m in terms), default=0) for i in range(n))
+    if at_least is not None:
+        degrees = tuple(max(d, e) for d, e in zip(degrees, at_least))
     coefficients = np.full(tuple(d + 1 for d in degrees), Fraction(0), dtype=object)
     for monomial, c in terms.items():
         coefficients[monomial] = c
@@ -137,17 +150,19 @@ def halve(coefficients, axis: int):
 
     The halving matrix S is nonnegative, so S·lo <= S·b <= S·hi for every b in [lo, hi]. Each float dot product
     of k = d + 1 terms is within γ_k·(S|x|) of the exact one, γ_k = k·u/(1 − k·u), in any summation order,
-    with or without fused multiply-adds (Higham, Accuracy and Stability, §3.1); that bound is doubled (it is
-    itself computed in floats), an underflow allowance added, and the result rounded outward."""
+    with or without fused multiply-adds (Higham, Accuracy and Stability, §3.1). The rows of S sum to 1, so
+    γ_k·max|x| bounds it; that bound is doubled (it is itself computed in floats), an underflow allowance
+    added, and the result rounded outward."""
     shape = coefficients.shape
     k = shape[axis]
     before, after = math.prod(shape[:axis]), math.prod(shape[axis + 1:])
     matrix = _halving_matrix(k - 1)
     gamma = k * _UNIT / (1 - k * _UNIT)
     x = coefficients.reshape(before, k, after)
-    error = (2 * gamma) * (matrix @ np.abs(x)) + k * _TINY
+    # each row of S sums to 1, so γ_k·(S|x|) <= γ_k·max|x| over the row's inputs
+    error = (2 * gamma) * np.abs(x).max(axis=1, keepdims=True) + k * _TINY
     product = (matrix @ x).reshape(2, -1, 2 * k, after)
-    error = error.reshape(product.shape)
+    error = error.reshape(2, -1, 1, after)
     product[0] -= error[0]
     product[1] += error[1]
     product = np.nextafter(product, _OUTWARD)
@@ -183,14 +198,18 @@ def halve_every_axis(coefficients, cell_lo, cell_hi, degrees: tuple):
     (coefficients, cell_lo, cell_hi) of the children, each cell's children consecutive."""
     matrix, unit_rows, unit_sources, bits = _level_map(degrees)
     count, size = coefficients.shape[1], matrix.shape[1]
-    flat = coefficients.reshape(2, count, size)
+    stacked = coefficients.shape[2:-len(degrees)]  # several polynomials of each cell, halved alike
+    flat = coefficients.reshape(2, -1, size)
     gamma = size * _UNIT / (1 - size * _UNIT)
     product = flat @ matrix.T
-    error = (2 * gamma) * (np.abs(flat) @ matrix.T) + size * _TINY
+    # each row of the map sums to 1, so γ_K·(M|b|) <= γ_K·max|b| over the parent's coefficients
+    error = (2 * gamma) * np.abs(flat).max(axis=2, keepdims=True) + size * _TINY
     product[0] -= error[0]
     product[1] += error[1]
     product = np.nextafter(product, _OUTWARD[:, :, :, 0])
     product[:, :, unit_rows] = flat[:, :, unit_sources]
+    if stacked:  # (lo/hi, cell, polynomial, child, …) to (lo/hi, cell, child, polynomial, …)
+        product = product.reshape((2, count, math.prod(stacked), len(bits), size)).swapaxes(2, 3)
     children = product.reshape((2, count * len(bits)) + coefficients.shape[2:])
     middle = 0.5 * (cell_lo + cell_hi)
     child_lo = np.where(bits[None], middle[:, None], cell_lo[:, None]).reshape(-1, cell_lo.shape[1])
@@ -218,3 +237,37 @@ def choose_axes(coefficients, widths):
             scores[:, axis] = degree * step.reshape(mid.shape[0], -1).max(axis=1)
     scores = np.where(np.isfinite(scores), scores, 1e300)
     return np.argmax(scores + 1e-300 * widths, axis=1)
+
+
+#: up to this many variables every cell is halved along every axis at each level: fewer levels, each of them
+#: costing numpy's fixed overhead, at the price of some cells that one halving would have settled
+SPLIT_ALL_UP_TO = 3
+
+
+def _halve_along(coefficients, cell_lo, cell_hi, axis: int, first: int):
+    left, right = halve(coefficients, first + axis)
+    middle = 0.5 * (cell_lo[:, axis] + cell_hi[:, axis])
+    left_hi, right_lo = cell_hi.copy(), cell_lo.copy()
+    left_hi[:, axis], right_lo[:, axis] = middle, middle
+    return (np.concatenate([left, right], axis=1), np.concatenate([cell_lo, right_lo]),
+            np.concatenate([left_hi, cell_hi]))
+
+
+def split_cells(coefficients, cell_lo, cell_hi, degrees: tuple, steering=None):
+    """The next level of a Bernstein cover: every cell halved along every axis (up to SPLIT_ALL_UP_TO
+    variables), or along the axis ``choose_axes`` picks from ``steering`` (a (lo/hi, cell, …) coefficient batch;
+    by default ``coefficients`` itself). Returns (coefficients, cell_lo, cell_hi) of the children. The tensor
+    axes of the variables are the last len(degrees) of ``coefficients``."""
+    n = len(degrees)
+    first = coefficients.ndim - n
+    if n <= SPLIT_ALL_UP_TO:
+        return halve_every_axis(coefficients, cell_lo, cell_hi, degrees)
+    axes = choose_axes(coefficients if steering is None else steering, cell_hi - cell_lo)
+    parts = [_halve_along(coefficients[:, axes == axis], cell_lo[axes == axis], cell_hi[axes == axis], axis, first)
+             for axis in range(n) if (axes == axis).any()]
+    return tuple(np.concatenate(x, axis=a) for x, a in zip(zip(*parts), (1, 0, 0)))
+
+
+def children_per_cell(n: int) -> int:
+    return 2**n if n <= SPLIT_ALL_UP_TO else 2
+

@@ -19,7 +19,7 @@ import sympy
 from scipy import optimize
 
 from lyapcert.core.expression_reader import as_sympy
-from lyapcert.certify.bernstein import bernstein_form, cell_range, choose_axes, halve, halve_every_axis
+from lyapcert.certify.bernstein import bernstein_form, cell_range, children_per_cell, split_cells
 from lyapcert.certify.interval import Interval, compile_float, compile_interval, interval_constant
 from lyapcert.certify.local import local_negativity
 from lyapcert.certify.pointwise import confirms, high_precision_value, rational_point, rigorous_enclosure  # noqa: F401 (re-exported)
@@ -317,20 +317,6 @@ def _confirmed_witness(expr, box: Box, threshold, strict: bool, candidates, tole
     return None
 
 
-#: up to this many variables every cell is halved along every axis at each level: fewer levels, each of them
-#: costing numpy's fixed overhead, at the price of some cells that one halving would have settled
-_SPLIT_ALL_UP_TO = 3
-
-
-def _halve_cells(coefficients, cell_lo, cell_hi, axis: int):
-    left, right = halve(coefficients, axis + 2)
-    middle = 0.5 * (cell_lo[:, axis] + cell_hi[:, axis])
-    left_hi, right_lo = cell_hi.copy(), cell_lo.copy()
-    left_hi[:, axis], right_lo[:, axis] = middle, middle
-    return (np.concatenate([left, right], axis=1), np.concatenate([cell_lo, right_lo]),
-            np.concatenate([left_hi, cell_hi]))
-
-
 def _bernstein_refutation(expr, box, threshold, strict, tolerances, claimed, cell_lo, cell_hi, rows, whole,
                           at_corner):
     """A confirmed counterexample among the suspect cells' corners (those whose value is at or above the
@@ -364,7 +350,6 @@ def _bernstein_cover(form, expr, box: Box, threshold, strict: bool, tolerances: 
     corners = form.corner_index
     n, best_upper, depth = len(symbols), -np.inf, 0
     scale = np.finfo(float).eps * float(np.max(np.abs(np.concatenate([form.root_lo, form.root_hi]))))
-    split_all = n <= _SPLIT_ALL_UP_TO
 
     def finish(status, upper=None, witness=None):
         stats.max_depth, stats.seconds = depth, time.perf_counter() - start
@@ -399,17 +384,10 @@ def _bernstein_cover(form, expr, box: Box, threshold, strict: bool, tolerances: 
             break
         keep = ~ok
         coefficients, cell_lo, cell_hi = coefficients[:, keep], cell_lo[keep], cell_hi[keep]
-        growth = 2**n if split_all else 2
-        if stats.cells + growth * coefficients.shape[1] > tolerances.region_max_cells:
+        if stats.cells + children_per_cell(n) * coefficients.shape[1] > tolerances.region_max_cells:
             stats.undecided_cells = int(coefficients.shape[1])
             return finish("inconclusive")
-        if split_all:
-            coefficients, cell_lo, cell_hi = halve_every_axis(coefficients, cell_lo, cell_hi, form.degrees)
-        else:
-            axes = choose_axes(coefficients, cell_hi - cell_lo)
-            parts = [_halve_cells(coefficients[:, axes == axis], cell_lo[axes == axis], cell_hi[axes == axis], axis)
-                     for axis in range(n) if (axes == axis).any()]
-            coefficients, cell_lo, cell_hi = (np.concatenate(x, axis=a) for x, a in zip(zip(*parts), (1, 0, 0)))
+        coefficients, cell_lo, cell_hi = split_cells(coefficients, cell_lo, cell_hi, form.degrees)
         depth += 1
         if progress:
             progress(f"Bernstein cover depth {depth}, {coefficients.shape[1]} open cells")

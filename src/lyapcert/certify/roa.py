@@ -29,6 +29,7 @@ import numpy as np
 import sympy
 from scipy import optimize
 
+from lyapcert.certify.bernstein import bernstein_form, children_per_cell, polynomial_degrees, split_cells
 from lyapcert.certify.interval import Interval, compile_float, compile_interval
 from lyapcert.certify.local import local_negativity
 from lyapcert.certify.pointwise import confirms, rigorous_enclosure
@@ -88,6 +89,15 @@ class _Shifted:
         self.float_grads = compile_float(self.gradW + self.gradD, self.symbols)
         self.float_f = compile_float(self.f, self.symbols)
         self.lagrange = None  # compiled on first use (_lagrange_system)
+        # polynomial W and D (rational coefficients) are covered by their Bernstein forms, in one shared basis
+        degrees = [polynomial_degrees(e, tuple(self.symbols)) for e in (self.W, self.D)]
+        self.degrees = None if None in degrees else tuple(max(a, b) for a, b in zip(*degrees))
+
+    def bernstein(self, R: float):
+        """The Bernstein coefficients of W and D on ‖z‖∞ <= R, stacked: (lo/hi, 1 cell, W/D, d1 + 1, …)."""
+        root_lo, root_hi = np.full(self.n, -float(R)), np.full(self.n, float(R))
+        forms = [bernstein_form(e, tuple(self.symbols), root_lo, root_hi, self.degrees) for e in (self.W, self.D)]
+        return np.stack([f.coefficients for f in forms], axis=1)[:, None]
 
     @property
     def n(self):
@@ -138,6 +148,7 @@ class _LevelOutcome:
     seconds: float
     witness: np.ndarray | None = None
     reason: str = ""
+    method: str = "interval"  # the cover of the sublevel set: "bernstein" (polynomial W and D) or "interval"
 
 
 def _cover(decide, lo0, hi0, max_cells, choose_axis):
@@ -186,6 +197,10 @@ def prove_level(model: _Shifted, level: float, R: float, local_radius: float, ma
         return _LevelOutcome("domain", cells, time.perf_counter() - started,
                              reason=f"V − V(x*) <= {level:.6g} somewhere on the faces of ‖x − x*‖∞ <= {R:g}")
 
+    if model.degrees is not None:
+        status, used, info = _bernstein_level_cover(model, level, R, local_radius, max_cells - cells)
+        return _level_outcome(model, level, status, cells + used, info, started, "bernstein")
+
     def decide(lo, hi):
         W, D, h, _ = _cell_enclosures(model, lo, hi, level)
         done = (W.lo > level) | (D.hi < 0) | (h.hi < 0)
@@ -200,13 +215,63 @@ def prove_level(model: _Shifted, level: float, R: float, local_radius: float, ma
         return np.argmax(score + 1e-300 * (hi - lo), axis=1)
 
     status, used, info = _cover(decide, np.full(model.n, -R), np.full(model.n, R), max_cells, axis)
-    cells += used
+    return _level_outcome(model, level, status, cells + used, info, started)
+
+
+def _level_outcome(model: _Shifted, level: float, status: str, cells: int, info, started: float,
+                   method: str = "interval") -> _LevelOutcome:
     seconds = time.perf_counter() - started
     if status == "refuted":
         if _confirmed_witness(model, info, level):
-            return _LevelOutcome("refuted", cells, seconds, witness=info)
-        return _LevelOutcome("inconclusive", cells, seconds, reason="a cell with V̇ >= 0 was not confirmed at its centre")
-    return _LevelOutcome(status, cells, seconds, reason="" if status == "proved" else "cell budget")
+            return _LevelOutcome("refuted", cells, seconds, witness=info, method=method)
+        return _LevelOutcome("inconclusive", cells, seconds, reason="a cell with V̇ >= 0 was not confirmed at its centre",
+                             method=method)
+    return _LevelOutcome(status, cells, seconds, reason="" if status == "proved" else "cell budget", method=method)
+
+
+def _bernstein_level_cover(model: _Shifted, level: float, R: float, local_radius: float, max_cells: int):
+    """The cover of prove_level on Bernstein coefficients, for polynomial W and D: a cell is decided when all of W's
+    coefficients exceed the level, or all of D's are negative, or all of D − μ(W − c)'s are (the coefficients of
+    a linear combination are that combination of the coefficients, in the shared basis), or it lies in the local
+    certificate's neighbourhood. (status, cells, the refuting cell's midpoint or None), as _cover."""
+    n = model.n
+    coefficients = model.bernstein(R)
+    cell_lo, cell_hi = np.full((1, n), -float(R)), np.full((1, n), float(R))
+    scale = np.finfo(float).eps * float(R)
+    cells = depth = 0
+    down, up = (lambda x: np.nextafter(x, -np.inf)), (lambda x: np.nextafter(x, np.inf))
+    while coefficients.shape[1]:
+        count = coefficients.shape[1]
+        cells += count
+        flat = coefficients.reshape(2, count, 2, -1)
+        W_lo, W_hi = flat[0, :, 0].min(axis=1), flat[1, :, 0].max(axis=1)
+        D_lo, D_hi = flat[0, :, 1].min(axis=1), flat[1, :, 1].max(axis=1)
+        mid = 0.5 * (cell_lo + cell_hi)
+        with np.errstate(all="ignore"):
+            grads = [np.broadcast_to(np.asarray(g, float), (count,)) for g in model.float_grads(*mid.T)]
+            gW, gD = np.stack(grads[:n], axis=1), np.stack(grads[n:], axis=1)
+            mu = np.einsum("ij,ij->i", gD, gW) / np.einsum("ij,ij->i", gW, gW)
+        mu = np.where(np.isfinite(mu) & (mu > 0), mu, 0.0)[:, None]
+        # D − μ(W − c) <= D_hi − μ·(W_lo − c), each operation rounded outward (μ >= 0)
+        h_hi = up(flat[1, :, 1] - down(mu * down(flat[0, :, 0] - level))).max(axis=1)
+        done = (W_lo > level) | (D_hi < 0) | (h_hi < 0)
+        if local_radius > 0:  # the float bounds may lie inside the exact cell's by (depth + 1)·n half-ulps
+            far = np.maximum(np.abs(cell_lo), np.abs(cell_hi)) + (depth + 1) * n * scale
+            done |= np.all(far <= local_radius, axis=1)
+        bad = (W_hi <= level) & (D_lo >= 0) & ~done
+        if bad.any():
+            i = int(np.argmax(bad))
+            return "refuted", cells, 0.5 * (cell_lo[i] + cell_hi[i])
+        keep = ~done
+        coefficients, cell_lo, cell_hi = coefficients[:, keep], cell_lo[keep], cell_hi[keep]
+        if not coefficients.shape[1]:
+            break
+        if cells + children_per_cell(n) * coefficients.shape[1] > max_cells:
+            return "inconclusive", cells, None
+        coefficients, cell_lo, cell_hi = split_cells(coefficients, cell_lo, cell_hi, model.degrees,
+                                                     steering=coefficients[:, :, 1])
+        depth += 1
+    return "proved", cells, None
 
 
 # ----------------------------------------------------------------------------------------------- the witness
@@ -396,6 +461,7 @@ def _prove_in_growing_box(model: _Shifted, level: float, R: float, radius: float
         say(f"proving level {level:.12g} in ‖z‖∞ <= {R:.4g}")
         outcome = prove_level(model, level, R, radius, max_cells)
         attempts.append({"level": level, "half_width": R, "outcome": outcome.status, "cells": outcome.cells,
+                         "cover": outcome.method,
                          "seconds": round(outcome.seconds, 4), "reason": outcome.reason})
         if outcome.status != "domain" or R >= 2.0 ** _SEARCH_OCTAVES:
             return outcome, R
