@@ -132,3 +132,22 @@ def test_the_compiled_programs_kept_per_process_change_no_outcome():
 
     assert without_time(cold) == without_time(warm)
     assert [o["status"] for o in cold] == ["proved", "refuted"]
+
+
+# sup of sin(x)cos(y) − x²/10 on [−2, 2]² is about 0.7943 (y = 0, cos x = x/5)
+@pytest.mark.parametrize("threshold, expected", [(sympy.Rational(4, 5), "proved"), (sympy.Rational(79, 100), "refuted")])
+def test_halving_every_axis_at_once_reaches_the_verdict_of_one_cut_per_level(threshold, expected, monkeypatch):
+    """The claim cover halves every open cell along every axis (up to four variables); one cut per level along
+    the most sensitive axis decides the same claims, with more levels."""
+    import lyapcert.certify.region as region
+
+    x, y = sympy.symbols("x y", real=True)
+    f = sympy.sin(x) * sympy.cos(y) - x**2 / 10
+    box = Box.of({x: (-2, 2), y: (-2, 2)})
+    every = certify_below(f, box, threshold)
+    monkeypatch.setattr(region, "_CLAIM_SPLIT_EVERY_AXIS_UP_TO", 0)
+    one = certify_below(f, box, threshold)
+    assert every.status == one.status == expected
+    if expected == "proved":
+        assert every.certified_upper < float(threshold) and one.certified_upper < float(threshold)
+        assert every.stats.max_depth < one.stats.max_depth

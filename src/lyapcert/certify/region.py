@@ -186,25 +186,43 @@ def bisect_cells(lo, hi, axis):
     return np.vstack([lo, lo_right]), np.vstack([hi_left, hi])
 
 
-def bisect_until_decided(decide, lo0, hi0, max_cells: int, choose_axis=None, progress=None):
+import os
+_SPLIT_ALL = os.environ.get('SPLITALL') == '1'
+
+
+def bisect_until_decided(decide, lo0, hi0, max_cells: int, choose_axis=None, progress=None,
+                         split_every_axis_up_to: int = 0):
     """Bisect the cell [lo0, hi0] until ``decide(lo, hi) -> (done_mask, refuted_index_or_None)`` settles every
-    cell. Returns (status, cells, depth, payload): ("refuted", …, (lo, hi) of the refuting cell),
+    cell. ``decide`` may return a third item, the per-cell sensitivity of each axis it computed anyway: the open
+    cells are then cut across their most sensitive axis (``sensitive_axis``) without ``choose_axis``. Up to
+    ``split_every_axis_up_to`` variables every open cell is halved along every axis instead: fewer levels, each
+    of them costing numpy's fixed overhead on small batches, for some cells one cut would have settled.
+    Returns (status, cells, depth, payload): ("refuted", …, (lo, hi) of the refuting cell),
     ("inconclusive", …, (lo, hi) of the open cells) when the next level would pass ``max_cells``, or
     ("proved", …, None). The budget is of cells, never of seconds: the verdict must not depend on the
     machine's load."""
     lo, hi = lo0[None, :].copy(), hi0[None, :].copy()
     cells = depth = 0
+    every_axis = lo0.size <= split_every_axis_up_to
     while lo.shape[0]:
         cells += lo.shape[0]
-        done, refuted = decide(lo, hi)
+        done, refuted, *sensitivity = decide(lo, hi)
         if refuted is not None:
             return "refuted", cells, depth, (lo[refuted], hi[refuted])
         lo, hi = lo[~done], hi[~done]
         if not lo.shape[0]:
             break
-        if cells + 2 * lo.shape[0] > max_cells:
+        if cells + (2 ** lo.shape[1] if every_axis else 2) * lo.shape[0] > max_cells:
             return "inconclusive", cells, depth, (lo, hi)
-        lo, hi = bisect_cells(lo, hi, choose_axis(lo, hi) if choose_axis else np.argmax(hi - lo, axis=1))
+        if every_axis:
+            for axis in range(lo.shape[1]):
+                lo, hi = bisect_cells(lo, hi, np.full(lo.shape[0], axis))
+        else:
+            if sensitivity:
+                axes = sensitive_axis(sensitivity[0][~done], lo, hi)
+            else:
+                axes = choose_axis(lo, hi) if choose_axis else np.argmax(hi - lo, axis=1)
+            lo, hi = bisect_cells(lo, hi, axes)
         depth += 1
         if progress:
             progress(f"cover depth {depth}, {lo.shape[0]} open cells")
@@ -220,11 +238,11 @@ class _Cover:
         self.volume0 = float(np.prod(np.maximum(self.hi0 - self.lo0, 0)))
         self.stats = CoverStats()
 
-    def run(self, decide, choose_axis=None, progress=None):
-        """``decide(lo, hi) -> (done_mask, refuted_index_or_None)``."""
+    def run(self, decide, choose_axis=None, progress=None, split_every_axis_up_to: int = 0):
+        """``decide(lo, hi) -> (done_mask, refuted_index_or_None[, sensitivity])``."""
         start = time.perf_counter()
         status, cells, depth, payload = bisect_until_decided(decide, self.lo0, self.hi0, self.tol.region_max_cells,
-                                                             choose_axis, progress)
+                                                             choose_axis, progress, split_every_axis_up_to)
         self.stats.cells += cells
         self.stats.max_depth = depth
         self.stats.stopped_by = {"refuted": "witness", "inconclusive": "cell budget", "proved": "covered"}[status]
@@ -265,13 +283,10 @@ def _enclosure(expr, symbols):
     return evaluate
 
 
-def _sensitive_axis(sensitivity_of):
-    def choose(lo, hi):
-        _, sens = sensitivity_of(lo, hi)
-        score = np.where(np.isfinite(sens), sens, 1e300) * (hi - lo)
-        return np.argmax(score + 1e-300 * (hi - lo), axis=1)
-
-    return choose
+def sensitive_axis(sensitivity, lo, hi):
+    """Per cell, the axis whose bound on |∂f/∂x_i| times the side is largest (ties to the widest side)."""
+    score = np.where(np.isfinite(sensitivity), sensitivity, 1e300) * (hi - lo)
+    return np.argmax(score + 1e-300 * (hi - lo), axis=1)
 
 
 @dataclass(frozen=True)
@@ -394,6 +409,10 @@ def _bernstein_cover(form, expr, box: Box, threshold, strict: bool, tolerances: 
     return finish("proved", upper=best_upper)
 
 
+#: a claim of up to this many variables is covered by halving every open cell along every axis at each level
+_CLAIM_SPLIT_EVERY_AXIS_UP_TO = 4
+
+
 def certify_below(expr, box: Box, threshold, *, strict: bool = True, tolerances: Tolerances = DEFAULT_TOLERANCES,
                   progress=None, outside_ball: float | None = None, equilibrium: bool = False) -> BoundOutcome:
     """Decide f(x) < threshold (strict) or f(x) <= threshold for all x in the box.
@@ -451,7 +470,7 @@ def certify_below(expr, box: Box, threshold, *, strict: bool = True, tolerances:
     settled_here = _ClaimedRegion(local_radius, outside_ball)
 
     def decide(lo, hi):
-        value, _ = enclose(lo, hi)
+        value, sensitivity = enclose(lo, hi)
         ok = value.hi < threshold_iv.lo if strict else value.hi <= threshold_iv.lo
         if ok.any():
             best_upper[0] = max(best_upper[0], float(value.hi[ok].max()))
@@ -459,9 +478,9 @@ def certify_below(expr, box: Box, threshold, *, strict: bool = True, tolerances:
         excluded_cells[0] += int((skip & ~ok).sum())
         ok = ok | skip
         bad = (value.lo >= threshold_iv.hi if strict else value.lo > threshold_iv.hi) & ~skip
-        return ok, (int(np.argmax(bad)) if bad.any() else None)
+        return ok, (int(np.argmax(bad)) if bad.any() else None), sensitivity
 
-    status, info = cover.run(decide, _sensitive_axis(enclose), progress)
+    status, info = cover.run(decide, None, progress, split_every_axis_up_to=_CLAIM_SPLIT_EVERY_AXIS_UP_TO)
     cover.stats.excluded_cells = excluded_cells[0]
     cover.stats.bernstein = tried
     if local is not None:
@@ -500,7 +519,7 @@ def enclose_max(expr, box: Box, *, tolerances: Tolerances = DEFAULT_TOLERANCES, 
     best = {"value": float(v), "x": np.asarray(x, float), "discarded_upper": -np.inf}
 
     def decide(lo, hi):
-        value, _ = enclose(lo, hi)
+        value, sensitivity = enclose(lo, hi)
         mid = 0.5 * (lo + hi)
         with np.errstate(all="ignore"):
             at_mid = _eval_points(fn, mid)
@@ -512,9 +531,9 @@ def enclose_max(expr, box: Box, *, tolerances: Tolerances = DEFAULT_TOLERANCES, 
         done = value.hi <= best["value"] + gap
         if done.any():
             best["discarded_upper"] = max(best["discarded_upper"], float(value.hi[done].max()))
-        return done, None
+        return done, None, sensitivity
 
-    status, info = cover.run(decide, _sensitive_axis(enclose), progress)
+    status, info = cover.run(decide, None, progress)
     upper = best["discarded_upper"]
     if status == "inconclusive":
         value, _ = enclose(*info)

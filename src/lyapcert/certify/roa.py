@@ -202,19 +202,14 @@ def prove_level(model: _Shifted, level: float, R: float, local_radius: float, ma
         return _level_outcome(model, level, status, cells + used, info, started, "bernstein")
 
     def decide(lo, hi):
-        W, D, h, _ = _cell_enclosures(model, lo, hi, level)
+        W, D, h, sensitivity = _cell_enclosures(model, lo, hi, level)
         done = (W.lo > level) | (D.hi < 0) | (h.hi < 0)
         if local_radius > 0:
             done |= np.all(np.maximum(np.abs(lo), np.abs(hi)) <= local_radius, axis=1)
         bad = (W.hi <= level) & (D.lo >= 0) & ~done
-        return done, (int(np.argmax(bad)) if bad.any() else None)
+        return done, (int(np.argmax(bad)) if bad.any() else None), sensitivity
 
-    def axis(lo, hi):
-        _, _, _, sensitivity = _cell_enclosures(model, lo, hi, level)
-        score = np.where(np.isfinite(sensitivity), sensitivity, 1e300) * (hi - lo)
-        return np.argmax(score + 1e-300 * (hi - lo), axis=1)
-
-    status, used, info = _cover(decide, np.full(model.n, -R), np.full(model.n, R), max_cells, axis)
+    status, used, info = _cover(decide, np.full(model.n, -R), np.full(model.n, R), max_cells, None)
     return _level_outcome(model, level, status, cells + used, info, started)
 
 
