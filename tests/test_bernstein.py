@@ -34,6 +34,16 @@ def _exact_value(coefficients, point):
     return sum(c * point[0]**i * point[1]**j * point[2]**k for (i, j, k), c in coefficients.items())
 
 
+def _form(coefficients, box):
+    """The Bernstein form of a drawn polynomial on a drawn box (None for the zero polynomial)."""
+    expr = _polynomial(coefficients)
+    if expr == 0:
+        return None
+    form = bernstein_form(expr, SYMBOLS, *box)
+    assert form is not None
+    return form
+
+
 @st.composite
 def boxes(draw):
     lo = [draw(st.floats(-2, 1.5, allow_nan=False)) for _ in range(3)]
@@ -45,11 +55,9 @@ def boxes(draw):
 @given(terms, boxes(), st.lists(st.tuples(st.integers(0, 2), st.booleans()), max_size=6),
        st.lists(st.floats(0, 1), min_size=3, max_size=3))
 def test_every_halved_cell_encloses_the_exact_values_at_its_points(coefficients, box, path, where):
-    expr = _polynomial(coefficients)
-    if expr == 0:
+    form = _form(coefficients, box)
+    if form is None:
         return
-    form = bernstein_form(expr, SYMBOLS, *box)
-    assert form is not None
     cell, lo, hi = form.coefficients[:, None], box[0].copy(), box[1].copy()
     for axis, right in path:  # follow one path of halvings down the tree
         left_half, right_half = halve(cell, axis + 2)
@@ -61,17 +69,19 @@ def test_every_halved_cell_encloses_the_exact_values_at_its_points(coefficients,
         else:
             hi_f[axis] = middle
         lo, hi = lo_f, hi_f
-    lo, hi = [Fraction(v) for v in lo], [Fraction(v) for v in hi]
+    _assert_encloses(coefficients, form.degrees, cell, [Fraction(v) for v in lo], [Fraction(v) for v in hi], where)
+
+
+def _assert_encloses(coefficients, degrees, cell, lo, hi, where):
+    """The one cell's coefficients bound the exact value at a point of the exact cell [lo, hi], and each corner
+    coefficient holds the exact value at its corner."""
     lower, upper = cell_range(cell)
-    # a point of the exact cell, and every corner (whose coefficient is the value there)
     inner = [a + Fraction(w).limit_denominator(1000) * (b - a) for a, b, w in zip(lo, hi, where)]
     assert Fraction(lower[0]) <= _exact_value(coefficients, inner) <= Fraction(upper[0])
-    degrees = form.degrees
     for corner in np.ndindex(2, 2, 2):
         point = [b if bit else a for a, b, bit in zip(lo, hi, corner)]
         index = tuple(d if bit else 0 for d, bit in zip(degrees, corner))
-        value = _exact_value(coefficients, point)
-        assert Fraction(cell[0][(0,) + index]) <= value <= Fraction(cell[1][(0,) + index])
+        assert Fraction(cell[0][(0,) + index]) <= _exact_value(coefficients, point) <= Fraction(cell[1][(0,) + index])
 
 
 def test_only_polynomials_with_rational_coefficients_take_the_polynomial_path():
@@ -208,10 +218,9 @@ def test_a_proof_holds_at_every_grid_point_and_a_witness_breaks_the_claim(coeffi
 def test_halving_every_axis_at_once_keeps_the_exact_values_enclosed(coefficients, box, children, where):
     from lyapcert.certify.bernstein import halve_every_axis
 
-    expr = _polynomial(coefficients)
-    if expr == 0:
+    form = _form(coefficients, box)
+    if form is None:
         return
-    form = bernstein_form(expr, SYMBOLS, *box)
     cell, lo, hi = form.coefficients[:, None], box[0][None].copy(), box[1][None].copy()
     exact_lo, exact_hi = [Fraction(v) for v in box[0]], [Fraction(v) for v in box[1]]
     for child in children:  # down one chain of children, 8 per level
@@ -221,10 +230,4 @@ def test_halving_every_axis_at_once_keeps_the_exact_values_enclosed(coefficients
         middles = [(a + b) / 2 for a, b in zip(exact_lo, exact_hi)]
         exact_lo = [m if bit else a for a, m, bit in zip(exact_lo, middles, bits)]
         exact_hi = [b if bit else m for b, m, bit in zip(exact_hi, middles, bits)]
-    lower, upper = cell_range(cell)
-    inner = [a + Fraction(w).limit_denominator(1000) * (b - a) for a, b, w in zip(exact_lo, exact_hi, where)]
-    assert Fraction(lower[0]) <= _exact_value(coefficients, inner) <= Fraction(upper[0])
-    for corner in np.ndindex(2, 2, 2):
-        point = [b if bit else a for a, b, bit in zip(exact_lo, exact_hi, corner)]
-        index = tuple(d if bit else 0 for d, bit in zip(form.degrees, corner))
-        assert Fraction(cell[0][(0,) + index]) <= _exact_value(coefficients, point) <= Fraction(cell[1][(0,) + index])
+    _assert_encloses(coefficients, form.degrees, cell, exact_lo, exact_hi, where)
