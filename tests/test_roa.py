@@ -206,3 +206,35 @@ def test_a_trigonometric_system_keeps_the_interval_cover():
     # ẋ1 = −sin x1, ẋ2 = −x2 with V = ‖x‖²: V̇ = −2x1 sin x1 − 2x2² < 0 for 0 < |x1| < π
     bracket = region_of_attraction("[-sin(x1), -x2]", "x1**2 + x2**2", ["x1", "x2"], relative_width=1e-3, runs=0)
     assert bracket.attempts and {a["cover"] for a in bracket.attempts} == {"interval"}
+
+
+def test_the_enclosure_of_v_alone_holds_v_and_is_as_tight_as_the_full_cell_enclosure():
+    x1, x2 = sympy.symbols("x1 x2", real=True)
+    f = [x2, -sympy.sin(x1) - x2]
+    model = _Shifted(f, 2 * (1 - sympy.cos(x1)) + x2**2 / 2 + (x1 + x2) ** 2 / 2, [x1, x2], [0, 0])
+    rng = np.random.default_rng(3)
+    lo = rng.uniform(-2, 1, (50, 2))
+    hi = lo + rng.uniform(0, 1, (50, 2))
+    W = model.W_enclosure(lo, hi)
+    W_full, _, _, _ = _cell_enclosures(model, lo, hi, 1.0)
+    # the same forms, compiled as a smaller program: equal up to the rounding of another evaluation order
+    assert np.allclose(W.lo, W_full.lo, rtol=1e-12, atol=1e-14) and np.allclose(W.hi, W_full.hi, rtol=1e-12, atol=1e-14)
+    points = lo + rng.uniform(0, 1, lo.shape) * (hi - lo)
+    values = np.array([float(rigorous_enclosure(model.W, model.symbols, p)[0]) for p in points])
+    assert np.all(W.lo <= values) and np.all(values <= W.hi)
+
+
+def test_the_inner_ball_of_a_polynomial_v_is_certified_by_its_bernstein_cover(monkeypatch):
+    """On the ring, V = ‖x‖²: the ball proved inside {V < c_lo} has radius at most √c_lo, close to it, with or
+    without the Bernstein cover."""
+    from lyapcert.certify import roa
+
+    radii = []
+    for withheld in (False, True):
+        if withheld:
+            monkeypatch.setattr(_Shifted, "W_degrees", None, raising=False)
+            monkeypatch.setattr(roa, "polynomial_degrees", lambda *args: None)
+        bracket = region_of_attraction(RING_F, RING_V, ["x1", "x2"], relative_width=1e-3, runs=0)
+        assert bracket.inner_ball_radius <= np.sqrt(bracket.level_lower)
+        radii.append(bracket.inner_ball_radius / np.sqrt(bracket.level_lower))
+    assert radii[0] > 0.99 and radii[1] > 0.99
