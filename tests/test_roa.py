@@ -222,19 +222,3 @@ def test_the_enclosure_of_v_alone_holds_v_and_is_as_tight_as_the_full_cell_enclo
     points = lo + rng.uniform(0, 1, lo.shape) * (hi - lo)
     values = np.array([float(rigorous_enclosure(model.W, model.symbols, p)[0]) for p in points])
     assert np.all(W.lo <= values) and np.all(values <= W.hi)
-
-
-def test_the_inner_ball_of_a_polynomial_v_is_certified_by_its_bernstein_cover(monkeypatch):
-    """On the ring, V = ‖x‖²: the ball proved inside {V < c_lo} has radius at most √c_lo, close to it, with or
-    without the Bernstein cover."""
-    from lyapcert.certify import roa
-
-    radii = []
-    for withheld in (False, True):
-        if withheld:
-            monkeypatch.setattr(_Shifted, "W_degrees", None, raising=False)
-            monkeypatch.setattr(roa, "polynomial_degrees", lambda *args: None)
-        bracket = region_of_attraction(RING_F, RING_V, ["x1", "x2"], relative_width=1e-3, runs=0)
-        assert bracket.inner_ball_radius <= np.sqrt(bracket.level_lower)
-        radii.append(bracket.inner_ball_radius / np.sqrt(bracket.level_lower))
-    assert radii[0] > 0.99 and radii[1] > 0.99

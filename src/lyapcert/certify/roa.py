@@ -29,7 +29,7 @@ import numpy as np
 import sympy
 from scipy import optimize
 
-from lyapcert.certify.bernstein import bernstein_form, cell_range, children_per_cell, polynomial_degrees, split_cells
+from lyapcert.certify.bernstein import bernstein_form, children_per_cell, polynomial_degrees, split_cells
 from lyapcert.certify.interval import Interval, compile_float, compile_interval
 from lyapcert.certify.local import local_negativity
 from lyapcert.certify.pointwise import confirms, rigorous_enclosure
@@ -92,7 +92,6 @@ class _Shifted:
         # polynomial W and D (rational coefficients) are covered by their Bernstein forms, in one shared basis
         degrees = [polynomial_degrees(e, tuple(self.symbols)) for e in (self.W, self.D)]
         self.degrees = None if None in degrees else tuple(max(a, b) for a, b in zip(*degrees))
-        self.W_degrees = degrees[0]
         self._W_interval = None  # W and ∇W alone, compiled on first use (W_enclosure)
 
     def W_enclosure(self, lo, hi):
@@ -427,9 +426,6 @@ def find_witness(model: _Shifted, local_radius: float, tolerances: Tolerances, s
 def _inner_ball(model: _Shifted, level: float, R: float, max_cells: int, steps: int = 10) -> float:
     """The largest radius ρ (bisection) with W < level proved on the Euclidean ball ‖z‖₂ <= ρ."""
     def proved(rho):
-        if model.W_degrees is not None:
-            return _ball_below_level_bernstein(model, level, rho, max_cells)
-
         def decide(lo, hi):
             W = model.W_enclosure(lo, hi)
             done = (W.hi < level) | (_nearest(lo, hi) > rho)
@@ -453,34 +449,6 @@ def _inner_ball(model: _Shifted, level: float, R: float, max_cells: int, steps: 
 def _nearest(lo, hi):
     """Per cell, the Euclidean distance from 0 to the cell's nearest point."""
     return np.sqrt(np.sum(np.where(lo > 0, lo, np.where(hi < 0, hi, 0.0)) ** 2, axis=1))
-
-
-def _ball_below_level_bernstein(model: _Shifted, level: float, rho: float, max_cells: int) -> bool:
-    """W < level on ‖z‖₂ <= ρ, by a Bernstein cover of W on the box ‖z‖∞ <= ρ: every cell has all of W's
-    coefficients below the level or lies wholly outside the ball."""
-    n = model.n
-    root_lo, root_hi = np.full(n, -float(rho)), np.full(n, float(rho))
-    form = bernstein_form(model.W, tuple(model.symbols), root_lo, root_hi)
-    coefficients, cell_lo, cell_hi = form.coefficients[:, None], root_lo[None].copy(), root_hi[None].copy()
-    scale = np.finfo(float).eps * float(rho)
-    cells = depth = 0
-    while coefficients.shape[1]:
-        cells += coefficients.shape[1]
-        lower, upper = cell_range(coefficients)
-        # the float bounds may lie inside the exact cell's by (depth + 1)·n half-ulps
-        outside = _nearest(cell_lo, cell_hi) - (depth + 1) * n * scale * np.sqrt(n) > rho
-        done = (upper < level) | outside
-        if ((lower >= level) & ~done).any():
-            return False
-        keep = ~done
-        coefficients, cell_lo, cell_hi = coefficients[:, keep], cell_lo[keep], cell_hi[keep]
-        if not coefficients.shape[1]:
-            return True
-        if cells + children_per_cell(n) * coefficients.shape[1] > max_cells:
-            return False
-        coefficients, cell_lo, cell_hi = split_cells(coefficients, cell_lo, cell_hi, form.degrees)
-        depth += 1
-    return True
 
 
 def _witness_report(model: _Shifted, at, point):
