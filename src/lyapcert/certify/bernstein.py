@@ -6,11 +6,14 @@ coefficients are p's values there). Halving a cell along one axis is de Castelja
 which only averages neighbouring coefficients.
 
 Soundness model. The coefficients of the root box are computed exactly in rationals (from the polynomial's
-rational coefficients and the rational box) and rounded outward to float intervals. Each de Casteljau step
-(a + b)/2 is one correctly rounded addition and an exact halving, so widening its result by one ulp
-(``nextafter``) encloses the exact average; every coefficient of every cell is an interval holding the exact
-Bernstein coefficient of that cell. Cells whose bounds underflow are never produced: the halving of
-coefficients is exact for normal floats, and a budget of cells stops the bisection long before.
+rational coefficients and the rational box) and rounded outward to float intervals. De Casteljau at t = 1/2 is
+a linear map S with nonnegative entries C(r, j)/2^r (exact in floats) whose rows sum to 1, so S·lo <= S·b <= S·hi
+for every b in [lo, hi]. Each float dot product of k terms is within γ_k·max|x| of the exact one (Higham, §3.1),
+and that bound, doubled, is subtracted from the lower ends and added to the upper ends before they are rounded
+outward: every coefficient of every cell is an interval holding the exact Bernstein coefficient of that cell.
+The coefficient a child shares with its parent at their common corner is copied, so corner values stay exact.
+The cells' float bounds are rounded midpoints of the exact halvings; callers allow for that drift where a
+cell's position decides it (a ball, a neighbourhood), and a witness is confirmed at its own float point.
 
 Only polynomials with rational coefficients in the given symbols are taken (``bernstein_form`` returns None
 otherwise); the root box is the outward float enclosure of the claim's box, which holds it.
