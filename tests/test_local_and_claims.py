@@ -70,9 +70,10 @@ def test_bound_command_exit_statuses():
     def run(*args):
         return subprocess.run([sys.executable, "-m", "lyapcert.cli", "bound", *args], capture_output=True, text=True)
 
-    assert run("x**2 + y**2 - 3", "--var", "x=-1:1", "--var", "y=-1:1", "--below", "0").returncode == 0
+    proved = run("x**2 + y**2 - 3", "--var", "x=-1:1", "--var", "y=-1:1", "--below", "0")
+    assert proved.returncode == 0 and "cover (bernstein)" in proved.stdout  # a polynomial: the Bernstein cover
     refuted = run("sin(x)", "--var", "x=0:2", "--below", "0.99")
-    assert refuted.returncode == 1 and "witness" in refuted.stdout
+    assert refuted.returncode == 1 and "witness" in refuted.stdout and "cover (interval)" in refuted.stdout
     bad = run("x + z", "--var", "x=0:1", "--below", "3")
     assert bad.returncode == 2 and "unknown symbol" in bad.stderr and "Traceback" not in bad.stderr
     assert run("x", "--var", "x=1:0", "--below", "3").returncode == 2

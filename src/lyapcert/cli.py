@@ -603,8 +603,12 @@ def _print_cover(result, cover) -> None:
     if local:
         print(f"equilibrium: f < 0 certified on 0 < ‖x‖∞ <= {local['radius']:.6g} by the Taylor certificate "
               f"(curvature {float(local['curvature'] or 0):.6g}, third-order bound {local['third_order_bound']})")
-    print(f"cover: {cover['cells']} cells, depth {cover['max_depth']}, {cover['seconds']:.3f} s, "
-          f"{cover['samples']} samples, stopped by {cover['stopped_by'] or 'witness search'}"
+    if cover.get("bernstein"):  # the polynomial cover ran out of cells first
+        tried = cover["bernstein"]
+        print(f"Bernstein cover: {tried['cells']} cells, depth {tried['max_depth']}, stopped by {tried['stopped_by']}; "
+              "then the interval cover")
+    print(f"cover ({cover.get('method', 'interval')}): {cover['cells']} cells, depth {cover['max_depth']}, "
+          f"{cover['seconds']:.3f} s, {cover['samples']} samples, stopped by {cover['stopped_by'] or 'witness search'}"
           + (f", {cover['excluded_cells']} cells outside the claim or local" if cover.get("excluded_cells") else ""))
     if cover.get("undecided_cells"):
         print(f"undecided: {cover['undecided_cells']} cells, volume fraction {cover['undecided_volume_fraction']:.3g}, "
