@@ -151,3 +151,18 @@ def test_halving_every_axis_at_once_reaches_the_verdict_of_one_cut_per_level(thr
     if expected == "proved":
         assert every.certified_upper < float(threshold) and one.certified_upper < float(threshold)
         assert every.stats.max_depth < one.stats.max_depth
+
+
+def test_a_cover_refutation_reports_a_witness_of_the_claimed_region_not_of_the_excluded_ball():
+    """cos²x + sin²x − 10‖x‖² >= 0 only for ‖x‖ <= 0.316…; outside the ball of radius 0.3 the claim < 0 fails on a
+    thin ring. With one random sample the search misses it and the cover finds a cell wholly >= 0 that straddles
+    the ball: its centre lies inside the ball, so the witness must be another point of it, outside."""
+    from lyapcert.core.tolerances import DEFAULT_TOLERANCES
+
+    x, y = sympy.symbols("x y", real=True)
+    f = sympy.cos(x) ** 2 + sympy.sin(x) ** 2 - 10 * (x**2 + y**2)
+    outcome = certify_below(f, Box.of({x: (-1, 1), y: (-1, 1)}), 0, outside_ball=0.3,
+                            tolerances=DEFAULT_TOLERANCES.with_(witness_samples=1))
+    assert outcome.status == "refuted" and outcome.stats.method == "interval"
+    assert np.linalg.norm(outcome.witness_point) >= 0.3
+    assert high_precision_value(f, [x, y], outcome.witness_point) >= 0

@@ -486,10 +486,15 @@ def certify_below(expr, box: Box, threshold, *, strict: bool = True, tolerances:
     if local is not None:
         cover.stats.local = local.to_dict()
     if status == "refuted":
-        centre = 0.5 * (info[0] + info[1])
-        exact = high_precision_value(expr, symbols, centre, tolerances.identity_probe_digits)
-        if confirms(expr, symbols, centre, threshold, at_least=True, strict=not strict):
-            return BoundOutcome("refuted", None, [float(c) for c in centre], exact, cover.stats)
+        # f >= threshold on the whole cell, which is not wholly outside the claim: its centre, or else its corners
+        # farthest from 0, is a point of the claimed region to confirm (a cell may straddle the excluded ball)
+        lo_c, hi_c = info
+        corners = lo_c + np.array(list(np.ndindex(*(2,) * lo_c.size))) * (hi_c - lo_c)
+        candidates = [0.5 * (lo_c + hi_c)] + list(corners[np.argsort(-np.linalg.norm(corners, axis=1))])
+        found = _confirmed_witness(expr, box, threshold, strict, candidates, tolerances,
+                                   _ClaimedRegion(local_radius, outside_ball, equilibrium))
+        if found is not None:
+            return BoundOutcome("refuted", None, found[0], found[1], cover.stats)
         return BoundOutcome("inconclusive", None, None, None, cover.stats)
     return BoundOutcome(status, best_upper[0] if status == "proved" else None, None, None, cover.stats)
 
