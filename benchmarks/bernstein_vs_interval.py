@@ -6,6 +6,7 @@ Run: python benchmarks/bernstein_vs_interval.py [--runs N]
 """
 
 import argparse
+import contextlib
 import statistics
 import sys
 import time
@@ -33,9 +34,8 @@ def main():
         outcomes = {}
         for run in range(args.runs + 1):
             for method in ("interval", "bernstein"):
-                withheld = mock.patch.object(region, "bernstein_form", lambda *a, **k: None)
-                with withheld if method == "interval" else mock.patch.object(region, "bernstein_form",
-                                                                              region.bernstein_form):
+                with (mock.patch.object(region, "bernstein_form", lambda *a, **k: None) if method == "interval"
+                      else contextlib.nullcontext()):
                     start = time.perf_counter()
                     outcomes[method] = decide(claim)
                     if run:  # the first run compiles and fills the per-process memos

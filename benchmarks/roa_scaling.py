@@ -11,6 +11,7 @@ sublevel set is covered by interval forms as before it existed, and prints the r
 """
 
 import argparse
+import contextlib
 import statistics
 import time
 from unittest import mock
@@ -37,9 +38,8 @@ def main():
         names, f, V = system(n)
         times = {}
         for cover in ("bernstein", "interval") if args.compare else ("bernstein",):
-            withheld = mock.patch.object(roa, "polynomial_degrees", lambda *a: None)
-            with withheld if cover == "interval" else mock.patch.object(roa, "polynomial_degrees",
-                                                                         roa.polynomial_degrees):
+            with (mock.patch.object(roa, "polynomial_degrees", lambda *a: None) if cover == "interval"
+                  else contextlib.nullcontext()):
                 times[cover], bracket = measure(f, V, names, args)
             print(row(n, cover, bracket, times[cover]), flush=True)
         if args.compare:

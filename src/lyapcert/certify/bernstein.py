@@ -31,12 +31,12 @@ import numpy as np
 import sympy
 
 __all__ = ["BernsteinForm", "bernstein_form", "cell_range", "children_per_cell", "halve", "halve_every_axis",
-           "polynomial_degrees", "split_cells"]
+           "corners_farthest_first", "polynomial_degrees", "split_cells"]
 
 _INF = np.inf
 _UNIT = np.finfo(float).eps / 2  # unit roundoff of round-to-nearest doubles
 _TINY = np.finfo(float).smallest_subnormal
-_OUTWARD = np.array([-_INF, _INF]).reshape(2, 1, 1, 1)  # lo rounds down, hi up
+_OUTWARD = np.array([-_INF, _INF])  # lo rounds down, hi up
 
 
 @dataclass(frozen=True)
@@ -146,6 +146,13 @@ def _halving_matrix(degree: int) -> np.ndarray:
     return np.array(left + right)
 
 
+def _widened(product, error):
+    """Float products (lo/hi on the leading axis) moved out by their error bound, then rounded outward."""
+    product[0] -= error[0]
+    product[1] += error[1]
+    return np.nextafter(product, _OUTWARD.reshape((2,) + (1,) * (product.ndim - 1)))
+
+
 def halve(coefficients, axis: int):
     """Both halves at t = 1/2 along tensor ``axis`` (counting the two leading axes: lo/hi and cell) of a batch
     of interval coefficient tensors ``coefficients[0] <= b <= coefficients[1]``: (left halves, right halves), each
@@ -164,11 +171,7 @@ def halve(coefficients, axis: int):
     x = coefficients.reshape(before, k, after)
     # each row of S sums to 1, so γ_k·(S|x|) <= γ_k·max|x| over the row's inputs
     error = (2 * gamma) * np.abs(x).max(axis=1, keepdims=True) + k * _TINY
-    product = (matrix @ x).reshape(2, -1, 2 * k, after)
-    error = error.reshape(2, -1, 1, after)
-    product[0] -= error[0]
-    product[1] += error[1]
-    product = np.nextafter(product, _OUTWARD)
+    product = _widened((matrix @ x).reshape(2, -1, 2 * k, after), error.reshape(2, -1, 1, after))
     # the first coefficient of the left half and the last of the right are the parent's own (the value at that
     # corner): copied, not recomputed, they stay exact
     x = x.reshape(2, -1, k, after)
@@ -204,12 +207,9 @@ def halve_every_axis(coefficients, cell_lo, cell_hi, degrees: tuple):
     stacked = coefficients.shape[2:-len(degrees)]  # several polynomials of each cell, halved alike
     flat = coefficients.reshape(2, -1, size)
     gamma = size * _UNIT / (1 - size * _UNIT)
-    product = flat @ matrix.T
     # each row of the map sums to 1, so γ_K·(M|b|) <= γ_K·max|b| over the parent's coefficients
     error = (2 * gamma) * np.abs(flat).max(axis=2, keepdims=True) + size * _TINY
-    product[0] -= error[0]
-    product[1] += error[1]
-    product = np.nextafter(product, _OUTWARD[:, :, :, 0])
+    product = _widened(flat @ matrix.T, error)
     product[:, :, unit_rows] = flat[:, :, unit_sources]
     if stacked:  # (lo/hi, cell, polynomial, child, …) to (lo/hi, cell, child, polynomial, …)
         product = product.reshape((2, count, math.prod(stacked), len(bits), size)).swapaxes(2, 3)
@@ -269,6 +269,12 @@ def split_cells(coefficients, cell_lo, cell_hi, degrees: tuple, steering=None):
     parts = [_halve_along(coefficients[:, axes == axis], cell_lo[axes == axis], cell_hi[axes == axis], axis, first)
              for axis in range(n) if (axes == axis).any()]
     return tuple(np.concatenate(x, axis=a) for x, a in zip(zip(*parts), (1, 0, 0)))
+
+
+def corners_farthest_first(lo, hi):
+    """The 2^n corners of the cell [lo, hi], farthest from 0 first."""
+    corners = lo + np.array(list(np.ndindex(*(2,) * lo.size))) * (hi - lo)
+    return list(corners[np.argsort(-np.linalg.norm(corners, axis=1))])
 
 
 def children_per_cell(n: int) -> int:

@@ -19,7 +19,9 @@ import sympy
 from scipy import optimize
 
 from lyapcert.core.expression_reader import as_sympy
-from lyapcert.certify.bernstein import bernstein_form, cell_range, children_per_cell, split_cells
+from lyapcert.certify.bernstein import (
+    bernstein_form, cell_range, children_per_cell, corners_farthest_first, split_cells,
+)
 from lyapcert.certify.interval import Interval, compile_float, compile_interval, interval_constant
 from lyapcert.certify.local import local_negativity
 from lyapcert.certify.pointwise import confirms, high_precision_value, rational_point, rigorous_enclosure  # noqa: F401 (re-exported)
@@ -27,6 +29,7 @@ from lyapcert.core.tolerances import DEFAULT_TOLERANCES, Tolerances
 
 __all__ = [
     "Box",
+    "ClaimedRegion",
     "CoverStats",
     "BoundOutcome",
     "Enclosure",
@@ -186,10 +189,6 @@ def bisect_cells(lo, hi, axis):
     return np.vstack([lo, lo_right]), np.vstack([hi_left, hi])
 
 
-import os
-_SPLIT_ALL = os.environ.get('SPLITALL') == '1'
-
-
 def bisect_until_decided(decide, lo0, hi0, max_cells: int, choose_axis=None, progress=None,
                          split_every_axis_up_to: int = 0):
     """Bisect the cell [lo0, hi0] until ``decide(lo, hi) -> (done_mask, refuted_index_or_None)`` settles every
@@ -290,7 +289,7 @@ def sensitive_axis(sensitivity, lo, hi):
 
 
 @dataclass(frozen=True)
-class _ClaimedRegion:
+class ClaimedRegion:
     """Where a claim f < threshold is made within its box: away from 0 when it is an equilibrium claim, and
     outside the excluded ball ‖x‖₂ < R; cells within ``local_radius`` (‖x‖∞) are settled by the local
     certificate."""
@@ -321,7 +320,7 @@ class _ClaimedRegion:
         return not self.outside_ball or float(np.linalg.norm(point)) >= float(self.outside_ball)
 
 
-def _confirmed_witness(expr, box: Box, threshold, strict: bool, candidates, tolerances, claimed: _ClaimedRegion):
+def _confirmed_witness(expr, box: Box, threshold, strict: bool, candidates, tolerances, claimed: ClaimedRegion):
     """The first candidate point of the claimed region where f >= threshold (strict: >) is confirmed by the
     high-precision re-evaluation, as (point, value); None if there is none."""
     symbols = list(box.symbols)
@@ -337,13 +336,12 @@ def _bernstein_refutation(expr, box, threshold, strict, tolerances, claimed, cel
     """A confirmed counterexample among the suspect cells' corners (those whose value is at or above the
     threshold) and, for a cell wholly at or above it, its corners farthest from 0 and its centre."""
     n = cell_lo.shape[1]
-    bits = np.array(np.unravel_index(np.arange(2**n), (2,) * n)).T
+    bits = np.array(list(np.ndindex(*(2,) * n)))  # the order of BernsteinForm.corner_index
     for i in rows:
-        points = cell_lo[i] + bits * (cell_hi[i] - cell_lo[i])
         if whole[i]:
-            candidates = list(points[np.argsort(-np.linalg.norm(points, axis=1))]) + [0.5 * (cell_lo[i] + cell_hi[i])]
+            candidates = corners_farthest_first(cell_lo[i], cell_hi[i]) + [0.5 * (cell_lo[i] + cell_hi[i])]
         else:
-            candidates = list(points[at_corner[i]])
+            candidates = list((cell_lo[i] + bits * (cell_hi[i] - cell_lo[i]))[at_corner[i]])
         found = _confirmed_witness(expr, box, threshold, strict, candidates, tolerances, claimed)
         if found is not None:
             return found
@@ -351,7 +349,7 @@ def _bernstein_refutation(expr, box, threshold, strict, tolerances, claimed, cel
 
 
 def _bernstein_cover(form, expr, box: Box, threshold, strict: bool, tolerances: Tolerances, progress,
-                     claimed: _ClaimedRegion) -> BoundOutcome:
+                     claimed: ClaimedRegion) -> BoundOutcome:
     """Branch and bound on the Bernstein coefficients of a polynomial claim f < threshold. Proves when every cell
     has all its coefficients below the threshold (or lies outside the claim); refutes only at a point whose value
     the high-precision re-evaluation confirms; otherwise inconclusive, when the next level would pass the cell
@@ -436,11 +434,11 @@ def certify_below(expr, box: Box, threshold, *, strict: bool = True, tolerances:
         if local.witness is not None:
             stats = CoverStats(local=local.to_dict(), stopped_by="local witness")
             return BoundOutcome("refuted", None, local.witness, local.witness_value, stats)
+    claimed = ClaimedRegion(local_radius, outside_ball, equilibrium)
     form = bernstein_form(as_sympy(expr), tuple(symbols), *box.float_bounds)
     tried = None
     if form is not None:
         # a polynomial: its Bernstein cover decides most claims without the witness search's samples
-        claimed = _ClaimedRegion(local_radius, outside_ball, equilibrium)
         outcome = _bernstein_cover(form, expr, box, threshold, strict, tolerances, progress, claimed)
         if local is not None:
             outcome.stats.local = local.to_dict()
@@ -467,14 +465,13 @@ def certify_below(expr, box: Box, threshold, *, strict: bool = True, tolerances:
     best_upper = [-np.inf]
 
     excluded_cells = [0]
-    settled_here = _ClaimedRegion(local_radius, outside_ball)
 
     def decide(lo, hi):
         value, sensitivity = enclose(lo, hi)
         ok = value.hi < threshold_iv.lo if strict else value.hi <= threshold_iv.lo
         if ok.any():
             best_upper[0] = max(best_upper[0], float(value.hi[ok].max()))
-        skip = settled_here.settled(lo, hi)
+        skip = claimed.settled(lo, hi)
         excluded_cells[0] += int((skip & ~ok).sum())
         ok = ok | skip
         bad = (value.lo >= threshold_iv.hi if strict else value.lo > threshold_iv.hi) & ~skip
@@ -489,10 +486,8 @@ def certify_below(expr, box: Box, threshold, *, strict: bool = True, tolerances:
         # f >= threshold on the whole cell, which is not wholly outside the claim: its centre, or else its corners
         # farthest from 0, is a point of the claimed region to confirm (a cell may straddle the excluded ball)
         lo_c, hi_c = info
-        corners = lo_c + np.array(list(np.ndindex(*(2,) * lo_c.size))) * (hi_c - lo_c)
-        candidates = [0.5 * (lo_c + hi_c)] + list(corners[np.argsort(-np.linalg.norm(corners, axis=1))])
-        found = _confirmed_witness(expr, box, threshold, strict, candidates, tolerances,
-                                   _ClaimedRegion(local_radius, outside_ball, equilibrium))
+        candidates = [0.5 * (lo_c + hi_c)] + corners_farthest_first(lo_c, hi_c)
+        found = _confirmed_witness(expr, box, threshold, strict, candidates, tolerances, claimed)
         if found is not None:
             return BoundOutcome("refuted", None, found[0], found[1], cover.stats)
         return BoundOutcome("inconclusive", None, None, None, cover.stats)

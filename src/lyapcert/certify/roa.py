@@ -33,7 +33,7 @@ from lyapcert.certify.bernstein import bernstein_form, children_per_cell, polyno
 from lyapcert.certify.interval import Interval, compile_float, compile_interval
 from lyapcert.certify.local import local_negativity
 from lyapcert.certify.pointwise import confirms, rigorous_enclosure
-from lyapcert.certify.region import Box, bisect_until_decided, enclose_max
+from lyapcert.certify.region import Box, ClaimedRegion, bisect_until_decided, enclose_max
 from lyapcert.core.errors import InputError
 from lyapcert.core.expression_reader import as_sympy
 from lyapcert.core.tolerances import DEFAULT_TOLERANCES, Tolerances
@@ -243,6 +243,7 @@ def _bernstein_level_cover(model: _Shifted, level: float, R: float, local_radius
     coefficients = model.bernstein(R)
     cell_lo, cell_hi = np.full((1, n), -float(R)), np.full((1, n), float(R))
     scale = np.finfo(float).eps * float(R)
+    local = ClaimedRegion(local_radius)
     cells = depth = 0
     down, up = (lambda x: np.nextafter(x, -np.inf)), (lambda x: np.nextafter(x, np.inf))
     while coefficients.shape[1]:
@@ -260,9 +261,8 @@ def _bernstein_level_cover(model: _Shifted, level: float, R: float, local_radius
         # D − μ(W − c) <= D_hi − μ·(W_lo − c), each operation rounded outward (μ >= 0)
         h_hi = up(flat[1, :, 1] - down(mu * down(flat[0, :, 0] - level))).max(axis=1)
         done = (W_lo > level) | (D_hi < 0) | (h_hi < 0)
-        if local_radius > 0:  # the float bounds may lie inside the exact cell's by (depth + 1)·n half-ulps
-            far = np.maximum(np.abs(cell_lo), np.abs(cell_hi)) + (depth + 1) * n * scale
-            done |= np.all(far <= local_radius, axis=1)
+        # the float bounds may lie inside the exact cell's by (depth + 1)·n half-ulps
+        done |= local.settled(cell_lo, cell_hi, pad=(depth + 1) * n * scale)
         bad = (W_hi <= level) & (D_lo >= 0) & ~done
         if bad.any():
             i = int(np.argmax(bad))
