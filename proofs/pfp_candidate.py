@@ -5,7 +5,9 @@ check O22 and the runs O25 for the candidate's certificate.
 """
 
 from lyapcert.core.obligation import Kind, Obligation, Proof, Simulation
-from lyapcert.papers.pfp.candidate import best_candidate, candidate_logic, candidate_params, candidate_region, candidate_sdp
+from lyapcert.papers.pfp.candidate import (
+    best_candidate, candidate_logic, candidate_params, candidate_region, candidate_sdp, candidate_sublevel,
+)
 from lyapcert.papers.pfp.model_checks import consistent_set
 from lyapcert.papers.pfp.negativity import exact_hurwitz, gains_meet_counterparts
 from lyapcert.papers.pfp.setting import pfp_build, pfp_schema
@@ -41,6 +43,10 @@ OBLIGATIONS = (
                depends_on=("O9", "O23")),
     Obligation("O22", "§5 on box ∩ M", "V_c > 0 and V̇_c < 0 on the gain set's box ∩ M (the O23 certificate)",
                "V̇_c < 0 at every sampled state", Kind.PROOF_STEP, "REGION", candidate_region,
+               required=Verdict.INCONCLUSIVE),
+    Obligation("O22-sublevel", "§5 on M", "a sublevel set {V_c < c} ∩ M around T∞ on which V_c > 0 and V̇_c < 0 "
+               "(the O23 certificate), certified: a region of attraction relative to M", "V̇_c = yᵀG(ω, ε̂)y, "
+               "G ≺ 0 on W, V_c ≥ c on ∂W", Kind.PROOF_STEP, "REGION", candidate_sublevel, depends_on=("O9", "O23"),
                required=Verdict.INCONCLUSIVE),
     Obligation("O25", "pfp-sim", "6-DOF runs converge (as in pfp-theorem)", "|z(T)| ≤ max(1e-3, exp(α_rT/2))·|z(0)|, α_r = max Re eig A_r",
                Kind.SIMULATION_CLAIM, "SIM", convergence, required=SIM),

@@ -13,7 +13,7 @@ from lyapcert.core.offline import logged_cache
 from lyapcert.core.results import Result, Verdict
 from lyapcert.core.timing import timed
 
-__all__ = ["candidate_sdp", "candidate_logic", "candidate_region", "best_candidate"]
+__all__ = ["candidate_sdp", "candidate_logic", "candidate_region", "candidate_sublevel", "best_candidate"]
 
 
 @logged_cache(maxsize=16)
@@ -91,3 +91,73 @@ def candidate_region(ctx) -> Result:
     if solution is None:
         return Result(Verdict.INCONCLUSIVE, "REGION", "no candidate certificate (O23) to check on the box")
     return region_check(ctx, candidate_params(point, solution), "candidate V_c (O23)")
+
+
+def _runs_from_the_level(ctx, form, certificate, count: int = 12, t_final: float = 30.0) -> dict:
+    """Monte-Carlo runs of the physical loop from states of M inside and just outside the certified level:
+    evidence beside the proof, never part of it. A run converges when V_c(T) ≤ V_c(0)/10 without diverging."""
+    from lyapcert.papers.pfp.certified_region import chart_metric, manifold_states, physical_value_rate
+    from lyapcert.papers.pfp.simulation import simulate_batch
+
+    level = float(certificate.level)
+    half = np.array(certificate.half_widths)
+    rng = np.random.default_rng(ctx.tolerances.seed)
+    T = chart_metric(form)
+    starts, targets = [], [0.9 * level] * count + [3.0 * level] * count
+    for target in targets:
+        for _ in range(200):  # inside: a start whose ω and ε̂ lie in W, as the certified set's do
+            y = T @ rng.normal(size=form.dimension)
+            for _ in range(3):  # V_c is nearly quadratic here: rescale onto the target level
+                y *= np.sqrt(target / physical_value_rate(form, y[None])[0][0])
+            if target > level or np.all(np.abs(y[list(form.SHAPE_COORDINATES)]) < half):
+                break
+        starts.append(y)
+    Y = np.array(starts)
+    V0 = physical_value_rate(form, Y)[0]
+    runs = simulate_batch([ctx.loop] * len(Y), manifold_states(ctx.loop, Y), t_final,
+                          [f"start {k}" for k in range(len(Y))], tolerances=ctx.tolerances)
+    converged = []
+    for run, v0 in zip(runs, V0):
+        z, eta, R = ctx.loop.z_of(run.X[-1:])
+        from lyapcert.papers.pfp.lyapunov import lyapunov_value
+
+        converged.append(run.status == "ok" and float(lyapunov_value(ctx.loop, form.params, z, eta, R)[0]) <= v0 / 10)
+    inside = converged[:count]
+    return {"runs inside (V_c(0) = 0.9·level)": count, "converged inside": int(sum(inside)),
+            "runs outside (V_c(0) = 3·level)": count, "converged outside": int(sum(converged[count:])),
+            "fraction converging outside": sum(converged[count:]) / count, "T [s]": t_final,
+            "criterion": "V_c(T) ≤ V_c(0)/10, no divergence", "all inside converge": all(inside)}
+
+
+@timed
+def candidate_sublevel(ctx) -> Result:
+    from lyapcert.papers.pfp.certified_region import certify_sublevel
+    from lyapcert.papers.pfp.manifold_form import manifold_form
+
+    loop = ctx.loop
+    if loop.env.has_state:
+        return Result(Verdict.INCONCLUSIVE, "REGION", "E3: M is R²⁴ and V_c certifies a conserved level set")
+    if exact_hurwitz(loop)["stable"] is False:
+        return Result(Verdict.INCONCLUSIVE, "REGION", "no candidate certificate (O23: A_r is not Hurwitz)")
+    point, solution, _ = best_candidate(loop, int(ctx.gains["candidate.grid"]), ctx.tolerances)
+    if solution is None:
+        return Result(Verdict.INCONCLUSIVE, "REGION", "no candidate certificate (O23) to bound a region with")
+    form = manifold_form(loop, candidate_params(point, solution))
+    certificate = certify_sublevel(form, progress=getattr(ctx, "progress", None), seed=ctx.tolerances.seed)
+    details = {"method": "V̇_c = yᵀG(ω, ε̂)y on M; G ≺ 0 on a 6-dimensional cover of W (interval enclosures, "
+               "preconditioned weighted Gershgorin); V_c ≥ level on ∂W × R⁹ (Π ⪰ μΠ0, exact face bounds)",
+               "controller sign": "η̃ > 0 on W, so `shortest` is the product reading that pfp-model O3 proves",
+               **certificate.to_dict()}
+    if certificate.level is None:
+        return Result(Verdict.INCONCLUSIVE, "REGION", f"no level certified: {certificate.status}", details=details)
+    runs = _runs_from_the_level(ctx, form, certificate)
+    details["simulation (evidence, not proof)"] = runs
+    upper = ("no state with V̇_c ≥ 0 found along the witness rays" if certificate.level_upper is None else
+             f"a state with V̇_c ≥ 0 at V_c = {certificate.level_upper:.6g} (60 digits)")
+    if not runs["all inside converge"]:
+        return Result(Verdict.INCONCLUSIVE, "REGION", "a simulated run from inside the certified level did not "
+                      "converge: the certificate and the simulation disagree", details=details)
+    return Result(Verdict.PROVED, "REGION (rigorous cover)",
+                  f"V_c > 0 and V̇_c < 0 on {{V_c < {float(certificate.level):.6g}}} ∩ M around T∞ (certified; "
+                  f"ω, ε̂ within {np.round(certificate.half_widths, 4).tolist()}); {upper}",
+                  margin=float(certificate.level), witness=certificate.witness, details=details)
