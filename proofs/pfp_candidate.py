@@ -4,7 +4,7 @@ Spec: shared/spec/parallel-force-position.md §5, §6 (pfp-candidate, O23–O24)
 check O22 and the runs O25 for the candidate's certificate.
 """
 
-from lyapcert.core.obligation import Kind, Obligation, Proof, Simulation
+from lyapcert.core.obligation import Kind, Obligation, ObligationRegion, Proof, Simulation
 from lyapcert.papers.pfp.candidate import (
     best_candidate, candidate_logic, candidate_params, candidate_region, candidate_sdp, candidate_sublevel,
 )
@@ -69,5 +69,6 @@ PROOF = Proof(
     obligations=OBLIGATIONS,
     synthesis=PFP_CANDIDATE_SYNTHESIS,
     simulation=Simulation(_report),
+    region=ObligationRegion("O22-sublevel"),
     conclusion="T∞ is locally asymptotically stable relative to M, with V_c as certificate",
 )

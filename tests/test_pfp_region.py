@@ -139,3 +139,41 @@ def test_a_witness_is_confirmed_only_where_the_rate_is_nonnegative():
     up = confirm_rate(form, 1e-3 * v[:, -1])
     assert up is not None and up["V̇_c (60 digits)"] > 0
     assert confirm_rate(form, 1e-3 * v[:, 0]) is None  # V̇_c < 0 along the most negative direction
+
+
+def _lyapcert(*args):
+    import subprocess
+    import sys
+
+    return subprocess.run([sys.executable, "-m", "lyapcert", *args], capture_output=True, text=True)
+
+
+def test_roa_of_the_candidate_reports_its_obligation_and_refuses_what_it_cannot_take(tmp_path):
+    from lyapcert.registry import gains_dir
+
+    out = tmp_path / "r.json"
+    unstable = str(gains_dir() / "pfp-candidate.ga-kip40.toml")
+    done = _lyapcert("roa", "--proof", "pfp-candidate", "--gains", unstable, "--json", str(out))
+    assert done.returncode == 3, done.stdout + done.stderr  # no region: A_r is not Hurwitz
+    import json
+
+    body = json.loads(out.read_text())
+    assert body["mode"] == "obligation" and body["obligation"] == "O22-sublevel"
+    assert body["status"] == "inconclusive" and body["level_lower"] is None
+    bad = _lyapcert("roa", "--proof", "pfp-candidate", "--gains", unstable, "--runs", "5")
+    assert bad.returncode == 2 and "--runs" in bad.stderr and "Traceback" not in bad.stderr
+
+
+@pytest.mark.slow
+def test_roa_of_the_candidate_brackets_the_shipped_level(tmp_path):
+    import json
+
+    from lyapcert.registry import gains_dir
+
+    out = tmp_path / "r.json"
+    done = _lyapcert("roa", "--proof", "pfp-candidate", "--gains", str(gains_dir() / "pfp-candidate.synthesized.toml"),
+                     "--json", str(out))
+    assert done.returncode == 0, done.stdout + done.stderr
+    body = json.loads(out.read_text())
+    assert body["status"] == "bracketed" and body["level_lower"] > 0 and body["inner_ball_radius"] > 0
+    assert body["monte_carlo"]["all_inside_converged"] and body["monte_carlo"]["runs_inside"] == 12

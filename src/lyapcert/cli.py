@@ -484,7 +484,9 @@ def _roa_exit(body: dict, json_path, monte_carlo, met: bool) -> int:
 
 
 def _roa_of_proof(args, json_path, plot_path) -> int:
-    """``roa --proof ID --gains FILE``: the proof's own region of attraction, by LaSalle (``engine.lasalle``)."""
+    """``roa --proof ID --gains FILE``: the proof's own region of attraction, by LaSalle (``engine.lasalle``) or by
+    the obligation that certifies it (``engine.region_obligation``)."""
+    from lyapcert.core.obligation import ObligationRegion
     from lyapcert.engine.lasalle import lasalle_region
     from lyapcert.engine.runner import versions
 
@@ -498,11 +500,43 @@ def _roa_of_proof(args, json_path, plot_path) -> int:
         raise InputError(f"--runs: expected a count >= 0, found {args.runs}")
     proof, gains = _load(args.proof, args.gains)
     say = _progress(True)
+    if isinstance(proof.region, ObligationRegion):
+        if args.runs is not None:
+            raise InputError(f"--runs: {proof.id}'s region is its obligation {proof.region.obligation}, whose "
+                             "simulation check is fixed by the proof")
+        from lyapcert.engine.region_obligation import obligation_region
+
+        bracket = obligation_region(proof, gains, progress=say)
+        _clear_progress(say)
+        print(_obligation_region_text(bracket))
+        body = {"gains": args.gains, **bracket.to_dict(), "versions": versions()}
+        return _roa_exit(body, json_path, bracket.monte_carlo, bracket.status == "bracketed")
     bracket = lasalle_region(proof, gains, runs=20 if args.runs is None else args.runs, seed=args.seed, progress=say)
     _clear_progress(say)
     print(_lasalle_text(bracket))
     body = {"gains": args.gains, **bracket.to_dict(), "versions": versions()}
     return _roa_exit(body, json_path, bracket.monte_carlo, bracket.status in ("global", "bracketed"))
+
+
+def _obligation_region_text(bracket) -> str:
+    lines = [f"{bracket.proof}, {bracket.gain_set}: region of attraction by {bracket.obligation} ({bracket.verdict})",
+             f"why:       {bracket.reason}"]
+    if bracket.level_lower is not None:
+        lines.append(f"proved:    V − V(x*) < {bracket.level_lower:.15g} lies in the region of attraction")
+    if bracket.level_upper is not None:
+        lines.append(f"witness:   V̇ ≥ 0 at a state with V − V(x*) = {bracket.level_upper:.15g} (relative width "
+                     f"{bracket.relative_width:.3g})")
+    elif bracket.level_lower is not None:
+        lines.append("witness:   none found (no upper end)")
+    if bracket.inner_ball_radius:
+        lines.append(f"ball:      ‖y‖₂ <= {bracket.inner_ball_radius:.6g} lies in the certified set")
+    mc = bracket.monte_carlo
+    if mc is not None:
+        lines.append(f"simulated: {mc['converged_inside']}/{mc['runs_inside']} runs started inside converged; "
+                     f"{mc['converged_outside']}/{mc['runs_outside']} started outside it converged "
+                     f"(seed {mc['seed']}, horizon {mc['horizon']:.4g} s)")
+    lines.append(f"time:      {bracket.seconds:.1f} s")
+    return "\n".join(lines)
 
 
 def _lasalle_text(bracket) -> str:
@@ -740,7 +774,9 @@ def build_parser() -> argparse.ArgumentParser:
                        "on which V̇ < 0, bracketed", description="Example: lyapcert roa --f '[-x2, x1 + (x1**2 - 1)*x2]' "
                        "--V '3/2*x1**2 - x1*x2 + x2**2' --var x1 --var x2 --width 1e-9 --json out.json; or a shipped set-point "
                        "proof's own loop, by LaSalle's principle from its results: lyapcert roa --proof "
-                       "rigid-position-feedback --gains examples/rigid-hanging-weak-gain.toml. Exit status: "
+                       "rigid-position-feedback --gains examples/rigid-hanging-weak-gain.toml; or paper 001's "
+                       "certified sublevel set on M: lyapcert roa --proof pfp-candidate --gains "
+                       "proofs/gains/pfp-candidate.gb.toml. Exit status: "
                        "0 the bracket meets --width (with --proof: a region is certified), 3 a budget ran out first "
                        "(the bracket reached is still reported; with --proof: no region), 2 bad input, 1 a "
                        "simulation from inside the certified set did not converge.")
@@ -749,8 +785,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--V", metavar="EXPR", help="the Lyapunov function candidate")
     p.add_argument("--var", action="append", metavar="NAME", help="a state variable, in the order "
                    "of --f (repeatable)")
-    p.add_argument("--proof", metavar="ID", help="instead of --f/--V: a shipped set-point proof's own loop and V, "
-                   "bounded by LaSalle's principle from its results (with --gains)")
+    p.add_argument("--proof", metavar="ID", help="instead of --f/--V: a shipped proof's own loop and V (with "
+                   "--gains): the set-point proofs by LaSalle's principle from their results, pfp-candidate by its "
+                   "certified sublevel set on M (O22-sublevel)")
     p.add_argument("--gains", metavar="FILE", help="with --proof: the gain file")
     p.add_argument("--at", metavar="A,B,...", help="the equilibrium x* (default the origin)")
     p.add_argument("--width", type=float, default=1e-6, help="relative width of the bracket to reach "

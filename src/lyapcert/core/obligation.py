@@ -15,7 +15,7 @@ from typing import Any, Callable
 from lyapcert.core.results import Result, Verdict
 from lyapcert.core.tolerances import DEFAULT_TOLERANCES, Tolerances
 
-__all__ = ["Kind", "LaSalleRegion", "Obligation", "Proof", "Simulation", "Context", "consequence_of"]
+__all__ = ["Kind", "LaSalleRegion", "ObligationRegion", "Obligation", "Proof", "Simulation", "Context", "consequence_of"]
 
 
 class Kind(str, enum.Enum):
@@ -124,6 +124,16 @@ class LaSalleRegion:
 
 
 @dataclass(frozen=True)
+class ObligationRegion:
+    """A region of attraction that one of the proof's own obligations certifies (``engine.region_obligation``): the
+    obligation's details carry the bracket (level_lower, level_upper, relative_width, witness, inner_ball_radius)
+    and a simulation check under ``simulation_key``."""
+
+    obligation: str
+    simulation_key: str = "simulation (evidence, not proof)"
+
+
+@dataclass(frozen=True)
 class Proof:
     id: str
     title: str
@@ -140,7 +150,7 @@ class Proof:
     #: derivation of the same loop), so ``lyapcert check`` runs their gain sets one after another on one worker
     share_group: str | None = None
     #: how ``lyapcert roa --proof`` bounds the region of attraction from this proof's results (None: it does not)
-    region: LaSalleRegion | None = None
+    region: LaSalleRegion | ObligationRegion | None = None
 
     def obligation(self, obligation_id: str) -> Obligation:
         for obligation in self.obligations:

@@ -97,6 +97,7 @@ def _runs_from_the_level(ctx, form, certificate, count: int = 12, t_final: float
     """Monte-Carlo runs of the physical loop from states of M inside and just outside the certified level:
     evidence beside the proof, never part of it. A run converges when V_c(T) ≤ V_c(0)/10 without diverging."""
     from lyapcert.papers.pfp.certified_region import chart_metric, manifold_states, physical_value_rate
+    from lyapcert.papers.pfp.lyapunov import lyapunov_value
     from lyapcert.papers.pfp.simulation import simulate_batch
 
     level = float(certificate.level)
@@ -119,14 +120,14 @@ def _runs_from_the_level(ctx, form, certificate, count: int = 12, t_final: float
     converged = []
     for run, v0 in zip(runs, V0):
         z, eta, R = ctx.loop.z_of(run.X[-1:])
-        from lyapcert.papers.pfp.lyapunov import lyapunov_value
-
         converged.append(run.status == "ok" and float(lyapunov_value(ctx.loop, form.params, z, eta, R)[0]) <= v0 / 10)
-    inside = converged[:count]
-    return {"runs inside (V_c(0) = 0.9·level)": count, "converged inside": int(sum(inside)),
-            "runs outside (V_c(0) = 3·level)": count, "converged outside": int(sum(converged[count:])),
-            "fraction converging outside": sum(converged[count:]) / count, "T [s]": t_final,
-            "criterion": "V_c(T) ≤ V_c(0)/10, no divergence", "all inside converge": all(inside)}
+    inside, outside = converged[:count], converged[count:]
+    return {"runs_inside": count, "converged_inside": int(sum(inside)), "runs_outside": count,
+            "converged_outside": int(sum(outside)), "fraction_converged_outside": sum(outside) / count,
+            "all_inside_converged": all(inside),
+            "inside_failures": [Y[k].tolist() for k in range(count) if not inside[k]],
+            "starts": "V_c(0) = 0.9·level inside W, and 3·level", "criterion": "V_c(T) ≤ V_c(0)/10, no divergence",
+            "seed": ctx.tolerances.seed, "horizon": t_final}
 
 
 @timed
@@ -154,7 +155,7 @@ def candidate_sublevel(ctx) -> Result:
     details["simulation (evidence, not proof)"] = runs
     upper = ("no state with V̇_c ≥ 0 found along the witness rays" if certificate.level_upper is None else
              f"a state with V̇_c ≥ 0 at V_c = {certificate.level_upper:.6g} (60 digits)")
-    if not runs["all inside converge"]:
+    if not runs["all_inside_converged"]:
         return Result(Verdict.INCONCLUSIVE, "REGION", "a simulated run from inside the certified level did not "
                       "converge: the certificate and the simulation disagree", details=details)
     return Result(Verdict.PROVED, "REGION (rigorous cover)",
