@@ -518,6 +518,17 @@ def _roa_of_proof(args, json_path, plot_path) -> int:
     return _roa_exit(body, json_path, bracket.monte_carlo, bracket.status in ("global", "bracketed"))
 
 
+def _runs_and_time(lines: list, bracket, outside: str) -> str:
+    """A proof's region report ends with its simulation check and its time."""
+    mc = bracket.monte_carlo
+    if mc is not None:
+        lines.append(f"simulated: {mc['converged_inside']}/{mc['runs_inside']} runs started inside converged; "
+                     f"{mc['converged_outside']}/{mc['runs_outside']} {outside} converged "
+                     f"(seed {mc['seed']}, horizon {mc['horizon']:.4g} s)")
+    lines.append(f"time:      {bracket.seconds:.1f} s")
+    return "\n".join(lines)
+
+
 def _obligation_region_text(bracket) -> str:
     lines = [f"{bracket.proof}, {bracket.gain_set}: region of attraction by {bracket.obligation} ({bracket.verdict})",
              f"why:       {bracket.reason}"]
@@ -530,13 +541,7 @@ def _obligation_region_text(bracket) -> str:
         lines.append("witness:   none found (no upper end)")
     if bracket.inner_ball_radius:
         lines.append(f"ball:      ‖y‖₂ <= {bracket.inner_ball_radius:.6g} lies in the certified set")
-    mc = bracket.monte_carlo
-    if mc is not None:
-        lines.append(f"simulated: {mc['converged_inside']}/{mc['runs_inside']} runs started inside converged; "
-                     f"{mc['converged_outside']}/{mc['runs_outside']} started outside it converged "
-                     f"(seed {mc['seed']}, horizon {mc['horizon']:.4g} s)")
-    lines.append(f"time:      {bracket.seconds:.1f} s")
-    return "\n".join(lines)
+    return _runs_and_time(lines, bracket, "started outside it")
 
 
 def _lasalle_text(bracket) -> str:
@@ -557,13 +562,7 @@ def _lasalle_text(bracket) -> str:
         lines.append(f"bracket:   [{bracket.level_lower:.15g}, {bracket.level_upper:.15g}], relative width "
                      f"{bracket.relative_width:.3g}")
     lines.append(f"why:       {bracket.reason}")
-    mc = bracket.monte_carlo
-    if mc is not None:
-        lines.append(f"simulated: {mc['converged_inside']}/{mc['runs_inside']} runs started inside converged; "
-                     f"{mc['converged_outside']}/{mc['runs_outside']} started above the witness's level converged "
-                     f"(seed {mc['seed']}, horizon {mc['horizon']:.4g} s)")
-    lines.append(f"time:      {bracket.seconds:.1f} s")
-    return "\n".join(lines)
+    return _runs_and_time(lines, bracket, "started above the witness's level")
 
 
 def _roa_text(bracket, width) -> str:
