@@ -17,6 +17,7 @@ product one (pfp-model O3 proves the product reading exactly): that is η̃ > 0,
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 import sympy
@@ -46,6 +47,7 @@ class ManifoldForm:
     def _c(self, value) -> Interval:
         return interval_constant(sympy.Rational(value) if not isinstance(value, Interval) else value)
 
+    @cached_property
     def _constants(self) -> dict:
         loop, g, p = self.loop, self.loop.gains, self.params
         exact = cached_exact(loop)
@@ -58,6 +60,7 @@ class ManifoldForm:
             "E": im.constant_matrix(loop.E_sym().tolist()),
             "eps_inf": [self._c(v) for v in loop.q_tilde_inf[1:]], "eta_inf": self._c(loop.q_tilde_inf[0]),
             "KD": [self._c(v) for v in diag(g.pair("D"))], "KI": [self._c(v) for v in diag(g.pair("I"))],
+            "KF": [self._c(v) for v in diag(g.pair("F"))],
             "KF1": [self._c(sympy.Rational(v) + 1) for v in diag(g.pair("F"))],
             "k_PR": self._c(g.k_PR), "k_PP": self._c(g.k_PP), "h": self._c(sympy.Rational(g.k_PR) / (2 * sympy.Rational(g.k_IR))),
             "U": im.constant_matrix(exact["U"].tolist()),
@@ -77,7 +80,7 @@ class ManifoldForm:
 
         G and Π depend on y through ω and ε̂ alone (v, p̂ and s_r enter z and F linearly), so an enclosure over a box
         of (ω, ε̂) holds for every y whose ω and ε̂ lie in it, whatever its other coordinates."""
-        k = self._cached_constants()
+        k = self._constants
         lo, hi = np.atleast_2d(lo), np.atleast_2d(hi)
         N = lo.shape[0]
         omega = [Interval(lo[:, i], hi[:, i]) for i in range(3)]
@@ -173,13 +176,6 @@ class ManifoldForm:
         return {"G": im.symmetric_part(G), "Pi": im.symmetric_part(Pi), "eta_tilde": eta_tilde,
                 "eta_term": k["c"] * ((1 - eta).sqr())}
 
-    def _cached_constants(self) -> dict:
-        cache = self.__dict__.get("_k")
-        if cache is None:
-            cache = self._constants()
-            object.__setattr__(self, "_k", cache)
-        return cache
-
     def _stiffness(self, n_b: Interval, batch, k) -> Interval:
         """K(T) with ẇ = K(T)ν, from n_b = Re3 (E1, E2)."""
         K = im.zeros(batch, 6, 6)
@@ -204,7 +200,7 @@ class ManifoldForm:
             im.place(P, (6 + i, 6 + i), 2 * k["lam"][i] * k["KI"][i])
             im.place(P, (6 + i, 12 + i), -k["gam"][i] * k["KI"][i])
             im.place(P, (12 + i, 6 + i), -k["gam"][i] * k["KI"][i])
-            im.place(P, (12 + i, 12 + i), k["gam"][i].sqr() * (k["KF1"][i] - 1))
+            im.place(P, (12 + i, 12 + i), k["gam"][i].sqr() * k["KF"][i])
         return P
 
     def _B(self, eps, eta, batch, k) -> Interval:
