@@ -1,6 +1,6 @@
 """Paper 001's certified region on M (pfp-candidate O22-sublevel): level, cells and seconds per shipped gain set.
 
-Run: python benchmarks/pfp_region.py [--runs N] [--compare]
+Run: python benchmarks/pfp_region.py [--runs N] [--compare] [--set NAME ...]
 
 For every shipped pfp-candidate set with an O23 certificate, certifies the sublevel set {V_c < c} ∩ M (15
 coordinates of M, a cover in the 6 that V̇_c's matrix depends on) and prints the level, the half-widths' scale
@@ -45,9 +45,11 @@ def weyl_cells(matrices: Interval) -> np.ndarray:
     return out
 
 
-def forms():
+def forms(names):
     proof = get_proof("pfp-candidate")
     for path in sorted(gains_dir().glob("pfp-candidate.*.toml")):
+        if names and path.name.split(".")[1] not in names:
+            continue
         gains = load_gain_file(path, proof.schema, proof.id)
         loop = proof.build(gains, None)["loop"]
         if exact_hurwitz(loop)["stable"] is False:
@@ -70,9 +72,10 @@ def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--runs", type=int, default=1)
     parser.add_argument("--compare", action="store_true", help="also decide each cell by Weyl's bound, and compare")
+    parser.add_argument("--set", action="append", metavar="NAME", help="only this shipped set (repeatable), e.g. gb")
     args = parser.parse_args()
     print(f"{'set':>12} {'test':>10} {'level':>14} {'s':>7} {'cells':>7} {'seconds':>8}")
-    for name, form in forms():
+    for name, form in forms(args.set):
         out, seconds = timed(form, args.runs)
         print(f"{name:>12} {'gershgorin':>10} {float(out.level or 0):>14.6g} {out.scale:>7.4g} {out.cells:>7} "
               f"{seconds:>8.2f}", flush=True)

@@ -177,3 +177,14 @@ def test_roa_of_the_candidate_brackets_the_shipped_level(tmp_path):
     body = json.loads(out.read_text())
     assert body["status"] == "bracketed" and body["level_lower"] > 0 and body["inner_ball_radius"] > 0
     assert body["monte_carlo"]["all_inside_converged"] and body["monte_carlo"]["runs_inside"] == 12
+
+
+def test_where_the_quadratic_part_is_indefinite_no_level_is_proved_and_a_witness_bounds_it():
+    """G_B's certificate on the loop with k_IP = 5: Π0 ≻ 0 but V̇_c's quadratic part has a positive direction."""
+    form = _form("GB", "k_IP=5")
+    out = certify_sublevel(form, max_cells=200, witness_directions=10)
+    assert out.level is None
+    assert out.witness is not None and out.witness["V̇_c (60 digits)"] >= 0 and out.witness["η̃"] > 0
+    assert 0 < out.level_upper < 1e-3
+    y = np.array(list(out.witness["y"].values()))
+    assert physical_value_rate(form, y[None])[1][0] >= 0  # the physical loop agrees, independently

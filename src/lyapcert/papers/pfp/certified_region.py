@@ -243,25 +243,33 @@ def chart_metric(form: ManifoldForm) -> np.ndarray:
 
 
 def find_witness(form: ManifoldForm, directions: int, seed: int):
-    """The state of lowest V_c with V̇_c ≥ 0 found along rays of M's chart, confirmed at 60 digits; (witness, V)."""
+    """The state of lowest V_c with V̇_c ≥ 0 found along rays of M's chart, confirmed at 60 digits; (witness, V).
+
+    A hit counts only where V_c has not exceeded its value there at any earlier sample of the same ray, so the
+    sampled segment from T∞ lies in {V_c ≤ V_c(hit)} and the hit bounds the level of the component through T∞
+    (the segment's samples are evidence of that, not a proof; the level's lower end never rests on it)."""
     T = chart_metric(form)
     rng = np.random.default_rng(seed)
-    u = rng.normal(size=(directions, form.dimension))
+    G0 = form.enclose(np.zeros((1, 6)), np.zeros((1, 6)))["G"]
+    # first the directions where V̇_c's quadratic part is largest (±), then random ones
+    top = np.linalg.eigh(T.T @ (0.5 * (G0.lo + G0.hi))[0] @ T)[1][:, ::-1][:, :3].T
+    u = np.vstack([top, -top, rng.normal(size=(directions, form.dimension))]) if directions else top[:0]
     u /= np.linalg.norm(u, axis=1, keepdims=True)
-    ts = np.geomspace(1e-2, 1e2, 240)
+    highest = np.zeros(len(u))
     best = None
-    for t in ts:
+    for t in np.geomspace(1e-2, 1e2, 240):
         Y = (t * u) @ T.T
         inside = np.sum(Y[:, 6:9] ** 2, 1) < 0.98
         if not inside.any():
             break
         V, Vdot = physical_value_rate(form, np.where(inside[:, None], Y, 0.0))
-        hit = inside & (Vdot >= 0)
+        hit = inside & (Vdot >= 0) & (V >= highest)
+        highest = np.maximum(highest, np.where(inside, V, highest))
         if hit.any():
             k = int(np.argmin(np.where(hit, V, np.inf)))
             if best is None or V[k] < best[1]:
                 best = (Y[k], float(V[k]))
-            u = u[~hit]  # keep searching the other rays for a lower hit
+            u, highest = u[~hit], highest[~hit]  # keep searching the other rays for a lower hit
             if not len(u):
                 break
     if best is None:
