@@ -161,8 +161,12 @@ def certainly_negative_definite(matrices: Interval) -> np.ndarray:
     magnitude = np.maximum(np.abs(H.lo), np.abs(H.hi))
     off = magnitude.copy()
     off[:, range(n), range(n)] = 0.0
-    # weights: the Perron vector of the off-diagonal magnitudes (any positive x is sound; this one is tight)
-    x = np.abs(np.linalg.eigh(0.5 * (off + np.swapaxes(off, -1, -2)))[1][:, :, -1]) + 1e-3
+    # weights: any x > 0 is sound; the Perron vector of off + diag(hi_ii − min hi) minimises the largest row ratio
+    # (Collatz–Wielandt), which makes the test as sharp as Weyl's bound with the Perron bound of the radius
+    top = H.hi[:, range(n), range(n)]
+    shifted = off.copy()
+    shifted[:, range(n), range(n)] = np.where(np.isfinite(top), top - np.min(top, axis=1, keepdims=True), 0.0)
+    x = np.abs(np.linalg.eigh(0.5 * (shifted + np.swapaxes(shifted, -1, -2)))[1][:, :, -1]) + 1e-9
     eps = np.finfo(float).eps
     row = np.einsum("nij,nj->ni", off, x) * (1 + 4 * (n + 1) * eps) + 1e-300
     diagonal = H.hi[:, range(n), range(n)] * x
