@@ -73,8 +73,13 @@ def matmul(a: Interval, b: Interval) -> Interval:
     gamma = (k + 2) * u / (1 - (k + 2) * u)
     with np.errstate(over="ignore", invalid="ignore"):
         centre = am @ bm
-        magnitude = np.abs(am) @ np.abs(bm)
-        spread = np.abs(am) @ br + ar @ (np.abs(bm) + br)
+        abs_a = np.abs(am)
+        magnitude = abs_a @ np.abs(bm)
+        # a point factor (radius zero, as the constant matrices of a proof are) drops its terms of the spread
+        a_point, b_point = not ar.any(), not br.any()
+        spread = 0.0 if b_point else abs_a @ br
+        if not a_point:
+            spread = spread + ar @ (np.abs(bm) + br)
         radius = (spread * (1 + 2 * gamma) + magnitude * (2 * gamma)) * (1 + 4 * u) + k * 1e-300
         lo, hi = np.nextafter(centre - radius, -np.inf), np.nextafter(centre + radius, np.inf)
     bad = ~(np.isfinite(lo) & np.isfinite(hi))

@@ -157,17 +157,17 @@ def _attempt(form: ManifoldForm, scale: float, diag_inv, Pi0, max_cells: int) ->
         return _Attempt(scale, half, 0, reason="the ε̂ box reaches the chart's edge")
     if form.enclose(-half[None], half[None])["eta_tilde"].lo[0] <= 0:
         return _Attempt(scale, half, 0, reason="η̃ may vanish on W (the controller's sign could flip)")
+    mu = _mu(form, half, Pi0)  # one enclosure: before the cover, which costs thousands
+    if mu is None:
+        return _Attempt(scale, half, 0, reason="no μ > 0 with Π ⪰ μΠ0 on W")
     ok, cells = _negative_cover(form, half, max_cells)
     if not ok:
         return _Attempt(scale, half, cells, reason="the cover of W ran out of cells")
-    mu = _mu(form, half, Pi0)
-    if mu is None:
-        return _Attempt(scale, half, cells, reason="no μ > 0 with Π ⪰ μΠ0 on W")
     faces = min(Fraction(float(a)) ** 2 / d for a, d in zip(half, diag_inv))
     return _Attempt(scale, half, cells, _round_down(mu * faces / 2), mu)
 
 
-def certify_sublevel(form: ManifoldForm, *, max_cells: int = 10000, relative_step: float = 3e-2, progress=None,
+def certify_sublevel(form: ManifoldForm, *, max_cells: int = 10000, relative_step: float = 0.1, progress=None,
                      witness_directions: int = 400, seed: int = 0) -> SublevelCertificate:
     """The largest level found by growing s (doubling, then bisection to ``relative_step``), with its evidence."""
     started = time.perf_counter()
