@@ -4,16 +4,16 @@ On M, V̇_c = yᵀG(ω, ε̂)y and V_c ≥ ½yᵀΠ(ε̂)y (``manifold_form``), 
 reduces to the six coordinates (ω, ε̂) that G and Π depend on:
 
 1. **V̇_c < 0 on W × R⁹ \\ {0}**, W = {|ω_i| ≤ a_i, |ε̂_i| ≤ a_(3+i)}: every cell of a cover of W has G ≺ 0 for
-   every member of its interval enclosure. A cell is checked after a congruence with (−G(centre))^(−1/2), which
-   keeps definiteness and lets Weyl's bound act on a preconditioned radius; the midpoint's λmax is bounded by an
-   exact rational LDLᵀ. Cells that fail are halved along their widest scaled axis (branch and bound in 6, not
-   15, dimensions).
+   every member of its interval enclosure (``interval_matrix.certainly_negative_definite``: a congruence with
+   (−G(centre))^(−1/2), which keeps definiteness, then a weighted Gershgorin test as sharp as Weyl's bound with
+   the Perron bound of the radius). Cells that fail are halved along their widest scaled axis (branch and bound
+   in 6, not 15, dimensions).
 2. **The sublevel set stays inside W.** With Π(ε̂) ⪰ μΠ0 on W (Π0 = Π(0) exact, μ checked by the same
    preconditioned bound) and the face bound min{½yᵀΠ0y : y_i = a_i} = ½a_i²/(Π0⁻¹)_ii, V_c ≥ c on ∂W × R⁹ for
    c = ½μ·min_i a_i²/(Π0⁻¹)_ii. The component of {V_c < c} ∩ M through T∞ is then positively invariant, V_c > 0
    and V̇_c < 0 on it off T∞: a region of attraction relative to M.
-3. The half-widths are a_i = s·√(Π0⁻¹)_ii (the bounding box of the ellipsoid ½yᵀΠ0y ≤ ½s²), and s is grown
-   until a cover fails within its budget.
+3. The half-widths are a_i = s·√(Π0⁻¹)_ii (the bounding box of the ellipsoid ½yᵀΠ0y ≤ ½s²); s is doubled,
+   then bisected to a 10% step, while μ exists and a cover closes within its budget.
 
 An upper end comes from a witness: a state of M with V̇_c ≥ 0, found along rays and confirmed at 60 digits from
 the sympy reconstruction F(z) (independent of the interval code), with η̃ > 0 so the controller's sign agrees.
