@@ -7,6 +7,7 @@ check O22 and the runs O25 for the candidate's certificate.
 from lyapcert.core.obligation import Kind, Obligation, ObligationRegion, Proof, Simulation
 from lyapcert.papers.pfp.candidate import (
     best_candidate, candidate_logic, candidate_params, candidate_region, candidate_sdp, candidate_sublevel,
+    candidate_sublevel_runs,
 )
 from lyapcert.papers.pfp.model_checks import consistent_set
 from lyapcert.papers.pfp.negativity import exact_hurwitz, gains_meet_counterparts
@@ -48,6 +49,9 @@ OBLIGATIONS = (
                "(the O23 certificate), certified: a region of attraction relative to M", "V̇_c = yᵀG(ω, ε̂)y, "
                "G ≺ 0 on W, V_c ≥ c on ∂W", Kind.PROOF_STEP, "REGION", candidate_sublevel, depends_on=("O9", "O23"),
                required=Verdict.INCONCLUSIVE),
+    Obligation("O22-sublevel-runs", "§5 on M (pfp-sim)", "runs of the physical loop started inside the certified "
+               "level converge (12 at 0.9·c in W; 12 at 3·c, reported)", "V_c(T) ≤ V_c(0)/10", Kind.SIMULATION_CLAIM,
+               "SIM", candidate_sublevel_runs, depends_on=("O22-sublevel",), required=Verdict.INCONCLUSIVE),
     Obligation("O25", "pfp-sim", "6-DOF runs converge (as in pfp-theorem)", "|z(T)| ≤ max(1e-3, exp(α_rT/2))·|z(0)|, α_r = max Re eig A_r",
                Kind.SIMULATION_CLAIM, "SIM", convergence, required=SIM),
     Obligation("O25-certificate", "pfp-sim", "V̇_c < 0 along the main and small runs", "V̇_c(t) < 0",
@@ -69,6 +73,6 @@ PROOF = Proof(
     obligations=OBLIGATIONS,
     synthesis=PFP_CANDIDATE_SYNTHESIS,
     simulation=Simulation(_report),
-    region=ObligationRegion("O22-sublevel"),
+    region=ObligationRegion("O22-sublevel", runs="O22-sublevel-runs"),
     conclusion="T∞ is locally asymptotically stable relative to M, with V_c as certificate",
 )

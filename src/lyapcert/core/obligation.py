@@ -126,11 +126,11 @@ class LaSalleRegion:
 @dataclass(frozen=True)
 class ObligationRegion:
     """A region of attraction that one of the proof's own obligations certifies (``engine.region_obligation``): the
-    obligation's details carry the bracket (level_lower, level_upper, relative_width, witness, inner_ball_radius)
-    and a simulation check under ``simulation_key``."""
+    obligation's details carry the bracket (level_lower, level_upper, relative_width, witness, inner_ball_radius),
+    and the details of ``runs``, a simulation obligation, carry the runs from inside it under "runs"."""
 
     obligation: str
-    simulation_key: str = "simulation (evidence, not proof)"
+    runs: str | None = None
 
 
 @dataclass(frozen=True)

@@ -1,7 +1,8 @@
 """``lyapcert roa --proof ID --gains FILE`` for a proof whose region of attraction is one of its own obligations.
 
-The obligation (and what it depends on) runs as ``verify --only`` would run it; its details give the report's
-bracket, witness, inner ball and simulation check, so the report and the verdict are one computation.
+The obligation and its simulation obligation (and what they depend on) run as ``verify --only`` would run them;
+their details give the report's bracket, witness, inner ball and runs, so the report and the verdicts are one
+computation.
 """
 
 from __future__ import annotations
@@ -48,13 +49,14 @@ def obligation_region(proof: Proof, gains, *, tolerances: Tolerances = DEFAULT_T
     assert isinstance(spec, ObligationRegion)
     started = time.perf_counter()
     ctx = build_context(proof, gains, tolerances=tolerances, progress=progress)
-    run_obligations(ctx, {spec.obligation})
+    run_obligations(ctx, {spec.obligation} | ({spec.runs} if spec.runs else set()))
     result = ctx.results[spec.obligation]
     details = dict(result.details or {})
+    runs = (ctx.results[spec.runs].details or {}).get("runs") if spec.runs else None
     proved = result.verdict is Verdict.PROVED
     return ObligationBracket(
         proof.id, gains.name, spec.obligation, result.verdict.value, "bracketed" if proved else "inconclusive",
         result.message, level_lower=details.get("level_lower") if proved else None,
         level_upper=details.get("level_upper"), relative_width=details.get("relative_width"),
         witness=details.get("witness"), inner_ball_radius=details.get("inner_ball_radius"),
-        monte_carlo=details.get(spec.simulation_key), details=details, seconds=time.perf_counter() - started)
+        monte_carlo=runs, details=details, seconds=time.perf_counter() - started)

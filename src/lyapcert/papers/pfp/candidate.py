@@ -13,7 +13,8 @@ from lyapcert.core.offline import logged_cache
 from lyapcert.core.results import Result, Verdict
 from lyapcert.core.timing import timed
 
-__all__ = ["candidate_sdp", "candidate_logic", "candidate_region", "candidate_sublevel", "best_candidate"]
+__all__ = ["candidate_sdp", "candidate_logic", "candidate_region", "candidate_sublevel", "candidate_sublevel_runs",
+           "best_candidate"]
 
 
 @logged_cache(maxsize=16)
@@ -93,15 +94,14 @@ def candidate_region(ctx) -> Result:
     return region_check(ctx, candidate_params(point, solution), "candidate V_c (O23)")
 
 
-def _runs_from_the_level(ctx, form, certificate, count: int = 12, t_final: float = 30.0) -> dict:
+def _runs_from_the_level(ctx, form, level: float, half, count: int = 12, t_final: float = 30.0) -> dict:
     """Monte-Carlo runs of the physical loop from states of M inside and just outside the certified level:
     evidence beside the proof, never part of it. A run converges when V_c(T) ≤ V_c(0)/10 without diverging."""
     from lyapcert.papers.pfp.certified_region import chart_metric, manifold_states, physical_value_rate
     from lyapcert.papers.pfp.lyapunov import lyapunov_value
     from lyapcert.papers.pfp.simulation import simulate_batch
 
-    level = float(certificate.level)
-    half = np.array(certificate.half_widths)
+    half = np.array(half)
     rng = np.random.default_rng(ctx.tolerances.seed)
     T = chart_metric(form)
     starts, targets = [], [0.9 * level] * count + [3.0 * level] * count
@@ -130,20 +130,29 @@ def _runs_from_the_level(ctx, form, certificate, count: int = 12, t_final: float
             "seed": ctx.tolerances.seed, "horizon": t_final}
 
 
-@timed
-def candidate_sublevel(ctx) -> Result:
-    from lyapcert.papers.pfp.certified_region import certify_sublevel
+def _candidate_form(ctx):
+    """The manifold form of the O23 certificate, or (None, why not)."""
     from lyapcert.papers.pfp.manifold_form import manifold_form
 
     loop = ctx.loop
     if loop.env.has_state:
-        return Result(Verdict.INCONCLUSIVE, "REGION", "E3: M is R²⁴ and V_c certifies a conserved level set")
+        return None, "E3: M is R²⁴ and V_c certifies a conserved level set"
     if exact_hurwitz(loop)["stable"] is False:
-        return Result(Verdict.INCONCLUSIVE, "REGION", "no candidate certificate (O23: A_r is not Hurwitz)")
+        return None, "no candidate certificate (O23: A_r is not Hurwitz)"
     point, solution, _ = best_candidate(loop, int(ctx.gains["candidate.grid"]), ctx.tolerances)
     if solution is None:
-        return Result(Verdict.INCONCLUSIVE, "REGION", "no candidate certificate (O23) to bound a region with")
-    form = manifold_form(loop, candidate_params(point, solution))
+        return None, "no candidate certificate (O23) to bound a region with"
+    return manifold_form(loop, candidate_params(point, solution)), ""
+
+
+@timed
+def candidate_sublevel(ctx) -> Result:
+    """O22-sublevel: the certified level (no simulation, so a saved result re-derives offline)."""
+    from lyapcert.papers.pfp.certified_region import certify_sublevel
+
+    form, why = _candidate_form(ctx)
+    if form is None:
+        return Result(Verdict.INCONCLUSIVE, "REGION", why)
     certificate = certify_sublevel(form, progress=getattr(ctx, "progress", None), seed=ctx.tolerances.seed)
     details = {"method": "V̇_c = yᵀG(ω, ε̂)y on M; G ≺ 0 on a 6-dimensional cover of W (interval enclosures, "
                "preconditioned weighted Gershgorin); V_c ≥ level on ∂W × R⁹ (Π ⪰ μΠ0, exact face bounds)",
@@ -151,14 +160,28 @@ def candidate_sublevel(ctx) -> Result:
                **certificate.to_dict()}
     if certificate.level is None:
         return Result(Verdict.INCONCLUSIVE, "REGION", f"no level certified: {certificate.status}", details=details)
-    runs = _runs_from_the_level(ctx, form, certificate)
-    details["simulation (evidence, not proof)"] = runs
     upper = ("no state with V̇_c ≥ 0 found along the witness rays" if certificate.level_upper is None else
              f"a state with V̇_c ≥ 0 at V_c = {certificate.level_upper:.6g} (60 digits)")
-    if not runs["all_inside_converged"]:
-        return Result(Verdict.INCONCLUSIVE, "REGION", "a simulated run from inside the certified level did not "
-                      "converge: the certificate and the simulation disagree", details=details)
     return Result(Verdict.PROVED, "REGION (rigorous cover)",
                   f"V_c > 0 and V̇_c < 0 on {{V_c < {float(certificate.level):.6g}}} ∩ M around T∞ (certified; "
                   f"ω, ε̂ within {np.round(certificate.half_widths, 4).tolist()}); {upper}",
                   margin=float(certificate.level), witness=certificate.witness, details=details)
+
+
+@timed
+def candidate_sublevel_runs(ctx) -> Result:
+    """O22-sublevel-runs: runs of the physical loop from inside the certified level (and from above it)."""
+    region = ctx.result("O22-sublevel")
+    if region.verdict is not Verdict.PROVED:
+        return Result(Verdict.INCONCLUSIVE, "SIM", "no certified level to start from (O22-sublevel)")
+    form, why = _candidate_form(ctx)
+    if form is None:
+        return Result(Verdict.INCONCLUSIVE, "SIM", why)
+    runs = _runs_from_the_level(ctx, form, float(region.details["level_lower"]), region.details["half_widths (ω; ε̂)"])
+    text = (f"{runs['converged_inside']}/{runs['runs_inside']} runs from V_c = 0.9·level inside W converge; "
+            f"{runs['converged_outside']}/{runs['runs_outside']} from 3·level do")
+    if not runs["all_inside_converged"]:
+        return Result(Verdict.REFUTED, "SIM", f"a run from inside the certified level does not converge: the "
+                      f"certificate and the simulation disagree ({text})",
+                      witness={"start y": runs["inside_failures"][0]}, details={"runs": runs})
+    return Result(Verdict.HOLDS_NUMERICALLY, "SIM", text, details={"runs": runs})
