@@ -6,11 +6,11 @@ check O22 and the runs O25 for the candidate's certificate.
 
 from lyapcert.core.obligation import Kind, Obligation, ObligationRegion, Proof, Simulation
 from lyapcert.papers.pfp.candidate import (
-    best_candidate, candidate_logic, candidate_params, candidate_region, candidate_sdp, candidate_sublevel,
+    candidate_logic, candidate_region, candidate_sdp, candidate_sublevel, certificate_params,
     candidate_sublevel_runs,
 )
 from lyapcert.papers.pfp.model_checks import consistent_set
-from lyapcert.papers.pfp.negativity import exact_hurwitz, gains_meet_counterparts
+from lyapcert.papers.pfp.negativity import gains_meet_counterparts
 from lyapcert.papers.pfp.setting import pfp_build, pfp_schema
 from lyapcert.papers.pfp.sim_checks import certificate_along_runs, convergence, pfp_simulation_report
 from lyapcert.papers.pfp.synthesis import PFP_CANDIDATE_SYNTHESIS
@@ -21,10 +21,7 @@ SIM = Verdict.HOLDS_NUMERICALLY
 
 
 def _certificate(ctx):
-    if exact_hurwitz(ctx.loop)["stable"] is False:
-        return None
-    point, solution, _ = best_candidate(ctx.loop, int(ctx.gains["candidate.grid"]), ctx.tolerances)
-    return None if solution is None else candidate_params(point, solution)
+    return certificate_params(ctx)[0]
 
 
 def _report(ctx):

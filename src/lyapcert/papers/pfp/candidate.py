@@ -14,7 +14,7 @@ from lyapcert.core.results import Result, Verdict
 from lyapcert.core.timing import timed
 
 __all__ = ["candidate_sdp", "candidate_logic", "candidate_region", "candidate_sublevel", "candidate_sublevel_runs",
-           "best_candidate"]
+           "best_candidate", "certificate_params"]
 
 
 @logged_cache(maxsize=16)
@@ -83,15 +83,22 @@ def candidate_logic(ctx) -> Result:
     return Result(Verdict.INCONCLUSIVE, "LOGIC", "the candidate's premises are not both proved", details=rests)
 
 
+def certificate_params(ctx):
+    """(the O23 certificate's P_c constants, "") or (None, why there is none: "A_r is not Hurwitz" or "none")."""
+    if exact_hurwitz(ctx.loop)["stable"] is False:
+        return None, "A_r is not Hurwitz"
+    point, solution, _ = best_candidate(ctx.loop, int(ctx.gains["candidate.grid"]), ctx.tolerances)
+    return (None, "none") if solution is None else (candidate_params(point, solution), "")
+
+
 @timed
 def candidate_region(ctx) -> Result:
-    loop = ctx.loop
-    if exact_hurwitz(loop)["stable"] is False:
+    params, why = certificate_params(ctx)
+    if why == "A_r is not Hurwitz":
         return Result(Verdict.INCONCLUSIVE, "REGION", "no candidate certificate (O23: A_r is not Hurwitz)")
-    point, solution, _ = best_candidate(loop, int(ctx.gains["candidate.grid"]), ctx.tolerances)
-    if solution is None:
+    if params is None:
         return Result(Verdict.INCONCLUSIVE, "REGION", "no candidate certificate (O23) to check on the box")
-    return region_check(ctx, candidate_params(point, solution), "candidate V_c (O23)")
+    return region_check(ctx, params, "candidate V_c (O23)")
 
 
 def _runs_from_the_level(ctx, form, level: float, half, count: int = 12, t_final: float = 30.0) -> dict:
@@ -134,15 +141,14 @@ def _candidate_form(ctx):
     """The manifold form of the O23 certificate, or (None, why not)."""
     from lyapcert.papers.pfp.manifold_form import manifold_form
 
-    loop = ctx.loop
-    if loop.env.has_state:
+    if ctx.loop.env.has_state:
         return None, "E3: M is R²⁴ and V_c certifies a conserved level set"
-    if exact_hurwitz(loop)["stable"] is False:
+    params, why = certificate_params(ctx)
+    if why == "A_r is not Hurwitz":
         return None, "no candidate certificate (O23: A_r is not Hurwitz)"
-    point, solution, _ = best_candidate(loop, int(ctx.gains["candidate.grid"]), ctx.tolerances)
-    if solution is None:
+    if params is None:
         return None, "no candidate certificate (O23) to bound a region with"
-    return manifold_form(loop, candidate_params(point, solution)), ""
+    return manifold_form(ctx.loop, params), ""
 
 
 @timed

@@ -21,6 +21,7 @@ the sympy reconstruction F(z) (independent of the interval code), with η̃ > 0 
 
 from __future__ import annotations
 
+import functools
 import math
 import time
 from dataclasses import dataclass, field
@@ -65,8 +66,9 @@ class SublevelCertificate:
                 "witness": self.witness, "attempts": self.attempts, "seconds": round(self.seconds, 3)}
 
 
+@functools.lru_cache(maxsize=16)
 def exact_Pi0(form: ManifoldForm) -> sympy.Matrix:
-    """Π(0) = B0ᵀP(D∞)B0, exact."""
+    """Π(0) = B0ᵀP(D∞)B0, exact (once per form: the level search, the chart metric and the runs all use it)."""
     B0 = cached_exact(form.loop)["B0"]
     return B0.T * sym_P(form.loop, form.params) * B0
 
