@@ -13,6 +13,7 @@ import sympy
 
 from lyapcert.checks.generic import identity, implication
 from lyapcert.core.gainfile import Choice, Matrix, Scalar, Schema, Vector
+from lyapcert.models.dynamics import MassMatrixLoop
 from lyapcert.models.mechanics import PLANAR_TWO_LINK_PLANTS, planar_two_link, two_link_printed_coriolis, with_coriolis
 from lyapcert.core.obligation import Kind, Obligation, Proof, Simulation
 from lyapcert.papers.vobcde.tracking import PDOT_READINGS, ObserverGains, ObserverTracking, one_dof_model
@@ -134,17 +135,24 @@ def _eq40(o, Fdot, dhat_dot, F, add_subtract=False):
 
 
 def _hdot_with_free_rates(o):
-    """Ḣ along (35)–(36) with F, Ḟ and d̂̇ free (d constant): the setting of (40)."""
+    """Ḣ along (35)–(36) with F, Ḟ and d̂̇ free (d constant): the setting of (40). (35)–(36) give Mn q̃̈ and Mn Ë,
+    so the loop of the errors is in mass-matrix form and Ḣ is taken through H's momentum form, never Mn⁻¹."""
     n = o.n
     F = sympy.Matrix(sympy.symbols(f"F1:{n + 1}", real=True))
     Fdot = sympy.Matrix(sympy.symbols(f"Fdot1:{n + 1}", real=True))
     dhat_dot = sympy.Matrix(sympy.symbols(f"dhatdot1:{n + 1}", real=True))
     y = sympy.Matrix.vstack(o.ed, o.w, o.e, F - o.eps)
     H = (y.T * o.Q * y)[0, 0] / 2
-    Minv = o.Mn_inv
-    rates = {**dict(zip(o.e, o.ed)), **dict(zip(o.ed, Minv * o.eq36_rhs())), **dict(zip(o.w, Minv * o.eq35_rhs())),
-             **dict(zip(F, Fdot)), **dict(zip(o.eps, dhat_dot)), **dict(zip(o.q, o.qdot_in_errors))}
-    Hdot = sum((sympy.diff(H, s) * r for s, r in rates.items()), sympy.Integer(0))
+    blocks = (o.e, o.ed, o.w, F, o.eps, o.q)
+    states = tuple(s for block in blocks for s in block)
+    eye = sympy.eye(n)
+    mass = sympy.diag(eye, o.Mn, o.Mn, eye, eye, eye)
+    force = sympy.Matrix.vstack(o.ed, o.eq36_rhs(), o.eq35_rhs(), Fdot, dhat_dot, o.qdot_in_errors)
+    gradient = lambda block: [sympy.diff(H, s) for s in block]  # noqa: E731
+    # ∂H/∂Ė = MnĖ and ∂H/∂q̃̇ = Mn q̃̇ (Q is block diagonal in them): the momentum rows of the inertial blocks
+    momentum = gradient(o.e) + list(o.ed) + list(o.w) + gradient(F) + gradient(o.eps) + gradient(o.q)
+    errors = MassMatrixLoop("(35)–(36), Ḟ and d̂̇ free", states, mass, force)
+    Hdot = errors.derivative(H, momentum)
     return {"(40)": Hdot - _eq40(o, Fdot, dhat_dot, F), "(41) = (40) rearranged":
             _eq40(o, Fdot, dhat_dot, F, True) - _eq40(o, Fdot, dhat_dot, F)}
 
@@ -240,13 +248,13 @@ def _obligations():
         Obligation("O11", "(33)", "(33) follows from (23)–(25)", "ż + Lq̇ − (q̈d + Mn⁻¹KpE + Lq̃̇) ≡ 0",
                    Kind.PROOF_STEP, "EXACT",
                    identity(lambda ctx: (lambda o: o.zdot + o.gains.L * o.qdot - (
-                       o.ad + o.Mn_inv * o.gains.Kp * (o.qd - o.q) + o.gains.L * (o.qdot - o.qhat_dot)))(ctx.loops["p45"]),
-                       "(33)")),
+                       o.ad + o.u + o.gains.L * (o.qdot - o.qhat_dot)))(ctx.loops["p45"]),
+                       "(33) (u = Mn⁻¹KpE, an unknown solving Mn u = KpE)")),
         Obligation("O12", "(35), (36)", "(35) and (36), with the sign of Ed, follow from (2), (23)–(25) and Property 4",
                    "Mn q̃̈ − (35) ≡ 0; Mn Ë − (36) ≡ 0", Kind.PROOF_STEP, "EXACT",
                    identity(lambda ctx: (lambda o: {
-                       "(35)": o.Mn * sympy.Matrix([o.rate(v) for v in o.w]) - o.eq35_rhs(),
-                       "(36)": o.Mn * sympy.Matrix([o.rate(v) for v in o.ed]) - o.eq36_rhs()})(ctx.loops["p45"]),
+                       "(35)": o.inertia_rate(o.w) - o.eq35_rhs(),
+                       "(36)": o.inertia_rate(o.ed) - o.eq36_rhs()})(ctx.loops["p45"]),
                        "(35)–(36)"), slow=True),
         Obligation("O13", "(37)", "H as printed in (37) equals ½yᵀQy", "H(37) − ½yᵀQy ≡ 0", Kind.PROOF_STEP, "EXACT",
                    identity(lambda ctx: ctx.loops["p45"].H_printed - ctx.loops["p45"].H, "(37)")),
@@ -272,7 +280,8 @@ def _obligations():
                               "Ḣ_loop − (46) ≡ 0", Kind.PROOF_STEP, "EXACT",
                               identity(lambda ctx, r=r: {
                                   "n = 2 instance": ctx.loops[r].Hdot_along_loop() - ctx.loops[r].eq46(),
-                                  "1-DOF, symbolic gains": _one_dof_symbolic(r)}, f"(46) along the loop ({r})")))
+                                  "1-DOF, symbolic gains": _one_dof_symbolic(r)}, f"(46) along the loop ({r})",
+                                  along=lambda ctx, r=r: ctx.loops[r].implicit)))
     for r in PDOT_READINGS:
         out.append(Obligation(f"O20-{r}", "(46)–(56)", f"Ḣ ≤ 0 on {{‖y‖ < r̄}} along the real closed loop (ṗ read as {r})",
                               "∀y ∈ B: Ḣ ≤ 0", Kind.PROOF_STEP, "EXACT/LDLᵀ (1-DOF), REGION (n = 2)",
@@ -339,7 +348,7 @@ def _obligations():
 @lru_cache(maxsize=None)
 def _one_dof_symbolic(reading):
     o = ObserverTracking(one_dof_model(), ObserverGains.diagonal_symbols(1), reading)
-    return o.Hdot_along_loop() - o.eq46()
+    return o.along_loop(o.Hdot_along_loop() - o.eq46())
 
 
 OBLIGATIONS = _obligations()

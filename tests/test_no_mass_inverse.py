@@ -55,3 +55,25 @@ def test_the_rigid_proof_never_inverts_the_inertia(inversions):
     injection.closed_loop.derivative(injection.lyapunov)
     injection.storage_rate(objects["setpoint"].u)
     assert not _state_dependent(inversions, objects["setpoint"].states)
+
+
+def test_the_observer_tracking_proof_never_inverts_the_nominal_inertia(inversions):
+    """Paper 002's loop on the two-link arm with symbolic parameters: rates hold q̈ and u = Mn⁻¹KpE as unknowns,
+    Mn-premultiplied rates and H's momentum form replace Mn⁻¹, and the simulator solves for both numerically."""
+    from lyapcert.papers.vobcde.simulation import TrackingSimulator
+    from lyapcert.papers.vobcde.tracking import PDOT_READINGS, ObserverGains, ObserverTracking
+    from lyapcert.models.trajectory import paper_two_link_trajectory
+    from lyapcert.proofs.vobcde import _hdot_with_free_rates
+
+    model = planar_two_link()
+    gains = ObserverGains(*(sympy.diag(v, v) for v in (9000, 10, 2500, 10, 10, 100)))
+    for reading in PDOT_READINGS:
+        o = ObserverTracking(model, gains, reading)
+        o.Hdot_along_loop()
+        o.error_rates()
+        o.inertia_rate(o.w), o.inertia_rate(o.ed)
+    _hdot_with_free_rates(o)
+    nominal = model.with_values({"m1": 1, "m2": 1, "l1": 1, "l2": 1, "g": sympy.Rational(981, 100)})
+    TrackingSimulator(ObserverTracking(nominal, gains, "p26-Minv"), model, paper_two_link_trajectory(1),
+                      {"c1": [0, 0], "c2": [0, 0], "mu_f": sympy.Rational(1, 100)})
+    assert not _state_dependent(inversions, list(model.q))

@@ -15,7 +15,7 @@ from lyapcert.core.gainfile import load_gain_file
 from lyapcert.exact.hurwitz import hurwitz_verdict
 from lyapcert.exact.identities import check_zero
 from lyapcert.models.mechanics import PLANAR_TWO_LINK_PLANTS, planar_two_link
-from lyapcert.papers.vobcde.tracking import PDOT_READINGS, ObserverGains, ObserverTracking, one_dof_model, pdot_gain, pdot_parameters
+from lyapcert.papers.vobcde.tracking import PDOT_READINGS, ObserverGains, ObserverTracking, one_dof_model
 from lyapcert.papers.vobcde.conditions import conditions, radius
 from lyapcert.exact.rational_interval import RationalInterval
 from lyapcert.registry import gains_dir, get_proof
@@ -34,25 +34,29 @@ def _one_dof(reading):
 def test_hdot_of_the_real_loop_has_a_positive_ed_squared_term(reading):
     """The quadratic form of Ḣ in the 1-DOF reduction has +μφ/m on Ed²: Ḣ > 0 at ζ = (0, 0, 0, Ed)."""
     o = _one_dof(reading)
-    Hdot = sympy.expand(o.Hdot_along_loop())
+    Hdot = sympy.expand(o.along_loop(o.Hdot_along_loop()))
     coefficient = sympy.simplify(Hdot.coeff(o.eps[0], 2).subs({s: 0 for s in list(o.e) + list(o.ed) + list(o.w)}))
     m, mu, phi = o.Mn[0, 0], o.gains.mu[0, 0], o.gains.phi[0, 0]
     assert sympy.simplify(coefficient - mu * phi / m) == 0
     assert check_zero(Hdot - o.eq46()).status == "refuted"
 
 
-def test_pdot_parameters_reproduce_every_reading():
+def test_every_reading_of_pdot_is_the_printed_law():
+    """ṗ per reading, with u = Mn⁻¹KpE solved for (the 1-DOF mass m is a constant), against spec §5's table."""
     o = _one_dof("p45")
+    g, E, m = o.gains, o.qd - o.q, o.Mn[0, 0]
+    printed = {"p26": g.phi * (o.ad + g.Kp * E), "p26-Minv": g.phi * (o.ad + g.Kp * E / m),
+               "p45": g.phi * o.ad + g.mu.inv() * g.psi * E, "p45-paren": g.phi * (o.ad + g.mu.inv() * g.psi * E)}
     for reading in PDOT_READINGS:
-        bc, s = pdot_parameters(reading, o.gains)
-        beta = bc + s * o.gains.phi * o.Mn_inv * o.gains.Kp
-        assert (beta - pdot_gain(reading, o.gains, o.Mn_inv)).applyfunc(sympy.simplify) == sympy.zeros(1, 1)
+        loop = _one_dof(reading)
+        law = loop.implicit.eliminate(loop.in_error_coordinates(loop.pdot))
+        assert check_zero(law - loop.in_error_coordinates(printed[reading])).status == "proved", reading
 
 
 def test_error_equations_35_36_hold_for_symbolic_one_dof_gains():
     o = _one_dof("p26")
-    assert check_zero(o.Mn * sympy.Matrix([o.rate(v) for v in o.w]) - o.eq35_rhs()).status == "proved"
-    assert check_zero(o.Mn * sympy.Matrix([o.rate(v) for v in o.ed]) - o.eq36_rhs()).status == "proved"
+    assert check_zero(o.inertia_rate(o.w) - o.eq35_rhs()).status == "proved"
+    assert check_zero(o.inertia_rate(o.ed) - o.eq36_rhs()).status == "proved"
 
 
 @settings(max_examples=60, deadline=None)

@@ -18,17 +18,21 @@ def rational_point(values) -> list[Fraction]:
     return [Fraction(float(v)) for v in values]
 
 
-def rigorous_enclosure(expr, symbols, point, digits: int = 50):
+def rigorous_enclosure(expr, symbols, point, digits: int = 50, intervals=None):
     """A rigorous enclosure of expr at the exact rational point (mpmath interval arithmetic,
-    ``digits`` decimal digits, outward rounded); returns (lower, upper) as mpf."""
+    ``digits`` decimal digits, outward rounded); returns (lower, upper) as mpf. ``intervals`` maps further
+    symbols to mpmath intervals that enclose their values (unknowns solved for at the point, say)."""
     iv = mpmath.iv
     subs = {s: v for s, v in zip(symbols, rational_point(point))}
+    enclosed = dict(intervals or {})
     functions = {sympy.sin: iv.sin, sympy.cos: iv.cos, sympy.exp: iv.exp, sympy.log: iv.log, sympy.tan: iv.tan}
 
     def ev(node):
         if node in subs:
             v = subs[node]
             return iv.mpf(v.numerator) / v.denominator
+        if node in enclosed:
+            return enclosed[node]
         if node.is_Rational:
             return iv.mpf(int(node.p)) / int(node.q)
         if node is sympy.pi:

@@ -15,6 +15,7 @@ import sympy
 from lyapcert.certify import pointwise
 
 from lyapcert.certify import region
+from lyapcert.certify.implicit import check_zero_along
 from lyapcert.exact.eigen import lambda_min_bracket, spectral_norm_bracket
 from lyapcert.core.cache import ProcessMemo
 from lyapcert.core.errors import InternalInconsistency, ModelError
@@ -60,17 +61,20 @@ def _srepr_of_hashable(expr) -> str:
     return canonical_srepr(expr)
 
 
-def identity(get_expr, claim: str):
+def identity(get_expr, claim: str, along=None):
     """``get_expr(ctx)`` returns an expression (or matrix, or dict name -> expr)
-    that the claim says is identically zero."""
+    that the claim says is identically zero. With ``along(ctx)``, an ``ImplicitUnknowns``, the expressions may
+    hold its unknowns (q̈ solving M(q)q̈ = ..., say), and the claim is that they vanish at the solution."""
 
     def check(ctx) -> Result:
         exprs = get_expr(ctx)
         if not isinstance(exprs, dict):
             exprs = {claim: exprs}
+        implicit = along(ctx) if along is not None else None
         parts, verdicts, certificates, witness = {}, [], [], None
         for name, expr in exprs.items():
-            outcome = check_zero(expr, tolerances=ctx.tolerances)
+            outcome = (check_zero(expr, tolerances=ctx.tolerances) if implicit is None
+                       else check_zero_along(expr, implicit, tolerances=ctx.tolerances))
             verdict = _STATUS[outcome.status]
             verdicts.append(verdict)
             parts[name] = {"verdict": verdict.value, "residual": outcome.residual}
@@ -86,7 +90,9 @@ def identity(get_expr, claim: str):
             Verdict.HOLDS_NUMERICALLY: f"{claim}: residual not reduced to 0 symbolically, zero at every probe",
             Verdict.INCONCLUSIVE: f"{claim}: not decided (a probe could not be evaluated)",
         }[verdict]
-        return Result(verdict, "EXACT (sympy, canonical trig reduction)", message, witness=witness,
+        method = "EXACT (sympy, canonical trig reduction)" + (
+            "; refutations along the loop with its unknowns in interval arithmetic" if implicit is not None else "")
+        return Result(verdict, method, message, witness=witness,
                       certificates=certificates, details={"parts": parts})
 
     return check

@@ -80,7 +80,6 @@ class TrackingSimulator:
         self.parameters = tuple(self.Bc) + (self.s_minv, self.friction_on) + tuple(self.dc) + self.plant_symbols
         signals = {**dict(zip(c.qd, trajectory.derivative(0))), **dict(zip(c.vd, trajectory.derivative(1))),
                    **dict(zip(c.ad, trajectory.derivative(2)))}
-        beta = self.Bc + self.s_minv * c.gains.phi * c.Mn_inv * c.gains.Kp
         tau = c.tau
         plant_q = dict(zip(plant_template.q, c.q))
         plant_v = dict(zip(plant_template.qdot, c.qdot))
@@ -88,13 +87,16 @@ class TrackingSimulator:
         Cp = plant_template.C.xreplace({**plant_q, **plant_v})
         Gp = plant_template.tau_g.xreplace(plant_q)
         w = joint_friction(c.qdot, tau, friction["c1"], friction["c2"], friction["mu_f"], stiction)
-        # the plant's q̈ solves Mp(q) q̈ = τ − Cp q̇ − Gp − w − d numerically at every evaluation, never by Mp⁻¹
+        # the plant's q̈ solves Mp(q) q̈ = τ − Cp q̇ − Gp − w − d, and the observer's u = Mn⁻¹KpE of (25) solves
+        # Mn(q) u = KpE, numerically at every evaluation: never Mp⁻¹ or Mn⁻¹
         qddot = sympy.Matrix(sympy.symbols(f"qddot1:{n + 1}", real=True))
         dynamics = LinearSolve(tuple(qddot), Mp, (tau - Cp * c.qdot - Gp - self.friction_on * w - self.dc).xreplace(signals))
-        rhs = sympy.Matrix.vstack(c.qdot, qddot, c.zdot, c.pdot_with(beta)).xreplace(signals)
+        both = LinearSolve(tuple(qddot) + tuple(c.u), sympy.diag(Mp, c.Mn),
+                           sympy.Matrix.vstack(dynamics.rhs, (c.gains.Kp * (c.qd - c.q)).xreplace(signals)))
+        rhs = sympy.Matrix.vstack(c.qdot, qddot, c.zdot, c.pdot_with(self.Bc, self.s_minv)).xreplace(signals)
         self.states = tuple(c.q) + tuple(c.qdot) + tuple(c.z) + tuple(c.p)
         args = [t, *self.states, *self.parameters]
-        self._rhs = compile_batch(t, self.states, self.parameters, list(rhs), solve=dynamics)
+        self._rhs = compile_batch(t, self.states, self.parameters, list(rhs), solve=both)
         outputs = {"tau": tau, "qddot": qddot, "qhat_dot": c.qhat_dot, "dhat": c.dhat,
                    "lumped_d": tau - c.Mn * qddot - c.model.C * c.qdot - c.Gn}
         self._output_exprs = {k: v.xreplace(signals) for k, v in outputs.items()}

@@ -54,7 +54,7 @@ def _constants(proof, base, tolerances, progress):
 def _hurwitz(g: ObserverGains, m_values, reading: str) -> bool:
     reduced = ObserverTracking(one_dof_model(), g, reading)
     zeta = list(reduced.error_vector)
-    A = reduced.error_rates().jacobian(zeta)
+    A = reduced.along_loop(reduced.error_rates()).jacobian(zeta)  # the reduction's mass is the constant m
     m = reduced.Mn[0, 0]
     return all(hurwitz_verdict(A.subs(m, sympy.Rational(v.numerator, v.denominator)))["stable"] is True
                for v in m_values)

@@ -14,7 +14,7 @@ import mpmath
 import numpy as np
 import sympy
 
-from lyapcert.certify import pointwise
+from lyapcert.certify.implicit import check_zero_along, enclose_along
 from lyapcert.core.affinity import shared_memo
 from lyapcert.exact.derivatives import hessian
 from lyapcert.exact.eigen import lambda_min_bracket
@@ -97,8 +97,8 @@ def realises_43b(get_loop):
         g = o.gains
         Fdot = g.phi * sympy.Matrix([o.rate(v) for v in o.ed])
         dhat_dot = sympy.Matrix([o.rate(v) for v in o.eps])  # Ėd = d̂̇ (d constant)
-        expr = g.mu * (Fdot - dhat_dot) + g.psi * o.e
-        outcome = check_zero(expr, tolerances=ctx.tolerances)
+        expr = g.mu * (Fdot - dhat_dot) + g.psi * o.e  # holds the loop's unknowns q̈ and u (Mn q̈ = ..., Mn u = KpE)
+        outcome = check_zero_along(expr, o.implicit, tolerances=ctx.tolerances)
         verdict = {"proved": Verdict.PROVED, "refuted": Verdict.REFUTED,
                    "holds-numerically": Verdict.HOLDS_NUMERICALLY}.get(outcome.status, Verdict.INCONCLUSIVE)
         msg = {Verdict.PROVED: f"({o.reading}) (44)–(45) realise (43b) identically",
@@ -117,9 +117,9 @@ def realises_43b(get_loop):
 def _one_dof_quadratic(o):
     """Ḣ = ζᵀSζ and ζ̇ = Aζ for a 1-DOF reduction, ζ = (E, Ė, q̃̇, Ed) (O20 and O33 share it)."""
     zeta = list(o.error_vector)
-    Hdot = sympy.expand(o.Hdot_along_loop())
+    Hdot = sympy.expand(o.along_loop(o.Hdot_along_loop()))  # the reduction's mass is the constant m
     S = (hessian(Hdot, zeta) / 2).applyfunc(sympy.cancel)
-    A = o.error_rates().jacobian(zeta).applyfunc(sympy.cancel)
+    A = o.along_loop(o.error_rates()).jacobian(zeta).applyfunc(sympy.cancel)
     return S, A
 
 
@@ -171,17 +171,52 @@ def hdot_sign(reading: str, get_loop, get_one_dof, get_trajectory, get_radius):
     return check
 
 
+def _quadratic_part(Hdot, implicit, errors, t):
+    """t ↦ the Hessian of Ḣ in the errors at errors = 0, in floats, where Ḣ holds the unknowns s = (q̈, u) that solve
+    M s = r (M, r along the trajectory). Ḣ is affine in s, so with R = Ḣ:
+    ∂²Ḣ/∂e_a∂e_b = R_ab + R_as·S_b + R_bs·S_a + R_s·S_ab, where M S_a = r_a − M_a s and
+    M S_ab = r_ab − M_a S_b − M_b S_a − M_ab s. Numeric solves at each t, never M⁻¹."""
+    s, zero, k = list(implicit.unknowns), {e: 0 for e in errors}, len(errors)
+    M, r = implicit.matrix, implicit.rhs
+    R_ee = sympy.lambdify([t] + s, hessian(Hdot, errors, at=zero), modules="numpy", cse=True)  # at s = s(t), below
+    pieces = [sympy.Matrix([[sympy.diff(Hdot, e, u) for u in s] for e in errors]).xreplace(zero),
+              sympy.Matrix([sympy.diff(Hdot, u) for u in s]).xreplace(zero),
+              M.xreplace(zero), r.xreplace(zero),
+              [sympy.diff(M, e).xreplace(zero) for e in errors], [sympy.diff(r, e).xreplace(zero) for e in errors],
+              [[sympy.diff(M, a, b).xreplace(zero) for b in errors] for a in errors],
+              [[sympy.diff(r, a, b).xreplace(zero) for b in errors] for a in errors]]
+    compiled = sympy.lambdify([t], pieces, modules="numpy", cse=True)
+
+    def quadratic(t_value):
+        R_es, R_s, M0, r0, M_e, r_e, M_ee, r_ee = compiled(t_value)
+        arr = lambda x: np.array(x, dtype=float)  # noqa: E731
+        M0, R_s = arr(M0), arr(R_s).ravel()
+        s0 = np.linalg.solve(M0, arr(r0).ravel())
+        S = [np.linalg.solve(M0, arr(r_e[a]).ravel() - arr(M_e[a]) @ s0) for a in range(k)]
+        cross = arr(R_es) @ np.array(S).T  # [a, b] = R_as·S_b
+        hess = arr(R_ee(t_value, *s0)) + cross + cross.T
+        for a in range(k):
+            for b in range(k):
+                second = (arr(r_ee[a][b]).ravel() - arr(M_e[a]) @ S[b] - arr(M_e[b]) @ S[a] - arr(M_ee[a][b]) @ s0)
+                hess[a, b] += R_s @ np.linalg.solve(M0, second)
+        return hess
+
+    return quadratic
+
+
 def _n_link_witness(ctx, o, trajectory, rbar) -> dict:
     t = trajectory.time
     errors = list(o.e) + list(o.ed) + list(o.w) + list(o.eps)
     along = {**dict(zip(o.vd, trajectory.derivative(1))), **dict(zip(o.ad, trajectory.derivative(2))),
              **{qi: qdi - ei for qi, qdi, ei in zip(o.q, trajectory.derivative(0), o.e)}}
-    Hdot = o.Hdot_along_loop().xreplace(along)  # a state (t, E, Ė, q̃̇, Ed) of the loop tracking qd(t)
-    quadratic = hessian(Hdot, errors, at={s: 0 for s in errors})
-    hess_fn = sympy.lambdify([t], quadratic, modules="numpy", cse=True)
+    # a state (t, E, Ė, q̃̇, Ed) of the loop tracking qd(t); Ḣ holds the unknowns q̈ and u, and so does the system
+    # that defines them, both written along the trajectory
+    Hdot = o.Hdot_along_loop().xreplace(along)
+    implicit = o.implicit.substituted(along, tuple(errors) + (t,))
+    quadratic = _quadratic_part(Hdot, implicit, errors, t)
     best = None
     for t_star in np.linspace(float(trajectory.start), float(trajectory.end), 11):
-        Hq = np.array(hess_fn(t_star), dtype=float)
+        Hq = quadratic(t_star)
         w, V = np.linalg.eigh((Hq + Hq.T) / 2)
         if best is None or w[-1] > best[0]:
             best = (w[-1], V[:, -1], t_star)
@@ -197,7 +232,7 @@ def _n_link_witness(ctx, o, trajectory, rbar) -> dict:
     scale = radius_target / np.linalg.norm(y)
     point = [_rational(v * scale, 10**9) for v in vector] + [_rational(t_star, 1000)]
     symbols = errors + [t]
-    lower, upper = pointwise.rigorous_enclosure(Hdot, symbols, point)
+    lower, upper = enclose_along(Hdot, implicit, dict(zip(symbols, point)))
     ynorm = float(np.linalg.norm(y * scale))
     out.update({"y_norm": ynorm, "Hdot_enclosure": [mpmath.nstr(lower, 12), mpmath.nstr(upper, 12)]})
     if lower > 0:

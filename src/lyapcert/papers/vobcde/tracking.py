@@ -16,12 +16,13 @@ from functools import cached_property
 
 import sympy
 
-from lyapcert.core.errors import InputError
+from lyapcert.core.errors import InputError, ModelError
+from lyapcert.certify.implicit import ImplicitUnknowns
 from lyapcert.models.dynamics import ClosedLoop
 from lyapcert.models.mechanics import Manipulator
 from lyapcert.core.expression_reader import as_sympy
 
-__all__ = ["KnownRobotTracking", "PDOT_READINGS", "ObserverGains", "ObserverTracking", "one_dof_model", "pdot_gain", "pdot_parameters"]
+__all__ = ["KnownRobotTracking", "PDOT_READINGS", "ObserverGains", "ObserverTracking", "one_dof_model", "pdot_parameters"]
 
 #: Readings of the update law ṗ = φq̈d + βE (spec §5): β per reading.
 PDOT_READINGS = ("p26", "p26-Minv", "p45", "p45-paren")
@@ -44,26 +45,19 @@ class ObserverGains:
         return ObserverGains(diag("kp"), diag("kv"), diag("l"), diag("phi"), diag("mu"), diag("psi"))
 
 
-def pdot_gain(reading: str, gains: ObserverGains, Mn_inv) -> sympy.Matrix:
-    """β of ṗ = φq̈d + βE for each reading of (26)/(45)."""
-    if reading == "p26":
-        return gains.phi * gains.Kp
-    if reading == "p26-Minv":
-        return gains.phi * Mn_inv * gains.Kp
-    if reading == "p45":
-        return gains.mu.inv() * gains.psi
-    if reading == "p45-paren":
-        return gains.phi * gains.mu.inv() * gains.psi
-    raise InputError(f"pdot: expected one of {', '.join(PDOT_READINGS)}, found {reading!r}")
-
-
 def pdot_parameters(reading: str, gains: ObserverGains):
-    """(Bc, s) with β = Bc + s·φMn⁻¹Kp: the four readings as parameters of one
-    simulated loop, so runs of every reading can be integrated side by side."""
+    """(Bc, s) with βE = Bc·E + s·φu, u = Mn⁻¹KpE: every reading of ṗ = φq̈d + βE as parameters of one loop, so runs
+    of every reading can be integrated side by side, and p26-Minv needs no Mn⁻¹ (u is solved for, never formed)."""
     n = gains.Kp.shape[0]
+    if reading == "p26":
+        return gains.phi * gains.Kp, 0
     if reading == "p26-Minv":
         return sympy.zeros(n, n), 1
-    return pdot_gain(reading, gains, None), 0
+    if reading == "p45":
+        return gains.mu.inv() * gains.psi, 0
+    if reading == "p45-paren":
+        return gains.phi * gains.mu.inv() * gains.psi, 0
+    raise InputError(f"pdot: expected one of {', '.join(PDOT_READINGS)}, found {reading!r}")
 
 
 def _vector(name, n):
@@ -89,9 +83,11 @@ class ObserverTracking:
         # error coordinates E, Ė, q̃̇, Ed
         self.e, self.ed, self.w, self.eps = (_vector(s, n) for s in ("E", "Edot", "qtildedot", "Ed"))
         self.Mn = model.D
-        self.Mn_inv = model.D.inv().applyfunc(sympy.cancel)
         self.Gn = model.tau_g
-        self.beta = pdot_gain(reading, gains, self.Mn_inv)
+        # q̈ of the plant and u = Mn⁻¹KpE of (25) are unknowns defined by Mn q̈ = τ − Cn q̇ − Gn − d and Mn u = KpE:
+        # solved numerically in a simulation, never by a symbolic Mn⁻¹ (see ``implicit``)
+        self.qddot, self.u = _vector("qddot", n), _vector("u", n)
+        self.pdot_parameters = pdot_parameters(reading, gains)
 
     # -- the paper's pieces, derived --------------------------------------------------------
     def coriolis(self, x) -> sympy.Matrix:
@@ -115,25 +111,34 @@ class ObserverTracking:
     @property
     def zdot(self):  # (25), restored reading
         g = self.gains
-        return self.ad - g.L * self.qhat_dot + self.Mn_inv * g.Kp * (self.qd - self.q)
+        return self.ad - g.L * self.qhat_dot + self.u
 
     @property
     def pdot(self):  # (26)/(45), per reading
-        return self.pdot_with(self.beta)
+        return self.pdot_with(*self.pdot_parameters)
 
-    def pdot_with(self, beta):
-        return self.gains.phi * self.ad + beta * (self.qd - self.q)
+    def pdot_with(self, Bc, s):
+        """ṗ = φq̈d + Bc·E + s·φu (see ``pdot_parameters``)."""
+        return self.gains.phi * self.ad + Bc * (self.qd - self.q) + s * self.gains.phi * self.u
 
-    def acceleration(self, tau, d) -> sympy.Matrix:
-        """q̈ of the nominal plant (2): Mn q̈ + Cn q̇ + Gn + d = τ."""
-        return self.Mn_inv * (tau - self.model.C * self.qdot - self.Gn - d)
+    @property
+    def plant_force(self) -> sympy.Matrix:
+        """The right-hand side of the nominal plant (2) solved for Mn q̈: τ − Cn q̇ − Gn − d."""
+        return self.tau - self.model.C * self.qdot - self.Gn - self.d
+
+    @cached_property
+    def implicit(self) -> ImplicitUnknowns:
+        """q̈ and u as the solution of diag(Mn, Mn)·(q̈, u) = (τ − Cn q̇ − Gn − d, KpE), in error coordinates."""
+        rhs = sympy.Matrix.vstack(self.plant_force, self.gains.Kp * (self.qd - self.q))
+        return ImplicitUnknowns(tuple(self.qddot) + tuple(self.u), sympy.diag(self.Mn, self.Mn),
+                                self.in_error_coordinates(rhs), tuple(self.q))
 
     @cached_property
     def closed_loop(self) -> ClosedLoop:
-        """(q, q̇, z, p) with the trajectory signals as states (d/dt qd = q̇d, ...)."""
+        """(q, q̇, z, p) with the trajectory signals as states (d/dt qd = q̇d, ...). Its rates hold the unknowns
+        q̈ and u of ``implicit``: a rate is an expression in the states and them, never in Mn⁻¹."""
         states = tuple(self.q) + tuple(self.qdot) + tuple(self.z) + tuple(self.p) + tuple(self.qd) + tuple(self.vd) + tuple(self.ad)
-        rhs = sympy.Matrix.vstack(self.qdot, self.acceleration(self.tau, self.d), self.zdot, self.pdot,
-                                  self.vd, self.ad, self.jd)
+        rhs = sympy.Matrix.vstack(self.qdot, self.qddot, self.zdot, self.pdot, self.vd, self.ad, self.jd)
         return ClosedLoop(f"{self.model.name}, observer tracking ({self.reading})", states, rhs)
 
     # -- error coordinates ------------------------------------------------------------------
@@ -166,8 +171,31 @@ class ObserverTracking:
         return as_sympy(expr).xreplace(m)
 
     def rate(self, expr_in_errors):
-        """d/dt along the closed loop of an expression in (q, E, Ė, q̃̇, Ed, q̇d), in error coordinates."""
+        """d/dt along the closed loop of an expression in (q, E, Ė, q̃̇, Ed, q̇d), in error coordinates. The result
+        holds the unknowns q̈ and u of ``implicit``."""
         return self.in_error_coordinates(self.closed_loop.derivative(self.in_states(expr_in_errors)))
+
+    def inertia_rate(self, h) -> sympy.Matrix:
+        """Mn·ḣ along the loop without Mn⁻¹, for a vector h in error coordinates whose rate holds the unknowns only
+        as c·q̈ + c′·u with numbers c, c′ (as Ë and q̃̈ do): then Mn(c·q̈ + c′·u) = c(τ − Cn q̇ − Gn − d) + c′KpE."""
+        n, rates = self.n, sympy.Matrix([self.rate(v) for v in h])
+        implicit = self.implicit
+        coefficients = []
+        for block in (self.qddot, self.u):
+            J = rates.jacobian(list(block))
+            c = J[0, 0]
+            if not (c.is_number and J == c * sympy.eye(len(h), n)):
+                raise ModelError(f"Mn·ḣ of {list(h)}: the rate holds {list(block)} other than as a number times "
+                                 "them, so it would need Mn⁻¹")
+            coefficients.append(c)
+        free = rates.xreplace({s: 0 for s in implicit.unknowns})
+        return (self.Mn * free + coefficients[0] * implicit.rhs[:n, :] + coefficients[1] * implicit.rhs[n:, :]
+                ).applyfunc(sympy.expand)
+
+    def along_loop(self, expr):
+        """expr with q̈ and u solved for: only where Mn is a constant (the 1-DOF reduction's m), where that is a
+        division by parameters; for an arm's Mn(q) it is refused (ModelError), as it would need Mn⁻¹."""
+        return self.implicit.eliminate(expr)
 
     # -- Q, y, H -----------------------------------------------------------------------------
     @property
@@ -224,7 +252,8 @@ class ObserverTracking:
                 + form(Ed, g.phi, w))
 
     def Hdot_along_loop(self):
-        """Ḣ derived from the closed-loop vector field (states q, q̇, z, p; constant d); derived once."""
+        """Ḣ derived from the closed-loop vector field (states q, q̇, z, p; constant d); derived once. It holds the
+        unknowns q̈ and u of ``implicit``."""
         return self._hdot
 
     @cached_property
@@ -232,7 +261,7 @@ class ObserverTracking:
         return self.rate(self.H)
 
     def error_rates(self) -> sympy.Matrix:
-        """(Ė, Ë, q̃̈, Ėd) along the loop, in error coordinates."""
+        """(Ė, Ë, q̃̈, Ėd) along the loop, in error coordinates, with the unknowns q̈ and u of ``implicit``."""
         return sympy.Matrix([self.rate(c) for c in list(self.e) + list(self.ed) + list(self.w) + list(self.eps)])
 
     @property
