@@ -15,7 +15,7 @@ from lyapcert.checks.generic import identity, implication
 from lyapcert.core.gainfile import Choice, Matrix, Scalar, Schema, Vector
 from lyapcert.models.dynamics import MassMatrixLoop
 from lyapcert.models.mechanics import PLANAR_TWO_LINK_PLANTS, planar_two_link, two_link_printed_coriolis, with_coriolis
-from lyapcert.core.obligation import Kind, Obligation, Proof, Simulation
+from lyapcert.core.obligation import Kind, Obligation, ObligationRegion, Proof, Simulation
 from lyapcert.papers.vobcde.tracking import PDOT_READINGS, ObserverGains, ObserverTracking, one_dof_model
 from lyapcert.papers.vobcde.theorem_checks import (
     assumption1_on_region, condition_margins, hdot_sign, implications_52_54, inertia_term_bound, joint_satisfiability,
@@ -286,7 +286,7 @@ def _obligations():
         out.append(Obligation(f"O20-{r}", "(46)–(56)", f"Ḣ ≤ 0 on {{‖y‖ < r̄}} along the real closed loop (ṗ read as {r})",
                               "∀y ∈ B: Ḣ ≤ 0", Kind.PROOF_STEP, "EXACT/LDLᵀ (1-DOF), REGION (n = 2)",
                               hdot_sign(r, loop(r), lambda ctx, r=r: ctx.one_dof[r], lambda ctx: ctx.trajectory,
-                                        _rbar_paper), depends_on=("O1", "O7")))
+                                        _rbar_paper), depends_on=("O1", "O7", "O15")))
     for c in CONSTANT_SETS:
         out.append(Obligation(f"O21-{c}", "(47) from (46)", f"term-by-term bounds of (47) under the {c} constants",
                               "q̃̇ᵀ(MnL − Kv)q̃̇ ≥ (MmLm − KvM)‖q̃̇‖², ĖᵀφĖ ≥ φmin‖Ė‖², EᵀψE ≥ ψm‖E‖², C terms ≤ ‖T‖‖Ė‖‖q̃̇‖",
@@ -365,5 +365,8 @@ PROOF = Proof(
     obligations=OBLIGATIONS,
     synthesis=VOBCDE_SYNTHESIS,
     simulation=Simulation(simulation_report),
+    # the proof's own reading of ṗ: Ḣ > 0 arbitrarily near y = 0, so the report is "no level", with H's level at
+    # the witness as the upper end
+    region=ObligationRegion("O20-p45"),
     conclusion="E → 0, Ė → 0, q̃̇ → 0 and Ed → 0 for every y(0) ∈ B (semi-global asymptotic stability)",
 )

@@ -226,3 +226,19 @@ def test_known_robot_synthesis_gives_critically_damped_gains_that_reverify(tmp_p
         assert kv * kv - 4 * m * kp >= 0
         slowest = (-kv + (kv * kv - 4 * m * kp) ** 0.5) / (2 * m)
         assert slowest <= -1.5 + 1e-12
+
+
+def test_roa_reports_no_level_for_h_with_a_rigorous_witness(tmp_path):
+    """Paper 002's H certifies no region: `roa --proof vobcde` says so (exit 3), with H's level at the O20 witness
+    as the upper end; the witness's Ḣ > 0 and H ≤ that level are re-read from its own enclosures."""
+    out = tmp_path / "roa.json"
+    done = subprocess.run([sys.executable, "-m", "lyapcert", "roa", "--proof", "vobcde", "--gains",
+                           str(GAINS / "vobcde.paper.toml"), "--json", str(out)], capture_output=True, text=True)
+    assert done.returncode == 3, done.stderr
+    assert "proved:    no level" in done.stdout
+    import json
+    body = json.loads(out.read_text())
+    assert body["obligation"] == "O20-p45" and body["verdict"] == "refuted" and body["level_lower"] is None
+    witness = body["witness"]
+    assert float(witness["Hdot_lower_bound"]) > 0
+    assert 0 < float(witness["H_upper_bound"]) <= body["level_upper"] < 1e-4

@@ -534,9 +534,11 @@ def _obligation_region_text(bracket) -> str:
              f"why:       {bracket.reason}"]
     if bracket.level_lower is not None:
         lines.append(f"proved:    V − V(x*) < {bracket.level_lower:.15g} lies in the region of attraction")
+    else:
+        lines.append("proved:    no level")
     if bracket.level_upper is not None:
-        lines.append(f"witness:   V̇ ≥ 0 at a state with V − V(x*) = {bracket.level_upper:.15g} (relative width "
-                     f"{bracket.relative_width:.3g})")
+        width = "" if bracket.relative_width is None else f" (relative width {bracket.relative_width:.3g})"
+        lines.append(f"witness:   V̇ ≥ 0 at a state with V − V(x*) ≤ {bracket.level_upper:.15g}{width}")
     elif bracket.level_lower is not None:
         lines.append("witness:   none found (no upper end)")
     if bracket.inner_ball_radius:

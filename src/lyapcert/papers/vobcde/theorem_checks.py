@@ -160,10 +160,14 @@ def hdot_sign(reading: str, get_loop, get_one_dof, get_trajectory, get_radius):
         if witness is not None:
             where = (f"n-link state with ‖y‖ = {n2['y_norm']:.3g}, Ḣ re-evaluated with 50-digit intervals"
                      if n2.get("witness") else "1-DOF reduction, exact rational state")
+            # the region report (``roa --proof vobcde``): no level is certified, and H's level at the n-link
+            # witness is an upper end of any that could be
+            region = {"level_lower": None, "level_upper": n2.get("level_upper"), "witness": witness}
             return Result(Verdict.REFUTED, "EXACT (1-DOF LDLᵀ direction) + REGION (rigorous re-evaluation)",
                           f"({reading}) Ḣ > 0 inside B ({where}); the quadratic part of Ḣ at y = 0 is indefinite, so "
-                          "Ḣ > 0 arbitrarily close to y = 0: the step (46)–(56) 'Ḣ ≤ 0 on B' is false",
-                          witness=witness, details={"parts": parts})
+                          "Ḣ > 0 arbitrarily close to y = 0: the step (46)–(56) 'Ḣ ≤ 0 on B' is false, and no "
+                          "sublevel set of H is a certified region",
+                          witness=witness, details={"parts": parts, **region})
         return Result(Verdict.INCONCLUSIVE, "REGION",
                       f"({reading}) no state with Ḣ > 0 found; a cover over the {4 * o.n + 1}-dimensional region "
                       "is beyond the budget", details={"parts": parts})
@@ -236,10 +240,15 @@ def _n_link_witness(ctx, o, trajectory, rbar) -> dict:
     ynorm = float(np.linalg.norm(y * scale))
     out.update({"y_norm": ynorm, "Hdot_enclosure": [mpmath.nstr(lower, 12), mpmath.nstr(upper, 12)]})
     if lower > 0:
+        # the level of H there, for the region report: no sublevel set of H at or above it has Ḣ < 0 throughout
+        _, h_upper = enclose_along(o.H.xreplace(along), implicit, dict(zip(symbols, point)))
+        level = float(h_upper)
+        level = level if level >= h_upper else float(np.nextafter(level, np.inf))
+        out["level_upper"] = level
         out["witness"] = {"system": "n-link closed loop (nominal model, constant d), q = qd(t) − E",
                           "t": str(point[-1]), "state": _point_dict(symbols[:-1], point[:-1]),
                           "norm_y": ynorm, "Hdot_lower_bound": mpmath.nstr(lower, 12),
-                          "Hdot_upper_bound": mpmath.nstr(upper, 12)}
+                          "Hdot_upper_bound": mpmath.nstr(upper, 12), "H_upper_bound": mpmath.nstr(h_upper, 12)}
     return out
 
 
