@@ -183,12 +183,21 @@ def _quadratic_part(Hdot, implicit, errors, t):
     s, zero, k = list(implicit.unknowns), {e: 0 for e in errors}, len(errors)
     M, r = implicit.matrix, implicit.rhs
     R_ee = sympy.lambdify([t] + s, hessian(Hdot, errors, at=zero), modules="numpy", cse=True)  # at s = s(t), below
-    pieces = [sympy.Matrix([[sympy.diff(Hdot, e, u) for u in s] for e in errors]).xreplace(zero),
-              sympy.Matrix([sympy.diff(Hdot, u) for u in s]).xreplace(zero),
-              M.xreplace(zero), r.xreplace(zero),
-              [sympy.diff(M, e).xreplace(zero) for e in errors], [sympy.diff(r, e).xreplace(zero) for e in errors],
-              [[sympy.diff(M, a, b).xreplace(zero) for b in errors] for a in errors],
-              [[sympy.diff(r, a, b).xreplace(zero) for b in errors] for a in errors]]
+    R_s = [sympy.diff(Hdot, u) for u in s]
+
+    def derivatives(A):
+        """A's first and second derivatives in the errors at errors = 0, entry by entry, each pair once."""
+        first = [A.applyfunc(lambda x, e=e: x.diff(e)) for e in errors]
+        second = [[None] * k for _ in range(k)]
+        for a in range(k):
+            for b in range(a, k):
+                second[a][b] = second[b][a] = first[a].applyfunc(lambda x, e=errors[b]: x.diff(e)).xreplace(zero)
+        return [d.xreplace(zero) for d in first], second
+
+    M_e, M_ee = derivatives(M)
+    r_e, r_ee = derivatives(r)
+    pieces = [sympy.Matrix([[R.diff(e) for R in R_s] for e in errors]).xreplace(zero),
+              sympy.Matrix(R_s).xreplace(zero), M.xreplace(zero), r.xreplace(zero), M_e, r_e, M_ee, r_ee]
     compiled = sympy.lambdify([t], pieces, modules="numpy", cse=True)
 
     def quadratic(t_value):
