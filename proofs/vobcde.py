@@ -12,9 +12,14 @@ from functools import lru_cache
 import sympy
 
 from lyapcert.checks.generic import identity, implication
-from lyapcert.core.gainfile import Choice, Matrix, Scalar, Schema, Vector
+from lyapcert.core.errors import GainFileError
+from lyapcert.core.gainfile import Choice, Matrix, Raw, Scalar, Schema, Vector, square_of_size, vector_of_size
 from lyapcert.models.dynamics import MassMatrixLoop
-from lyapcert.models.mechanics import PLANAR_TWO_LINK_PLANTS, planar_two_link, two_link_printed_coriolis, with_coriolis
+from lyapcert.models.mechanics import (
+    PLANAR_TWO_LINK_PLANTS, christoffel_coriolis, generic_manipulator, planar_two_link, two_link_printed_coriolis, with_coriolis,
+)
+from lyapcert.models.robot_table import arm_from_model_table, own_arm_fields, own_arm_table
+from lyapcert.models.trajectory import trajectory_from_gains
 from lyapcert.core.obligation import Kind, Obligation, ObligationRegion, Proof, Simulation
 from lyapcert.papers.vobcde.tracking import PDOT_READINGS, ObserverGains, ObserverTracking, one_dof_model
 from lyapcert.papers.vobcde.theorem_checks import (
@@ -24,8 +29,9 @@ from lyapcert.papers.vobcde.theorem_checks import (
 from lyapcert.papers.vobcde.constants import (
     CONSTANT_SETS, coriolis_constants, constant_sets_check, gain_scalars, inertia_bounds, trajectory_speed,
 )
+from lyapcert.papers.vobcde.arm_constants import arm_coriolis_constants, arm_inertia_bounds
 from lyapcert.papers.vobcde.synthesis import VOBCDE_SYNTHESIS
-from lyapcert.core.results import Verdict
+from lyapcert.core.results import Result, Verdict
 from lyapcert.papers.vobcde.sim_checks import (
     assumption2_along_runs, initial_state_in_region, simulation_claims, simulation_report,
 )
@@ -37,11 +43,18 @@ CORIOLIS = ("christoffel", "printed")
 
 
 def _gain(doc):
-    return Matrix(f"{doc} (2x2 symmetric, or 2 diagonal entries)", 2)
+    return Matrix(f"{doc} (n x n symmetric, or n diagonal entries; n = 2 for the paper's arm)", None)
 
 
 SCHEMA = Schema(
     {
+        "model": own_arm_fields("paper 002's 2-link arm, nominal and true parameters"),
+        "trajectory": {
+            "qd": Raw("desired trajectory: one expression in t per joint, e.g. [\"sin(t)\", \"cos(2*t)/2\"] "
+                      "(required for an arm of your own; default: paper 002's, for its 2-link arm)", list),
+            "period": Scalar("the horizon of qd over which Vm is bounded [s] (required with qd)", sign="positive",
+                             required=False),
+        },
         "gains": {"Kp": _gain("position gain Kp ≻ μ"), "Kv": _gain("velocity gain Kv"), "L": _gain("observer gain L = l·I"),
                   "phi": _gain("disturbance-observer gain φ"), "mu": _gain("gain μ of Q (38)"),
                   "psi": _gain("gain ψ of (43b)/(45)")},
@@ -64,8 +77,9 @@ SCHEMA = Schema(
             "t_final": Scalar("horizon [s] (Sec. 4: 5 s)", sign="positive", default=5),
             "error_tolerance": Scalar("envelope tolerance of O32(a), in the units of each error", sign="positive",
                                       default="1/1000"),
-            "c1": Vector("Coulomb friction c1 [N m] (68)", 2, default=["0.54", "0.176"]),
-            "c2": Vector("viscous friction c2 [N m s/rad] (69)", 2, default=["0.676", "0.88"]),
+            "c1": Vector("Coulomb friction c1 [N m] per joint (68; default: the paper's for its arm, none for an "
+                         "arm of your own)", None, required=False),
+            "c2": Vector("viscous friction c2 [N m s/rad] per joint (69; default as c1)", None, required=False),
             "mu_f": Scalar("friction smoothing velocity μ_f [rad/s] (70)", sign="positive", default="1/100"),
         },
     },
@@ -87,27 +101,52 @@ def nominal_model(coriolis: str):
     return symbolic_model(coriolis).with_values(PLANTS["nominal"])
 
 
+#: (68)–(69): the paper's friction, for its 2-link arm
+PAPER_FRICTION = {"c1": [sympy.Rational("0.54"), sympy.Rational("0.176")],
+                  "c2": [sympy.Rational("0.676"), sympy.Rational("0.88")]}
+
+
+def _plant(gains):
+    """(nominal model, plants, own arm or None): the paper's arm with its nominal and true parameters, or an arm of
+    your own, which is its own nominal model and the one plant simulated."""
+    table = own_arm_table(gains)
+    if table is None:
+        return nominal_model(gains["variants.coriolis"]), TEMPLATE, PLANTS, None
+    if gains["variants.coriolis"] == "printed":
+        raise GainFileError(gains.path, "variants.coriolis", "'christoffel' for an arm of your own (the printed "
+                            "matrix is paper 002's, for its 2-link arm)", "'printed'")
+    arm = arm_from_model_table(table, gains.path)
+    return arm.model, arm.model, {"nominal": {}}, arm
+
+
 def build(gains, tolerances):
     variants = {k: gains[f"variants.{k}"] for k in ("coriolis", "Tr", "region", "ic", "qd1_sign")}
-    model = nominal_model(variants["coriolis"])
-    g = ObserverGains(*(gains[f"gains.{k}"] for k in ("Kp", "Kv", "L", "phi", "mu", "psi")))
+    model, plant_template, plants, arm = _plant(gains)
+    n = model.n
+    g = ObserverGains(*(square_of_size(gains, f"gains.{k}", n) for k in ("Kp", "Kv", "L", "phi", "mu", "psi")))
     loops = {r: ObserverTracking(model, g, r) for r in PDOT_READINGS}
     joint = lambda i: ObserverGains(*(sympy.Matrix([[M[i, i]]]) for M in (g.Kp, g.Kv, g.L, g.phi, g.mu, g.psi)))  # noqa: E731
-    one_dof = {r: [ObserverTracking(one_dof_model(), joint(i), r) for i in range(2)] for r in PDOT_READINGS}
-    trajectory = paper_two_link_trajectory(int(variants["qd1_sign"]))
-    friction = {"c1": list(gains["simulation.c1"]), "c2": list(gains["simulation.c2"]), "mu_f": gains["simulation.mu_f"]}
+    one_dof = {r: [ObserverTracking(one_dof_model(), joint(i), r) for i in range(n)] for r in PDOT_READINGS}
+    trajectory = trajectory_from_gains(gains, n, None if arm else lambda: paper_two_link_trajectory(int(variants["qd1_sign"])))
+    friction = {k: list(vector_of_size(gains, f"simulation.{k}", n)) if gains[f"simulation.{k}"] is not None
+                else ([sympy.Integer(0)] * n if arm else PAPER_FRICTION[k]) for k in ("c1", "c2")}
+    friction["mu_f"] = gains["simulation.mu_f"]
     objects = {
-        "model": model, "true_model": TEMPLATE.with_values(PLANTS["true"]), "gains_obj": g, "loops": loops,
-        "one_dof": one_dof, "trajectory": trajectory, "variants": variants, "plants": PLANTS,
-        "gain_scalars": gain_scalars(g),
+        "model": model, "true_model": None if arm else TEMPLATE.with_values(PLANTS["true"]), "gains_obj": g,
+        "loops": loops, "one_dof": one_dof, "trajectory": trajectory, "variants": variants, "plants": plants,
+        "gain_scalars": gain_scalars(g), "arm": arm, "own_arm": arm is not None,
+        "symbolic": {r: ObserverTracking(generic_manipulator(n), g, r) for r in ("p45",)} if arm else None,
+        "constant_d": tuple((-1) ** i for i in range(n)),
         "simulation_assumptions": {
             "initial conditions": "spec §8 (matched, rest, zero); verdicts use ic = " + variants["ic"],
-            "T_r": variants["Tr"], "g": "9.81 m/s² (not stated in the paper)",
+            "T_r": variants["Tr"], "g": "9.81 m/s² (not stated in the paper)" if arm is None else
+            f"{arm.gravity} m/s² in the base frame",
             "integrator": "DOP853 rtol 1e-9, atol 1e-11 (÷√k for k stacked runs), max_step 2e-4; Radau cross-check",
-            "controls": "friction off; constant d = (1, −1) N m",
+            "controls": "friction off; constant d = (" + ", ".join(str((-1) ** i) for i in range(n)).replace("-", "−")
+                        + ") N m",
         },
     }
-    objects["simulator"] = LazySimulator(loops["p26"], TEMPLATE, trajectory, friction, variants["Tr"])
+    objects["simulator"] = LazySimulator(loops["p26"], plant_template, trajectory, friction, variants["Tr"])
     return objects
 
 
@@ -157,9 +196,44 @@ def _hdot_with_free_rates(o):
             _eq40(o, Fdot, dhat_dot, F, True) - _eq40(o, Fdot, dhat_dot, F)}
 
 
+def _structural(ctx):
+    """The loop the proof-step identities (O11–O13, O16) are checked on: the gain set's loop on the paper's arm; for
+    an arm of your own, the same gains on any arm with symmetric D and Christoffel C (O2 checks the arm has that
+    structure), so no arm's D is expanded."""
+    return ctx.symbolic["p45"] if ctx.own_arm else ctx.loops["p45"]
+
+
+def _skew_parts(ctx, variant):
+    if not ctx.own_arm:
+        m = symbolic_model(variant)
+        return (lambda S: S + S.T)(m.D_dot - 2 * m.C)
+    generic, model = ctx.symbolic["p45"].model, ctx.model
+    return {"any n-joint arm with symmetric D and Christoffel C": (lambda S: S + S.T)(generic.D_dot - 2 * generic.C),
+            "the arm's D is symmetric": model.D - model.D.T,
+            "the arm's C is the Christoffel matrix of its D":
+                model.C - christoffel_coriolis(model.D, model.q, model.qdot, simplify=False)}
+
+
+def _paper_arm_only(variant, check):
+    """An obligation about paper 002's own arm (its printed Coriolis matrix or gravity): for an arm of your own it
+    does not apply, and says so."""
+    def run(ctx):
+        if ctx.own_arm and variant == "printed":
+            return Result(Verdict.INCONCLUSIVE, "LOGIC", "does not apply: the printed Coriolis matrix and gravity are "
+                          "paper 002's, for its 2-link arm; an arm of your own has the Christoffel matrix of its D (O2)")
+        return check(ctx)
+    return run
+
+
+def _own_arm_or(arm_check, claimed_key, paper_check):
+    """An arm of your own has its constants from covers (``papers.vobcde.arm_constants``); the paper's arm keeps
+    its closed forms."""
+    return lambda ctx: arm_check(ctx, ctx.gains[claimed_key]) if ctx.own_arm else paper_check(ctx)
+
+
 def _coriolis_properties(variant):
     def exprs(ctx):
-        m = symbolic_model(variant)
+        m = ctx.symbolic["p45"].model if ctx.own_arm else symbolic_model(variant)
         n = m.n
         x, y, z = (sympy.Matrix(sympy.symbols(f"{s}1:{n + 1}", real=True)) for s in "xyz")
         alpha = sympy.Symbol("alpha", real=True)
@@ -215,30 +289,32 @@ def _obligations():
     out = [
         Obligation("O1", "Property 1 (6)", "Mm = inf λmin(Mn), MM = sup λmax(Mn) and the literal inf ‖Mn‖; "
                    "the paper's Mm is a lower bound on λmin(Mn)", "Mm ≤ inf_q λmin(Mn(q))", Kind.MODEL_CONSTANT, "ENCL",
-                   inertia_bounds(lambda ctx: ctx.model, lambda ctx: ctx.gains["constants.Mm"],
-                                  lambda ctx: {"true": ctx.true_model})),
+                   _own_arm_or(arm_inertia_bounds, "constants.Mm",
+                               inertia_bounds(lambda ctx: ctx.model, lambda ctx: ctx.gains["constants.Mm"],
+                                              lambda ctx: {"true": ctx.true_model}))),
     ]
     for v in CORIOLIS:
         out += [
-            Obligation(f"O2-{v}", "Property 2 (7)", f"Ṁn − 2Cn is skew-symmetric ({v} Cn, symbolic parameters)",
+            Obligation(f"O2-{v}", "Property 2 (7)", f"Ṁn − 2Cn is skew-symmetric ({v} Cn, symbolic parameters; for an "
+                       "arm of your own, any arm with symmetric D and Christoffel C, and that the arm has that structure)",
                        "(Ṁn − 2Cn) + (Ṁn − 2Cn)ᵀ ≡ 0", Kind.HYPOTHESIS, "EXACT",
-                       identity(lambda ctx, v=v: (lambda S: S + S.T)(symbolic_model(v).D_dot - 2 * symbolic_model(v).C),
-                                f"Ṁn − 2Cn skew ({v})")),
+                       _paper_arm_only(v, identity(lambda ctx, v=v: _skew_parts(ctx, v), f"Ṁn − 2Cn skew ({v})"))),
             Obligation(f"O3-{v}", "Property 4 (9)–(11)", f"C(q,x)y = C(q,y)x and linearity in x ({v} Cn)",
                        "C(q,x)y − C(q,y)x ≡ 0; C(q,z+αx)y − C(q,z)y − αC(q,x)y ≡ 0", Kind.HYPOTHESIS, "EXACT",
-                       identity(_coriolis_properties(v), f"Property 4 ({v})")),
+                       _paper_arm_only(v, identity(_coriolis_properties(v), f"Property 4 ({v})"))),
             Obligation(f"O4-{v}", "(1), (4)–(5), Sec. 4", f"Cn q̇ is the Euler–Lagrange Coriolis vector and Gn the "
                        f"gradient of the potential, as printed ({v} Cn)",
                        "Cn q̇ − (d/dt ∂T/∂q̇ − ∂T/∂q − Mn q̈) ≡ 0; ∇P − G_printed ≡ 0", Kind.HYPOTHESIS, "EXACT",
-                       identity(lambda ctx, v=v: {
+                       _paper_arm_only("printed", identity(lambda ctx, v=v: {
                            "Coriolis vector": symbolic_model(v).C * sympy.Matrix(TEMPLATE.qdot)
                            - TEMPLATE.euler_lagrange_velocity_terms(),
-                           "gravity": TEMPLATE.tau_g - _printed_gravity(TEMPLATE)}, f"Coriolis vector and gravity ({v})")),
+                           "gravity": TEMPLATE.tau_g - _printed_gravity(TEMPLATE)}, f"Coriolis vector and gravity ({v})"))),
         ]
     out += [
         Obligation("O5", "Property 3 (8)", "sup|c_ijk|, n²·sup|c_ijk|, and the tight C* = sup ‖Cn(q,x)‖₂ over ‖x‖ = 1; "
                    "the paper's Cm bounds C*", "Cm ≥ sup_{q,‖x‖=1} ‖Cn(q,x)‖₂", Kind.MODEL_CONSTANT, "ENCL",
-                   coriolis_constants(lambda ctx: ctx.model, lambda ctx: ctx.gains["constants.Cm"])),
+                   _own_arm_or(arm_coriolis_constants, "constants.Cm",
+                               coriolis_constants(lambda ctx: ctx.model, lambda ctx: ctx.gains["constants.Cm"]))),
         Obligation("O6", "Assumption 1 (15) in (48), for q̇d", "sup_{t∈[0,5]} ‖q̇d(t)‖₂ ≤ Vm",
                    "sup_t ‖q̇d(t)‖₂ ≤ Vm", Kind.HYPOTHESIS, "ENCL",
                    trajectory_speed(lambda ctx: ctx.trajectory, lambda ctx: ctx.gains["constants.Vm"])),
@@ -248,16 +324,16 @@ def _obligations():
         Obligation("O11", "(33)", "(33) follows from (23)–(25)", "ż + Lq̇ − (q̈d + Mn⁻¹KpE + Lq̃̇) ≡ 0",
                    Kind.PROOF_STEP, "EXACT",
                    identity(lambda ctx: (lambda o: o.zdot + o.gains.L * o.qdot - (
-                       o.ad + o.u + o.gains.L * (o.qdot - o.qhat_dot)))(ctx.loops["p45"]),
+                       o.ad + o.u + o.gains.L * (o.qdot - o.qhat_dot)))(_structural(ctx)),
                        "(33) (u = Mn⁻¹KpE, an unknown solving Mn u = KpE)")),
         Obligation("O12", "(35), (36)", "(35) and (36), with the sign of Ed, follow from (2), (23)–(25) and Property 4",
                    "Mn q̃̈ − (35) ≡ 0; Mn Ë − (36) ≡ 0", Kind.PROOF_STEP, "EXACT",
                    identity(lambda ctx: (lambda o: {
                        "(35)": o.inertia_rate(o.w) - o.eq35_rhs(),
-                       "(36)": o.inertia_rate(o.ed) - o.eq36_rhs()})(ctx.loops["p45"]),
+                       "(36)": o.inertia_rate(o.ed) - o.eq36_rhs()})(_structural(ctx)),
                        "(35)–(36)"), slow=True),
         Obligation("O13", "(37)", "H as printed in (37) equals ½yᵀQy", "H(37) − ½yᵀQy ≡ 0", Kind.PROOF_STEP, "EXACT",
-                   identity(lambda ctx: ctx.loops["p45"].H_printed - ctx.loops["p45"].H, "(37)")),
+                   identity(lambda ctx: _structural(ctx).H_printed - _structural(ctx).H, "(37)")),
         Obligation("O14", "(38)–(39)", "Q ≻ 0 with margin: Mn ⪰ Mm I (O1), [[Kp_i, μ_i], [μ_i, μ_i]] ⪰ εI, Kp ≻ μ",
                    "Q ⪰ εI", Kind.HYPOTHESIS, "EXACT", q_matrix_positive(lambda ctx: ctx.gains_obj), depends_on=("O1",)),
         Obligation("O15", "(42), qm and qM", "the exact extreme eigenvalues of Q against qm = min{Mm, Kpm, μm}, "
@@ -265,7 +341,7 @@ def _obligations():
                    q_bound_claims(lambda ctx: ctx.gains_obj), depends_on=("O1",)),
         Obligation("O16", "(40), (41)", "Ḣ along (35)–(36) with Ḟ, d̂̇ free and d constant equals (40); (41) is (40) "
                    "rearranged", "Ḣ − (40) ≡ 0; (41) − (40) ≡ 0", Kind.PROOF_STEP, "EXACT",
-                   identity(lambda ctx: _hdot_with_free_rates(ctx.loops["p45"]), "(40)–(41)"), slow=True),
+                   identity(lambda ctx: _hdot_with_free_rates(_structural(ctx)), "(40)–(41)"), slow=True),
         Obligation("O17", "(43)", "(43a)–(43c) are jointly satisfiable for every (E, Ė, q̃̇), with F = φĖ, X = −ψE",
                    "∃ X, F: (43a) ∧ (43b) ∧ (43c) for all states", Kind.PROOF_STEP, "EXACT",
                    joint_satisfiability(loop())),

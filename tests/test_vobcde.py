@@ -241,4 +241,4 @@ def test_roa_reports_no_level_for_h_with_a_rigorous_witness(tmp_path):
     assert body["obligation"] == "O20-p45" and body["verdict"] == "refuted" and body["level_lower"] is None
     witness = body["witness"]
     assert float(witness["Hdot_lower_bound"]) > 0
-    assert 0 < float(witness["H_upper_bound"]) <= body["level_upper"] < 1e-4
+    assert 0 < witness["H_upper_bound"] == body["level_upper"] < 1e-4

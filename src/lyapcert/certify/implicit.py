@@ -8,7 +8,8 @@ An identity R(x, s) ≡ 0 along the loop, s the solution, is decided as follows:
    parameters and never inverts M(q);
 3. otherwise **refuted** at a seeded dyadic point where a rigorous enclosure of R excludes 0. There, M and r are
    enclosed in 50-digit intervals, s by interval Gaussian elimination (mpmath's ``iv.lu_solve``), and R with s
-   as intervals. Finding no such point gives **holds-numerically**, never proved.
+   as intervals. Finding no such point, and no proof by step 1, gives **holds-numerically**, never proved.
+   The probes run before step 1: a refutation is cheap, and canonicalising a long expression is not.
 """
 
 from __future__ import annotations
@@ -69,8 +70,10 @@ class ImplicitUnknowns:
         saved = iv.dps
         iv.dps = digits
         try:
+            memo = {}  # the entries share most of their subexpressions
+
             def entry(e):
-                lo, hi = rigorous_enclosure(e, symbols, values, digits)
+                lo, hi = rigorous_enclosure(e, symbols, values, digits, memo=memo)
                 return iv.mpf([lo, hi])
 
             n = len(self.unknowns)
@@ -94,10 +97,12 @@ def check_zero_along(expr, implicit: ImplicitUnknowns, *, tolerances: Tolerances
         return check_zero(expr, tolerances=tolerances)
     if implicit.constant:
         return check_zero(implicit.eliminate(expr), tolerances=tolerances)
+    # the probes first: they are cheap, where canonicalising a long expression with the unknowns free is not
+    probed = _probe_along(expr, implicit, tolerances)
+    if probed.status == "refuted":
+        return probed
     free = check_zero(expr, tolerances=tolerances)
-    if free.status == "proved":
-        return free
-    return _probe_along(expr, implicit, tolerances)
+    return free if free.status == "proved" else probed
 
 
 def _probe_along(expr, implicit: ImplicitUnknowns, tolerances: Tolerances) -> IdentityOutcome:

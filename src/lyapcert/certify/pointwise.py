@@ -18,16 +18,26 @@ def rational_point(values) -> list[Fraction]:
     return [Fraction(float(v)) for v in values]
 
 
-def rigorous_enclosure(expr, symbols, point, digits: int = 50, intervals=None):
+def rigorous_enclosure(expr, symbols, point, digits: int = 50, intervals=None, memo=None):
     """A rigorous enclosure of expr at the exact rational point (mpmath interval arithmetic,
     ``digits`` decimal digits, outward rounded); returns (lower, upper) as mpf. ``intervals`` maps further
-    symbols to mpmath intervals that enclose their values (unknowns solved for at the point, say)."""
+    symbols to mpmath intervals that enclose their values (unknowns solved for at the point, say). Each distinct
+    subexpression is enclosed once (a sympy tree shares them); ``memo``, a dict, shares that across expressions
+    evaluated at the same point, symbols, intervals and digits."""
     iv = mpmath.iv
     subs = {s: v for s, v in zip(symbols, rational_point(point))}
     enclosed = dict(intervals or {})
     functions = {sympy.sin: iv.sin, sympy.cos: iv.cos, sympy.exp: iv.exp, sympy.log: iv.log, sympy.tan: iv.tan}
 
+    known = {} if memo is None else memo
+
     def ev(node):
+        value = known.get(node)
+        if value is None:
+            value = known[node] = _value(node)
+        return value
+
+    def _value(node):
         if node in subs:
             v = subs[node]
             return iv.mpf(v.numerator) / v.denominator

@@ -38,8 +38,10 @@ def _cases(ctx):
     ic = ctx.variants["ic"]
     controls = [RunCase(f"control: nominal, {r}, ic {ic}, friction off", plants["nominal"], r, ic, friction=False)
                 for r in ("p26", "p45")]
-    controls += [RunCase(f"control: nominal, {r}, ic {ic}, friction off, constant d = (1, −1)", plants["nominal"], r, ic,
-                         friction=False, constant_d=(1, -1)) for r in ("p26", "p45")]
+    d = ctx.constant_d
+    shown = "(" + ", ".join(str(v).replace("-", "−") for v in d) + ")"
+    controls += [RunCase(f"control: nominal, {r}, ic {ic}, friction off, constant d = {shown}", plants["nominal"], r, ic,
+                         friction=False, constant_d=d) for r in ("p26", "p45")]
     return cases, controls
 
 

@@ -24,6 +24,7 @@ from fractions import Fraction
 import sympy
 
 from lyapcert.core.gainfile import parse_gain_document
+from lyapcert.models.robot_table import MODEL_KEYS, arm_from_model_table
 from lyapcert.exact.hurwitz import hurwitz_verdict
 from lyapcert.papers.vobcde.tracking import ObserverGains, ObserverTracking, one_dof_model
 from lyapcert.papers.vobcde.conditions import conditions, q_bounds, radius
@@ -43,8 +44,14 @@ def _round_down(value: Fraction, digits: int = 3) -> Fraction:
     return math.floor(value / step) * step
 
 
-def _constants(proof, base, tolerances, progress):
-    document = dict(base, gains=_PLACEHOLDER)
+def _joints(base) -> int:
+    """The base's arm: its [model] table's joint count, or the paper's 2-link arm."""
+    model_table = {k: v for k, v in (base.get("model") or {}).items() if k in MODEL_KEYS}
+    return arm_from_model_table(model_table, "<synthesis base>").model.n if model_table else 2
+
+
+def _constants(proof, base, tolerances, progress, n):
+    document = dict(base, gains={k: [v[0]] * n for k, v in _PLACEHOLDER.items()})
     gains = parse_gain_document(document, proof.schema, proof.id, "<synthesis>")
     ctx = build_context(proof, gains, tolerances=tolerances, progress=progress)
     run_obligations(ctx, {"O7"})
@@ -66,7 +73,8 @@ def search_vobcde(proof, base, objective, options, tolerances, progress, grid):
     if budget <= 0:
         raise SynthesisFailed(f"--option budget: expected a positive number, found {options['budget']}")
     progress("synthesis: certified constants (O1, O5, O6, O7)")
-    sets, inertia = _constants(proof, base, tolerances, progress)
+    n = _joints(base)
+    sets, inertia = _constants(proof, base, tolerances, progress, n)
     computed = sets["computed"]
     Mm, MM = computed["Mm"].lo, computed["MM"].hi
     l = budget
@@ -76,7 +84,7 @@ def search_vobcde(proof, base, objective, options, tolerances, progress, grid):
     for mu in (Fraction(1, 4), Fraction(1, 2), Fraction(1), Fraction(2)):
         for ratio in (Fraction(3, 2), Fraction(2), Fraction(3), Fraction(4)):
             kp = mu * ratio
-            g = ObserverGains(*(sympy.diag(v, v) for v in (kp, 1, 1, 1, mu, 1)))
+            g = ObserverGains(*(sympy.diag(*[v] * n) for v in (kp, 1, 1, 1, mu, 1)))
             qb = q_bounds(g, inertia)
             score = qb["qm"].lo / qb["qM"].hi
             if best is None or score > best[0]:
@@ -92,7 +100,7 @@ def search_vobcde(proof, base, objective, options, tolerances, progress, grid):
             continue
         stable = sum(_hurwitz(scalar, (Mm, MM), r) for r in ("p26", "p26-Minv", "p45-paren"))
         if chosen is None or stable > chosen[0]:
-            chosen = (stable, psi, ObserverGains(*(sympy.diag(v, v) for v in values)))
+            chosen = (stable, psi, ObserverGains(*(sympy.diag(*[v] * n) for v in values)))
     if chosen is None:
         raise SynthesisFailed("no ψ on the grid keeps the 1-DOF linearised loop (p45) Hurwitz; nothing was written")
     _, psi, g = chosen
@@ -108,9 +116,10 @@ def search_vobcde(proof, base, objective, options, tolerances, progress, grid):
         raise SynthesisFailed("the region (66) is empty for these gains; nothing was written")
 
     def vec(v):
-        return [_number(v), _number(v)]
+        return [_number(v)] * n
 
-    document = dict(base)
+    document = {k: (dict(v) if isinstance(v, dict) else v) for k, v in base.items()}
+    document.pop("expected", None)
     document.setdefault("name", "synthesized")
     document["description"] = (f"max-r0 under the computed constants, budget {budget}: conditions 1–2 with "
                                f"≥ {float(margin):.0%} margin, Q ⪰ εI, B non-empty")

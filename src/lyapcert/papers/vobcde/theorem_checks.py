@@ -15,7 +15,9 @@ import numpy as np
 import sympy
 
 from lyapcert.certify.implicit import check_zero_along, enclose_along
+from lyapcert.certify.pointwise import rigorous_enclosure
 from lyapcert.core.affinity import shared_memo
+from lyapcert.certify.eigen_cover import enclose_largest_eigenvalue
 from lyapcert.exact.derivatives import hessian
 from lyapcert.exact.eigen import lambda_min_bracket
 from lyapcert.exact.hurwitz import hurwitz_verdict
@@ -175,43 +177,43 @@ def hdot_sign(reading: str, get_loop, get_one_dof, get_trajectory, get_radius):
     return check
 
 
+#: the step of the central differences of ``_quadratic_part``: Ḣ is a polynomial of low degree in the errors (but
+#: for trig terms in E), so the stencil's truncation error is far below what the direction needs
+HESSIAN_STEP = 1e-4
+
+
 def _quadratic_part(Hdot, implicit, errors, t):
     """t ↦ the Hessian of Ḣ in the errors at errors = 0, in floats, where Ḣ holds the unknowns s = (q̈, u) that solve
-    M s = r (M, r along the trajectory). Ḣ is affine in s, so with R = Ḣ:
-    ∂²Ḣ/∂e_a∂e_b = R_ab + R_as·S_b + R_bs·S_a + R_s·S_ab, where M S_a = r_a − M_a s and
-    M S_ab = r_ab − M_a S_b − M_b S_a − M_ab s. Numeric solves at each t, never M⁻¹."""
-    s, zero, k = list(implicit.unknowns), {e: 0 for e in errors}, len(errors)
-    M, r = implicit.matrix, implicit.rhs
-    R_ee = sympy.lambdify([t] + s, hessian(Hdot, errors, at=zero), modules="numpy", cse=True)  # at s = s(t), below
-    R_s = [sympy.diff(Hdot, u) for u in s]
+    M s = r (M, r along the trajectory): central differences of Ḣ, with s solved numerically at every stencil point,
+    never M⁻¹. It only points the witness search; the witness itself is re-evaluated rigorously."""
+    s, k, h = list(implicit.unknowns), len(errors), HESSIAN_STEP
+    arguments = [t] + list(errors)
+    value = sympy.lambdify(arguments + s, Hdot, modules="numpy", cse=True)
+    system = sympy.lambdify(arguments, [implicit.matrix.tolist(), list(implicit.rhs)], modules="numpy", cse=True)
+    eye = np.eye(k)
+    stencil = [np.zeros(k)] + [h * sign * eye[a] for a in range(k) for sign in (1, -1)]
+    pairs = [(a, b) for a in range(k) for b in range(a + 1, k)]
+    stencil += [h * (sa * eye[a] + sb * eye[b]) for a, b in pairs for sa, sb in ((1, 1), (1, -1), (-1, 1), (-1, -1))]
+    points = np.array(stencil)  # (m, k)
 
-    def derivatives(A):
-        """A's first and second derivatives in the errors at errors = 0, entry by entry, each pair once."""
-        first = [A.applyfunc(lambda x, e=e: x.diff(e)) for e in errors]
-        second = [[None] * k for _ in range(k)]
-        for a in range(k):
-            for b in range(a, k):
-                second[a][b] = second[b][a] = first[a].applyfunc(lambda x, e=errors[b]: x.diff(e)).xreplace(zero)
-        return [d.xreplace(zero) for d in first], second
-
-    M_e, M_ee = derivatives(M)
-    r_e, r_ee = derivatives(r)
-    pieces = [sympy.Matrix([[R.diff(e) for R in R_s] for e in errors]).xreplace(zero),
-              sympy.Matrix(R_s).xreplace(zero), M.xreplace(zero), r.xreplace(zero), M_e, r_e, M_ee, r_ee]
-    compiled = sympy.lambdify([t], pieces, modules="numpy", cse=True)
+    def broadcast(entry, m):
+        return np.broadcast_to(np.asarray(entry, dtype=float), (m,))
 
     def quadratic(t_value):
-        R_es, R_s, M0, r0, M_e, r_e, M_ee, r_ee = compiled(t_value)
-        arr = lambda x: np.array(x, dtype=float)  # noqa: E731
-        M0, R_s = arr(M0), arr(R_s).ravel()
-        s0 = np.linalg.solve(M0, arr(r0).ravel())
-        S = [np.linalg.solve(M0, arr(r_e[a]).ravel() - arr(M_e[a]) @ s0) for a in range(k)]
-        cross = arr(R_es) @ np.array(S).T  # [a, b] = R_as·S_b
-        hess = arr(R_ee(t_value, *s0)) + cross + cross.T
+        m = len(points)
+        columns = [np.full(m, t_value)] + [points[:, i] for i in range(k)]
+        M_rows, r_rows = system(*columns)
+        M = np.stack([np.stack([broadcast(e, m) for e in row], axis=-1) for row in M_rows], axis=-2)
+        r = np.stack([broadcast(e, m) for e in r_rows], axis=-1)
+        solved = np.linalg.solve(M, r[..., None])[..., 0]
+        f = broadcast(value(*columns, *solved.T), m)
+        hess = np.empty((k, k))
         for a in range(k):
-            for b in range(k):
-                second = (arr(r_ee[a][b]).ravel() - arr(M_e[a]) @ S[b] - arr(M_e[b]) @ S[a] - arr(M_ee[a][b]) @ s0)
-                hess[a, b] += R_s @ np.linalg.solve(M0, second)
+            hess[a, a] = (f[1 + 2 * a] - 2 * f[0] + f[2 + 2 * a]) / h**2
+        base = 1 + 2 * k
+        for index, (a, b) in enumerate(pairs):
+            pp, pm, mp, mm = f[base + 4 * index: base + 4 * index + 4]
+            hess[a, b] = hess[b, a] = (pp - pm - mp + mm) / (4 * h**2)
         return hess
 
     return quadratic
@@ -250,18 +252,26 @@ def _n_link_witness(ctx, o, trajectory, rbar) -> dict:
     out.update({"y_norm": ynorm, "Hdot_enclosure": [mpmath.nstr(lower, 12), mpmath.nstr(upper, 12)]})
     if lower > 0:
         # the level of H there, for the region report: no sublevel set of H at or above it has Ḣ < 0 throughout
-        _, h_upper = enclose_along(o.H.xreplace(along), implicit, dict(zip(symbols, point)))
+        _, h_upper = rigorous_enclosure(o.H.xreplace(along), symbols, point)  # H holds no unknowns
         level = float(h_upper)
         level = level if level >= h_upper else float(np.nextafter(level, np.inf))
         out["level_upper"] = level
         out["witness"] = {"system": "n-link closed loop (nominal model, constant d), q = qd(t) − E",
                           "t": str(point[-1]), "state": _point_dict(symbols[:-1], point[:-1]),
                           "norm_y": ynorm, "Hdot_lower_bound": mpmath.nstr(lower, 12),
-                          "Hdot_upper_bound": mpmath.nstr(upper, 12), "H_upper_bound": mpmath.nstr(h_upper, 12)}
+                          "Hdot_upper_bound": mpmath.nstr(upper, 12), "H_upper_bound": level}  # rounded up
     return out
 
 
 # -- O21 ------------------------------------------------------------------------------------
+def _own_arm_extremes(ctx, A) -> dict:
+    """inf λmin(A(q)) over an arm's domain by an eigenvalue cover (the vertex reduction is the two-link arm's)."""
+    low = enclose_largest_eigenvalue(-A, ctx.arm.domain, tolerances=ctx.tolerances)
+    where = {str(s): str(Fraction(v).limit_denominator(10**9)) for s, v in zip(ctx.arm.domain.symbols, low.argmax)}
+    return {"lambda_min": RationalInterval(Fraction(-low.upper), Fraction(-low.attained)), "argmin": where,
+            "certificates": []}
+
+
 def inertia_term_bound(get_loop, consts_name: str):
     """(47): q̃̇ᵀ(Mn L − Kv)q̃̇ ≥ (Mm Lm − KvM)‖q̃̇‖² for all q, i.e. inf λmin(sym(Mn L) − Kv) ≥ MmLm − KvM;
     plus the φ, ψ terms and the C terms (bounded through their transposes)."""
@@ -273,8 +283,9 @@ def inertia_term_bound(get_loop, consts_name: str):
         s = ctx.gain_scalars
         target = constants["Mm"] * s["Lm"] - s["KvM"]
         A = ((o.Mn * g.L + (o.Mn * g.L).T) / 2 - g.Kv).applyfunc(sympy.expand)
-        ext = vertex_extremes(A, list(o.q), trig_features(o.model))
+        ext = _own_arm_extremes(ctx, A) if ctx.own_arm else vertex_extremes(A, list(o.q), trig_features(o.model))
         inf = ext["lambda_min"]
+        o = ctx.symbolic["p45"] if ctx.own_arm else o  # the C-term identities: any arm of the structure (O2)
         C, v = o.coriolis, o.qdot_in_errors
         c_terms = ((o.ed.T * C(o.vd) * o.w) + (o.w.T * C(v) * o.ed) - (o.w.T * C(o.w) * o.ed))[0, 0]
         transposed = (o.ed.T * (C(v).T + C(o.vd) - C(o.w).T) * o.w)[0, 0]
@@ -299,6 +310,11 @@ def inertia_term_bound(get_loop, consts_name: str):
         verdict = sign_interval(margin, strict=False)
         if c_exact != "proved":
             verdict = Verdict.INCONCLUSIVE
+        if verdict is Verdict.REFUTED and ctx.own_arm:
+            return Result(Verdict.REFUTED, "ENCL (eigenvalue cover, Rayleigh quotient at the witness)",
+                          f"[{consts_name}] inf λmin(sym(MnL) − Kv) ∈ {inf} < MmLm − KvM ∈ {target}: the bound of (47) "
+                          f"fails at q = {ext['argmin']}{note}", margin=margin.hi, value={"inf": inf, "target": target},
+                          witness={"configuration": ext["argmin"]}, details=details)
         if verdict is Verdict.REFUTED:
             vertex = ext["argmin"]
             level = target.hi
