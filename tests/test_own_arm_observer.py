@@ -70,21 +70,12 @@ def _coriolis_constants_bound_their_samples(done):
     assert float(value["n2_sup_cijk"].hi) == pytest.approx(n * n * float(value["sup_cijk"].hi), rel=1e-12)
 
 
-def test_gains_of_the_wrong_size_are_refused(tmp_path):
-    path = variant(tmp_path, EXAMPLE, {"Kp = [50, 50, 50]": "Kp = [50, 50]"})
-    assert_refused_naming(lyapcert("verify", "vobcde", "--gains", str(path)), "gains.Kp")
-
-
-def test_the_printed_coriolis_matrix_is_refused_for_an_arm_of_your_own(tmp_path):
-    path = variant(tmp_path, EXAMPLE, {"[simulation]": "[variants]\ncoriolis = \"printed\"\n\n[simulation]"})
-    assert_refused_naming(lyapcert("verify", "vobcde", "--gains", str(path)), "variants.coriolis")
-
-
-def test_an_arm_of_your_own_needs_its_trajectory(tmp_path):
-    path = variant(tmp_path, EXAMPLE, {'qd = ["sin(2*pi*t/4)/2", "pi/4 + sin(2*pi*t/4)/4", "cos(2*pi*t/2)/4"]\n': ""})
-    assert_refused_naming(lyapcert("verify", "vobcde", "--gains", str(path)), "trajectory.qd")
-
-
-def test_friction_of_the_wrong_length_is_refused(tmp_path):
-    path = variant(tmp_path, EXAMPLE, {"t_final = 4": "t_final = 4\nc1 = [0.1, 0.1]"})
-    assert_refused_naming(lyapcert("verify", "vobcde", "--gains", str(path)), "simulation.c1")
+@pytest.mark.parametrize("old, new, field", [
+    ("Kp = [50, 50, 50]", "Kp = [50, 50]", "gains.Kp"),
+    ("[simulation]", "[variants]\ncoriolis = \"printed\"\n\n[simulation]", "variants.coriolis"),
+    ('qd = ["sin(2*pi*t/4)/2", "pi/4 + sin(2*pi*t/4)/4", "cos(2*pi*t/2)/4"]\n', "", "trajectory.qd"),
+    ("t_final = 4", "t_final = 4\nc1 = [0.1, 0.1]", "simulation.c1"),
+], ids=["gains of the wrong size", "the printed Coriolis matrix", "no trajectory", "friction of the wrong length"])
+def test_bad_input_for_an_arm_of_your_own_is_refused_naming_the_field(tmp_path, old, new, field):
+    path = variant(tmp_path, EXAMPLE, {old: new})
+    assert_refused_naming(lyapcert("verify", "vobcde", "--gains", str(path)), field)

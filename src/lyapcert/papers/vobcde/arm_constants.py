@@ -27,6 +27,7 @@ from lyapcert.certify.pointwise import rigorous_enclosure
 from lyapcert.exact.rational import to_fraction
 from lyapcert.exact.rational_interval import RationalInterval
 from lyapcert.core.results import Result, Verdict
+from lyapcert.papers.vobcde.constants import inertia_bound_verdict
 
 __all__ = ["arm_inertia_bounds", "arm_coriolis_constants", "christoffel_entries"]
 
@@ -61,12 +62,9 @@ def arm_inertia_bounds(ctx, claimed_Mm) -> Result:
                "literal_reading_holds": True if claimed < inf_norm.lo else (False if claimed >= inf_norm.hi else None)}
     text = (f"inf λmin(Mn) ∈ {Mm}, sup λmax(Mn) ∈ {MM}, inf ‖Mn‖ ∈ {inf_norm} (covers over the arm's domain); "
             f"stated Mm = {float(claimed):g}")
-    if not Mm.lo > 0:
-        return Result(Verdict.REFUTED if Mm.hi <= 0 else Verdict.INCONCLUSIVE, "ENCL",
-                      f"Mn is not uniformly positive definite: {text}", value=value, details=details)
-    if claimed <= Mm.lo:
-        return Result(Verdict.PROVED, "ENCL (eigenvalue covers of Mn over the domain)",
-                      f"{text} ≤ inf λmin: a valid lower bound", margin=Mm.lo - claimed, value=value, details=details)
+    decided = inertia_bound_verdict(value, text, details, "ENCL (eigenvalue covers of Mn over the domain)")
+    if decided is not None:
+        return decided
     if claimed > Mm.hi:
         return Result(Verdict.REFUTED, "ENCL (Rayleigh quotient at the witness, interval arithmetic)",
                       f"{text} > inf λmin(Mn): λmin(Mn(q*)) ≤ {float(Mm.hi):.6g} at q* = {configuration}",

@@ -22,7 +22,7 @@ from lyapcert.core.results import Result, Verdict
 from lyapcert.models.trajectory import sup_norm
 from lyapcert.certify.vertex import reduce_to_vertices
 
-__all__ = ["vertex_extremes", "trig_features", "CONSTANT_SETS", "inertia_bounds", "coriolis_constants", "trajectory_speed", "constant_sets",
+__all__ = ["vertex_extremes", "trig_features", "CONSTANT_SETS", "inertia_bounds", "inertia_bound_verdict", "coriolis_constants", "trajectory_speed", "constant_sets",
            "gain_scalars", "bracket_of_enclosure"]
 
 #: O7: 'paper' (stated Mm, Cm, Vm; MM computed), 'computed' (Cm = n²·sup|c_ijk|), 'computed-tight' (Cm = C*).
@@ -82,13 +82,10 @@ def inertia_bounds(get_model, get_claimed_Mm, get_other_models=lambda ctx: {}):
                    "other_plants": others}
         text = (f"inf λmin(Mn) ∈ {Mm}, sup λmax(Mn) ∈ {MM}, inf ‖Mn‖ ∈ {inf_norm}; "
                 f"paper Mm = {float(claimed):g}")
-        if not Mm.lo > 0:
-            return Result(Verdict.REFUTED if Mm.hi <= 0 else Verdict.INCONCLUSIVE, "ENCL",
-                          f"Mn is not uniformly positive definite: {text}", value=value, details=details)
-        if claimed <= Mm.lo:
-            return Result(Verdict.PROVED, "ENCL (exact vertex reduction, λmin concave in cos q2)",
-                          f"{text} ≤ inf λmin: a valid lower bound", margin=Mm.lo - claimed, value=value,
-                          certificates=ext["certificates"], details=details)
+        decided = inertia_bound_verdict(value, text, details, "ENCL (exact vertex reduction, λmin concave in cos q2)",
+                                        ext["certificates"])
+        if decided is not None:
+            return decided
         vertex = ext["argmin"]
         holds, cert = positive_definite_certificate(vertex.matrix, claimed, label="Mn(q*) − Mm I")
         if not holds and Fraction(cert["value"]) < 0:
@@ -103,6 +100,19 @@ def inertia_bounds(get_model, get_claimed_Mm, get_other_models=lambda ctx: {}):
         return Result(Verdict.INCONCLUSIVE, "ENCL", f"{text}: bracket contains the claim", value=value, details=details)
 
     return check
+
+
+def inertia_bound_verdict(value: dict, text: str, details: dict, proved_method: str, certificates=()):
+    """The verdicts every O1 shares: Mn not uniformly positive definite, or the claimed Mm a valid lower bound of
+    inf λmin(Mn); None when neither (the caller looks for a witness)."""
+    Mm, claimed = value["Mm"], value["claimed_Mm"]
+    if not Mm.lo > 0:
+        return Result(Verdict.REFUTED if Mm.hi <= 0 else Verdict.INCONCLUSIVE, "ENCL",
+                      f"Mn is not uniformly positive definite: {text}", value=value, details=details)
+    if claimed <= Mm.lo:
+        return Result(Verdict.PROVED, proved_method, f"{text} ≤ inf λmin: a valid lower bound", margin=Mm.lo - claimed,
+                      value=value, certificates=list(certificates), details=details)
+    return None
 
 
 def christoffel_symbols(model):
