@@ -135,7 +135,10 @@ def build(gains, tolerances):
         "model": model, "true_model": None if arm else TEMPLATE.with_values(PLANTS["true"]), "gains_obj": g,
         "loops": loops, "one_dof": one_dof, "trajectory": trajectory, "variants": variants, "plants": plants,
         "gain_scalars": gain_scalars(g), "arm": arm, "own_arm": arm is not None,
-        "symbolic": {r: ObserverTracking(generic_manipulator(n), g, r) for r in ("p45",)} if arm else None,
+        # the loop of the proof-step identities (O11–O13, O16, O21's C terms): the gain set's loop on the paper's arm;
+        # for an arm of your own, the same gains on any arm with symmetric D and Christoffel C (O2 checks the arm has
+        # that structure), so no arm's D is expanded
+        "structural": ObserverTracking(generic_manipulator(n), g, "p45") if arm else loops["p45"],
         "constant_d": tuple((-1) ** i for i in range(n)),
         "simulation_assumptions": {
             "initial conditions": "spec §8 (matched, rest, zero); verdicts use ic = " + variants["ic"],
@@ -196,33 +199,31 @@ def _hdot_with_free_rates(o):
             _eq40(o, Fdot, dhat_dot, F, True) - _eq40(o, Fdot, dhat_dot, F)}
 
 
-def _structural(ctx):
-    """The loop the proof-step identities (O11–O13, O16) are checked on: the gain set's loop on the paper's arm; for
-    an arm of your own, the same gains on any arm with symmetric D and Christoffel C (O2 checks the arm has that
-    structure), so no arm's D is expanded."""
-    return ctx.symbolic["p45"] if ctx.own_arm else ctx.loops["p45"]
-
-
 def _skew_parts(ctx, variant):
     if not ctx.own_arm:
         m = symbolic_model(variant)
         return (lambda S: S + S.T)(m.D_dot - 2 * m.C)
-    generic, model = ctx.symbolic["p45"].model, ctx.model
+    generic, model = ctx.structural.model, ctx.model
     return {"any n-joint arm with symmetric D and Christoffel C": (lambda S: S + S.T)(generic.D_dot - 2 * generic.C),
             "the arm's D is symmetric": model.D - model.D.T,
             "the arm's C is the Christoffel matrix of its D":
                 model.C - christoffel_coriolis(model.D, model.q, model.qdot, simplify=False)}
 
 
-def _paper_arm_only(variant, check):
+def _paper_arm_only(check):
     """An obligation about paper 002's own arm (its printed Coriolis matrix or gravity): for an arm of your own it
     does not apply, and says so."""
     def run(ctx):
-        if ctx.own_arm and variant == "printed":
+        if ctx.own_arm:
             return Result(Verdict.INCONCLUSIVE, "LOGIC", "does not apply: the printed Coriolis matrix and gravity are "
                           "paper 002's, for its 2-link arm; an arm of your own has the Christoffel matrix of its D (O2)")
         return check(ctx)
     return run
+
+
+def _for_the_variant(variant, check):
+    """The printed Coriolis variant exists for paper 002's arm only; the Christoffel one for every arm."""
+    return _paper_arm_only(check) if variant == "printed" else check
 
 
 def _own_arm_or(arm_check, claimed_key, paper_check):
@@ -233,7 +234,7 @@ def _own_arm_or(arm_check, claimed_key, paper_check):
 
 def _coriolis_properties(variant):
     def exprs(ctx):
-        m = ctx.symbolic["p45"].model if ctx.own_arm else symbolic_model(variant)
+        m = ctx.structural.model if ctx.own_arm else symbolic_model(variant)
         n = m.n
         x, y, z = (sympy.Matrix(sympy.symbols(f"{s}1:{n + 1}", real=True)) for s in "xyz")
         alpha = sympy.Symbol("alpha", real=True)
@@ -298,14 +299,14 @@ def _obligations():
             Obligation(f"O2-{v}", "Property 2 (7)", f"Ṁn − 2Cn is skew-symmetric ({v} Cn, symbolic parameters; for an "
                        "arm of your own, any arm with symmetric D and Christoffel C, and that the arm has that structure)",
                        "(Ṁn − 2Cn) + (Ṁn − 2Cn)ᵀ ≡ 0", Kind.HYPOTHESIS, "EXACT",
-                       _paper_arm_only(v, identity(lambda ctx, v=v: _skew_parts(ctx, v), f"Ṁn − 2Cn skew ({v})"))),
+                       _for_the_variant(v, identity(lambda ctx, v=v: _skew_parts(ctx, v), f"Ṁn − 2Cn skew ({v})"))),
             Obligation(f"O3-{v}", "Property 4 (9)–(11)", f"C(q,x)y = C(q,y)x and linearity in x ({v} Cn)",
                        "C(q,x)y − C(q,y)x ≡ 0; C(q,z+αx)y − C(q,z)y − αC(q,x)y ≡ 0", Kind.HYPOTHESIS, "EXACT",
-                       _paper_arm_only(v, identity(_coriolis_properties(v), f"Property 4 ({v})"))),
+                       _for_the_variant(v, identity(_coriolis_properties(v), f"Property 4 ({v})"))),
             Obligation(f"O4-{v}", "(1), (4)–(5), Sec. 4", f"Cn q̇ is the Euler–Lagrange Coriolis vector and Gn the "
                        f"gradient of the potential, as printed ({v} Cn)",
                        "Cn q̇ − (d/dt ∂T/∂q̇ − ∂T/∂q − Mn q̈) ≡ 0; ∇P − G_printed ≡ 0", Kind.HYPOTHESIS, "EXACT",
-                       _paper_arm_only("printed", identity(lambda ctx, v=v: {
+                       _paper_arm_only(identity(lambda ctx, v=v: {
                            "Coriolis vector": symbolic_model(v).C * sympy.Matrix(TEMPLATE.qdot)
                            - TEMPLATE.euler_lagrange_velocity_terms(),
                            "gravity": TEMPLATE.tau_g - _printed_gravity(TEMPLATE)}, f"Coriolis vector and gravity ({v})"))),
@@ -324,16 +325,16 @@ def _obligations():
         Obligation("O11", "(33)", "(33) follows from (23)–(25)", "ż + Lq̇ − (q̈d + Mn⁻¹KpE + Lq̃̇) ≡ 0",
                    Kind.PROOF_STEP, "EXACT",
                    identity(lambda ctx: (lambda o: o.zdot + o.gains.L * o.qdot - (
-                       o.ad + o.u + o.gains.L * (o.qdot - o.qhat_dot)))(_structural(ctx)),
+                       o.ad + o.u + o.gains.L * (o.qdot - o.qhat_dot)))(ctx.structural),
                        "(33) (u = Mn⁻¹KpE, an unknown solving Mn u = KpE)")),
         Obligation("O12", "(35), (36)", "(35) and (36), with the sign of Ed, follow from (2), (23)–(25) and Property 4",
                    "Mn q̃̈ − (35) ≡ 0; Mn Ë − (36) ≡ 0", Kind.PROOF_STEP, "EXACT",
                    identity(lambda ctx: (lambda o: {
                        "(35)": o.inertia_rate(o.w) - o.eq35_rhs(),
-                       "(36)": o.inertia_rate(o.ed) - o.eq36_rhs()})(_structural(ctx)),
+                       "(36)": o.inertia_rate(o.ed) - o.eq36_rhs()})(ctx.structural),
                        "(35)–(36)"), slow=True),
         Obligation("O13", "(37)", "H as printed in (37) equals ½yᵀQy", "H(37) − ½yᵀQy ≡ 0", Kind.PROOF_STEP, "EXACT",
-                   identity(lambda ctx: _structural(ctx).H_printed - _structural(ctx).H, "(37)")),
+                   identity(lambda ctx: ctx.structural.H_printed - ctx.structural.H, "(37)")),
         Obligation("O14", "(38)–(39)", "Q ≻ 0 with margin: Mn ⪰ Mm I (O1), [[Kp_i, μ_i], [μ_i, μ_i]] ⪰ εI, Kp ≻ μ",
                    "Q ⪰ εI", Kind.HYPOTHESIS, "EXACT", q_matrix_positive(lambda ctx: ctx.gains_obj), depends_on=("O1",)),
         Obligation("O15", "(42), qm and qM", "the exact extreme eigenvalues of Q against qm = min{Mm, Kpm, μm}, "
@@ -341,7 +342,7 @@ def _obligations():
                    q_bound_claims(lambda ctx: ctx.gains_obj), depends_on=("O1",)),
         Obligation("O16", "(40), (41)", "Ḣ along (35)–(36) with Ḟ, d̂̇ free and d constant equals (40); (41) is (40) "
                    "rearranged", "Ḣ − (40) ≡ 0; (41) − (40) ≡ 0", Kind.PROOF_STEP, "EXACT",
-                   identity(lambda ctx: _hdot_with_free_rates(_structural(ctx)), "(40)–(41)"), slow=True),
+                   identity(lambda ctx: _hdot_with_free_rates(ctx.structural), "(40)–(41)"), slow=True),
         Obligation("O17", "(43)", "(43a)–(43c) are jointly satisfiable for every (E, Ė, q̃̇), with F = φĖ, X = −ψE",
                    "∃ X, F: (43a) ∧ (43b) ∧ (43c) for all states", Kind.PROOF_STEP, "EXACT",
                    joint_satisfiability(loop())),

@@ -97,20 +97,16 @@ def _sup_abs_by_class(symbols: dict, box, tolerances) -> dict:
     an enclosure of sup |c| as the larger of sup c and sup −c, each a cover over the coordinates c depends on only."""
     classes = {}
     for key, c in symbols.items():
-        if sympy.expand(-c) in classes.values():
-            continue
-        if c in classes.values():
-            continue
-        classes[key] = c
+        if c not in classes.values() and sympy.expand(-c) not in classes.values():
+            classes[key] = c
     out = {}
     for key, c in classes.items():
         used = {s: (box.lower[i], box.upper[i]) for i, s in enumerate(box.symbols) if c.has(s)}
         sub = region.Box.of(used) if used else box
         up, down = (region.enclose_max(e, sub, tolerances=tolerances) for e in (c, -c))
-        out[key] = up if (up.upper, up.attained) >= (down.upper, down.attained) else down
-        out[key] = region.Enclosure(max(up.attained, down.attained), max(up.upper, down.upper), out[key].argmax,
-                                    "proved" if up.status == down.status == "proved" else "inconclusive",
-                                    out[key].stats)
+        best = up if up.attained >= down.attained else down
+        out[key] = region.Enclosure(best.attained, max(up.upper, down.upper), best.argmax,
+                                    "proved" if up.status == down.status == "proved" else "inconclusive", best.stats)
     return out
 
 

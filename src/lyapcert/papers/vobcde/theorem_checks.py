@@ -285,7 +285,7 @@ def inertia_term_bound(get_loop, consts_name: str):
         A = ((o.Mn * g.L + (o.Mn * g.L).T) / 2 - g.Kv).applyfunc(sympy.expand)
         ext = _own_arm_extremes(ctx, A) if ctx.own_arm else vertex_extremes(A, list(o.q), trig_features(o.model))
         inf = ext["lambda_min"]
-        o = ctx.symbolic["p45"] if ctx.own_arm else o  # the C-term identities: any arm of the structure (O2)
+        o = ctx.structural  # the C-term identities: for an arm of your own, any arm of its structure (O2)
         C, v = o.coriolis, o.qdot_in_errors
         c_terms = ((o.ed.T * C(o.vd) * o.w) + (o.w.T * C(v) * o.ed) - (o.w.T * C(o.w) * o.ed))[0, 0]
         transposed = (o.ed.T * (C(v).T + C(o.vd) - C(o.w).T) * o.w)[0, 0]
