@@ -53,6 +53,7 @@ def _coriolis_constants_bound_their_samples(done):
     symbols = christoffel_entries(model)
     c = sympy.lambdify(list(model.q), [symbols.get((i, j, k), 0) for i in range(n) for j in range(n) for k in range(n)],
                        modules="numpy")
+    coriolis = sympy.lambdify(list(model.q) + list(model.qdot), model.C.tolist(), modules="numpy")  # the model's own
     lo, hi = arm.domain.float_bounds
     rng = np.random.default_rng(7)
     sup_c, sup_norm = 0.0, 0.0
@@ -61,7 +62,7 @@ def _coriolis_constants_bound_their_samples(done):
         tensor = np.broadcast_to(np.array(c(*q), dtype=float), (n**3,)).reshape(n, n, n)  # [i, j, k]
         x = rng.normal(size=n)
         x /= np.linalg.norm(x)
-        C = np.einsum("i,ijk->kj", x, tensor)  # C_kj = Σ_i c_ijk x_i
+        C = np.array(coriolis(*q, *x), dtype=float)  # Cn(q, x), from the model rather than from the symbols
         sup_c = max(sup_c, float(np.abs(tensor).max()))
         sup_norm = max(sup_norm, float(np.linalg.norm(C, 2)))
     assert sup_c <= float(value["sup_cijk"].hi) * (1 + 1e-12)

@@ -37,7 +37,8 @@ def _fraction(value: float) -> Fraction:
 
 
 def _rational_point(symbols, values) -> dict:
-    return {s: Fraction(v).limit_denominator(10**9) for s, v in zip(symbols, values)}
+    # the float itself, exactly: the point the cover's Rayleigh bound was evaluated at, inside the domain
+    return {s: Fraction(float(v)) for s, v in zip(symbols, values)}
 
 
 def arm_inertia_bounds(ctx, claimed_Mm) -> Result:
@@ -157,7 +158,7 @@ def arm_coriolis_constants(ctx, claimed_Cm) -> Result:
     C = sum((xi * B for xi, B in zip(xs, blocks)), sympy.zeros(n, n))
     image = C * sympy.Matrix(ws)
     ratio = (image.T * image)[0, 0] / (sum(v**2 for v in xs) * sum(v**2 for v in ws))
-    point = [Fraction(v).limit_denominator(10**9) for v in list(where) + list(x) + list(w)]
+    point = [Fraction(float(v)) for v in list(where) + list(x) + list(w)]  # exact: q stays inside the domain
     squared_lower, _ = rigorous_enclosure(ratio, q + list(xs) + list(ws), point)
     lower = Fraction(float(np.sqrt(max(float(squared_lower), 0.0))) * (1 - 1e-12))
     C_star = RationalInterval(min(lower, upper), upper)

@@ -267,7 +267,7 @@ def _n_link_witness(ctx, o, trajectory, rbar) -> dict:
 def _own_arm_extremes(ctx, A) -> dict:
     """inf λmin(A(q)) over an arm's domain by an eigenvalue cover (the vertex reduction is the two-link arm's)."""
     low = enclose_largest_eigenvalue(-A, ctx.arm.domain, tolerances=ctx.tolerances)
-    where = {str(s): str(Fraction(v).limit_denominator(10**9)) for s, v in zip(ctx.arm.domain.symbols, low.argmax)}
+    where = {str(s): str(Fraction(float(v))) for s, v in zip(ctx.arm.domain.symbols, low.argmax)}  # where it was bounded
     return {"lambda_min": RationalInterval(Fraction(-low.upper), Fraction(-low.attained)), "argmin": where,
             "certificates": []}
 
