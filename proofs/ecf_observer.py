@@ -2,7 +2,8 @@
 for the Sec. IV example (47)–(50), with the controller (51)–(52).
 
 Spec: shared/spec/estimated-contact-force.md §4, §6 (ecf-observer, O6–O19);
-O10 is split into its region part and its along-the-run part, O14 into the
+O10 is split into its region part and its along-the-run part, O16 gains its region over the parameters
+(O16-region, O16-region-runs), O14 into the
 structured and free P of Assumption 1, O8 into the two readings of (52).
 """
 
@@ -11,11 +12,12 @@ from lyapcert.papers.ecf.observer_checks import (
     error_factorisation, force_estimate, loop_condition, observer_instance, output_map, refined_certificate,
     u1_cancellation,
 )
+from lyapcert.papers.ecf.parameter_region import parameter_region, parameter_region_runs
 from lyapcert.papers.ecf.schema import ecf_build, ecf_schema
 from lyapcert.papers.ecf.synthesis import ECF_OBSERVER_SYNTHESIS
 from lyapcert.papers.ecf.sim_checks import a_posteriori, ecf_simulation_report, loop_along_runs
 from lyapcert.papers.ecf.transform_checks import reductions_match
-from lyapcert.core.obligation import Kind, Obligation, Proof, Simulation
+from lyapcert.core.obligation import Kind, Obligation, ObligationRegion, Proof, Simulation
 from lyapcert.core.results import Verdict
 
 PROOF_ID = "ecf-observer"
@@ -54,6 +56,14 @@ OBLIGATIONS = (
                "Sym(PA(w)) ⪯ −2εI, w ∈ {0, W²}", Kind.HYPOTHESIS, "LMI", condition2_box),
     Obligation("O16", "refined (O13)", "a common quadratic certificate for the exact error dynamics on w̄ ≤ W², "
                "|u1| ≤ U", "Sym(PM(w̄, u1)) ⪯ −2εI at the vertices", Kind.PROOF_STEP, "LMI", refined_certificate),
+    Obligation("O16-region", "refined (O13), region", "the largest box B(s) = {w̄ ≤ (sW)², |u1| ≤ sU} with a common "
+               "quadratic certificate, s bracketed: exact P at s_lo, exact Farkas certificate at s_hi",
+               "Sym(PM) ≺ 0 on B(s_lo); no P on B(s_hi)", Kind.PROOF_STEP, "LMI", parameter_region,
+               required=Verdict.INCONCLUSIVE),
+    Obligation("O16-region-runs", "refined (O13), region", "the error dynamics under random piecewise-constant "
+               "parameters in B(0.9·s_lo) converge (12 runs; 12 in B(3·s_hi) reported)", "eᵀPe(T) ≤ 10⁻³·eᵀPe(0)",
+               Kind.SIMULATION_CLAIM, "SIM", parameter_region_runs, depends_on=("O16-region",),
+               required=Verdict.INCONCLUSIVE),
     Obligation("O17", "(13), (14)", "eᵀPe ≤ e0ᵀPe0·exp(−η(t − t0)) with η = 2ε/λmax(P), from O16",
                "V̇ ≤ −α*V", Kind.CONCLUSION, "LMI + LOGIC", decay_rate, depends_on=("O16",)),
     Obligation("O18", "Thm 1: λ̂ → λ", "λ̂ − λ in terms of e, ė and the states; what e → 0 alone does not give",
@@ -77,5 +87,6 @@ PROOF = Proof(
     obligations=OBLIGATIONS,
     synthesis=ECF_OBSERVER_SYNTHESIS,
     simulation=Simulation(ecf_simulation_report),
+    region=ObligationRegion("O16-region", runs="O16-region-runs"),
     conclusion="the observer (48)–(50) is an asymptotic observer: (13) and λ̂ → λ",
 )
