@@ -110,3 +110,33 @@ def test_the_cli_writes_the_bracket_and_refuses_bad_input(tmp_path):
                          (["--V", "x**2", "--var", "x"], "--f")]:
         bad = _lyapcert("roa", *args)
         assert bad.returncode == 2 and needle in bad.stderr and "Traceback" not in bad.stderr, bad.stderr
+
+
+def test_the_stacked_runs_end_where_each_run_alone_ends():
+    """The census integrates every start in one stacked DOP853 run; each final state agrees with the run of that
+    start alone (LSODA, the loop's own simulation) to well within the convergence threshold of 1e-3."""
+    import numpy as np
+
+    from lyapcert.engine.simulate import final_states, simulate
+
+    proof = get_proof("rigid-position-feedback")
+    gains = load_gains(HANGING)
+    ctx = build_context(proof, gains)
+    loop = proof.region.loop(ctx)
+    starts = np.random.default_rng(3).uniform(-1, 1, (4, len(loop.states)))
+    stacked = final_states(loop, starts, 40.0, tolerances=ctx.tolerances)
+    for x0, together in zip(starts, stacked):
+        alone = simulate(loop, x0, 40.0, tolerances=ctx.tolerances).final_state()
+        assert np.max(np.abs(together - alone)) < 1e-6
+
+
+@pytest.mark.slow
+def test_a_slow_run_gets_ten_times_the_horizon_and_is_no_disagreement():
+    """On the arm3 example, four of twenty starts in the sampling box are still on their way at the horizon of the
+    linearisation (before, `roa --proof` exited 1 saying that the simulation disagrees with the certificate). Each
+    gets ten times the horizon, and all converge."""
+    _, _, bracket = _region(ROOT / "examples" / "arm3" / "rigid-position-feedback.toml", runs=20)
+    runs = bracket.monte_carlo
+    assert bracket.status == "global"
+    assert runs["runs_extended"] >= 1 and runs["extended_horizon"] == pytest.approx(10 * runs["horizon"])
+    assert runs["all_inside_converged"] and runs["converged_inside"] == runs["runs_inside"] == 20

@@ -524,7 +524,9 @@ def _runs_and_time(lines: list, bracket, outside: str) -> str:
     if mc is not None:
         lines.append(f"simulated: {mc['converged_inside']}/{mc['runs_inside']} runs started inside converged; "
                      f"{mc['converged_outside']}/{mc['runs_outside']} {outside} converged "
-                     f"(seed {mc['seed']}, horizon {mc['horizon']:.4g} s)")
+                     f"(seed {mc['seed']}, horizon {mc['horizon']:.4g} s"
+                     + (f"; {mc['runs_extended']} slow run(s) given {mc['extended_horizon']:.4g} s"
+                        if mc.get("runs_extended") else "") + ")")
     lines.append(f"time:      {bracket.seconds:.1f} s")
     return "\n".join(lines)
 

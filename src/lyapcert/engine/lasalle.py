@@ -26,12 +26,12 @@ import numpy as np
 import sympy
 
 from lyapcert.certify.interval import Interval, compile_interval
-from lyapcert.core.errors import InputError, IntegrationError
+from lyapcert.core.errors import InputError
 from lyapcert.core.obligation import Proof
 from lyapcert.core.results import Verdict
 from lyapcert.core.tolerances import DEFAULT_TOLERANCES, Tolerances
 from lyapcert.engine.runner import build_context, run_obligations
-from lyapcert.engine.simulate import horizon_from_linearisation, simulate
+from lyapcert.engine.simulate import final_states, horizon_from_linearisation
 from lyapcert.exact.identities import check_zero
 
 __all__ = ["LaSalleBracket", "lasalle_region"]
@@ -163,7 +163,8 @@ def _finish(out: LaSalleBracket, status: str, reason: str, started: float) -> La
 
 def _simulate(out, ctx, spec, V, states, v0, runs: int, seed: int, bracket):
     """Seeded starts with V − V(x*) < c_lo (or, for a global region, in the proof's sampling box), run to the
-    horizon of the target's linearisation: all must converge. As many starts above c_hi are reported too."""
+    horizon of the target's linearisation, all in one stacked integration; a run still on its way there gets ten
+    times the horizon. All must converge. As many starts above c_hi are reported too."""
     if runs <= 0:
         return
     loop = spec.loop(ctx)
@@ -188,16 +189,22 @@ def _simulate(out, ctx, spec, V, states, v0, runs: int, seed: int, bracket):
                 outside.append(x)
     horizon = horizon_from_linearisation(np.linalg.eigvals(loop.linearisation([0.0] * len(states))), ctx.tolerances)
 
-    def converged(x0) -> bool:
-        try:
-            run = simulate(loop, np.asarray(x0, dtype=float), horizon, tolerances=ctx.tolerances)
-        except IntegrationError:
-            return False
-        return bool(np.max(np.abs(run.final_state())) < 1e-3 * max(1.0, float(np.max(np.abs(x0)))))
+    def converged(x0, final) -> bool:
+        return final is not None and bool(np.max(np.abs(final)) < 1e-3 * max(1.0, float(np.max(np.abs(x0)))))
 
-    inside_ok = [converged(x) for x in inside]
-    outside_ok = [converged(x) for x in outside]
-    out.monte_carlo = {"seed": seed, "horizon": horizon, "runs_inside": len(inside), "converged_inside": sum(inside_ok),
+    starts = inside + outside
+    finals = final_states(loop, starts, horizon, tolerances=ctx.tolerances)
+    ok = [converged(x, final) for x, final in zip(starts, finals)]
+    # a run still on its way at the horizon (a large start converges slower than the linearisation says) gets
+    # ten times the horizon in all, as the free-system engine gives it: a slow run is not a disagreement
+    slow = [i for i, (good, final) in enumerate(zip(ok, finals)) if not good and final is not None]
+    if slow:
+        onward = final_states(loop, [finals[i] for i in slow], 9 * horizon, tolerances=ctx.tolerances)
+        for i, final in zip(slow, onward):
+            ok[i] = converged(starts[i], final)
+    inside_ok, outside_ok = ok[:len(inside)], ok[len(inside):]
+    out.monte_carlo = {"seed": seed, "horizon": horizon, "runs_extended": len(slow), "extended_horizon": 10 * horizon,
+                       "runs_inside": len(inside), "converged_inside": sum(inside_ok),
                        "all_inside_converged": all(inside_ok), "runs_outside": len(outside),
                        "converged_outside": sum(outside_ok),
                        "inside_failures": [list(map(float, x)) for x, ok in zip(inside, inside_ok) if not ok][:3]}

@@ -15,13 +15,14 @@ import sympy
 from scipy.integrate import solve_ivp
 
 from lyapcert.engine.compiled import LinearSolve, compile_batch
+from lyapcert.engine.dop853 import dop853
 from lyapcert.engine.radau import EVENT as RADAU_EVENT, radau
 from lyapcert.models.dynamics import ClosedLoop, MassMatrixLoop
 from lyapcert.core.errors import IntegrationError
 from lyapcert.core.offline import require_online
 from lyapcert.core.tolerances import DEFAULT_TOLERANCES, Tolerances
 
-__all__ = ["Trajectory", "simulate", "simulate_compiled", "monotonicity", "horizon_from_linearisation", "envelope_test"]
+__all__ = ["Trajectory", "simulate", "simulate_compiled", "final_states", "monotonicity", "horizon_from_linearisation", "envelope_test"]
 
 
 @dataclass
@@ -57,6 +58,40 @@ def simulate(loop: ClosedLoop, x0, t_final: float, *, V=None, method: str | None
     V_fn = None if V is None else sympy.lambdify(list(loop.states), V, modules="numpy", cse=True)
     return _integrate(loop.name, loop.states, loop.numeric_rhs(), x0, t_final, method, tolerances, samples, max_step,
                       options, V_fn)
+
+
+def final_states(loop: ClosedLoop, starts, t_final: float, *,
+                 tolerances: Tolerances = DEFAULT_TOLERANCES) -> list:
+    """The state at ``t_final`` of the loop's run from each start, None for a run that fails.
+
+    All runs are stacked into one compiled DOP853 integration, with shared steps, so there is no Python per step
+    or per run. The error norm then spans every run, which is why this serves a convergence census, not a
+    trajectory of record. When the stacked integration fails, because one diverging run takes the step size down
+    with it, every run is integrated alone with :func:`simulate`."""
+    require_online("a closed-loop simulation")
+    starts = np.atleast_2d(np.asarray(starts, dtype=float))
+    if starts.size == 0:
+        return []
+    count, n = starts.shape
+    time_symbol = sympy.Symbol("_t")
+    if isinstance(loop, MassMatrixLoop):
+        rates = sympy.symbols(f"_xdot1:{n + 1}", real=True)
+        kernel = compile_batch(time_symbol, loop.states, (), list(rates),
+                               solve=LinearSolve(tuple(rates), loop.mass, loop.force))
+    else:
+        kernel = compile_batch(time_symbol, loop.states, (), list(loop.rhs))
+    with np.errstate(all="ignore"):
+        run = dop853(kernel.kernel, np.empty((count, 0)), count, starts, float(t_final), rtol=tolerances.sim_rtol,
+                     atol=tolerances.sim_atol)
+    if run.status == 0 and run.t.size and run.t[-1] == float(t_final) and np.isfinite(run.y[:, -1]).all():
+        return list(run.y[:, -1].reshape(count, n))
+    out = []
+    for x0 in starts:
+        try:
+            out.append(simulate(loop, x0, t_final, tolerances=tolerances).final_state())
+        except IntegrationError:
+            out.append(None)
+    return out
 
 
 def simulate_compiled(name: str, time_symbol, states, rows, x0, t_final: float, *, solve: LinearSolve | None = None,
