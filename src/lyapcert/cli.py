@@ -534,35 +534,25 @@ def _runs_and_time(lines: list, bracket, outside: str) -> str:
 def _obligation_region_text(bracket) -> str:
     lines = [f"{bracket.proof}, {bracket.gain_set}: region of attraction by {bracket.obligation} ({bracket.verdict})",
              f"why:       {bracket.reason}"]
-    if bracket.details.get("level_of"):
-        return _parameter_region_text(lines, bracket)
-    if bracket.level_lower is not None:
-        lines.append(f"proved:    V − V(x*) < {bracket.level_lower:.15g} lies in the region of attraction")
+    over_parameters = bool(bracket.details.get("level_of"))  # the level scales a parameter box, not V
+    if over_parameters:
+        lines.append(f"level:     {bracket.details['level_of']}")
+        proved, nothing = "every box with s <= {:.15g} has a certificate", "no box"
+        witness = "no certificate at s = {:.15g}, exact Farkas certificate{}"
     else:
-        lines.append("proved:    no level")
+        proved, nothing = "V − V(x*) < {:.15g} lies in the region of attraction", "no level"
+        witness = "V̇ ≥ 0 at a state with V − V(x*) ≤ {:.15g}{}"
+    lines.append("proved:    " + (nothing if bracket.level_lower is None else proved.format(bracket.level_lower)))
     if bracket.level_upper is not None:
         width = "" if bracket.relative_width is None else f" (relative width {bracket.relative_width:.3g})"
-        lines.append(f"witness:   V̇ ≥ 0 at a state with V − V(x*) ≤ {bracket.level_upper:.15g}{width}")
-    elif bracket.level_lower is not None:
+        lines.append("witness:   " + witness.format(bracket.level_upper, width))
+    elif bracket.level_lower is not None and not over_parameters:
         lines.append("witness:   none found (no upper end)")
+    if over_parameters:
+        lines.append(f"stopped:   {bracket.details.get('stop')}")
     if bracket.inner_ball_radius:
         lines.append(f"ball:      ‖y‖₂ <= {bracket.inner_ball_radius:.6g} lies in the certified set")
-    return _runs_and_time(lines, bracket, "started outside it")
-
-
-def _parameter_region_text(lines: list, bracket) -> str:
-    """A region over the loop's parameters (its level is a scale of a parameter box, not a level of V)."""
-    details = bracket.details
-    lines.append(f"level:     {details['level_of']}")
-    if bracket.level_lower is not None:
-        lines.append(f"proved:    every box with s <= {bracket.level_lower:.15g} has a certificate")
-    else:
-        lines.append("proved:    no box")
-    if bracket.level_upper is not None:
-        width = "" if bracket.relative_width is None else f" (relative width {bracket.relative_width:.3g})"
-        lines.append(f"witness:   no certificate at s = {bracket.level_upper:.15g}, exact Farkas certificate{width}")
-    lines.append(f"stopped:   {details.get('stop')}")
-    return _runs_and_time(lines, bracket, "with parameters beyond the box")
+    return _runs_and_time(lines, bracket, "with parameters beyond the box" if over_parameters else "started outside it")
 
 
 def _lasalle_text(bracket) -> str:
