@@ -236,6 +236,7 @@ def test_roa_reports_no_level_for_h_with_a_rigorous_witness(tmp_path):
                            str(GAINS / "vobcde.paper.toml"), "--json", str(out)], capture_output=True, text=True)
     assert done.returncode == 3, done.stderr
     assert "proved:    no level" in done.stdout
+    assert "also:      1-DOF joint 1: Ḣ = ζᵀS(m)ζ > 0 along an exact rational direction" in done.stdout
     import json
     body = json.loads(out.read_text())
     assert body["obligation"] == "O20-p45" and body["verdict"] == "refuted" and body["level_lower"] is None

@@ -550,6 +550,7 @@ def _obligation_region_text(bracket) -> str:
         lines.append("witness:   none found (no upper end)")
     if over_parameters:
         lines.append(f"stopped:   {bracket.details.get('stop')}")
+    lines += [f"also:      {reading}" for reading in bracket.details.get("also") or ()]
     if bracket.inner_ball_radius:
         lines.append(f"ball:      ‖y‖₂ <= {bracket.inner_ball_radius:.6g} lies in the certified set")
     return _runs_and_time(lines, bracket, "with parameters beyond the box" if over_parameters else "started outside it")

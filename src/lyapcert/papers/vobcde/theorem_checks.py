@@ -164,7 +164,12 @@ def hdot_sign(reading: str, get_loop, get_one_dof, get_trajectory, get_radius):
                      if n2.get("witness") else "1-DOF reduction, exact rational state")
             # the region report (``roa --proof vobcde``): no level is certified, and H's level at the n-link
             # witness is an upper end of any that could be
-            region = {"level_lower": None, "level_upper": n2.get("level_upper"), "witness": witness}
+            readings = [f"{name}: Ḣ = ζᵀS(m)ζ > 0 along an exact rational direction at m = "
+                        f"{float(Fraction(part['found']['m'])):.6g}, so Ḣ > 0 arbitrarily near 0: no level either"
+                        for name, part in parts.items()
+                        if name.startswith("1-DOF") and part.get("found")]
+            region = {"level_lower": None, "level_upper": n2.get("level_upper"), "witness": witness,
+                      "also": readings}
             return Result(Verdict.REFUTED, "EXACT (1-DOF LDLᵀ direction) + REGION (rigorous re-evaluation)",
                           f"({reading}) Ḣ > 0 inside B ({where}); the quadratic part of Ḣ at y = 0 is indefinite, so "
                           "Ḣ > 0 arbitrarily close to y = 0: the step (46)–(56) 'Ḣ ≤ 0 on B' is false, and no "
