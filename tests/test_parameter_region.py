@@ -117,3 +117,11 @@ def test_roa_reports_the_parameter_box(tmp_path, name, code):
         runs = body["monte_carlo"]
         assert runs["converged_inside"] == runs["runs_inside"] == 12
         assert "exact Farkas certificate" in done.stdout
+
+
+def test_the_runs_read_the_region_in_any_recorded_form():
+    """O16-region-runs reads s_lo and s_hi as Fractions, as text, or as a JSON result's {"float", "exact"} form."""
+    from lyapcert.papers.ecf.parameter_region import _exact
+
+    for value in (Fraction(22239, 827), "22239/827", {"float": 22239 / 827, "exact": "22239/827"}):
+        assert _exact(value) == Fraction(22239, 827)

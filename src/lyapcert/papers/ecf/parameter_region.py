@@ -50,7 +50,8 @@ def _trial(ctx, scale: Fraction):
     cert = observer_certificate(refined_vertices(ctx, w, -u, u), structure=_structure(ctx), tolerances=ctx.tolerances)
     if cert.feasible:
         return "certified", cert
-    return ("infeasible" if cert.certificates else "undecided"), cert
+    farkas = any(isinstance(c, dict) and c.get("type") == "lmi-infeasibility" for c in cert.certificates)
+    return ("infeasible" if farkas else "undecided"), cert
 
 
 def _rational(x: Fraction):
@@ -179,8 +180,8 @@ def parameter_region_runs(ctx) -> Result:
     region = ctx.result("O16-region")
     if region.verdict is not Verdict.PROVED:
         return Result(Verdict.INCONCLUSIVE, "SIM", "no certified box to run inside (O16-region)")
-    lo = Fraction(region.value["s_lo"])
-    hi = region.value["s_hi"]
+    lo = _exact(region.value["s_lo"])
+    hi = None if region.value["s_hi"] is None else _exact(region.value["s_hi"])
     P = np.array([[float(Fraction(v)) for v in row] for row in region.details["P at s_lo"]])
     runs = _runs(ctx, P, inside=0.9 * float(lo), outside=3.0 * float(hi if hi is not None else 2 * lo))
     text = (f"{runs['converged_inside']}/{runs['runs_inside']} runs with parameters in B(0.9·s_lo) converge; "
@@ -190,6 +191,11 @@ def parameter_region_runs(ctx) -> Result:
                       f"the certificate and the simulation disagree ({text})",
                       witness={"run": runs["inside_failures"][0]}, details={"runs": runs})
     return Result(Verdict.HOLDS_NUMERICALLY, "SIM", text, details={"runs": runs})
+
+
+def _exact(value) -> Fraction:
+    """A recorded exact number: a Fraction, its text, or the {"float", "exact"} form a JSON result holds."""
+    return Fraction(value["exact"]) if isinstance(value, dict) else Fraction(value)
 
 
 def _runs(ctx, P, *, inside: float, outside: float, seed: int = 0) -> dict:
