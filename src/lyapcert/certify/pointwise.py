@@ -15,7 +15,20 @@ __all__ = ["rational_point", "rigorous_enclosure", "confirms", "high_precision_v
 
 
 def rational_point(values) -> list[Fraction]:
-    return [Fraction(float(v)) for v in values]
+    """Each coordinate exactly: a float as the double it is, a Fraction or a sympy rational as itself. A rational
+    witness (a rationalised direction, say) is then enclosed at the point it is reported as, not at its nearest
+    double."""
+    out = []
+    for v in values:
+        if isinstance(v, Fraction):
+            out.append(v)
+        elif isinstance(v, sympy.Rational):
+            out.append(Fraction(int(v.p), int(v.q)))
+        elif isinstance(v, int) and not isinstance(v, bool):
+            out.append(Fraction(v))
+        else:
+            out.append(Fraction(float(v)))
+    return out
 
 
 def rigorous_enclosure(expr, symbols, point, digits: int = 50, intervals=None, memo=None):

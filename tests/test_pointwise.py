@@ -1,0 +1,38 @@
+"""The independent re-evaluation behind a refutation encloses the point it is given, exactly."""
+
+from fractions import Fraction
+
+import mpmath
+import sympy
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from lyapcert.certify.pointwise import rational_point, rigorous_enclosure
+
+x = sympy.Symbol("x", real=True)
+
+
+@settings(max_examples=200, deadline=None)
+@given(st.fractions(min_value=-1000, max_value=1000, max_denominator=10 ** 12))
+def test_a_rational_point_is_enclosed_as_itself_not_as_its_nearest_double(value):
+    """x − value encloses 0 at x = value; at the nearest double it need not, so the enclosure's width says which
+    point was evaluated."""
+    assert rational_point([value]) == [value]
+    assert rational_point([sympy.Rational(value.numerator, value.denominator)]) == [value]
+    lower, upper = rigorous_enclosure(x - sympy.Rational(value.numerator, value.denominator), [x], [value])
+    assert lower <= 0 <= upper and upper - lower < mpmath.mpf(10) ** -40 * max(1, abs(value))
+
+
+@settings(max_examples=200, deadline=None)
+@given(st.floats(min_value=-1e6, max_value=1e6, allow_nan=False))
+def test_a_float_point_is_the_double_it_is(value):
+    assert rational_point([value]) == [Fraction(value)]
+    assert rational_point([3]) == [Fraction(3)]
+
+
+def test_one_third_is_not_its_double():
+    third = Fraction(1, 3)
+    lower, upper = rigorous_enclosure(3 * x - 1, [x], [third])
+    assert lower <= 0 <= upper
+    lower_double, upper_double = rigorous_enclosure(3 * x - 1, [x], [float(third)])
+    assert not (lower_double <= 0 <= upper_double)  # the double 1/3 is not one third: 3·x − 1 ≠ 0 there
