@@ -15,9 +15,15 @@ import sympy
 
 from lyapcert.certify.interval import Interval, compile_float, compile_interval, interval_constant
 from lyapcert.certify.region import Box, Enclosure, _Cover, cell_matrices
+from lyapcert.certify.trig_eigen_cover import trig_form, vertex_top_bound
 from lyapcert.core.tolerances import DEFAULT_TOLERANCES, Tolerances
 
-__all__ = ["enclose_largest_eigenvalue", "enclose_spectral_norm", "NormEnclosure"]
+__all__ = ["enclose_largest_eigenvalue", "enclose_spectral_norm", "NormEnclosure", "VERTEX_MAX_COORDINATES"]
+
+#: "auto" takes the vertex bound up to this many coordinates. It solves 2^d eigenvalue problems per cell and carries
+#: d² curvatures, so from four coordinates on a cell costs several times a slope cell: measured on the DH chain of
+#: five joints (four coordinates), 104 s against 27 s for the same cell budget, neither bracket closing
+VERTEX_MAX_COORDINATES = 3
 
 
 @dataclass(frozen=True)
@@ -44,7 +50,8 @@ def enclose_spectral_norm(matrix, box: Box, *, relative_gap: float | None = None
 
 
 def enclose_largest_eigenvalue(matrix, box: Box, *, relative_gap: float | None = None,
-                               tolerances: Tolerances = DEFAULT_TOLERANCES, progress=None) -> Enclosure:
+                               tolerances: Tolerances = DEFAULT_TOLERANCES, progress=None,
+                               method: str = "slopes") -> Enclosure:
     """Certified enclosure of sup over the box of λmax(Q(θ)), Q symmetric: attained ≤ sup ≤ upper.
 
     Cells are bounded as in :func:`certify_matrix_lower_bound` (eigenvalues at the cell's centre, their
@@ -53,7 +60,15 @@ def enclose_largest_eigenvalue(matrix, box: Box, *, relative_gap: float | None =
     attained end is the Rayleigh quotient of the best centre's top eigenvector, evaluated in interval arithmetic
     at that exact point, so it is a rigorous lower bound of sup λmax. The gap is relative to the value found
     (a value of 0 is never closed: the cell budget ends the cover, with a valid bracket). Only the coordinates Q depends on are
-    covered (``argmax`` gives the others their lower bounds). inf λmin(Q) is −(the enclosure of −Q)."""
+    covered (``argmax`` gives the others their lower bounds). inf λmin(Q) is −(the enclosure of −Q).
+
+    ``method``: "slopes" bounds a cell as above; "vertex", for a Q that is a trigonometric polynomial of the
+    coordinates (an arm's inertia matrix), uses ``certify.trig_eigen_cover``'s bound, second order in the cell's
+    size with the first order exact at the cell's vertices (it falls back to "slopes" for any other Q); "auto" takes
+    "vertex" up to VERTEX_MAX_COORDINATES coordinates and "slopes" beyond. The Enclosure's stats.method says which
+    ran."""
+    if method not in ("slopes", "vertex", "auto"):
+        raise ValueError(f"method: expected 'slopes', 'vertex' or 'auto', found {method!r}")
     matrix = _upper_mirrored(sympy.Matrix(matrix), box)
     n = matrix.rows
     used = [i for i, s in enumerate(box.symbols) if matrix.has(s)]
@@ -64,15 +79,24 @@ def enclose_largest_eigenvalue(matrix, box: Box, *, relative_gap: float | None =
     symbols = list(sub.symbols)
     entries = [matrix[i, j] for i in range(n) for j in range(n)]
     entry_fn = compile_interval(entries, symbols)
+    vertex = method == "vertex" or (method == "auto" and len(used) <= VERTEX_MAX_COORDINATES)
+    form = trig_form(matrix, symbols) if vertex else None
     # the mean-value form: Q(θ) ∈ Q(c) + Σ_k ∂Q/∂θ_k(cell)(θ_k − c_k), far tighter than the natural extension
     # on small cells, where the natural one pays for every repeated occurrence of θ
-    slope_fn = compile_interval([sympy.diff(e, x) for x in symbols for e in entries], symbols)
+    slope_fn = None if form is not None else compile_interval([sympy.diff(e, x) for x in symbols for e in entries],
+                                                               symbols)
     eps = np.finfo(float).eps
     gap_rel = tolerances.enclosure_relative_gap if relative_gap is None else relative_gap
     cover = _Cover(sub, tolerances)
+    if form is not None:
+        cover.stats.method = "vertex"
     best = {"value": -np.inf, "x": None, "vector": None, "discarded_upper": -np.inf}
 
     def bounds(lo, hi):
+        if form is not None:
+            upper, centre_matrix = vertex_top_bound(form, lo, hi)
+            eigvals, eigvecs = np.linalg.eigh(centre_matrix)
+            return upper, eigvals[:, -1], eigvecs[:, :, -1], 0.5 * (lo + hi)
         mid, c_mid, c_rad, natural = cell_matrices(entry_fn, n, lo, hi)
         slopes = slope_fn(*[Interval(lo[:, i], hi[:, i]) for i in range(len(symbols))])
         half = 0.5 * (hi - lo)

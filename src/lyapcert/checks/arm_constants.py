@@ -16,7 +16,12 @@ from dataclasses import dataclass
 from lyapcert.certify.eigen_cover import enclose_largest_eigenvalue, enclose_spectral_norm
 from lyapcert.core.tolerances import DEFAULT_TOLERANCES, Tolerances
 
-__all__ = ["ConstantBracket", "arm_constants"]
+__all__ = ["ConstantBracket", "arm_constants", "INERTIA_COVER"]
+
+#: the cell bound of the inertia covers: an arm's M(q) is a trigonometric polynomial of its revolute coordinates,
+#: and the vertex bound (certify.trig_eigen_cover) keeps its light directions apart from its heavy ones; "auto"
+#: takes it where it pays (eigen_cover.VERTEX_MAX_COORDINATES)
+INERTIA_COVER = "auto"
 
 
 @dataclass(frozen=True)
@@ -44,7 +49,7 @@ class ConstantBracket:
 def _enclose(matrix, arm, gap, tolerances, progress):
     started = time.perf_counter()
     enclosure = enclose_largest_eigenvalue(matrix, arm.domain, relative_gap=gap, tolerances=tolerances,
-                                           progress=progress)
+                                           progress=progress, method=INERTIA_COVER)
     return enclosure, time.perf_counter() - started
 
 

@@ -23,6 +23,7 @@ import sympy
 
 from lyapcert.certify import region
 from lyapcert.certify.eigen_cover import enclose_largest_eigenvalue
+from lyapcert.checks.arm_constants import INERTIA_COVER
 from lyapcert.certify.pointwise import rigorous_enclosure
 from lyapcert.exact.rational import to_fraction
 from lyapcert.exact.rational_interval import RationalInterval
@@ -44,8 +45,8 @@ def _rational_point(symbols, values) -> dict:
 def arm_inertia_bounds(ctx, claimed_Mm) -> Result:
     """O1 for an arm of your own: the result has the value keys of the paper's O1 (Mm, MM, inf_norm, claimed_Mm)."""
     arm, model = ctx.arm, ctx.arm.model
-    low = enclose_largest_eigenvalue(-model.D, arm.domain, tolerances=ctx.tolerances)
-    high = enclose_largest_eigenvalue(model.D, arm.domain, tolerances=ctx.tolerances)
+    low = enclose_largest_eigenvalue(-model.D, arm.domain, tolerances=ctx.tolerances, method=INERTIA_COVER)
+    high = enclose_largest_eigenvalue(model.D, arm.domain, tolerances=ctx.tolerances, method=INERTIA_COVER)
     Mm = RationalInterval(_fraction(-low.upper), _fraction(-low.attained))
     MM = RationalInterval(_fraction(high.attained), _fraction(high.upper))
     diagonal = [region.enclose_min(model.D[i, i], arm.domain, tolerances=ctx.tolerances) for i in range(model.n)]
