@@ -36,3 +36,37 @@ def test_one_third_is_not_its_double():
     assert lower <= 0 <= upper
     lower_double, upper_double = rigorous_enclosure(3 * x - 1, [x], [float(third)])
     assert not (lower_double <= 0 <= upper_double)  # the double 1/3 is not one third: 3·x − 1 ≠ 0 there
+
+
+def test_a_factorisation_starts_from_the_same_random_state_and_puts_it_back():
+    """sympy's multivariate factorisation draws random evaluation points; ours starts from one fixed state, so its
+    time cannot depend on what ran before, and the caller's generator is left as it was."""
+    from sympy.core import random as sympy_random
+
+    from lyapcert.exact.factoring import factor
+
+    y, z = sympy.symbols("y z")
+    expr = sympy.expand((x * y - z + 3) * (x ** 2 + y * z - 1) * (x - y ** 2 * z))
+    sympy_random.rng.seed(12345)
+    before = sympy_random.rng.getstate()
+    assert sympy.expand(factor(expr) - expr) == 0 and len(factor(expr).args) == 3
+    assert sympy_random.rng.getstate() == before
+    draws = []
+    real_randint = sympy_random.rng.randint
+
+    def spy(a, b):
+        draws.append((a, b))
+        return real_randint(a, b)
+
+    sympy_random.rng.randint = spy
+    try:
+        first = [None]
+        sympy_random.rng.seed(1)
+        factor(expr)
+        first = list(draws)
+        draws.clear()
+        sympy_random.rng.seed(2)
+        factor(expr)
+        assert draws == first  # the same draws whatever the caller's state
+    finally:
+        del sympy_random.rng.randint

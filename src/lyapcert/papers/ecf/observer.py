@@ -14,6 +14,8 @@ from lyapcert.core.affinity import shared_memo
 
 import sympy
 
+from lyapcert.exact.factoring import factor
+
 from lyapcert.core.errors import ModelError
 from lyapcert.papers.ecf.example import GAIN_SIGNS, S, EcfGains, ObserverReading, printed_controller, printed_observer
 
@@ -113,7 +115,7 @@ def assumption1(red) -> dict:
                        "unmatched": unmatched})
         matching.append(unmatched)
     return {"Pinv": Pinv_s, "structure": structure, "second_row_zero": column[1], "R": R_list,
-            "admissible": {"det": sympy.factor(Pinv_s.det()), "a": a, "c": c}}
+            "admissible": {"det": factor(Pinv_s.det()), "a": a, "c": c}}
 
 
 @dataclass(frozen=True)

@@ -8,6 +8,8 @@ from fractions import Fraction
 
 import sympy
 
+from lyapcert.exact.factoring import factor
+
 from lyapcert.core.errors import ModelError
 from lyapcert.papers.ecf.example import GAIN_SIGNS, S, ObserverReading, example_reduction, printed_controller, printed_observer
 from lyapcert.papers.ecf.observer import CBAR, assumption1, condition2_matrix, error_dynamics, loop_coefficients, theorem1_observer
@@ -57,8 +59,8 @@ def observer_instance(ctx) -> Result:
             for key in ("xhat2_dot", "vhat_dot", "lambdahat"):
                 lhs, rhs = sympy.expand(derived[key]), sympy.expand(printed[key])
                 diff = sympy.expand(lhs - rhs)
-                rows[key] = {"difference": str(diff), "coefficient of s (derived)": str(sympy.factor(
-                    sympy.diff(lhs, S.x2))), "coefficient of s (printed)": str(sympy.factor(sympy.diff(rhs, S.x2)))}
+                rows[key] = {"difference": str(diff), "coefficient of s (derived)": str(factor(
+                    sympy.diff(lhs, S.x2))), "coefficient of s (printed)": str(factor(sympy.diff(rhs, S.x2)))}
                 all_equal = all_equal and diff == 0
             h_term = sympy.expand(derived["vhat_dot"]).coeff(S.abs_u)
             rows["H-term of (49) produced"] = inj == "with-H" and h_term != 0
@@ -98,9 +100,9 @@ def u1_cancellation(ctx) -> Result:
     vh_dot = sympy.expand(obs["vhat_dot"].subs(S.u2, ctl["u2"]))
     acc = sympy.expand((-sympy.Rational(1, 100) * S.v ** 3 - S.x2 + sympy.Rational(2, 100) * S.x2 * S.u1
                         + sympy.Rational(1, 100) * S.u2).subs(S.u2, ctl["u2"]))
-    parts = {"d/dt v̂: coefficient of u1": str(sympy.factor(sympy.diff(vh_dot, S.u1))),
-             "d/dt v̂: coefficient of |u1|": str(sympy.factor(sympy.diff(vh_dot, S.abs_u))),
-             "ẍ2: coefficient of u1": str(sympy.factor(sympy.diff(acc, S.u1)))}
+    parts = {"d/dt v̂: coefficient of u1": str(factor(sympy.diff(vh_dot, S.u1))),
+             "d/dt v̂: coefficient of |u1|": str(factor(sympy.diff(vh_dot, S.abs_u))),
+             "ẍ2: coefficient of u1": str(factor(sympy.diff(acc, S.u1)))}
     cancels = sympy.diff(vh_dot, S.u1) == 0 and sympy.diff(vh_dot, S.abs_u) == 0 and sympy.diff(acc, S.u1) == 0
     return Result(Verdict.PROVED if cancels else Verdict.REFUTED, "EXACT (sympy)",
                   "u1 cancels from both" if cancels else
@@ -338,7 +340,7 @@ def force_estimate(ctx) -> Result:
 def loop_condition(ctx) -> Result:
     """O10 (region part): |κ| = |8GfH x̂2 s/(1 + Gf)| < 1 − 1e-3 on the Theorem-3 region, exactly."""
     loop = loop_coefficients(ctx.g, ctx.reading)
-    kappa = sympy.factor(loop.kappa)
+    kappa = factor(loop.kappa)
 
     horizon, rho = ctx.gains["region.horizon"], ctx.gains["region.rho"]
     rr = reference_range(ctx.reference, horizon)

@@ -8,6 +8,8 @@ import math
 from fractions import Fraction
 
 import sympy
+
+from lyapcert.exact.factoring import factor
 import numpy as np
 
 from lyapcert.certify import region
@@ -92,7 +94,7 @@ def nominal_loop(ctx) -> Result:
     e1 = sympy.Matrix([S.v - S.v2d, S.x2 - S.x2d])
     residual = (e1dot - tracking_matrix(g) * e1).applyfunc(sympy.expand)
     lam_eq = sympy.expand(2 * S.v ** 2 + 2 * S.x2 * acc - u1 - S.lam)  # (43) = 0
-    force = sympy.factor(lam_eq)
+    force = factor(lam_eq)
     solved = sympy.solve(lam_eq, S.lam)
     ok = residual == sympy.zeros(2, 1) and solved == [S.lamd]
     return Result(Verdict.PROVED if ok else Verdict.REFUTED, "EXACT (sympy)",

@@ -5,6 +5,8 @@ from __future__ import annotations
 
 import sympy
 
+from lyapcert.exact.factoring import factor
+
 from lyapcert.models.constrained import ConstrainedManipulator
 from lyapcert.papers.ecf.example import CONSTRAINTS, INERTIAS, example_reduction, printed_reduced
 from lyapcert.exact.identities import canonical_srepr, check_zero
@@ -136,7 +138,7 @@ def inertia_regions(ctx) -> tuple[Result, Result]:
                            "M22 at q2": str(M22.subs(q2, bad.inf if bad.inf.is_finite else bad.sup)),
                            "t (x2d(t) = q2)": str(bad.inf)}
         reduced = sympy.simplify(red.reduced_inertia[0])
-        det = sympy.factor(robot.dae_matrix().det())
+        det = factor(robot.dae_matrix().det())
         regular = det.is_number and det != 0
         positive = reduced.is_number and reduced > 0
         r_parts[f"{c}/{i}"] = {"E2M̄E2ᵀ": str(reduced), "det [[M, −Jᵀ],[J, 0]]": str(det),

@@ -10,6 +10,8 @@ from fractions import Fraction
 import numpy as np
 import sympy
 
+from lyapcert.exact.factoring import factor
+
 from lyapcert.models.contact_env import ENVIRONMENTS
 from lyapcert.papers.pfp.loop import PfpLoop
 from lyapcert.papers.pfp.setting import cached_exact, equilibrium_configuration
@@ -399,7 +401,7 @@ def equilibrium_set(ctx) -> Result:
     F, _, _ = loop.sym_F(zs, eta_hat)
     residual = (F * sympy.Matrix(z_family)).applyfunc(sympy.expand)
     family_ok = all(sympy.simplify(r) == 0 for r in residual)
-    det = sympy.factor(((eta_hat * sympy.eye(3) - sym_skew(list(eps_h)))).det())
+    det = factor(((eta_hat * sympy.eye(3) - sym_skew(list(eps_h)))).det())
     # a rational nonzero member, re-evaluated with every symbol substituted
     point = {zs[6]: 0, zs[7]: 0, zs[8]: 0, zs[9]: sympy.Rational(1, 100), zs[10]: 0, zs[11]: 0, eta_hat: 1}
     member = [as_sympy(v).subs(point) for v in z_family]

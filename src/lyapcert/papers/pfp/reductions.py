@@ -13,6 +13,8 @@ import itertools
 
 import sympy
 
+from lyapcert.exact.factoring import factor
+
 __all__ = ["Reduction", "translational", "tilt", "principal_minors", "routh_hurwitz", "obstruction_identity", "SYM"]
 
 SYM = dict(zip(("m", "k", "k_D", "k_P", "k_F", "k_I", "rho", "beta", "delta", "lam", "gamma", "eta"),
@@ -51,7 +53,7 @@ def principal_minors(Q) -> dict:
     out = {}
     for size in (1, 2, 3):
         for idx in itertools.combinations(range(Q.rows), size):
-            out[idx] = sympy.factor(Q.extract(list(idx), list(idx)).det())
+            out[idx] = factor(Q.extract(list(idx), list(idx)).det())
     return out
 
 
@@ -59,8 +61,8 @@ def routh_hurwitz(A) -> dict:
     """Characteristic polynomial s³ + a2s² + a1s + a0 and the conditions a2, a1, a0 > 0, a2a1 > a0."""
     s = sympy.Symbol("s")
     poly = sympy.Poly(sympy.expand((s * sympy.eye(3) - A).det()), s)
-    _, a2, a1, a0 = [sympy.factor(c) for c in poly.all_coeffs()]
-    return {"a2": a2, "a1": a1, "a0": a0, "a2·a1 − a0": sympy.factor(a2 * a1 - a0)}
+    _, a2, a1, a0 = [factor(c) for c in poly.all_coeffs()]
+    return {"a2": a2, "a1": a1, "a0": a0, "a2·a1 − a0": factor(a2 * a1 - a0)}
 
 
 def obstruction_identity(reduction: Reduction):
@@ -72,8 +74,8 @@ def obstruction_identity(reduction: Reduction):
     minor = sympy.expand(reduction.Q.extract([0, 2], [0, 2]).det())
     bracket = sympy.expand(-minor / kI ** 2)
     square = sympy.expand((delta * kD + gamma * kappa - 2) ** 2 + 8 * gamma * kappa)
-    remainder = sympy.factor(sympy.expand(bracket - square))
+    remainder = factor(sympy.expand(bracket - square))
     terms = sympy.Add.make_args(sympy.expand(remainder))
     nonnegative = all(t.as_coeff_Mul()[0] > 0 for t in terms) if remainder != 0 else True
-    return {"minor": sympy.factor(minor), "identity": f"minor = −k_I²[(δk_D + γκ − 2)² + 8γκ + {remainder}]",
+    return {"minor": factor(minor), "identity": f"minor = −k_I²[(δk_D + γκ − 2)² + 8γκ + {remainder}]",
             "kappa": kappa, "remainder": remainder, "remainder has only positive terms": nonnegative}
