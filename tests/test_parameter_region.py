@@ -11,7 +11,7 @@ from pathlib import Path
 
 import pytest
 import sympy
-from hypothesis import given, settings
+from hypothesis import example, given, settings
 from hypothesis import strategies as st
 
 from lyapcert.core.gainfile import load_gain_file
@@ -28,6 +28,8 @@ GAINS = Path(__file__).resolve().parents[1] / "proofs" / "gains"
 @settings(max_examples=60, deadline=None)
 @given(threshold=st.fractions(min_value=Fraction(1, 1000), max_value=Fraction(5000)),
        band=st.sampled_from([Fraction(0), Fraction(1, 10 ** 7), Fraction(1, 10 ** 4), Fraction(1, 10)]))
+@example(threshold=Fraction(91, 100), band=Fraction(1, 10))  # undecided at s = 1 itself: both ends lie beyond it
+@example(threshold=Fraction(1), band=Fraction(0))
 def test_the_search_brackets_any_threshold_and_stops_where_the_decision_does(threshold, band):
     """A monotone decision with threshold s* and a band around it where it decides neither way: the bracket holds
     s*, its ends are decided ones, and it closes to the width unless the band stops it first."""

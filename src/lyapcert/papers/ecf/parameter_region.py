@@ -111,8 +111,32 @@ def search_scale(trial, *, relative_width: Fraction = RELATIVE_WIDTH, cap: Fract
                 hi, hi_ev, s = s, ev, s / 2
             else:
                 return lo, lo_ev, hi, hi_ev, steps, f"undecided at s = {s}"
-    else:
-        return None, None, None, None, steps, "undecided at s = 1"
+    else:  # undecided at s = 1: look below it for a certified end and above it for an infeasible one
+        s = Fraction(1, 2)
+        while lo is None and s >= Fraction(1, 2 ** 20):
+            status, ev = run(s)
+            if status == "certified":
+                lo, lo_ev = s, ev
+            elif status == "infeasible":
+                hi, hi_ev = s, ev
+            s = s / 2
+        if lo is None:
+            status, ev = run(Fraction(0))
+            if status == "infeasible":
+                return None, None, Fraction(0), ev, steps, "not certified at s = 0"
+            if status != "certified":
+                return None, None, hi, hi_ev, steps, "undecided at s = 0"
+            lo, lo_ev = Fraction(0), ev
+        s = Fraction(2)
+        while hi is None:
+            if s > cap:
+                return lo, lo_ev, None, None, steps, f"no upper end up to the cap s = {cap}"
+            status, ev = run(s)
+            if status == "infeasible":
+                hi, hi_ev = s, ev
+            elif status == "certified":
+                lo, lo_ev = s, ev
+            s = 2 * s
     while (hi - lo) > relative_width * hi and len(steps) < MAX_STEPS:
         # near s* the solver may decide neither way; the quarter points, farther from it, often still decide
         for point in (_between(lo, hi), _between(lo, (lo + hi) / 2), _between((lo + hi) / 2, hi)):
