@@ -30,6 +30,7 @@ GAINS = Path(__file__).resolve().parents[1] / "proofs" / "gains"
        band=st.sampled_from([Fraction(0), Fraction(1, 10 ** 7), Fraction(1, 10 ** 4), Fraction(1, 10)]))
 @example(threshold=Fraction(91, 100), band=Fraction(1, 10))  # undecided at s = 1 itself: both ends lie beyond it
 @example(threshold=Fraction(1), band=Fraction(0))
+@example(threshold=Fraction(2), band=Fraction(0))  # undecided exactly where the doubling lands
 def test_the_search_brackets_any_threshold_and_stops_where_the_decision_does(threshold, band):
     """A monotone decision with threshold s* and a band around it where it decides neither way: the bracket holds
     s*, its ends are decided ones, and it closes to the width unless the band stops it first."""

@@ -34,7 +34,7 @@ import numpy as np
 import sympy
 
 from lyapcert.certify.interval import Interval, interval_constant
-from lyapcert.certify.interval_matrix import matmul
+from lyapcert.certify.interval_matrix import _mid_rad, matmul
 
 __all__ = ["TrigForm", "trig_form", "vertex_top_bound"]
 
@@ -187,12 +187,6 @@ def _derivatives_at(form: TrigForm, centres: np.ndarray):
     return (Interval(Q.lo.reshape(cells, n, n), Q.hi.reshape(cells, n, n)),
             stack(slopes, (cells, d, n, n)),
             stack([curvatures[k, m] for k in range(d) for m in range(d)], (cells, d, d, n, n)))
-
-
-def _mid_rad(x: Interval):
-    lo, hi = np.asarray(x.lo, float), np.asarray(x.hi, float)
-    mid = 0.5 * (lo + hi)
-    return mid, np.nextafter(np.maximum(hi - mid, mid - lo), np.inf)
 
 
 def _in_basis(W: Interval, X: Interval) -> Interval:

@@ -50,10 +50,9 @@ def simulate(loop: ClosedLoop, x0, t_final: float, *, V=None, method: str | None
     require_online("a closed-loop simulation")
     method = method or tolerances.sim_method
     if isinstance(loop, MassMatrixLoop):
-        rates = sympy.symbols(f"_xdot1:{len(loop.states) + 1}", real=True)
-        return simulate_compiled(loop.name, sympy.Symbol("_t"), loop.states, list(rates), x0, t_final,
-                                 solve=LinearSolve(tuple(rates), loop.mass, loop.force), V=V, method=method,
-                                 tolerances=tolerances, samples=samples, max_step=max_step)
+        rows, solve = _mass_matrix_rows(loop)
+        return simulate_compiled(loop.name, sympy.Symbol("_t"), loop.states, rows, x0, t_final, solve=solve, V=V,
+                                 method=method, tolerances=tolerances, samples=samples, max_step=max_step)
     options = {"jac": loop.numeric_jacobian()} if method in ("Radau", "BDF", "LSODA") else {}
     V_fn = None if V is None else sympy.lambdify(list(loop.states), V, modules="numpy", cse=True)
     return _integrate(loop.name, loop.states, loop.numeric_rhs(), x0, t_final, method, tolerances, samples, max_step,
@@ -73,13 +72,8 @@ def final_states(loop: ClosedLoop, starts, t_final: float, *,
     if starts.size == 0:
         return []
     count, n = starts.shape
-    time_symbol = sympy.Symbol("_t")
-    if isinstance(loop, MassMatrixLoop):
-        rates = sympy.symbols(f"_xdot1:{n + 1}", real=True)
-        kernel = compile_batch(time_symbol, loop.states, (), list(rates),
-                               solve=LinearSolve(tuple(rates), loop.mass, loop.force))
-    else:
-        kernel = compile_batch(time_symbol, loop.states, (), list(loop.rhs))
+    rows, solve = _mass_matrix_rows(loop) if isinstance(loop, MassMatrixLoop) else (list(loop.rhs), None)
+    kernel = compile_batch(sympy.Symbol("_t"), loop.states, (), rows, solve=solve)
     with np.errstate(all="ignore"):
         run = dop853(kernel.kernel, np.empty((count, 0)), count, starts, float(t_final), rtol=tolerances.sim_rtol,
                      atol=tolerances.sim_atol)
@@ -92,6 +86,12 @@ def final_states(loop: ClosedLoop, starts, t_final: float, *,
         except IntegrationError:
             out.append(None)
     return out
+
+
+def _mass_matrix_rows(loop: MassMatrixLoop):
+    """The rows of M(x)ẋ = F(x) for a compiled kernel: the rates themselves, solved numerically at every call."""
+    rates = sympy.symbols(f"_xdot1:{len(loop.states) + 1}", real=True)
+    return list(rates), LinearSolve(tuple(rates), loop.mass, loop.force)
 
 
 def simulate_compiled(name: str, time_symbol, states, rows, x0, t_final: float, *, solve: LinearSolve | None = None,

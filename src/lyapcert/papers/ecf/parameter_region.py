@@ -31,7 +31,7 @@ from lyapcert.certify.observer_lmi import observer_certificate
 from lyapcert.core.results import Result, Verdict
 from lyapcert.papers.ecf.example import S
 from lyapcert.papers.ecf.observer import error_dynamics
-from lyapcert.papers.ecf.observer_checks import _structure, refined_vertices
+from lyapcert.papers.ecf.observer_checks import _q, _structure, refined_vertices
 
 __all__ = ["parameter_region", "parameter_region_runs", "RELATIVE_WIDTH", "SCALE_CAP"]
 
@@ -46,16 +46,12 @@ MAX_STEPS = 80
 def _trial(ctx, scale: Fraction):
     """('certified' | 'infeasible' | 'undecided', the ObserverCertificate) for the box B(scale)."""
     W, U = Fraction(ctx.gains["region.W"]), Fraction(ctx.gains["region.u1_bound"])
-    w, u = _rational(scale * W), _rational(scale * U)
+    w, u = _q(scale * W), _q(scale * U)
     cert = observer_certificate(refined_vertices(ctx, w, -u, u), structure=_structure(ctx), tolerances=ctx.tolerances)
     if cert.feasible:
         return "certified", cert
     farkas = any(isinstance(c, dict) and c.get("type") == "lmi-infeasibility" for c in cert.certificates)
     return ("infeasible" if farkas else "undecided"), cert
-
-
-def _rational(x: Fraction):
-    return sympy.Rational(x.numerator, x.denominator)
 
 
 def _between(lo: Fraction, hi: Fraction) -> Fraction:
@@ -84,59 +80,41 @@ def search_scale(trial, *, relative_width: Fraction = RELATIVE_WIDTH, cap: Fract
     lo = hi = lo_ev = hi_ev = None
     status, ev = run(Fraction(1))
     if status == "certified":
-        lo, lo_ev, s = Fraction(1), ev, Fraction(2)
-        while hi is None:
-            if s > cap:
-                return lo, lo_ev, None, None, steps, f"no upper end up to the cap s = {cap}"
-            status, ev = run(s)
-            if status == "certified":
-                lo, lo_ev, s = s, ev, 2 * s
-            elif status == "infeasible":
-                hi, hi_ev = s, ev
-            else:
-                return lo, lo_ev, None, None, steps, f"undecided at s = {s}"
+        lo, lo_ev = Fraction(1), ev
     elif status == "infeasible":
         hi, hi_ev = Fraction(1), ev
         status, ev = run(Fraction(0))  # B(0) is the smallest box: infeasible there, infeasible everywhere
         if status == "infeasible":
             return None, None, Fraction(0), ev, steps, "not certified at s = 0"
+        if status == "certified":
+            lo, lo_ev = Fraction(0), ev
+    # a certified end below s = 1, halving (an undecided trial is passed over: the bracket only needs decided ends)
+    s = Fraction(1, 2)
+    while lo is None and s >= Fraction(1, 2 ** 20):
+        status, ev = run(s)
+        if status == "certified":
+            lo, lo_ev = s, ev
+        elif status == "infeasible":
+            hi, hi_ev = s, ev
+        s = s / 2
+    if lo is None:
+        status, ev = run(Fraction(0))
+        if status == "infeasible":
+            return None, None, Fraction(0), ev, steps, "not certified at s = 0"
         if status != "certified":
             return None, None, hi, hi_ev, steps, "undecided at s = 0"
-        lo, lo_ev, s = Fraction(0), ev, Fraction(1, 2)
-        while lo == 0 and s >= Fraction(1, 2 ** 20):
-            status, ev = run(s)
-            if status == "certified":
-                lo, lo_ev = s, ev
-            elif status == "infeasible":
-                hi, hi_ev, s = s, ev, s / 2
-            else:
-                return lo, lo_ev, hi, hi_ev, steps, f"undecided at s = {s}"
-    else:  # undecided at s = 1: look below it for a certified end and above it for an infeasible one
-        s = Fraction(1, 2)
-        while lo is None and s >= Fraction(1, 2 ** 20):
-            status, ev = run(s)
-            if status == "certified":
-                lo, lo_ev = s, ev
-            elif status == "infeasible":
-                hi, hi_ev = s, ev
-            s = s / 2
-        if lo is None:
-            status, ev = run(Fraction(0))
-            if status == "infeasible":
-                return None, None, Fraction(0), ev, steps, "not certified at s = 0"
-            if status != "certified":
-                return None, None, hi, hi_ev, steps, "undecided at s = 0"
-            lo, lo_ev = Fraction(0), ev
-        s = Fraction(2)
-        while hi is None:
-            if s > cap:
-                return lo, lo_ev, None, None, steps, f"no upper end up to the cap s = {cap}"
-            status, ev = run(s)
-            if status == "infeasible":
-                hi, hi_ev = s, ev
-            elif status == "certified":
-                lo, lo_ev = s, ev
-            s = 2 * s
+        lo, lo_ev = Fraction(0), ev
+    # an infeasible end above, doubling
+    s = 2 * max(lo, Fraction(1))
+    while hi is None:
+        if s > cap:
+            return lo, lo_ev, None, None, steps, f"no upper end up to the cap s = {cap}"
+        status, ev = run(s)
+        if status == "infeasible":
+            hi, hi_ev = s, ev
+        elif status == "certified":
+            lo, lo_ev = s, ev
+        s = 2 * s
     while (hi - lo) > relative_width * hi and len(steps) < MAX_STEPS:
         # near s* the solver may decide neither way; the quarter points, farther from it, often still decide
         for point in (_between(lo, hi), _between(lo, (lo + hi) / 2), _between((lo + hi) / 2, hi)):
