@@ -838,7 +838,11 @@ def main(argv=None) -> int:
     except (InputError, IntegrationError, LyapcertError) as exc:
         print(f"lyapcert: error: {exc}", file=sys.stderr)
         return EXIT_USAGE if isinstance(exc, InputError) else EXIT_REFUTED
-    except KeyboardInterrupt:
+    except (KeyboardInterrupt, SystemError) as exc:
+        # numba turns a KeyboardInterrupt raised inside compiled code into "SystemError: ... returned a result with
+        # an exception set"; with the request recorded, that is the same Ctrl-C
+        if isinstance(exc, SystemError) and not interrupt.requested():
+            raise
         print("lyapcert: interrupted; workers shut down, no output file written", file=sys.stderr)
         for option in ("json", "junit", "out"):  # an older file there is not this run's result: say so
             path = getattr(args, option, None)
