@@ -14,6 +14,7 @@ import numpy as np
 import sympy
 
 from lyapcert.certify.interval import Interval, compile_float, compile_interval, interval_constant
+from lyapcert.certify.one_period import one_period_box
 from lyapcert.certify.region import Box, Enclosure, _Cover, cell_matrices
 from lyapcert.certify.trig_eigen_cover import trig_form, vertex_top_bound
 from lyapcert.core.tolerances import DEFAULT_TOLERANCES, Tolerances
@@ -60,7 +61,9 @@ def enclose_largest_eigenvalue(matrix, box: Box, *, relative_gap: float | None =
     attained end is the Rayleigh quotient of the best centre's top eigenvector, evaluated in interval arithmetic
     at that exact point, so it is a rigorous lower bound of sup λmax. The gap is relative to the value found
     (a value of 0 is never closed: the cell budget ends the cover, with a valid bracket). Only the coordinates Q depends on are
-    covered (``argmax`` gives the others their lower bounds). inf λmin(Q) is −(the enclosure of −Q).
+    covered (``argmax`` gives the others their lower bounds), and a side longer than a proven period of Q's
+    spectrum only over one period (``certify.one_period``; stats.periods names them). inf λmin(Q) is −(the
+    enclosure of −Q).
 
     ``method``: "slopes" bounds a cell as above; "vertex", for a Q that is a trigonometric polynomial of the
     coordinates (an arm's inertia matrix), uses ``certify.trig_eigen_cover``'s bound, second order in the cell's
@@ -87,7 +90,10 @@ def enclose_largest_eigenvalue(matrix, box: Box, *, relative_gap: float | None =
                                                                symbols)
     eps = np.finfo(float).eps
     gap_rel = tolerances.enclosure_relative_gap if relative_gap is None else relative_gap
-    cover = _Cover(sub, tolerances)
+    # a joint that turns more than once repeats Q's spectrum: cover one period of it
+    one_period = one_period_box(matrix, sub, form)
+    cover = _Cover(one_period.box, tolerances)
+    cover.stats.periods = one_period.periods or None
     if form is not None:
         cover.stats.method = "vertex"
     best = {"value": -np.inf, "x": None, "vector": None, "discarded_upper": -np.inf}

@@ -98,6 +98,7 @@ class CoverStats:
     local: dict | None = None  # the equilibrium neighbourhood certificate, when used
     method: str = "interval"  # "bernstein" (polynomial cover) or "interval" (natural and centred forms)
     bernstein: dict | None = None  # the polynomial cover that left the claim undecided, before the interval one
+    periods: dict | None = None  # sides cut to one period of the function (certify.one_period), by coordinate
 
     def to_dict(self):
         return self.__dict__.copy()
