@@ -10,7 +10,8 @@ with T = Σ_b |A_b| m_k m_l m_m, since every derivative of φ_b is a product of 
 multipliers. In the float eigenvector basis W of Q(c):
 
 * the quadratic and cubic terms are bounded entrywise by R', and a weighted Gershgorin step turns R' into a
-  diagonal shift: yᵀ(WᵀRW)y ≤ Σ_a r_a y_a² with r_a = Σ_b R'_ab w_b / w_a, for any weights w > 0;
+  diagonal shift: yᵀ(WᵀRW)y ≤ Σ_a r_a y_a² with r_a = Σ_b R'_ab w_b / w_a, for any weights w > 0 (near the
+  Perron vector of diag(λ) + R', which makes the top direction's shift of second order in R');
 * λmax of the affine part Wᵀ(Q(c) + Σ_k ∂_kQ(c) δ_k)W + diag(r) is convex in δ, so its maximum over the cell is
   at one of the 2^d vertices; each vertex matrix is an interval matrix, bounded by its midpoint's eigenvalue, the
   eigensolver's backward error and Weyl's inequality with the radius;
@@ -208,6 +209,34 @@ def vertex_top_bound(form: TrigForm, lo: np.ndarray, hi: np.ndarray):
     return np.concatenate(uppers), np.concatenate(mids)
 
 
+def _shift_weights(eigenvalues: np.ndarray, remainder: np.ndarray) -> np.ndarray:
+    """Positive Gershgorin weights per cell (any positive weights give a valid shift; these make it small).
+
+    The shifted diagonal λ_a + r_a is largest at its least for the Perron vector of the Metzler matrix
+    diag(λ) + R' (Collatz–Wielandt), where every λ_a + r_a equals its Perron root: the top direction then pays
+    only Σ_b R'_ab² / (λ_top − λ_b), to second order. But with all of them equal the affine part's coupling has no
+    separation left to act on, so the directions below the top are weighted twice over, which keeps their shifted
+    diagonals about halfway below it. Where the Perron vector cannot be computed (a remainder too large to be
+    finite), or is zero in a direction, the weights fall back to √(|λ_top| / (|λ_top| + λ_top − λ_a))."""
+    cells, n = eigenvalues.shape
+    top = eigenvalues[:, -1:]
+    scale = np.maximum(np.abs(top), 1e-300)
+    weights = np.sqrt(scale / (scale + np.maximum(top - eigenvalues, 0.0)))
+    metzler = remainder + eigenvalues[:, :, None] * np.eye(n)
+    finite = np.all(np.isfinite(metzler), axis=(1, 2))
+    if finite.any():
+        perron = np.abs(np.linalg.eigh(metzler[finite])[1][:, :, -1])
+        lead = np.argmax(perron, axis=1)
+        perron = perron / perron[np.arange(perron.shape[0]), lead][:, None]
+        perron *= 2.0
+        perron[np.arange(perron.shape[0]), lead] = 1.0
+        usable = np.all(perron > 1e-6, axis=1) & np.all(np.isfinite(perron), axis=1)
+        chosen = weights[finite]
+        chosen[usable] = perron[usable]
+        weights[finite] = chosen
+    return weights
+
+
 def _vertex_top_bound(form: TrigForm, lo: np.ndarray, hi: np.ndarray):
     cells, d = lo.shape
     n = form.n
@@ -230,10 +259,7 @@ def _vertex_top_bound(form: TrigForm, lo: np.ndarray, hi: np.ndarray):
     cubic = np.einsum("cia,cij,cjb->cab", absW, cubic, absW)
     remainder = (quadratic + cubic) * (1 + 8 * (d ** 3 + n * n) * _EPS)
     remainder = np.maximum(remainder, np.swapaxes(remainder, -1, -2))
-    # weights: the top direction carries weight 1, the others less the farther their eigenvalue lies below it
-    top = eigenvalues[:, -1:]
-    scale = np.maximum(np.abs(top), 1e-300)
-    weights = np.sqrt(scale / (scale + np.maximum(top - eigenvalues, 0.0)))
+    weights = _shift_weights(eigenvalues, remainder)
     shift = np.einsum("cab,cb->ca", remainder, weights) / weights * (1 + 4 * n * _EPS)
     # the affine part at every vertex, plus the shift: interval matrices (cells, vertices, n, n)
     signs = np.array(list(product((-1.0, 1.0), repeat=d)))  # (vertices, d)
