@@ -108,3 +108,23 @@ def test_auto_takes_the_vertex_bound_up_to_three_coordinates_only():
         box = Box(tuple(xs[:d]), (-1,) * d, (1,) * d)
         e = enclose_largest_eigenvalue(Q, box, relative_gap=1e-3, method="auto")
         assert e.stats.method == ("vertex" if d <= VERTEX_MAX_COORDINATES else "interval")
+
+
+@settings(max_examples=100, deadline=None)
+@given(st.lists(st.floats(-1e3, 1e3), min_size=3, max_size=3),
+       st.lists(st.one_of(st.floats(0, 1e3), st.just(np.inf)), min_size=9, max_size=9))
+def test_the_gershgorin_weights_are_positive_and_finite_and_shift_validly(eigenvalues, remainder):
+    from lyapcert.certify.trig_eigen_cover import _shift_weights
+
+    lam = np.sort(np.array(eigenvalues))[None]
+    R = np.array(remainder).reshape(1, 3, 3)
+    R = np.maximum(R, np.swapaxes(R, -1, -2))
+    w = _shift_weights(lam, R)
+    assert w.shape == (1, 3) and np.all(np.isfinite(w)) and np.all(w > 0)
+    if np.all(np.isfinite(R)):
+        # any symmetric E with |E| ≤ R' lies below diag(r): check the extreme sign patterns
+        shift = np.einsum("cab,cb->ca", R, w)[0] / w[0]
+        for signs in np.ndindex(2, 2, 2):
+            s = 2 * np.array(signs) - 1.0
+            E = R[0] * np.outer(s, s)
+            assert np.linalg.eigvalsh(np.diag(shift) - E)[0] >= -1e-9 * (1 + np.abs(R).max())

@@ -225,7 +225,10 @@ def _shift_weights(eigenvalues: np.ndarray, remainder: np.ndarray) -> np.ndarray
     metzler = remainder + eigenvalues[:, :, None] * np.eye(n)
     finite = np.all(np.isfinite(metzler), axis=(1, 2))
     if finite.any():
-        perron = np.abs(np.linalg.eigh(metzler[finite])[1][:, :, -1])
+        try:
+            perron = np.abs(np.linalg.eigh(metzler[finite])[1][:, :, -1])
+        except np.linalg.LinAlgError:  # no convergence: the fallback weights are as valid
+            return weights
         lead = np.argmax(perron, axis=1)
         perron = perron / perron[np.arange(perron.shape[0]), lead][:, None]
         perron *= 2.0
