@@ -7,7 +7,7 @@ import sympy
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from lyapcert.certify.pointwise import rational_point, rigorous_enclosure
+from lyapcert.certify.pointwise import outward_text, rational_point, rigorous_enclosure
 
 x = sympy.Symbol("x", real=True)
 
@@ -70,3 +70,38 @@ def test_a_factorisation_starts_from_the_same_random_state_and_puts_it_back():
         assert draws == first  # the same draws whatever the caller's state
     finally:
         del sympy_random.rng.randint
+
+
+endpoint = st.one_of(st.fractions(min_value=-10 ** 6, max_value=10 ** 6, max_denominator=10 ** 30),
+                     st.floats(min_value=-1e300, max_value=1e300, allow_nan=False),
+                     st.floats(min_value=-1e6, max_value=1e6).map(lambda v: mpmath.mpf(v) / 3))
+
+
+def _exact(v) -> Fraction:
+    if isinstance(v, mpmath.mpf):
+        sign, mantissa, exponent, _ = v._mpf_
+        return (-1) ** sign * Fraction(mantissa) * Fraction(2) ** exponent
+    return Fraction(v)
+
+
+def _decade(v: Fraction) -> int:
+    """e with 10^e ≤ |v| < 10^(e+1)."""
+    e = len(str(abs(v.numerator))) - len(str(v.denominator))
+    while Fraction(10) ** e > abs(v):
+        e -= 1
+    while Fraction(10) ** (e + 1) <= abs(v):
+        e += 1
+    return e
+
+
+@settings(max_examples=300, deadline=None)
+@given(endpoint, endpoint, st.integers(3, 25))
+def test_an_enclosure_is_written_outwards_and_no_wider_than_its_last_digit(a, b, digits):
+    lower, upper = sorted([a, b], key=_exact)
+    text = outward_text(lower, upper, digits)
+    left, right = (Fraction(part) for part in text.strip("[]").split(", "))
+    lo, hi = _exact(lower), _exact(upper)
+    assert left <= lo and right >= hi
+    for written, value in ((left, lo), (right, hi)):  # within one unit of the last digit written
+        if value != 0:
+            assert abs(written - value) < Fraction(10) ** (_decade(value) - digits + 1)

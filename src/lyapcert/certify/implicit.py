@@ -21,7 +21,7 @@ from fractions import Fraction
 import mpmath
 import sympy
 
-from lyapcert.certify.pointwise import rigorous_enclosure
+from lyapcert.certify.pointwise import outward_text, rigorous_enclosure
 from lyapcert.core.errors import ModelError
 from lyapcert.core.expression_reader import as_sympy
 from lyapcert.core.tolerances import DEFAULT_TOLERANCES, Tolerances
@@ -128,7 +128,7 @@ def _probe_along(expr, implicit: ImplicitUnknowns, tolerances: Tolerances) -> Id
                 return IdentityOutcome("inconclusive", f"a probe did not evaluate to an interval: {exc}")
             if lower > threshold or upper < -threshold:
                 witness = {"point": {str(k): str(v) for k, v in point.items()},
-                           "residual": f"[{mpmath.nstr(lower, 20)}, {mpmath.nstr(upper, 20)}]",
+                           "residual": outward_text(lower, upper),
                            "unknowns_solved_at_the_point": {str(u): mpmath.nstr(v.mid, 20) for u, v in solved.items()}}
                 return IdentityOutcome("refuted", "(refuted at a point of the loop, the unknowns solved there in "
                                        "interval arithmetic)", witness, divmod(index, shape[1]) if shape else None)

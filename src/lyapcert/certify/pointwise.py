@@ -4,6 +4,7 @@ arithmetic or evaluated with 50 digits, never by the compiled evaluator that fou
 
 from __future__ import annotations
 
+import decimal
 from fractions import Fraction
 
 import mpmath
@@ -11,7 +12,7 @@ import sympy
 
 from lyapcert.core.expression_reader import as_sympy
 
-__all__ = ["rational_point", "rigorous_enclosure", "confirms", "high_precision_value"]
+__all__ = ["rational_point", "rigorous_enclosure", "confirms", "high_precision_value", "outward_text"]
 
 
 def rational_point(values) -> list[Fraction]:
@@ -126,3 +127,24 @@ def high_precision_value(expr, symbols, point, digits: int = 50) -> mpmath.mpf:
     subs = {s: sympy.Rational(v.numerator, v.denominator) for s, v in zip(symbols, rational_point(point))}
     value = as_sympy(expr).evalf(digits, subs=subs)
     return mpmath.mpf(str(value))
+
+
+def outward_text(lower, upper, digits: int = 20) -> str:
+    """"[a, b]" with a ≤ lower and b ≥ upper, each of ``digits`` significant decimal digits: an enclosure's
+    endpoints (mpf, float, Fraction or int) written without rounding them inwards."""
+    def exact(x) -> Fraction:
+        if isinstance(x, mpmath.mpf):
+            sign, mantissa, exponent, _ = x._mpf_
+            if not mantissa and exponent:  # ±inf or nan
+                raise ValueError(f"not a finite endpoint: {x}")
+            value = Fraction(mantissa) * (Fraction(2) ** exponent)
+            return -value if sign else value
+        return Fraction(x)
+
+    def rounded(x, rounding) -> str:
+        value = exact(x)
+        context = decimal.Context(prec=digits, rounding=rounding)
+        text = context.divide(decimal.Decimal(value.numerator), decimal.Decimal(value.denominator))
+        return str(text)
+
+    return f"[{rounded(lower, decimal.ROUND_FLOOR)}, {rounded(upper, decimal.ROUND_CEILING)}]"
