@@ -42,7 +42,8 @@ def test_the_search_brackets_any_threshold_and_stops_where_the_decision_does(thr
             return "infeasible", s
         return "undecided", s
 
-    lo, lo_ev, hi, hi_ev, steps, stop = search_scale(trial)
+    found = search_scale(trial)
+    lo, lo_ev, hi, hi_ev, stop = found.lo, found.lo_evidence, found.hi, found.hi_evidence, found.stop
     assert lo is not None and hi is not None
     assert lo < threshold <= hi and lo_ev == lo and hi_ev == hi
     assert trial(lo)[0] == "certified" and trial(hi)[0] == "infeasible"
@@ -54,9 +55,9 @@ def test_the_search_brackets_any_threshold_and_stops_where_the_decision_does(thr
 
 def test_the_search_says_so_when_even_the_nominal_point_fails_or_nothing_bounds_it():
     none_lo = search_scale(lambda s: ("infeasible", s))
-    assert none_lo[0] is None and none_lo[2] == 0 and none_lo[5] == "not certified at s = 0"
+    assert none_lo.lo is None and none_lo.hi == 0 and none_lo.stop == "not certified at s = 0"
     unbounded = search_scale(lambda s: ("certified", s), cap=Fraction(64))
-    assert unbounded[0] == 64 and unbounded[2] is None and "no upper end" in unbounded[5]
+    assert unbounded.lo == 64 and unbounded.hi is None and "no upper end" in unbounded.stop
 
 
 def _region(name):

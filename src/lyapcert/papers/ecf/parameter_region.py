@@ -21,6 +21,7 @@ holds.
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from fractions import Fraction
 
 import numpy as np
@@ -33,7 +34,7 @@ from lyapcert.papers.ecf.example import S
 from lyapcert.papers.ecf.observer import error_dynamics
 from lyapcert.papers.ecf.observer_checks import _q, _structure, refined_vertices
 
-__all__ = ["parameter_region", "parameter_region_runs", "RELATIVE_WIDTH", "SCALE_CAP"]
+__all__ = ["parameter_region", "parameter_region_runs", "search_scale", "ScaleBracket", "RELATIVE_WIDTH", "SCALE_CAP"]
 
 #: the bracket's target relative width
 RELATIVE_WIDTH = Fraction(1, 10 ** 6)
@@ -64,12 +65,23 @@ def _between(lo: Fraction, hi: Fraction) -> Fraction:
     return mid
 
 
-def search_scale(trial, *, relative_width: Fraction = RELATIVE_WIDTH, cap: Fraction = SCALE_CAP):
-    """Bracket the threshold s* of a monotone decision ``trial(s) -> (status, evidence)``.
+@dataclass(frozen=True)
+class ScaleBracket:
+    """What ``search_scale`` found: lo, the largest scale found certified (None: not even s = 0), and hi, the
+    smallest found infeasible (None: none up to the cap), each with its trial's evidence; every trial as
+    (s, status); and why the search ended: "width", "undecided at s = …", "no upper end up to the cap s = …",
+    "not certified at s = 0" or "step budget"."""
 
-    Returns (lo, lo_evidence, hi, hi_evidence, steps, stop) where lo is the largest scale found certified (None:
-    not even s = 0), hi the smallest found infeasible (None: none up to ``cap``), and stop says why the search
-    ended: "width", "undecided at s = …", "no upper end up to the cap" or "not certified at s = 0"."""
+    lo: Fraction | None
+    lo_evidence: object
+    hi: Fraction | None
+    hi_evidence: object
+    steps: list
+    stop: str
+
+
+def search_scale(trial, *, relative_width: Fraction = RELATIVE_WIDTH, cap: Fraction = SCALE_CAP):
+    """Bracket the threshold s* of a monotone decision ``trial(s) -> (status, evidence)``: a ScaleBracket."""
     steps = []
 
     def run(s):
@@ -85,7 +97,7 @@ def search_scale(trial, *, relative_width: Fraction = RELATIVE_WIDTH, cap: Fract
         hi, hi_ev = Fraction(1), ev
         status, ev = run(Fraction(0))  # B(0) is the smallest box: infeasible there, infeasible everywhere
         if status == "infeasible":
-            return None, None, Fraction(0), ev, steps, "not certified at s = 0"
+            return ScaleBracket(None, None, Fraction(0), ev, steps, "not certified at s = 0")
         if status == "certified":
             lo, lo_ev = Fraction(0), ev
     # a certified end below s = 1, halving (an undecided trial is passed over: the bracket only needs decided ends)
@@ -100,15 +112,15 @@ def search_scale(trial, *, relative_width: Fraction = RELATIVE_WIDTH, cap: Fract
     if lo is None:
         status, ev = run(Fraction(0))
         if status == "infeasible":
-            return None, None, Fraction(0), ev, steps, "not certified at s = 0"
+            return ScaleBracket(None, None, Fraction(0), ev, steps, "not certified at s = 0")
         if status != "certified":
-            return None, None, hi, hi_ev, steps, "undecided at s = 0"
+            return ScaleBracket(None, None, hi, hi_ev, steps, "undecided at s = 0")
         lo, lo_ev = Fraction(0), ev
     # an infeasible end above, doubling
     s = 2 * max(lo, Fraction(1))
     while hi is None:
         if s > cap:
-            return lo, lo_ev, None, None, steps, f"no upper end up to the cap s = {cap}"
+            return ScaleBracket(lo, lo_ev, None, None, steps, f"no upper end up to the cap s = {cap}")
         status, ev = run(s)
         if status == "infeasible":
             hi, hi_ev = s, ev
@@ -126,8 +138,9 @@ def search_scale(trial, *, relative_width: Fraction = RELATIVE_WIDTH, cap: Fract
                 hi, hi_ev = point, ev
                 break
         else:
-            return lo, lo_ev, hi, hi_ev, steps, f"undecided at s = {_between(lo, hi)} and at both quarter points"
-    return lo, lo_ev, hi, hi_ev, steps, "width" if (hi - lo) <= relative_width * hi else "step budget"
+            return ScaleBracket(lo, lo_ev, hi, hi_ev, steps,
+                                f"undecided at s = {_between(lo, hi)} and at both quarter points")
+    return ScaleBracket(lo, lo_ev, hi, hi_ev, steps, "width" if (hi - lo) <= relative_width * hi else "step budget")
 
 
 def _float_down(x: Fraction) -> float:
@@ -143,10 +156,11 @@ def _float_up(x: Fraction) -> float:
 def parameter_region(ctx) -> Result:
     """O16-region: the bracket [s_lo, s_hi] of the largest scaled box B(s) with an observer certificate."""
     W, U = Fraction(ctx.gains["region.W"]), Fraction(ctx.gains["region.u1_bound"])
-    lo, lo_cert, hi, hi_cert, steps, stop = search_scale(lambda s: _trial(ctx, s))
+    found = search_scale(lambda s: _trial(ctx, s))
+    lo, lo_cert, hi, hi_cert, stop = found.lo, found.lo_evidence, found.hi, found.hi_evidence, found.stop
     meaning = f"B(s): w̄ ≤ (s·{W})² (|ẋ2|, |v̂| ≤ s·{W}) and |u1| ≤ s·{U}"
     details = {"level_of": "s, the scale of the box " + meaning, "stop": stop,
-               "trials": [{"s": str(s), "status": status} for s, status in steps]}
+               "trials": [{"s": str(s), "status": status} for s, status in found.steps]}
     if hi is not None:
         details["level_upper"] = _float_up(hi)
         details["witness"] = {"s": _float_up(hi), "W": _float_up(hi * W), "u1_bound": _float_up(hi * U),
