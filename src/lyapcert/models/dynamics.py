@@ -146,15 +146,39 @@ class MassMatrixLoop:
         return sympy.Matrix.hstack(*columns).applyfunc(sympy.cancel)
 
     def linearisation(self, point) -> np.ndarray:
-        """The Jacobian of ẋ = M⁻¹F at a point, numerically. Where F vanishes (an equilibrium), ẋ = 0 and the term
-        of ∂M/∂x drops out, so ∂M/∂x is compiled only for other points."""
+        """The Jacobian of ẋ = M⁻¹F at a point, numerically.
+
+        Where M and F are built from analytic functions only (sums, products, integer powers, sin, cos, exp, …), by
+        complex steps through the compiled M and F: column k is Im f(x + i·h·e_k) / h with f(x) = M(x)⁻¹F(x)
+        solved numerically and h = 10⁻³⁰·(1 + |x_k|). No difference is taken, so it is exact to rounding, and
+        neither ∂F/∂x nor ∂M/∂x is compiled (seconds for an arm's long entries). Otherwise from their compiled
+        symbolic derivatives; where F vanishes exactly (an equilibrium), ẋ = 0 and the term of ∂M/∂x drops out."""
         x = np.asarray(point, dtype=float)
+        if self._complex_step_applies:
+            columns = []
+            for k in range(x.size):
+                h = 1e-30 * (1.0 + abs(x[k]))
+                z = x.astype(complex)
+                z[k] += 1j * h
+                M = np.asarray(self._mass_function(*z), dtype=complex)
+                F = np.asarray(self._force_function(*z), dtype=complex).ravel()
+                columns.append(np.linalg.solve(M, F).imag / h)
+            return np.stack(columns, axis=1)
         M = np.asarray(self._mass_function(*x), dtype=float)
         F = np.asarray(self._force_function(*x), dtype=float).ravel()
-        dF = np.asarray(self._force_jacobian_function(*x), dtype=float)
         if not F.any():
-            return np.linalg.solve(M, dF)
+            return np.linalg.solve(M, np.asarray(self._force_jacobian_function(*x), dtype=float))
         return self.numeric_jacobian()(0.0, x)
+
+    @cached_property
+    def _complex_step_applies(self) -> bool:
+        analytic = (sympy.sin, sympy.cos, sympy.tan, sympy.exp, sympy.sinh, sympy.cosh, sympy.tanh)
+        atoms = sympy.Matrix(self.force).atoms(sympy.Pow, sympy.Function) | sympy.Matrix(self.mass).atoms(
+            sympy.Pow, sympy.Function)
+        # x**k, and constants such as √2 = 2**(1/2): no branch point a real point's complex step could cross
+        powers = all(a.exp.is_Integer or (a.base.is_number and a.base.is_positive)
+                     for a in atoms if isinstance(a, sympy.Pow))
+        return powers and all(isinstance(a, analytic) for a in atoms if isinstance(a, sympy.Function))
 
     @cached_property
     def _mass_function(self):
