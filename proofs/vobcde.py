@@ -22,8 +22,9 @@ from lyapcert.models.robot_table import arm_from_model_table, own_arm_fields, ow
 from lyapcert.models.trajectory import trajectory_from_gains
 from lyapcert.core.obligation import Kind, Obligation, ObligationRegion, Proof, Simulation
 from lyapcert.papers.vobcde.tracking import PDOT_READINGS, ObserverGains, ObserverTracking, one_dof_model
+from lyapcert.papers.vobcde.hdot_checks import hdot_sign
 from lyapcert.papers.vobcde.theorem_checks import (
-    assumption1_on_region, condition_margins, hdot_sign, implications_52_54, inertia_term_bound, joint_satisfiability,
+    assumption1_on_region, condition_margins, implications_52_54, inertia_term_bound, joint_satisfiability,
     linearised_stability, q_bound_claims, q_matrix_positive, realises_43b, region_nonempty, region_radius,
 )
 from lyapcert.papers.vobcde.constants import (
