@@ -117,3 +117,24 @@ def test_bad_arm_arguments_exit_2_with_one_line_and_write_nothing(tmp_path, args
     result = _lyapcert(*args, "--json", str(out))
     assert result.returncode == 2 and expected in result.stderr and "Traceback" not in result.stderr
     assert not out.exists()
+
+
+def test_joints_that_turn_twice_are_covered_over_one_turn_to_the_same_brackets(tmp_path):
+    """Widened to [−2π, 2π], arm3's shoulder and elbow repeat M's spectrum: the covers take one period of each,
+    say so, and bracket the constants of the arm limited to [−π, π]."""
+    bodies = {}
+    for name, bound in (("twice", "2*pi"), ("once", "pi")):
+        table = tmp_path / f"{name}.toml"
+        table.write_text(f'[model]\nurdf = "{(ARM3 / "arm3.urdf").as_posix()}"\ntip = "forearm"\n[model.limits]\n'
+                         f'shoulder = ["-{bound}", "{bound}"]\nelbow = ["-{bound}", "{bound}"]\n')
+        out = tmp_path / f"{name}.json"
+        result = _lyapcert("arm", str(table), "--gap", "1e-6", "--json", str(out))
+        assert result.returncode == 0, result.stderr
+        bodies[name] = {c["name"]: c for c in json.loads(out.read_text())["constants"]}
+        if name == "twice":
+            assert "covered over one period of q2 (2*pi), q3 (2*pi)" in result.stdout
+    for constant in ("Mm", "MM", "gamma"):
+        twice, once = bodies["twice"][constant], bodies["once"][constant]
+        assert twice["periods"] == {"q2": "2*pi", "q3": "2*pi"}
+        assert not once["periods"]
+        assert max(twice["lower"], once["lower"]) <= min(twice["upper"], once["upper"])

@@ -423,6 +423,8 @@ def cmd_arm(args) -> int:
     for c in constants:
         print(f"  {c.name:<6} = {c.meaning:<22} ∈ [{c.lower:.10g}, {c.upper:.10g}]  relative width "
               f"{c.relative_width:.2e}  {c.status}  ({c.cells} cells, {c.seconds:.1f} s)")
+        if c.periods:
+            print("           covered over one period of " + ", ".join(f"{q} ({p})" for q, p in c.periods.items()))
     if json_path is not None:
         body = {"arm": description.name, "source": source, "base": description.base, "tip": description.tip,
                 "joints": list(description.dof), "domain": arm.domain_text(), "gravity": [str(g) for g in arm.gravity],

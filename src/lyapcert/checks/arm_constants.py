@@ -34,6 +34,9 @@ class ConstantBracket:
     at: dict  # coordinate -> value where the inner end is attained
     cells: int
     seconds: float
+    #: sides the covers took over one period only (coordinate -> period, certify.one_period): a joint that turns
+    #: more than once repeats M's spectrum
+    periods: dict | None = None
 
     @property
     def relative_width(self) -> float:
@@ -43,7 +46,7 @@ class ConstantBracket:
     def to_dict(self) -> dict:
         return {"name": self.name, "meaning": self.meaning, "lower": self.lower, "upper": self.upper,
                 "relative_width": self.relative_width, "status": self.status, "at": self.at, "cells": self.cells,
-                "seconds": self.seconds}
+                "seconds": self.seconds, "periods": self.periods}
 
 
 def _enclose(matrix, arm, gap, tolerances, progress):
@@ -67,16 +70,17 @@ def arm_constants(arm, *, relative_gap: float = 1e-6, tolerances: Tolerances = D
     say("Mm = inf λmin(M(q))")
     low, seconds = _enclose(-arm.model.D, arm, relative_gap, tolerances, say)
     out.append(ConstantBracket("Mm", "inf_q λmin(M(q))", -low.upper, -low.attained, low.status, at(low.argmax),
-                               low.stats.cells, seconds))
+                               low.stats.cells, seconds, low.stats.periods))
     say("MM = sup λmax(M(q))")
     high, seconds = _enclose(arm.model.D, arm, relative_gap, tolerances, say)
     out.append(ConstantBracket("MM", "sup_q λmax(M(q))", high.attained, high.upper, high.status, at(high.argmax),
-                               high.stats.cells, seconds))
+                               high.stats.cells, seconds, high.stats.periods))
     say("γ = sup ‖∂τg/∂q‖₂")
     started = time.perf_counter()
     # the Hessian of the potential: symmetric, so ‖·‖₂ = max |λ|
     norm = enclose_spectral_norm(arm.model.gravity_jacobian, arm.domain, relative_gap=relative_gap,
                                  tolerances=tolerances, progress=say)
     out.append(ConstantBracket("gamma", "sup_q ‖∂τg/∂q(q)‖₂", norm.lower, norm.upper, norm.status, at(norm.argmax),
-                               sum(c.stats.cells for c in norm.covers), time.perf_counter() - started))
+                               sum(c.stats.cells for c in norm.covers), time.perf_counter() - started,
+                               norm.covers[0].stats.periods))
     return out
