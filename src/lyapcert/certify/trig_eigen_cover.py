@@ -212,9 +212,9 @@ def vertex_top_bound(form: TrigForm, lo: np.ndarray, hi: np.ndarray):
 def _shift_weights(eigenvalues: np.ndarray, remainder: np.ndarray) -> np.ndarray:
     """Positive Gershgorin weights per cell (any positive weights give a valid shift; these make it small).
 
-    The shifted diagonal λ_a + r_a is largest at its least for the Perron vector of the Metzler matrix
-    diag(λ) + R' (Collatz–Wielandt), where every λ_a + r_a equals its Perron root: the top direction then pays
-    only Σ_b R'_ab² / (λ_top − λ_b), to second order. But with all of them equal the affine part's coupling has no
+    max_a (λ_a + r_a) is smallest at the Perron vector of the Metzler matrix diag(λ) + R' (Collatz–Wielandt),
+    where every λ_a + r_a equals its Perron root: the top direction then pays only Σ_b R'_ab² / (λ_top − λ_b), to
+    second order. But with all of them equal the affine part's coupling has no
     separation left to act on, so the directions below the top are weighted twice over, which keeps their shifted
     diagonals about halfway below it. Where the Perron vector cannot be computed (a remainder too large to be
     finite), or is zero in a direction, the weights fall back to √(|λ_top| / (|λ_top| + λ_top − λ_a))."""
