@@ -111,6 +111,7 @@ def test_the_arm_command_prints_and_writes_the_brackets(tmp_path):
     (["arm", str(ARM3 / "arm3.urdf"), "--lock", "elbow"], "--lock: expected NAME=VALUE"),
     (["arm", str(ARM3 / "arm3.toml"), "--tip", "forearm"], "go with a .urdf MODEL"),
     (["arm", str(ARM3 / "arm3.urdf"), "--gap", "2"], "--gap: expected a relative gap"),
+    (["arm", str(ARM3 / "arm3.urdf"), "--max-cells", "0"], "--max-cells: expected a positive number of cells"),
 ])
 def test_bad_arm_arguments_exit_2_with_one_line_and_write_nothing(tmp_path, args, expected):
     out = tmp_path / "out.json"
@@ -138,3 +139,19 @@ def test_joints_that_turn_twice_are_covered_over_one_turn_to_the_same_brackets(t
         assert twice["periods"] == {"q2": "2*pi", "q3": "2*pi"}
         assert not once["periods"]
         assert max(twice["lower"], once["lower"]) <= min(twice["upper"], once["upper"])
+
+
+def test_a_small_cell_budget_exits_3_with_brackets_that_still_hold(tmp_path):
+    bodies, outputs = {}, {}
+    for name, extra in (("small", ["--max-cells", "50"]), ("default", [])):
+        out = tmp_path / f"{name}.json"
+        result = _lyapcert("arm", str(ARM3 / "arm3.toml"), "--gap", "1e-6", "--json", str(out), *extra)
+        assert result.returncode == (3 if name == "small" else 0), result.stderr
+        bodies[name] = {c["name"]: c for c in json.loads(out.read_text())["constants"]}
+        outputs[name] = result.stdout
+    assert "cell budget of 50 per cover" in outputs["small"]
+    for constant in ("Mm", "MM", "gamma"):
+        small, full = bodies["small"][constant], bodies["default"][constant]
+        assert small["status"] == "inconclusive" and full["status"] == "proved"
+        # both hold the constant, so they meet
+        assert max(small["lower"], full["lower"]) <= min(small["upper"], full["upper"])

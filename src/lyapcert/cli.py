@@ -400,12 +400,17 @@ def _arm_table(args) -> tuple[dict, str]:
 
 
 def cmd_arm(args) -> int:
+    import dataclasses
+
     from lyapcert.checks.arm_constants import arm_constants
+    from lyapcert.core.tolerances import DEFAULT_TOLERANCES
     from lyapcert.models.robot_table import arm_from_model_table
 
     json_path = check_output_file(args.json, "--json")
     if not 0 < args.gap < 1:
         raise InputError(f"--gap: expected a relative gap between 0 and 1, found {args.gap}")
+    if args.max_cells is not None and args.max_cells < 1:
+        raise InputError(f"--max-cells: expected a positive number of cells, found {args.max_cells}")
     table, source = _arm_table(args)
     arm = arm_from_model_table(table, source)
     description = arm.description
@@ -417,7 +422,9 @@ def cmd_arm(args) -> int:
         print(f"  note: {note}")
     say = _progress(True)
     started = time.perf_counter()
-    constants = arm_constants(arm, relative_gap=args.gap, progress=say)
+    tolerances = DEFAULT_TOLERANCES if args.max_cells is None else dataclasses.replace(
+        DEFAULT_TOLERANCES, region_max_cells=args.max_cells)
+    constants = arm_constants(arm, relative_gap=args.gap, tolerances=tolerances, progress=say)
     _clear_progress(say)
     print(f"\ncertified over the domain (relative gap {args.gap:g}):")
     for c in constants:
@@ -434,7 +441,8 @@ def cmd_arm(args) -> int:
         print(f"result written to {json_path}")
     if all(c.status == "proved" for c in constants):
         return EXIT_OK
-    print("\nnot every bracket closed to the gap within the cell budget (exit 3); the brackets shown still hold")
+    print(f"\nnot every bracket closed to the gap within the cell budget of {tolerances.region_max_cells} per cover "
+          "(exit 3; --max-cells raises it); the brackets shown still hold")
     return EXIT_INCONCLUSIVE
 
 
@@ -763,6 +771,10 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--gravity", metavar="GX,GY,GZ", help="gravity in the base frame [m/s²] (default 0,0,-981/100)")
     p.add_argument("--gap", type=float, default=1e-4, help="relative gap each bracket is closed to (default 1e-4)")
     p.add_argument("--json", metavar="OUT", help="write the arm and its brackets as JSON")
+    from lyapcert.core.tolerances import DEFAULT_TOLERANCES
+
+    p.add_argument("--max-cells", type=int, metavar="N", help="cells per cover before it stops with the bracket it has "
+                   f"(default {DEFAULT_TOLERANCES.region_max_cells})")
     p.set_defaults(run=cmd_arm)
     p = sub.add_parser("bound", help="decide a claim of your own over a box: f < C, f > C, or a matrix ⪰ / ⪯ 0",
                        description="Examples: lyapcert bound 'x**2 + y**2 - 3' --var x=-1:1 --var y=-1:1 --below 0 ; "
