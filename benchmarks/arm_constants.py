@@ -25,6 +25,13 @@ def dh_arm(n: int) -> list[dict]:
     return rows
 
 
+def arm_table(urdf: str | None = None, n: int = 6) -> dict:
+    """The [model] table of a URDF file, or else of the DH chain of n joints, every joint over [−π, π]."""
+    if urdf:
+        return {"urdf": urdf}
+    return {"dh": dh_arm(n), "limits": {f"joint{i + 1}": ["-pi", "pi"] for i in range(n)}}
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--n", type=int, nargs="+", default=[2, 3, 4, 5, 6, 7], help="joint counts (default 2..7)")
@@ -36,8 +43,7 @@ def main() -> None:
     from lyapcert.checks.arm_constants import arm_constants
     from lyapcert.models.robot_table import arm_from_model_table
 
-    tables = [(args.urdf, {"urdf": args.urdf})] if args.urdf else [
-        (f"DH n={n}", {"dh": dh_arm(n), "limits": {f"joint{i + 1}": ["-pi", "pi"] for i in range(n)}}) for n in args.n]
+    tables = [(args.urdf, arm_table(args.urdf))] if args.urdf else [(f"DH n={n}", arm_table(n=n)) for n in args.n]
     for label, table in tables:
         started = time.perf_counter()
         arm = arm_from_model_table(table, "<benchmark>")

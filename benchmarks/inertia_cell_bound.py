@@ -23,7 +23,7 @@ def main() -> None:
     parser.add_argument("--cells", type=int, default=200, help="cells per half-width (default 200)")
     parser.add_argument("--seed", type=int, default=1)
     args = parser.parse_args()
-    from arm_constants import dh_arm
+    from arm_constants import arm_table
 
     from lyapcert.certify.interval import Interval
     from lyapcert.certify.one_period import one_period_box
@@ -31,9 +31,7 @@ def main() -> None:
     from lyapcert.certify.trig_eigen_cover import TrigForm, trig_form, vertex_top_bound
     from lyapcert.models.robot_table import arm_from_model_table
 
-    table = {"urdf": args.urdf} if args.urdf else {
-        "dh": dh_arm(args.n), "limits": {f"joint{i + 1}": ["-pi", "pi"] for i in range(args.n)}}
-    arm = arm_from_model_table(table, "<benchmark>")
+    arm = arm_from_model_table(arm_table(args.urdf, args.n), "<benchmark>")
     D = arm.model.D
     used = [i for i, s in enumerate(arm.domain.symbols) if D.has(s)]
     box = Box(tuple(arm.domain.symbols[i] for i in used), tuple(arm.domain.lower[i] for i in used),

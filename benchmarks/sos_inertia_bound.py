@@ -7,7 +7,7 @@ large its Gram matrix grows with the arm. A measurement for the way past the cov
 It solves: maximise μ such that M(θ) − μI = Φ(θ)ᵀ G Φ(θ) with G ⪰ 0, Φ = I_n ⊗ φ and φ = ⊗_k (1, cos θ_k, sin θ_k)
 over the coordinates M depends on, matching every Fourier coefficient of M (multipliers up to 2). Then
 λmin(M(θ)) ≥ μ everywhere. The value printed is the solver's, with its status: it is not rounded or re-checked, so
-it is no proof. It refuses a Gram matrix whose interior-point scaling would not fit in memory.
+it is no proof, and any status but optimal prints no value. It refuses a Gram matrix whose interior-point scaling would not fit in memory.
 """
 
 from __future__ import annotations
@@ -40,14 +40,12 @@ def main() -> None:
     args = parser.parse_args()
     import cvxpy as cp
     import scipy.sparse as sparse
-    from arm_constants import dh_arm
+    from arm_constants import arm_table
 
     from lyapcert.certify.trig_eigen_cover import trig_form
     from lyapcert.models.robot_table import arm_from_model_table
 
-    table = {"urdf": args.urdf} if args.urdf else {
-        "dh": dh_arm(args.n), "limits": {f"joint{i + 1}": ["-pi", "pi"] for i in range(args.n)}}
-    arm = arm_from_model_table(table, "<benchmark>")
+    arm = arm_from_model_table(arm_table(args.urdf, args.n), "<benchmark>")
     D = arm.model.D
     symbols = [s for s in arm.domain.symbols if D.has(s)]
     form = trig_form(D, symbols)
@@ -93,8 +91,11 @@ def main() -> None:
     problem = cp.Problem(cp.Maximize(mu), constraints)
     started = time.perf_counter()
     problem.solve(solver="CLARABEL")
-    print(f"  μ = {mu.value:.12g} ({problem.status}, Clarabel, {time.perf_counter() - started:.1f} s): "
-          "inf λmin(M) ≥ μ up to the solver's tolerance")
+    seconds = time.perf_counter() - started
+    if problem.status != cp.OPTIMAL or mu.value is None:  # an inaccurate or failed solve bounds nothing
+        print(f"  no bound: Clarabel ended {problem.status} after {seconds:.1f} s")
+        return
+    print(f"  μ = {mu.value:.12g} (optimal, Clarabel, {seconds:.1f} s): inf λmin(M) ≥ μ up to the solver's tolerance")
 
 
 if __name__ == "__main__":

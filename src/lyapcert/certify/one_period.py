@@ -52,9 +52,9 @@ def _sign_pattern(nonzero: np.ndarray, flips: np.ndarray):
     return None
 
 
-def _period_from_form(form, k: int, nonzero: np.ndarray):
-    """(T, signs or None) for coordinate k from the Fourier form, or None when θ_k does not appear."""
-    used = nonzero.reshape(nonzero.shape[0], -1).any(axis=1)
+def _period_from_form(form, k: int, nonzero: np.ndarray, used: np.ndarray):
+    """(T, signs or None) for coordinate k from the Fourier form, or None when θ_k does not appear; ``used`` marks
+    the basis functions with a nonzero coefficient."""
     multipliers = [int(m) for m in form.multipliers[used, k]]
     g = 0
     for m in multipliers:
@@ -81,11 +81,11 @@ def one_period_box(matrix, box: Box, form=None) -> OnePeriod:
     matrix = sympy.Matrix(matrix)
     lower, upper = list(box.lower), list(box.upper)
     periods = {}
-    nonzero = None
     if form is not None:
         nonzero = ((form.coefficients.lo != 0) | (form.coefficients.hi != 0)).reshape(-1, form.n, form.n)
+        used = nonzero.reshape(nonzero.shape[0], -1).any(axis=1)
     for k, x in enumerate(box.symbols):
-        found = _period_from_form(form, k, nonzero) if form is not None else None
+        found = _period_from_form(form, k, nonzero, used) if form is not None else None
         if found is None and matrix.xreplace({x: x + 2 * sympy.pi}) == matrix:
             found = (2 * sympy.pi, None)
         if found is None:
