@@ -99,6 +99,7 @@ class CoverStats:
     method: str = "interval"  # "bernstein" (polynomial cover) or "interval" (natural and centred forms)
     bernstein: dict | None = None  # the polynomial cover that left the claim undecided, before the interval one
     periods: dict | None = None  # sides cut to one period of the function (certify.one_period), by coordinate
+    chain: dict | None = None  # the joint-by-joint Gram certificate's evidence (checks.inertia_enclosure), when used
 
     def to_dict(self):
         return self.__dict__.copy()
