@@ -136,7 +136,10 @@ def test_joints_that_turn_twice_are_covered_over_one_turn_to_the_same_brackets(t
             assert "covered over one period of q2 (2*pi), q3 (2*pi)" in result.stdout
     for constant in ("Mm", "MM", "gamma"):
         twice, once = bodies["twice"][constant], bodies["once"][constant]
-        assert twice["periods"] == {"q2": "2*pi", "q3": "2*pi"}
+        if constant == "gamma":
+            assert twice["periods"] == {"q2": "2*pi", "q3": "2*pi"}
+        else:  # the joint-by-joint certificate holds on the whole torus: no period to cut
+            assert twice["method"] == once["method"] == "chain" and not twice["periods"]
         assert not once["periods"]
         assert max(twice["lower"], once["lower"]) <= min(twice["upper"], once["upper"])
 
@@ -152,6 +155,7 @@ def test_a_small_cell_budget_exits_3_with_brackets_that_still_hold(tmp_path):
     assert "cell budget of 50 per cover" in outputs["small"]
     for constant in ("Mm", "MM", "gamma"):
         small, full = bodies["small"][constant], bodies["default"][constant]
-        assert small["status"] == "inconclusive" and full["status"] == "proved"
+        # Mm and MM come from the joint-by-joint certificate, which no cell budget limits; γ from a cover
+        assert small["status"] == ("proved" if constant != "gamma" else "inconclusive") and full["status"] == "proved"
         # both hold the constant, so they meet
         assert max(small["lower"], full["lower"]) <= min(small["upper"], full["upper"])

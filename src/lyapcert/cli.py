@@ -428,8 +428,9 @@ def cmd_arm(args) -> int:
     _clear_progress(say)
     print(f"\ncertified over the domain (relative gap {args.gap:g}):")
     for c in constants:
+        how = "joint-by-joint certificate" if c.method == "chain" else f"{c.cells} cells"
         print(f"  {c.name:<6} = {c.meaning:<22} ∈ [{c.lower:.10g}, {c.upper:.10g}]  relative width "
-              f"{c.relative_width:.2e}  {c.status}  ({c.cells} cells, {c.seconds:.1f} s)")
+              f"{c.relative_width:.2e}  {c.status}  ({how}, {c.seconds:.1f} s)")
         if c.periods:
             print("           covered over one period of " + ", ".join(f"{q} ({p})" for q, p in c.periods.items()))
     if json_path is not None:
@@ -441,8 +442,12 @@ def cmd_arm(args) -> int:
         print(f"result written to {json_path}")
     if all(c.status == "proved" for c in constants):
         return EXIT_OK
-    print(f"\nnot every bracket closed to the gap within the cell budget of {tolerances.region_max_cells} per cover "
-          "(exit 3; --max-cells raises it); the brackets shown still hold")
+    if any(c.status != "proved" and c.method != "chain" for c in constants):
+        print(f"\nnot every bracket closed to the gap within the cell budget of {tolerances.region_max_cells} per "
+              "cover (exit 3; --max-cells raises it); the brackets shown still hold")
+    else:
+        print("\nnot every bracket closed to the gap: the joint-by-joint certificate and the best configuration found "
+              "differ by more (exit 3); the brackets shown still hold")
     return EXIT_INCONCLUSIVE
 
 

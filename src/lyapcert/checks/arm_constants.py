@@ -3,9 +3,10 @@
 * Mm = inf_q λmin(M(q)) and MM = sup_q λmax(M(q)), the inertia bounds of the tracking proofs;
 * γ = sup_q ‖∂τg/∂q(q)‖₂, the gravity constant of the set-point proofs (λmin(Kp) > γ).
 
-Each is a bracket [lower, upper] that contains the true value: the outer end from a branch-and-bound cover
-of the domain (certify.eigen_cover.enclose_largest_eigenvalue), the inner end from an eigenvalue bound at a point,
-both rigorous. A cover that runs out of its cell budget still returns a valid, wider bracket, marked so.
+Each is a bracket [lower, upper] that contains the true value, the inner end from an eigenvalue bound at a point,
+the outer end from a certificate: for Mm and MM the joint-by-joint Gram certificate of checks.inertia_enclosure
+(covers where it does not apply or leaves a gap), for γ a branch-and-bound cover of the domain
+(certify.eigen_cover), all rigorous. A cover that runs out of its cell budget still returns a valid, wider bracket, marked so.
 """
 
 from __future__ import annotations
@@ -13,7 +14,8 @@ from __future__ import annotations
 import time
 from dataclasses import dataclass
 
-from lyapcert.certify.eigen_cover import enclose_largest_eigenvalue, enclose_spectral_norm
+from lyapcert.certify.eigen_cover import enclose_spectral_norm
+from lyapcert.checks.inertia_enclosure import enclose_inertia_extreme
 from lyapcert.core.tolerances import DEFAULT_TOLERANCES, Tolerances
 
 __all__ = ["ConstantBracket", "arm_constants", "INERTIA_COVER"]
@@ -37,6 +39,10 @@ class ConstantBracket:
     #: sides the covers took over one period only (coordinate -> period, certify.one_period): a joint that turns
     #: more than once repeats M's spectrum
     periods: dict | None = None
+    #: how the outer end was proved: "chain" (certify.chain_certificate, whose evidence ``chain`` is), or the cover's
+    #: cell bound ("vertex", "interval")
+    method: str = "cover"
+    chain: dict | None = None
 
     @property
     def relative_width(self) -> float:
@@ -46,13 +52,13 @@ class ConstantBracket:
     def to_dict(self) -> dict:
         return {"name": self.name, "meaning": self.meaning, "lower": self.lower, "upper": self.upper,
                 "relative_width": self.relative_width, "status": self.status, "at": self.at, "cells": self.cells,
-                "seconds": self.seconds, "periods": self.periods}
+                "seconds": self.seconds, "periods": self.periods, "method": self.method, "chain": self.chain}
 
 
-def _enclose(matrix, arm, gap, tolerances, progress):
+def _enclose(arm, highest, gap, tolerances, progress):
     started = time.perf_counter()
-    enclosure = enclose_largest_eigenvalue(matrix, arm.domain, relative_gap=gap, tolerances=tolerances,
-                                           progress=progress, method=INERTIA_COVER)
+    enclosure = enclose_inertia_extreme(arm, highest, relative_gap=gap, tolerances=tolerances, progress=progress,
+                                        method=INERTIA_COVER)
     return enclosure, time.perf_counter() - started
 
 
@@ -68,13 +74,13 @@ def arm_constants(arm, *, relative_gap: float = 1e-6, tolerances: Tolerances = D
         return dict(zip(names, point))
 
     say("Mm = inf λmin(M(q))")
-    low, seconds = _enclose(-arm.model.D, arm, relative_gap, tolerances, say)
+    low, seconds = _enclose(arm, False, relative_gap, tolerances, say)
     out.append(ConstantBracket("Mm", "inf_q λmin(M(q))", -low.upper, -low.attained, low.status, at(low.argmax),
-                               low.stats.cells, seconds, low.stats.periods))
+                               low.stats.cells, seconds, low.stats.periods, low.stats.method, low.stats.chain))
     say("MM = sup λmax(M(q))")
-    high, seconds = _enclose(arm.model.D, arm, relative_gap, tolerances, say)
+    high, seconds = _enclose(arm, True, relative_gap, tolerances, say)
     out.append(ConstantBracket("MM", "sup_q λmax(M(q))", high.attained, high.upper, high.status, at(high.argmax),
-                               high.stats.cells, seconds, high.stats.periods))
+                               high.stats.cells, seconds, high.stats.periods, high.stats.method, high.stats.chain))
     say("γ = sup ‖∂τg/∂q‖₂")
     started = time.perf_counter()
     # the Hessian of the potential: symmetric, so ‖·‖₂ = max |λ|
@@ -82,5 +88,5 @@ def arm_constants(arm, *, relative_gap: float = 1e-6, tolerances: Tolerances = D
                                  tolerances=tolerances, progress=say)
     out.append(ConstantBracket("gamma", "sup_q ‖∂τg/∂q(q)‖₂", norm.lower, norm.upper, norm.status, at(norm.argmax),
                                sum(c.stats.cells for c in norm.covers), time.perf_counter() - started,
-                               norm.covers[0].stats.periods))
+                               norm.covers[0].stats.periods, norm.covers[0].stats.method))
     return out

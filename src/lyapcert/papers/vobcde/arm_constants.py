@@ -3,8 +3,9 @@
 The paper's two-link arm has closed forms (its inertia matrix is affine in cos q2, its Coriolis matrix 2 x 2); an arm
 of n joints gets the same constants from covers:
 
-* Mm = inf λmin(Mn) and MM = sup λmax(Mn): branch-and-bound eigenvalue covers (``certify.eigen_cover``), the inner
-  ends Rayleigh quotients evaluated in interval arithmetic at a point, so both ends are rigorous;
+* Mm = inf λmin(Mn) and MM = sup λmax(Mn): the joint-by-joint Gram certificate (``checks.inertia_enclosure``),
+  with branch-and-bound eigenvalue covers where it does not apply or leaves a gap, the inner ends Rayleigh quotients
+  evaluated in interval arithmetic at a point, so both ends are rigorous;
 * the literal inf ‖Mn‖ = inf λmax(Mn): bracketed below by max_i inf M_ii (λmax ≥ every diagonal entry) and above by
   λmax at the configuration where λmin is least, both rigorous;
 * sup |c_ijk| over the Christoffel symbols (interval covers), so Cm = n²·sup |c_ijk| as in Sec. 4;
@@ -23,6 +24,7 @@ import sympy
 
 from lyapcert.certify import region
 from lyapcert.certify.eigen_cover import enclose_largest_eigenvalue
+from lyapcert.checks.inertia_enclosure import enclose_inertia_extreme
 from lyapcert.checks.arm_constants import INERTIA_COVER
 from lyapcert.certify.pointwise import rigorous_enclosure
 from lyapcert.exact.rational import to_fraction
@@ -45,8 +47,8 @@ def _rational_point(symbols, values) -> dict:
 def arm_inertia_bounds(ctx, claimed_Mm) -> Result:
     """O1 for an arm of your own: the result has the value keys of the paper's O1 (Mm, MM, inf_norm, claimed_Mm)."""
     arm, model = ctx.arm, ctx.arm.model
-    low = enclose_largest_eigenvalue(-model.D, arm.domain, tolerances=ctx.tolerances, method=INERTIA_COVER)
-    high = enclose_largest_eigenvalue(model.D, arm.domain, tolerances=ctx.tolerances, method=INERTIA_COVER)
+    low = enclose_inertia_extreme(arm, False, tolerances=ctx.tolerances, method=INERTIA_COVER)
+    high = enclose_inertia_extreme(arm, True, tolerances=ctx.tolerances, method=INERTIA_COVER)
     Mm = RationalInterval(_fraction(-low.upper), _fraction(-low.attained))
     MM = RationalInterval(_fraction(high.attained), _fraction(high.upper))
     diagonal = [region.enclose_min(model.D[i, i], arm.domain, tolerances=ctx.tolerances) for i in range(model.n)]
@@ -58,13 +60,14 @@ def arm_inertia_bounds(ctx, claimed_Mm) -> Result:
     claimed = to_fraction(claimed_Mm)
     value = {"Mm": Mm, "MM": MM, "inf_norm": inf_norm, "claimed_Mm": claimed}
     configuration = {str(s): str(v) for s, v in at_min.items()}
-    details = {"MM_cells": high.stats.cells,
+    details = {"MM_cells": high.stats.cells, "method": {"Mm": low.stats.method, "MM": high.stats.method},
                "Mm_cells": low.stats.cells, "status": {"Mm": low.status, "MM": high.status},
                "literal_inf_norm": "[max_i inf M_ii, λmax(Mn) where λmin is least]",
                "literal_reading_holds": True if claimed < inf_norm.lo else (False if claimed >= inf_norm.hi else None)}
-    text = (f"inf λmin(Mn) ∈ {Mm}, sup λmax(Mn) ∈ {MM}, inf ‖Mn‖ ∈ {inf_norm} (covers over the arm's domain); "
+    text = (f"inf λmin(Mn) ∈ {Mm}, sup λmax(Mn) ∈ {MM}, inf ‖Mn‖ ∈ {inf_norm} (over the arm's domain); "
             f"stated Mm = {float(claimed):g}")
-    decided = inertia_bound_verdict(value, text, details, "ENCL (eigenvalue covers of Mn over the domain)")
+    decided = inertia_bound_verdict(value, text, details, "ENCL (joint-by-joint Gram certificate or eigenvalue "
+                                                          "covers of Mn over the domain)")
     if decided is not None:
         return decided
     if claimed > Mm.hi:

@@ -16,6 +16,7 @@ from fractions import Fraction
 import sympy
 
 from lyapcert.certify.eigen_cover import enclose_largest_eigenvalue
+from lyapcert.checks.inertia_enclosure import enclose_inertia_extreme
 from lyapcert.certify.region import Box
 from lyapcert.core.errors import InputError
 from lyapcert.core.gainfile import exact_number, parse_gain_document
@@ -52,7 +53,11 @@ def search_known_robot(proof, base, objective, options, tolerances, progress, gr
     else:  # your arm's configuration domain: its joint limits, or the [model.limits] table
         progress("synthesis: certifying MM = sup λmax(Mn(q)) over the arm's configuration domain")
         box = arm.domain
-    enclosure = enclose_largest_eigenvalue(model.D, box, relative_gap=1e-6, tolerances=tolerances, progress=progress)
+    if arm is None:
+        enclosure = enclose_largest_eigenvalue(model.D, box, relative_gap=1e-6, tolerances=tolerances,
+                                               progress=progress)
+    else:
+        enclosure = enclose_inertia_extreme(arm, True, relative_gap=1e-6, tolerances=tolerances, progress=progress)
     if enclosure.status != "proved":
         raise SynthesisFailed(f"MM did not close to 1e-6 (bracket [{enclosure.attained}, {enclosure.upper}]); "
                               "nothing was written")

@@ -1,0 +1,140 @@
+"""sup_q λmax(±D(q)) over an arm's domain (so Mm and MM): a joint-by-joint certificate first, covers after.
+
+The outer end comes from ``certify.chain_certificate``: λmin(s·D(q)) ≥ μ for every q in ℝⁿ, proved by Gram
+matrices checked in exact and interval arithmetic, in seconds for six joints, where a cover of M's flat λmin
+needs millions of cells. It holds on the whole torus, so on any domain. The inner end is a rigorous Rayleigh
+quotient of the model's own D, evaluated in interval arithmetic at the best point a seeded multi-start search
+in the domain finds. When the two do not meet within the gap (a domain smaller than the torus, say, or an arm
+with a prismatic joint, where the certificate does not apply), the covers of ``certify.eigen_cover`` run as
+before and the two brackets are intersected: both hold, so their intersection does. Beyond
+``VERTEX_MAX_COORDINATES`` coordinates the covers do not close, and the certificate's bracket is returned as it
+is, inconclusive.
+"""
+
+from __future__ import annotations
+
+import time
+from fractions import Fraction
+
+import mpmath
+import numpy as np
+import scipy.optimize
+
+from lyapcert.certify.chain_certificate import certify_chain_bound
+from lyapcert.certify.eigen_cover import VERTEX_MAX_COORDINATES, enclose_largest_eigenvalue
+from lyapcert.certify.pointwise import rigorous_enclosure
+from lyapcert.certify.region import CoverStats, Enclosure
+from lyapcert.core.errors import InternalInconsistency
+from lyapcert.core.tolerances import DEFAULT_TOLERANCES, Tolerances
+from lyapcert.models.chain_recursion import NotARevoluteChain, revolute_chain
+
+__all__ = ["enclose_inertia_extreme", "SEARCH_SAMPLES", "SEARCH_STARTS"]
+
+#: the inner end's search: seeded samples of the domain, then local ascents from the best few of them
+SEARCH_SAMPLES = 4096
+SEARCH_STARTS = 48
+
+
+def enclose_inertia_extreme(arm, highest: bool, *, relative_gap: float | None = None,
+                            tolerances: Tolerances = DEFAULT_TOLERANCES, progress=None,
+                            method: str = "auto") -> Enclosure:
+    """The Enclosure of sup over ``arm.domain`` of λmax(Q), Q = D (``highest``) or −D: MM = its value for D,
+    Mm = −(its value for −D), as ``enclose_largest_eigenvalue`` of the same matrix would give."""
+    say = progress or (lambda message: None)
+    gap = tolerances.enclosure_relative_gap if relative_gap is None else relative_gap
+    model = arm.model
+    Q = model.D if highest else -model.D
+    started = time.perf_counter()
+    try:
+        chain = revolute_chain(arm.description)
+    except NotARevoluteChain as exc:
+        say(f"  the joint-by-joint certificate does not apply ({exc}): covers")
+        return enclose_largest_eigenvalue(Q, arm.domain, relative_gap=gap, tolerances=tolerances, progress=progress,
+                                          method=method)
+    sign = -1 if highest else 1  # λmin(s·D) ≥ μ  ⟺  λmax(−s·D) ≤ −μ
+    _, point, vector = _search(chain, arm.domain, -sign)
+    attained = _rayleigh_lower_bound(chain, model, highest, point, vector)
+    say("  joint-by-joint Gram certificate (SDP, then exact and interval checks)")
+    bound = certify_chain_bound(chain, sign, domain=arm.domain)
+    if bound.status != "proved" or not _closed(-bound.bound, attained, gap):
+        say("  one angle per group leaves a gap: two angles per group")
+        wider = certify_chain_bound(chain, sign, angles=2, domain=arm.domain)
+        if wider.status == "proved" and (bound.status != "proved" or wider.bound > bound.bound):
+            bound = wider
+    upper = -bound.bound if bound.status == "proved" else np.inf
+    stats = CoverStats(method="chain", samples=SEARCH_SAMPLES, chain=bound.to_dict())
+    stats.seconds = time.perf_counter() - started
+    if _closed(upper, attained, gap):
+        return Enclosure(attained, max(upper, attained), [float(v) for v in point], "proved", stats)
+    if len([x for x in model.q if model.D.has(x)]) > VERTEX_MAX_COORDINATES:
+        # measured: covers of M's eigenvalues in four or more coordinates do not close (README, "inertia
+        # bounds"); the certificate's bracket stands
+        say(f"  the certificate leaves [{attained:.10g}, {upper:.10g}]")
+        return Enclosure(attained, max(upper, attained), [float(v) for v in point], "inconclusive", stats)
+    say(f"  the certificate leaves [{attained:.10g}, {upper:.10g}]: covers")
+    cover = enclose_largest_eigenvalue(Q, arm.domain, relative_gap=gap, tolerances=tolerances, progress=progress,
+                                       method=method)
+    cover.stats.chain = bound.to_dict()
+    if cover.attained >= attained:
+        attained, point = cover.attained, cover.argmax
+    upper = min(upper, cover.upper)
+    status = "proved" if _closed(upper, attained, gap) else "inconclusive"
+    return Enclosure(attained, max(upper, attained), [float(v) for v in point], status, cover.stats)
+
+
+def _search(chain, box, direction: int):
+    """The best point of λmax(direction·D) in the box: seeded samples, then bounded quasi-Newton ascents."""
+    lo, hi = (np.asarray(b, float) for b in box.float_bounds)
+    # one ulp inwards: a bound such as π/2 rounds to a double within half an ulp of it, either side, and the inner
+    # end must be a configuration of the domain
+    lo, hi = np.nextafter(lo, np.inf), np.nextafter(hi, -np.inf)
+    rng = np.random.default_rng(0)
+    samples = lo + (hi - lo) * rng.random((SEARCH_SAMPLES, lo.size))
+
+    def top(points):
+        values, vectors = np.linalg.eigh(direction * chain.kinetic_matrices(points))
+        return values[:, -1], vectors[:, :, -1]
+
+    values, _ = top(samples)
+    best_point, best_value = None, -np.inf
+    for start in samples[np.argsort(-values)[:SEARCH_STARTS]]:
+        found = scipy.optimize.minimize(lambda x: -top(x)[0][0], start, method="L-BFGS-B",
+                                        bounds=list(zip(lo, hi)), options={"ftol": 1e-15, "gtol": 1e-12})
+        value = -float(found.fun)
+        if value > best_value:
+            best_point, best_value = np.clip(found.x, lo, hi), value
+    value, vector = top(best_point)
+    return float(value[0]), best_point, vector[0]
+
+
+def _closed(upper: float, attained: float, gap: float) -> bool:
+    return upper - attained <= gap * abs(attained)
+
+
+def _rayleigh_lower_bound(chain, model, highest: bool, point, vector) -> float:
+    """A rigorous lower bound of λmax(±D(point)) for the model's own D: ±vᵀDv / vᵀv in 30-digit interval
+    arithmetic at the exact (float) point, with v rounded to floats. The recursion's D is compared with it there
+    first: the certificate is about the one, the inner end about the other."""
+    n, q = model.n, list(model.q)
+    memo = {}
+    iv = mpmath.iv
+    entries = {}
+    for i in range(n):
+        for j in range(i, n):
+            lower, upper = rigorous_enclosure(model.D[i, j], q, point, digits=30, memo=memo)
+            entries[i, j] = entries[j, i] = (lower, upper)
+    recursion = chain.kinetic_matrices(point)[0]
+    middle = np.array([[float((entries[i, j][0] + entries[i, j][1]) / 2) for j in range(n)] for i in range(n)])
+    if np.abs(middle - recursion).max() > 1e-9 * max(1.0, float(np.abs(recursion).max())):
+        raise InternalInconsistency("the joint recursion's inertia matrix differs from the model's D")
+    saved = iv.dps
+    iv.dps = 30
+    try:
+        v = [iv.mpf(Fraction(float(c)).numerator) / Fraction(float(c)).denominator for c in vector]
+        form = iv.mpf(0)
+        for (i, j), (lower, upper) in entries.items():
+            form += v[i] * v[j] * iv.mpf([lower, upper])
+        quotient = (form if highest else -form) / sum((c * c for c in v), iv.mpf(0))
+        return float(np.nextafter(float(quotient.a), -np.inf))
+    finally:
+        iv.dps = saved
