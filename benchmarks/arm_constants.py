@@ -6,7 +6,8 @@
 
 The arms are DH chains built here, alternately twisted by π/2 (an anthropomorphic pattern), each joint over
 [−π, π]. Each line gives the seconds to build the model, then per constant its bracket's relative width, whether
-it closed to the gap within the cell budget (tolerances.region_max_cells), its cells and its seconds.
+it closed to the gap, how its outer end was proved (the joint-by-joint certificate for Mm and MM where it closes,
+else a cover's cells within tolerances.region_max_cells) and its seconds.
 """
 
 from __future__ import annotations
@@ -51,8 +52,9 @@ def main() -> None:
         ops = sum(sympy.count_ops(e) for e in arm.model.D)
         print(f"{label}: {arm.model.n} joints, model built in {built:.1f} s ({ops} operations in D)", flush=True)
         for c in arm_constants(arm, relative_gap=args.gap):
+            how = " joint-by-joint" if c.method == "chain" else f"{c.cells:>8} cells"
             print(f"  {c.name:<6} [{c.lower:.10g}, {c.upper:.10g}]  width {c.relative_width:.1e}  {c.status:<12} "
-                  f"{c.cells:>8} cells  {c.seconds:7.1f} s", flush=True)
+                  f"{how:>15}  {c.seconds:7.1f} s", flush=True)
         print(f"  total {time.perf_counter() - started:.1f} s", flush=True)
 
 
