@@ -208,3 +208,31 @@ def test_the_limited_arms_enclosure_closes_by_the_certificate():
     for highest in (False, True):
         enclosure = enclose_inertia_extreme(arm, highest, relative_gap=1e-6)
         assert enclosure.status == "proved" and enclosure.stats.method == "chain"
+
+
+def test_a_gap_is_closed_by_certificates_on_halved_boxes_that_cover_the_domain():
+    """The 5-joint chain's Mm: the domain's certificate stops 6e-4 short of the least λmin found; halving the
+    worst box along its widest side until each half's certificate meets it closes the bracket. The boxes tile the
+    domain, and each box's certificate rechecks for that box and not for the whole domain."""
+    from lyapcert.core.expression_reader import as_sympy
+
+    arm = _arm(n=5)
+    chain = revolute_chain(arm.description)
+    whole = certify_chain_bound(chain, 1, domain=arm.domain)
+    enclosure = enclose_inertia_extreme(arm, False, relative_gap=1e-6)
+    assert enclosure.status == "proved" and enclosure.stats.method == "chain"
+    least = -enclosure.attained
+    assert least - whole.bound > 1e-4 * least  # the single certificate leaves the gap
+    boxes = enclosure.stats.chain["boxes"]
+    assert 2 <= len(boxes) <= 48
+    volume, domain_volume = 0.0, float(np.prod([float(hi - lo) for lo, hi in
+                                                zip(arm.domain.lower[1:], arm.domain.upper[1:])]))
+    for entry in boxes:
+        sides = [tuple(as_sympy(v) for v in entry["domain"][str(q)]) for q in arm.model.q]
+        box = type(arm.domain)(arm.domain.symbols, tuple(lo for lo, _ in sides), tuple(hi for _, hi in sides))
+        assert all(a <= lo and hi <= b for (lo, hi), a, b in zip(sides, arm.domain.lower, arm.domain.upper))
+        volume += float(np.prod([float(hi - lo) for lo, hi in sides[1:]]))
+        assert entry["status"] == "proved" and entry["bound"] >= -enclosure.upper
+        assert recheck_chain_bound(chain, entry["certificate"], box)
+    assert volume == pytest.approx(domain_volume, rel=1e-12)
+    assert not all(recheck_chain_bound(chain, e["certificate"], arm.domain) for e in boxes)

@@ -23,12 +23,15 @@ import scipy.optimize
 from lyapcert.certify.chain_certificate import certify_chain_bound
 from lyapcert.certify.eigen_cover import VERTEX_MAX_COORDINATES, enclose_largest_eigenvalue
 from lyapcert.certify.pointwise import rigorous_enclosure
-from lyapcert.certify.region import CoverStats, Enclosure
+from lyapcert.certify.region import Box, CoverStats, Enclosure
 from lyapcert.core.errors import InternalInconsistency
 from lyapcert.core.tolerances import DEFAULT_TOLERANCES, Tolerances
 from lyapcert.models.chain_recursion import NotARevoluteChain, revolute_chain
 
 __all__ = ["enclose_inertia_extreme", "SEARCH_SAMPLES", "SEARCH_STARTS"]
+
+#: certificates on halved boxes where the domain's own leaves a gap (checks.inertia_enclosure._refined)
+REFINE_BOXES = 48
 
 #: the inner end's search: seeded samples of the domain, then local ascents from the best few of them
 SEARCH_SAMPLES = 4096
@@ -56,13 +59,13 @@ def enclose_inertia_extreme(arm, highest: bool, *, relative_gap: float | None = 
     attained = _rayleigh_lower_bound(chain, model, highest, point, vector)
     say("  joint-by-joint Gram certificate (SDP, then exact and interval checks)")
     bound = certify_chain_bound(chain, sign, domain=arm.domain)
+    boxes = [(bound, arm.domain)]
     if bound.status != "proved" or not _closed(-bound.bound, attained, gap):
-        say("  one angle per group leaves a gap: two angles per group")
-        wider = certify_chain_bound(chain, sign, angles=2, domain=arm.domain)
-        if wider.status == "proved" and (bound.status != "proved" or wider.bound > bound.bound):
-            bound = wider
-    upper = -bound.bound if bound.status == "proved" else np.inf
-    stats = CoverStats(method="chain", samples=SEARCH_SAMPLES, chain=bound.to_dict())
+        boxes = _refined(chain, sign, boxes, attained, gap, say)
+    upper = max(-b.bound if b.status == "proved" else np.inf for b, _ in boxes)
+    evidence = bound.to_dict() if len(boxes) == 1 else {
+        "boxes": [{"domain": box.to_dict(), **b.to_dict()} for b, box in boxes]}
+    stats = CoverStats(method="chain", samples=SEARCH_SAMPLES, chain=evidence)
     stats.seconds = time.perf_counter() - started
     if _closed(upper, attained, gap):
         return Enclosure(attained, max(upper, attained), [float(v) for v in point], "proved", stats)
@@ -74,7 +77,7 @@ def enclose_inertia_extreme(arm, highest: bool, *, relative_gap: float | None = 
     say(f"  the certificate leaves [{attained:.10g}, {upper:.10g}]: covers")
     cover = enclose_largest_eigenvalue(Q, arm.domain, relative_gap=gap, tolerances=tolerances, progress=progress,
                                        method=method)
-    cover.stats.chain = bound.to_dict()
+    cover.stats.chain = evidence
     if cover.attained >= attained:
         attained, point = cover.attained, cover.argmax
     upper = min(upper, cover.upper)
@@ -85,9 +88,9 @@ def enclose_inertia_extreme(arm, highest: bool, *, relative_gap: float | None = 
 def _search(chain, box, direction: int):
     """The best point of λmax(direction·D) in the box: seeded samples, then bounded quasi-Newton ascents."""
     lo, hi = (np.asarray(b, float) for b in box.float_bounds)
-    # one ulp inwards: a bound such as π/2 rounds to a double within half an ulp of it, either side, and the inner
-    # end must be a configuration of the domain
-    lo, hi = np.nextafter(lo, np.inf), np.nextafter(hi, -np.inf)
+    # a few ulps inwards of the outward-rounded bounds: the inner end must be a configuration of the domain
+    for _ in range(4):
+        lo, hi = np.nextafter(lo, np.inf), np.nextafter(hi, -np.inf)
     rng = np.random.default_rng(0)
     samples = lo + (hi - lo) * rng.random((SEARCH_SAMPLES, lo.size))
 
@@ -105,6 +108,32 @@ def _search(chain, box, direction: int):
             best_point, best_value = np.clip(found.x, lo, hi), value
     value, vector = top(best_point)
     return float(value[0]), best_point, vector[0]
+
+
+def _refined(chain, sign: int, boxes: list, attained: float, gap: float, say) -> list:
+    """Split the domain where the certificate leaves a gap: the worst box is halved along its widest side (of the
+    coordinates D depends on, so not q1) and each half gets its own certificate, with arcs on every side shorter
+    than a circle. Each holds on its box, so their worst one bounds the domain. At most REFINE_BOXES
+    certificates; the boxes, certificates and all, are the evidence."""
+    def gap_of(entry):
+        bound, _ = entry
+        return np.inf if bound.status != "proved" else -bound.bound - attained
+
+    for made in range(0, REFINE_BOXES, 2):
+        worst = max(boxes, key=gap_of)
+        if _closed(attained + gap_of(worst), attained, gap):
+            break
+        _, box = worst
+        widths = [float(hi - lo) for lo, hi in zip(box.lower[1:], box.upper[1:])]
+        side = 1 + int(np.argmax(widths))
+        middle = (box.lower[side] + box.upper[side]) / 2
+        halves = [Box(box.symbols, box.lower, box.upper[:side] + (middle,) + box.upper[side + 1:]),
+                  Box(box.symbols, box.lower[:side] + (middle,) + box.lower[side + 1:], box.upper)]
+        boxes.remove(worst)
+        boxes += [(certify_chain_bound(chain, sign, domain=half), half) for half in halves]
+        say(f"  the certificate leaves a gap: {made + 2} boxes certified, the worst "
+            f"{max(gap_of(b) for b in boxes) / abs(attained):.1e} relative")
+    return boxes
 
 
 def _closed(upper: float, attained: float, gap: float) -> bool:
