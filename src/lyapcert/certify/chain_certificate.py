@@ -45,9 +45,9 @@ from lyapcert.exact.rational import ldl
 
 __all__ = ["ChainBound", "GROUP_ANGLES", "certify_chain_bound", "recheck_chain_bound"]
 
-#: angles per group: with one, P carries everything between joints and each Gram matrix has 3·7 = 21 rows; it
-#: closed Mm and MM of the 3- to 7-joint chains and the UR5 to about 1e-8 relative in seconds. Two (72 rows) is
-#: the fallback where one leaves a gap
+#: angles per group: with one, P carries everything between joints and each Gram matrix has 3·7 = 21 rows, and
+#: only one-angle groups take arcs. Two (72 rows) cost 28-124 s on the 5- to 7-joint chains and closed none of the
+#: gaps that one left; halving the domain does (checks.inertia_enclosure)
 GROUP_ANGLES = 1
 
 

@@ -1,14 +1,14 @@
 """sup_q λmax(±D(q)) over an arm's domain (so Mm and MM): a joint-by-joint certificate first, covers after.
 
-The outer end comes from ``certify.chain_certificate``: λmin(s·D(q)) ≥ μ for every q in ℝⁿ, proved by Gram
-matrices checked in exact and interval arithmetic, in seconds for six joints, where a cover of M's flat λmin
-needs millions of cells. It holds on the whole torus, so on any domain. The inner end is a rigorous Rayleigh
-quotient of the model's own D, evaluated in interval arithmetic at the best point a seeded multi-start search
-in the domain finds. When the two do not meet within the gap (a domain smaller than the torus, say, or an arm
-with a prismatic joint, where the certificate does not apply), the covers of ``certify.eigen_cover`` run as
-before and the two brackets are intersected: both hold, so their intersection does. Beyond
-``VERTEX_MAX_COORDINATES`` coordinates the covers do not close, and the certificate's bracket is returned as it
-is, inconclusive.
+The outer end comes from ``certify.chain_certificate``: λmin(s·D(q)) ≥ μ for every q of the domain, proved by
+Gram matrices checked in exact and interval arithmetic, in seconds for six joints, where a cover of M's flat λmin
+needs millions of cells. The inner end is a rigorous Rayleigh quotient of the model's own D, evaluated in interval
+arithmetic at the best point a seeded multi-start search in the domain finds. When the two do not meet within the
+gap, the domain is halved where the certificate is worst and each half certified on its own arcs, up to
+REFINE_BOXES certificates. Where that still leaves a gap, or for an arm with a prismatic joint, where the
+certificate does not apply, the covers of ``certify.eigen_cover`` run as before and the brackets are intersected:
+both hold, so their intersection does. Beyond ``VERTEX_MAX_COORDINATES`` coordinates the covers do not close, and
+the certificate's bracket is returned as it is, inconclusive.
 """
 
 from __future__ import annotations
@@ -28,7 +28,7 @@ from lyapcert.core.errors import InternalInconsistency
 from lyapcert.core.tolerances import DEFAULT_TOLERANCES, Tolerances
 from lyapcert.models.chain_recursion import NotARevoluteChain, revolute_chain
 
-__all__ = ["enclose_inertia_extreme", "SEARCH_SAMPLES", "SEARCH_STARTS"]
+__all__ = ["enclose_inertia_extreme", "REFINE_BOXES", "SEARCH_SAMPLES", "SEARCH_STARTS"]
 
 #: certificates on halved boxes where the domain's own leaves a gap (checks.inertia_enclosure._refined)
 REFINE_BOXES = 48
