@@ -118,6 +118,17 @@ def test_saved_identity_certificates_read_back_equal():
         read_srepr("Symbol('x', real=True).__class__")
 
 
+def test_a_long_saved_certificate_reads_while_a_gain_file_expression_keeps_its_cap():
+    """An own arm's identity certificate runs to tens of thousands of terms (paper 002's (40) for three joints:
+    27 301); a gain file's expression keeps its caps."""
+    qs = sympy.symbols("q1:9000", real=True)
+    long_sum = sympy.Add(*[k * q for k, q in enumerate(qs, 2)])
+    text = sympy.srepr(long_sum)
+    assert read_srepr(text) == long_sum
+    with pytest.raises(ExpressionError, match="at most"):
+        read_expression(" + ".join(f"{k}*x" for k in range(2, 9000)))
+
+
 def test_the_function_must_be_real_on_the_whole_box():
     refuted = check_bound("sqrt(x) - 1", {"x": ("-4", "-1")}, below=0)
     assert refuted.verdict is Verdict.REFUTED and sympy.Rational(refuted.witness["point"]["x"]) < 0

@@ -32,6 +32,9 @@ MAX_LENGTH = 10_000  # characters of one expression
 MAX_SREPR_LENGTH = 5_000_000  # characters of one saved certificate expression
 MAX_DEPTH = 100  # nesting of brackets and calls (a long sum is not nesting)
 MAX_NODES = 20_000
+#: terms and operators of one saved certificate expression: its characters bound it, as MAX_NODES does a gain
+#: file's; an own arm's identity (paper 002's (40) for three joints) has 27 301
+MAX_SREPR_NODES = 1_000_000
 MAX_EXPONENT = 64
 MAX_BITS = 4096  # of the numerator and denominator of every exact number built
 
@@ -51,7 +54,7 @@ def _shown(text: str) -> str:
     return repr(text) if len(text) <= 60 else repr(text[:57] + "...")
 
 
-def _parse(text, field: str, expected: str, max_length: int) -> ast.AST:
+def _parse(text, field: str, expected: str, max_length: int, max_nodes: int = MAX_NODES) -> ast.AST:
     if not isinstance(text, str):
         raise ExpressionError(field, expected, f"a {type(text).__name__}")
     if len(text) > max_length:
@@ -70,8 +73,8 @@ def _parse(text, field: str, expected: str, max_length: int) -> ast.AST:
         reason = exc.msg if isinstance(exc, SyntaxError) else type(exc).__name__
         raise ExpressionError(field, expected, f"{_shown(text)} (not readable: {reason})") from None
     count = sum(1 for _ in ast.walk(tree))
-    if count > MAX_NODES:
-        raise ExpressionError(field, f"{expected} of at most {MAX_NODES} terms and operators", f"{count}")
+    if count > max_nodes:
+        raise ExpressionError(field, f"{expected} of at most {max_nodes} terms and operators", f"{count}")
     return tree.body
 
 
@@ -213,7 +216,7 @@ _ASSUMPTIONS = {"real", "positive", "negative", "nonnegative", "nonpositive", "i
 def read_srepr(text, *, field: str = "certificate expression"):
     """A sympy expression from the ``srepr`` text of a saved identity certificate."""
     expected = "a sympy srepr expression of a lyapcert identity certificate"
-    tree = _parse(text, field, expected, MAX_SREPR_LENGTH)
+    tree = _parse(text, field, expected, MAX_SREPR_LENGTH, MAX_SREPR_NODES)
 
     def refuse(found: str):
         raise ExpressionError(field, expected, found)
