@@ -236,3 +236,45 @@ def test_a_gap_is_closed_by_certificates_on_halved_boxes_that_cover_the_domain()
         assert recheck_chain_bound(chain, entry["certificate"], box)
     assert volume == pytest.approx(domain_volume, rel=1e-12)
     assert not all(recheck_chain_bound(chain, e["certificate"], arm.domain) for e in boxes)
+
+
+def test_offline_a_logged_certificate_is_replayed_through_the_checks_and_never_solved(monkeypatch):
+    """An offline re-derivation (recheck) takes the logged certificate of the identical problem and checks it
+    again; a forged or missing one proves nothing, and no SDP is solved."""
+    import cvxpy
+
+    from lyapcert.core.offline import offline, recording
+
+    chain = revolute_chain(_arm(n=3).description)
+    with recording() as log:
+        live = certify_chain_bound(chain, 1)
+    assert live.status == "proved" and len(log) == 1 and log[0]["certificate"] == live.certificate
+
+    def no_solver(*args, **kwargs):
+        raise AssertionError("an SDP was solved offline")
+
+    monkeypatch.setattr(cvxpy.Problem, "solve", no_solver)
+    with offline([], [copy.deepcopy(log[0])]):
+        again = certify_chain_bound(chain, 1)
+    assert again.status == "proved" and again.bound == live.bound
+    forged = copy.deepcopy(log[0])
+    forged["certificate"]["mu"] = repr(live.bound * 1.01)
+    with offline([], [forged]):
+        assert certify_chain_bound(chain, 1).status == "inconclusive"
+    with offline([], [copy.deepcopy(log[0])]):  # logged for another problem: the MM side
+        assert certify_chain_bound(chain, -1).status == "inconclusive"
+
+
+@pytest.mark.slow  # about 150 s: paper 002's Sec. 3.2 for the example arm, then its recheck
+def test_a_saved_own_arm_result_rechecks_offline_without_a_solver(tmp_path, monkeypatch):
+    import cvxpy
+
+    from lyapcert.recheck import recheck_file
+    from own_arm_files import lyapcert
+
+    done = lyapcert("check", "--gains", str(ARM3.parent / "vobcde.toml"), "--json", str(tmp_path))
+    assert done.returncode == 0, done.stdout[-1500:] + done.stderr
+    monkeypatch.setattr(cvxpy.Problem, "solve", lambda *a, **k: (_ for _ in ()).throw(AssertionError("solved")))
+    outcome = recheck_file(tmp_path / "vobcde.arm3.json")
+    assert outcome.ok, outcome.failures
+    assert "O1" in outcome.rederived and "O16" in outcome.rederived

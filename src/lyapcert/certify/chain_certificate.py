@@ -30,6 +30,8 @@ g(θ) = cos(θ − c) − cos h ≥ 0 on the arc, and the residual is bounded as
 
 from __future__ import annotations
 
+import hashlib
+import json
 import time
 import warnings
 from dataclasses import dataclass, field
@@ -41,6 +43,7 @@ import sympy
 from lyapcert.certify.interval import Interval, interval_constant
 from lyapcert.certify.interval_matrix import constant_matrix, matmul, transpose
 from lyapcert.certify.trig_gram import harmonic_map, monomials
+from lyapcert.core.offline import note_unrecorded, record_solve, recorded_certificates, recorded_solve
 from lyapcert.exact.rational import ldl
 
 __all__ = ["ChainBound", "GROUP_ANGLES", "certify_chain_bound", "recheck_chain_bound"]
@@ -319,7 +322,48 @@ def certify_chain_bound(chain, sign: int = 1, *, angles: int = GROUP_ANGLES, dom
     """λmin(sign·D(q)) ≥ bound for every q (in ``domain``, a Box over q1…qn, where one is given), proved, or
     inconclusive with the reason.
 
-    The SDP's largest μ is lowered by each relative step in turn until the certificate checks."""
+    The SDP's largest μ is lowered by each relative step in turn until the certificate checks. Every call is
+    logged for an offline re-derivation (core.offline), which replays the logged certificate of the identical
+    problem through the same exact and interval checks and never solves."""
+    key = _fingerprint(chain, sign, angles, domain, steps)
+    if recorded_certificates() is not None:
+        return _replayed(chain, sign, domain, key)
+    bound = _certified(chain, sign, angles, domain, steps)
+    record_solve({"problem": key, "kind": "joint-by-joint Gram certificate", "status": bound.status,
+                  "certificate": bound.certificate})
+    return bound
+
+
+def _fingerprint(chain, sign: int, angles: int, domain, steps: tuple) -> str:
+    """SHA-256 of the problem's exact data: the chain's matrices, the sign, the grouping and the domain."""
+    data = {"sign": sign, "angles": angles, "steps": [repr(x) for x in steps],
+            "domain": None if domain is None else [[str(lo), str(hi)] for lo, hi in zip(domain.lower, domain.upper)],
+            "chain": [[str(m.tolist()) for m in (c.X0, c.Xc, c.Xs, c.S, c.inertia)] for c in chain.steps]}
+    return hashlib.sha256(json.dumps(data, sort_keys=True).encode()).hexdigest()
+
+
+def _replayed(chain, sign: int, domain, key: str) -> ChainBound:
+    entry = recorded_solve(key)
+    if entry is None:
+        note_unrecorded("joint-by-joint Gram certificate")
+        return ChainBound(sign, "inconclusive", None, "not recorded (offline replay)")
+    record_solve(entry)
+    certificate = entry.get("certificate")
+    if not isinstance(certificate, dict):
+        return ChainBound(sign, "inconclusive", None, f"recorded as {entry.get('status')} (offline replay)")
+    try:
+        holds = int(certificate["sign"]) == sign and recheck_chain_bound(chain, certificate, domain)
+        bound = float(certificate["mu"])
+    except (KeyError, TypeError, ValueError):
+        holds = False
+    if not holds:
+        return ChainBound(sign, "inconclusive", None, "the recorded certificate does not check (offline replay)")
+    return ChainBound(sign, "proved", bound, "the recorded certificate, checked again (offline replay)",
+                      list(certificate.get("groups") or []), certificate=certificate,
+                      solver={"solver": "none: replay of the recorded certificate (offline re-derivation)"})
+
+
+def _certified(chain, sign: int, angles: int, domain, steps: tuple) -> ChainBound:
     started = time.perf_counter()
     forms = _forms(chain, sign, angles, domain)
     groups = [list(f.joints) for f in forms]
