@@ -43,6 +43,7 @@ import sympy
 from lyapcert.certify.interval import Interval, interval_constant
 from lyapcert.certify.interval_matrix import constant_matrix, matmul, transpose
 from lyapcert.certify.trig_gram import harmonic_map, monomials
+from lyapcert.core.expression_reader import as_sympy
 from lyapcert.core.offline import note_unrecorded, record_solve, recorded_certificates, recorded_solve
 from lyapcert.exact.rational import ldl
 
@@ -297,7 +298,9 @@ def _forms(chain, sign: int, angles: int, domain=None) -> list:
 
 
 def _arc(domain, joint: int) -> Interval | None:
-    lower, upper = sympy.sympify(domain.lower[joint]), sympy.sympify(domain.upper[joint])
+    # a Box holds exact sympy numbers already; anything else goes through the safe reader, never sympify
+    lower = as_sympy(domain.lower[joint], f"domain: lower bound of q{joint + 1}")
+    upper = as_sympy(domain.upper[joint], f"domain: upper bound of q{joint + 1}")
     if not bool(upper - lower < 2 * sympy.pi):
         return None
     centre, half = (lower + upper) / 2, (upper - lower) / 2
