@@ -12,6 +12,13 @@ os.environ.setdefault("MPLBACKEND", "Agg")
 os.environ.setdefault("LYAPCERT_CACHE_DIR", tempfile.mkdtemp(prefix="lyapcert-test-cache-"))
 
 
+@pytest.fixture(autouse=True)
+def own_hints(tmp_path_factory, monkeypatch):
+    """Every test measures into a hints directory of its own: a scheduling estimate read from times, overheads
+    or links that an earlier test recorded would make a test pass in one order, or on one machine, only."""
+    monkeypatch.setenv("LYAPCERT_HINTS_DIR", str(tmp_path_factory.mktemp("hints")))
+
+
 def pytest_collection_modifyitems(config, items):
     """The tests marked slow first: with two test processes (pytest -n 2), the longest, the whole check, starts at
     once instead of ending the run alone. The order of the others is kept."""

@@ -234,6 +234,7 @@ def test_the_default_pool_starts_only_when_the_estimate_says_a_split_pays(monkey
     gains = _gains(proof)
     serial = _report_text(verify(proof, gains))
     monkeypatch.setattr(units_, "estimated_seconds", lambda proof, ids, gain_set=None: {"A": 1.0, "B": 1.0})
+    monkeypatch.setattr(units_, "split_overhead", lambda pool: 4.0)  # the figure this test needs, set here
     pool = PendingPool(2)
     assert _report_text(verify_on(pool, proof, gains)) == serial
     assert pool.started == 0  # 1.3 s + 4 s split against 2 s here: stays here, no cluster started
@@ -298,3 +299,22 @@ def test_once_a_set_ran_both_ways_the_default_takes_the_faster(own_cache, monkey
     pool = PendingPool(2)
     report = verify_on(pool, proof, gains)
     assert pool.started == 1 and _report_text(report) == serial and report.execution.startswith("split into 2 units")
+
+
+def test_hints_live_in_the_hints_directory_when_one_is_set(tmp_path, monkeypatch):
+    from lyapcert.core import cache
+    from lyapcert.core.hints import hints_path, read_hints, record_hints
+
+    monkeypatch.setenv("LYAPCERT_HINTS_DIR", str(tmp_path / "hints"))
+    active = cache.configure(True, tmp_path / "cache")
+    try:
+        record_hints("toy-seconds.json", {"toy/A": 1.25})
+        assert hints_path("toy-seconds.json") == tmp_path / "hints" / "toy-seconds.json"
+        assert read_hints(tmp_path / "hints" / "toy-seconds.json") == {"toy/A": 1.25}
+        assert not (active.directory / "toy-seconds.json").exists()
+        monkeypatch.delenv("LYAPCERT_HINTS_DIR")
+        assert hints_path("toy-seconds.json") == active.directory / "toy-seconds.json"
+        cache.configure(False)
+        assert hints_path("toy-seconds.json") is None  # the cache bypassed: nothing measured is kept
+    finally:
+        cache.configure(True)

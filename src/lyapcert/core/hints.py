@@ -2,18 +2,25 @@
 
 A hint orders a queue or balances a split; it never changes a result. Unreadable hints read as none, and a
 hint that cannot be written is dropped: either way the run is only slower.
+
+They live in ``$LYAPCERT_HINTS_DIR`` when it is set, else in the cache directory; with the cache bypassed there
+are none. The test suite gives every test a directory of its own, so that no test reads a figure another
+recorded.
 """
 
 from __future__ import annotations
 
 import json
+import os
 from pathlib import Path
 
 from lyapcert.core.cache import active_cache
 from lyapcert.core.outputs import write_atomic
 
-__all__ = ["hints_path", "read_hints", "record_hints", "read_links", "record_links", "ship_hints_from",
+__all__ = ["HINTS_DIR_ENV", "hints_path", "read_hints", "record_hints", "read_links", "record_links", "ship_hints_from",
            "shipped_hints", "shipped_links"]
+
+HINTS_DIR_ENV = "LYAPCERT_HINTS_DIR"
 
 #: directories of hint files shipped with the code (the shipped gain sets' timings on a reference machine):
 #: the estimates until this machine has its own
@@ -40,9 +47,12 @@ def shipped_links(name: str) -> dict:
 
 
 def hints_path(name: str) -> Path | None:
-    """The hint file ``name`` of the active cache (None when the cache is bypassed)."""
+    """The hint file ``name``: in ``$LYAPCERT_HINTS_DIR``, else in the active cache (None when it is bypassed)."""
     cache = active_cache()
-    return None if cache is None else cache.directory / name
+    if cache is None:
+        return None
+    directory = os.environ.get(HINTS_DIR_ENV)
+    return Path(directory) / name if directory else cache.directory / name
 
 
 def read_hints(path: Path | None) -> dict:
