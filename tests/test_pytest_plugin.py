@@ -22,8 +22,8 @@ def test_gain_files_are_collected_one_item_per_obligation_and_judged(pytester):
     _repository(pytester)
     result = pytester.runpytest_subprocess("-v", "-p", "no:cacheprovider", "--junitxml=junit.xml")
     result.assert_outcomes(passed=11, failed=1)
-    result.stdout.fnmatch_lines(["*gains/good.toml::ecf-transform.mine::O5-M PASSED*",
-                                 "*gains/wrong.toml::ecf-transform.wrong::O5-M FAILED*"])
+    result.stdout.fnmatch_lines(["*gains/good.toml::ecf-transform.mine::O5-M PASSED*"])
+    result.stdout.fnmatch_lines(["*gains/wrong.toml::ecf-transform.wrong::O5-M FAILED*"])  # in either order
     result.stdout.fnmatch_lines(["*O5-M (1), (40): expected proved, got refuted*", "*witness: *"])
     cases = list(ET.parse(pytester.path / "junit.xml").getroot().iter("testcase"))
     assert len(cases) == 12
@@ -35,7 +35,8 @@ def test_k_x_and_two_xdist_workers_give_the_same_verdicts(pytester):
     _repository(pytester)
     selected = pytester.runpytest_subprocess("-p", "no:cacheprovider", "-k", "O5")
     selected.assert_outcomes(passed=3, failed=1)  # O5-M and O5-reduced of each set
-    stopped = pytester.runpytest_subprocess("-p", "no:cacheprovider", "-x", "gains/wrong.toml")
+    # -x stops at the first failure in collection order, so this run keeps the file's order
+    stopped = pytester.runpytest_subprocess("-p", "no:cacheprovider", "-p", "no:randomly", "-x", "gains/wrong.toml")
     stopped.assert_outcomes(passed=4, failed=1)  # O6.. never run after the first failure
     shared = pytester.runpytest_subprocess("-p", "no:cacheprovider", "-n", "2")
     shared.assert_outcomes(passed=11, failed=1)
