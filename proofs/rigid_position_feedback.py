@@ -52,7 +52,7 @@ SCHEMA = Schema(
         "simulation": {
             "q0": Vector("initial configuration q(0), at rest (default: zero)", None, required=False),
             "sigma0": Choice("σ(0): 'output' = y(0), 'zero' = 0", ("output", "zero"), default="output"),
-            "t_final": Scalar("horizon [s] (default: from the slowest linearised mode, at least 40 s)",
+            "t_final": Scalar("shortest horizon [s] of the runs (default none): they take 10/|Re s_slow| of the target's linearisation, at least 40 s and at most tolerances.sim_max_horizon (300 s), and never less than this",
                               sign="positive", required=False),
         },
     },

@@ -62,13 +62,20 @@ def test_recheck_passes_and_fails_after_one_number_is_changed(refuted_json, tmp_
     assert result.returncode == 1 and "FAILED" in result.stdout
 
 
-def test_recheck_rerun_runs_what_offline_cannot(refuted_json):
+def test_recheck_rerun_runs_what_offline_cannot(refuted_json, tmp_path):
     _, out = refuted_json
+    # R14's refutation rests on the exact Routh–Hurwitz witness: re-derived offline, nothing left to re-run
     result = run("recheck", str(out), "--rerun")
     assert result.returncode == 0, result.stdout
-    assert "re-run: R14 refuted" in result.stdout and "0 verdict(s) not re-checkable offline" in result.stdout
+    assert "re-run:" not in result.stdout and "0 verdict(s) not re-checkable offline" in result.stdout
     quick = run("recheck", str(out), "--quick")
     assert quick.returncode == 0 and "not re-derived (--quick)" in quick.stdout
+    holds = tmp_path / "holds.json"  # a simulation that holds numerically needs the runs again
+    run("verify", "rigid-position-feedback", "--gains",
+        str(GAINS / "rigid-position-feedback.sufficient-condition-fails.toml"), "--json", str(holds))
+    result = run("recheck", str(holds), "--rerun")
+    assert result.returncode == 0, result.stdout
+    assert "re-run: R14 holds-numerically" in result.stdout and "0 verdict(s) not re-checkable offline" in result.stdout
 
 
 def test_simulate_writes_a_plot(tmp_path):

@@ -25,14 +25,15 @@ def _failed_ids(outcome):
     return {obligation_id for obligation_id, _, _ in outcome.failures}
 
 
-def test_the_untampered_result_re_derives_and_lists_only_the_simulation(body):
+def test_the_untampered_result_re_derives_every_claim(body):
     outcome = recheck_body(body)
     assert outcome.ok, outcome.failures
     claimed = {o["id"] for o in body["obligations"] if o["verdict"] in ("proved", "refuted")}
-    # R5's refutation rests on an LMI at the vertices: replayed from its certificate, never solved
-    assert {"R4", "R5", "R7", "R13"} <= set(outcome.rederived)
-    assert [(i, reason) for i, _, reason in outcome.not_rechecked] == [("R14", "needs a closed-loop simulation")]
-    assert set(outcome.rederived) | {"R14"} == claimed
+    # R5's refutation rests on an LMI at the vertices: replayed from its certificate, never solved; R14's on the
+    # exact Routh–Hurwitz witness of the target's linearisation, which needs no run
+    assert {"R4", "R5", "R7", "R13", "R14"} <= set(outcome.rederived)
+    assert outcome.not_rechecked == []
+    assert set(outcome.rederived) == claimed
 
 
 def _with_gains_changed(b):
@@ -88,10 +89,16 @@ def test_a_moved_witness_is_rejected(body):
     assert "R7" in _failed_ids(recheck_body(_resealed(body, edit)))
 
 
-def test_rerun_runs_the_simulation_and_agrees(body):
-    outcome = recheck_body(body)
-    rerun(body, outcome)
-    assert outcome.ok and ("R14", "refuted", "refuted") in outcome.rerun
+@pytest.fixture(scope="module")
+def holds_body():
+    return saved_result(PROOF, "sufficient-condition-fails")
+
+
+def test_rerun_runs_the_simulation_and_agrees(holds_body):
+    outcome = recheck_body(holds_body)
+    assert [(i, reason) for i, _, reason in outcome.not_rechecked] == [("R14", "needs a closed-loop simulation")]
+    rerun(holds_body, outcome)
+    assert outcome.ok and ("R14", "holds-numerically", "holds-numerically") in outcome.rerun
     assert outcome.not_rechecked == []
 
 

@@ -193,7 +193,9 @@ def _evidence_missing(entry: dict) -> list[str]:
     types, out = _certificate_types(entry), []
     if verdict == "refuted" and not (entry.get("witness") or types or entry.get("caused_by")):
         out.append("refuted with no witness, certificate or refuted premise")
-    if method.startswith("SIM") and verdict == "proved":
+    # by kind as well as by method: a simulation claim refuted by an exact witness names that witness's method, and
+    # must still never be relabelled proved
+    if (method.startswith("SIM") or entry.get("kind") == "simulation claim") and verdict == "proved":
         out.append("a simulation never proves: at most holds-numerically")
     if method.startswith("LMI") and verdict == "proved" and "ldl-positive-definite" not in types:
         out.append("an LMI verdict proved without an exact LDLᵀ certificate")

@@ -32,7 +32,8 @@ _CONSEQUENCE = {
     Kind.HYPOTHESIS: "a hypothesis of the theorem is not met",
     Kind.PROOF_STEP: "a step of the proof is invalid",
     Kind.CONCLUSION: "the theorem's conclusion is refuted",
-    Kind.SIMULATION_CLAIM: "the theorem's conclusion is refuted (simulation)",
+    # a simulation claim's witness says what it refutes; one that refutes the conclusion sets refutes_conclusion
+    Kind.SIMULATION_CLAIM: "the simulation claim is refuted (its witness says what was shown)",
 }
 
 

@@ -16,7 +16,7 @@ from contextvars import ContextVar
 
 from lyapcert.core.affinity import note_made, note_reused
 
-__all__ = ["NeedsOnline", "has_solve_log", "logged_cache", "unreplayed", "note_unrecorded", "offline", "record_solve", "recorded_certificates",
+__all__ = ["NeedsOnline", "has_solve_log", "is_offline", "logged_cache", "unreplayed", "note_unrecorded", "offline", "record_solve", "recorded_certificates",
            "recorded_solve", "recording", "require_online", "unrecorded"]
 
 _RECORDED: ContextVar[list | None] = ContextVar("lyapcert_offline_certificates", default=None)
@@ -100,6 +100,12 @@ def unrecorded() -> list:
 def recorded_certificates() -> list | None:
     """The recorded certificates when re-deriving offline, else None (a normal run)."""
     return _RECORDED.get()
+
+
+def is_offline() -> bool:
+    """Is this an offline re-derivation? A check whose refutation rests on no run returns it without the runs,
+    which only confirm it (and cannot run offline)."""
+    return _RECORDED.get() is not None
 
 
 def require_online(what: str) -> None:

@@ -48,6 +48,10 @@ class Tolerances:
     #: Simulation: minimum horizon in seconds, and horizon factor on 1/|Re s_slow|.
     sim_min_horizon: float = 40.0
     sim_horizon_factor: float = 10.0
+    #: Simulation: the longest horizon taken from the linearisation (a lightly damped mode asks for thousands of
+    #: seconds); a run that has not converged when this cap bites is inconclusive, with the horizon it would need.
+    #: A gain file's ``simulation.t_final`` is a floor the runs always get, even above the cap.
+    sim_max_horizon: float = 300.0
     #: Simulation: a confirmed equilibrium stays within this distance of its start.
     sim_equilibrium_drift: float = 1e-6
     #: Simulation: a run whose state leaves this max-norm bound has diverged; it stops there (an event),

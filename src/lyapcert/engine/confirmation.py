@@ -2,7 +2,13 @@
 convergence and monotonicity of V checked, linearisations reported, and
 spurious equilibria found by a proof step confirmed by simulation.
 
-Simulation is sample evidence: it can refute or hold numerically, never prove.
+Simulation is sample evidence: it holds numerically at most, and a run refutes nothing by itself. A simulation
+claim is refuted only by a witness checked independently of the runs: the target's linearisation with an
+eigenvalue in the right half-plane (exact Routh–Hurwitz), an equilibrium other than the target that a proof step
+certified (a LaSalle step's root enclosure), or a state of a run where V̇ > 0 in a 50-digit interval enclosure of
+the loop's own V̇. A run that has not converged at its horizon, that leaves the divergence bound in floating point,
+or along which V rises in floating point, is inconclusive, and says why (the slowest linearised mode at the target
+and the horizon it would need).
 """
 
 from __future__ import annotations
@@ -12,18 +18,25 @@ from dataclasses import dataclass, field
 import numpy as np
 import sympy
 
+from lyapcert.certify.pointwise import outward_text, rigorous_enclosure
 from lyapcert.models.dynamics import ClosedLoop
 from lyapcert.core.cache import ProcessMemo
 from lyapcert.core.errors import IntegrationError
 from lyapcert.core.obligation import Simulation
+from lyapcert.core.offline import is_offline
 from lyapcert.core.results import Result, Verdict
 from lyapcert.engine.run_plots import plot_runs
 from lyapcert.engine.runner import run_obligations
-from lyapcert.engine.simulate import Trajectory, horizon_from_linearisation, monotonicity, simulate
-from lyapcert.exact.hurwitz import hurwitz_verdict
+from lyapcert.engine.simulate import Trajectory, choose_horizon, monotonicity, simulate
+from lyapcert.exact.hurwitz import hurwitz_verdict, right_half_plane
 
-__all__ = ["RunSpec", "SimulationPlan", "VSlice", "integrator_text", "lasalle_equilibria", "plan_simulation", "run_plan",
-           "setpoint_plan", "simulation_claim", "summarise_runs"]
+__all__ = ["CertifiedEquilibrium", "RunSpec", "SimulationPlan", "VSlice", "certified_equilibria", "integrator_text",
+           "lasalle_equilibria", "plan_simulation", "run_plan", "setpoint_plan", "simulation_claim", "summarise_runs",
+           "vdot_witness"]
+
+#: how many sampled states of a failing run, those with the largest floating-point V̇ > 0, are re-evaluated at 50
+#: digits in search of a witness
+VDOT_CANDIDATES = 5
 
 
 @dataclass
@@ -33,7 +46,19 @@ class RunSpec:
     x0: np.ndarray
     target: np.ndarray
     V: object  # sympy expression in loop.states
-    t_final: float | None = None  # None: from the linearisation at the target
+    t_final: float | None = None  # the gain file's horizon, a floor (None: from the linearisation at the target)
+
+
+@dataclass
+class CertifiedEquilibrium:
+    """A closed-loop equilibrium other than the target that a proof step certified: ``evidence`` names the step and
+    its enclosure (the witness); the run started at ``state`` only confirms it."""
+
+    label: str
+    loop: object
+    state: np.ndarray
+    V: object
+    evidence: dict
 
 
 @dataclass
@@ -56,7 +81,7 @@ class SimulationPlan:
     error_of: object  # Trajectory -> array (len(t), k)
     title: str
     V_label: str = "V(t)"
-    equilibria: list = field(default_factory=list)  # (label, loop, state, V) to confirm
+    equilibria: list = field(default_factory=list)  # CertifiedEquilibrium, to confirm
     assumptions: dict = field(default_factory=dict)  # echoed in every report
     error_unit: str = ""  # of the error components, for the plot's axis
     torque: object = None  # the applied torque as a sympy Matrix in the loop's states (None: not drawn)
@@ -78,11 +103,24 @@ def lasalle_equilibria(ctx, obligation_id: str) -> list:
     return list((result.witness or {}).get("equilibria", []))
 
 
+def certified_equilibria(ctx, obligation_id: str) -> list:
+    """(equilibrium, evidence) for each equilibrium a refuted LaSalle step certified: the evidence is the step's id,
+    its method and the root's enclosure (a box holding exactly one root, which excludes the target's)."""
+    result = ctx.results.get(obligation_id)
+    if result is None or result.verdict is not Verdict.REFUTED:
+        return []
+    witness = result.witness or {}
+    boxes = list(witness.get("root_boxes") or [])
+    return [(e, {"certified_by": obligation_id, "method": result.method,
+                 "root_box": boxes[k] if k < len(boxes) else None})
+            for k, e in enumerate(witness.get("equilibria", []))]
+
+
 def setpoint_plan(ctx, *, loop, V, start: tuple, near_target, lasalle: str, equilibrium_label, error_labels,
                   error_of, title: str, V_label: str, assumptions: dict, error_unit: str = "", torque=None,
                   torque_labels=(), slice: VSlice | None = None) -> SimulationPlan:
     """The confirmation runs of a set-point theorem: from the gain set's start (``start`` = (label, x0)) and from
-    1e-3 of the target, to the horizon the gain set gives (or the linearisation's), plus a run from every
+    1e-3 of the target, to the linearisation's horizon (never under the gain set's t_final), plus a run from every
     spurious equilibrium the LaSalle obligation ``lasalle`` certified."""
     t_final = ctx.gains["simulation.t_final"]
     t_final = float(t_final) if t_final is not None else None
@@ -90,7 +128,8 @@ def setpoint_plan(ctx, *, loop, V, start: tuple, near_target, lasalle: str, equi
     target = np.zeros(len(x0))
     runs = [RunSpec(label, loop, np.asarray(x0, dtype=float), target, V, t_final),
             RunSpec("within 1e-3 of the target", loop, np.asarray(near_target, dtype=float), target, V, t_final)]
-    equilibria = [(equilibrium_label(e), loop, np.array(e["state"]), V) for e in lasalle_equilibria(ctx, lasalle)]
+    equilibria = [CertifiedEquilibrium(equilibrium_label(e), loop, np.array(e["state"]), V, evidence)
+                  for e, evidence in certified_equilibria(ctx, lasalle)]
     return SimulationPlan(runs, error_labels, error_of, title, V_label, equilibria,
                           assumptions={**assumptions, "integrator": integrator_text(ctx.tolerances)},
                           error_unit=error_unit, torque=torque, torque_labels=list(torque_labels), slice=slice)
@@ -114,7 +153,8 @@ def run_plan(plan: SimulationPlan, tolerances) -> dict:
     along = {}
     for spec in plan.runs:
         eig = _eigenvalues(spec.loop, spec.target)
-        horizon = spec.t_final or horizon_from_linearisation(eig, tolerances)
+        choice = choose_horizon(eig, spec.t_final, tolerances)
+        horizon = choice.horizon
         trajectory = simulate(spec.loop, spec.x0, horizon, V=spec.V, tolerances=tolerances)
         key = (id(spec.loop), id(spec.V))
         if key not in along:
@@ -128,16 +168,19 @@ def run_plan(plan: SimulationPlan, tolerances) -> dict:
         final_error = float(np.linalg.norm(trajectory.final_state() - spec.target))
         mono = monotonicity(trajectory.V, tolerances)
         outcome["runs"].append({
-            "label": spec.label, "x0": spec.x0.tolist(), "horizon": horizon, "method": trajectory.method,
+            "label": spec.label, "x0": spec.x0.tolist(), "horizon": horizon, "horizon_choice": choice.to_dict(),
+            "method": trajectory.method,
             "rtol": trajectory.rtol, "atol": trajectory.atol, "final_error": final_error,
-            "converged": final_error < tolerances.sim_converged_error, "V0": float(trajectory.V[0]),
+            "converged": final_error < tolerances.sim_converged_error,
+            "needed_horizon": choice.needed(final_error, tolerances.sim_converged_error), "V0": float(trajectory.V[0]),
             "V_final": float(trajectory.V[-1]), "monotonicity": mono,
             "linearisation_at_target": [complex(e) for e in eig], "seconds": trajectory.seconds,
             "diverged": trajectory.extras.get("diverged"),
         })
         outcome["trajectories"].append((spec.label, trajectory))
-    for label, loop, state, V in plan.equilibria:
-        state = np.asarray(state, dtype=float)
+    for equilibrium in plan.equilibria:
+        label, loop, V = equilibrium.label, equilibrium.loop, equilibrium.V
+        state = np.asarray(equilibrium.state, dtype=float)
         eig = _eigenvalues(loop, state)
         residual = float(np.linalg.norm(loop.numeric_rhs()(0.0, state)))
         horizon = 5.0
@@ -166,7 +209,7 @@ def _plan_key(ctx, plan) -> tuple:
     equilibrium's label and state."""
     runs = tuple((spec.label, tuple(float(v) for v in spec.x0), None if spec.t_final is None else float(spec.t_final),
                   tuple(float(v) for v in spec.target)) for spec in plan.runs)
-    equilibria = tuple((label, tuple(float(v) for v in state)) for label, _, state, _ in plan.equilibria)
+    equilibria = tuple((e.label, tuple(float(v) for v in e.state)) for e in plan.equilibria)
     return ctx.proof.id, ctx.gains.sha256, repr(ctx.tolerances), runs, equilibria
 
 
@@ -228,7 +271,7 @@ def plan_simulation(build_plan, needs: tuple = ()) -> Simulation:
         why += [f"the spurious equilibrium {e['label']} stays put" for e in outcome["equilibria"] if e["stays"]]
 
         def plot(path, title):
-            marks = [(e["label"], plan.error_of(_at_rest(state))[0]) for e, (_, _, state, _) in
+            marks = [(e["label"], plan.error_of(_at_rest(equilibrium.state))[0]) for e, equilibrium in
                      zip(outcome["equilibria"], plan.equilibria)]
             return [plot_runs(outcome["trajectories"], path, title=title, error_labels=plan.error_labels,
                               error_of=plan.error_of, V_label=plan.V_label, equilibria=marks,
@@ -240,8 +283,10 @@ def plan_simulation(build_plan, needs: tuple = ()) -> Simulation:
     return Simulation(report, figures="file")
 
 
+
 def _exactly_unstable_target(plan) -> Result | None:
-    """An exact Routh–Hurwitz sign change of the linearisation at the target refutes GAS outright."""
+    """The linearisation at the target with an eigenvalue in the open right half-plane, decided exactly (Routh–Hurwitz
+    over the rationals): the target is unstable, which refutes its asymptotic stability."""
 
     if not plan.runs:
         return None
@@ -250,71 +295,180 @@ def _exactly_unstable_target(plan) -> Result | None:
     try:
         verdict = hurwitz_verdict(spec.loop.jacobian_at(at).applyfunc(sympy.nsimplify))
     except (TypeError, ValueError, ZeroDivisionError):
-        return None  # entries not rational: leave it to the simulation
-    if verdict["stable"] is not False:
+        return None  # entries not rational: no exact decision here
+    if not right_half_plane(verdict):
         return None
     return Result(Verdict.REFUTED, "EXACT (Routh–Hurwitz of the linearisation at the target)",
-                  f"the target is an unstable equilibrium: the Routh array of the linearisation changes sign "
-                  f"(max Re λ ≈ {verdict['max_real_part']:.4g}), so the loop is not asymptotically stable",
+                  f"the target is an unstable equilibrium: the characteristic polynomial of the linearisation at the "
+                  f"target has an eigenvalue in the open right half-plane, shown exactly (Routh–Hurwitz over the "
+                  f"rationals; max Re λ ≈ {verdict['max_real_part']:.4g}), so the target is not asymptotically stable",
                   witness={"eigenvalues": [[e.real, e.imag] for e in verdict["eigenvalues"]],
                            "charpoly": verdict["charpoly"], "routh_first_column": verdict["first_column"]},
                   refutes_conclusion=True)
 
 
+def _certified_equilibrium_refutation(plan, claim: str) -> Result | None:
+    """The equilibria other than the target that a proof step certified: each is a witness that the target does not
+    attract every state, so it is not globally asymptotically stable."""
+    if not plan.equilibria:
+        return None
+    steps = sorted({e.evidence["certified_by"] for e in plan.equilibria})
+    labels = ", ".join(e.label for e in plan.equilibria)
+    count = len(plan.equilibria)
+    return Result(Verdict.REFUTED, f"REGION ({', '.join(steps)}: certified closed-loop equilibria)",
+                  f"{claim}: refuted; {count} closed-loop equilibri{'um' if count == 1 else 'a'} other than the target, "
+                  f"certified by {', '.join(steps)} (a root enclosure that excludes the target's): {labels}; a loop "
+                  "started at one stays there, so the target is not globally asymptotically stable",
+                  witness={"equilibria": [{"label": e.label, "state": [float(v) for v in e.state], **e.evidence}
+                                          for e in plan.equilibria]},
+                  refutes_conclusion=True)
+
+
+def _exact_refutation(plan, claim: str) -> Result | None:
+    """A refutation that rests on no run: the unstable target first, else the certified equilibria."""
+    unstable = _exactly_unstable_target(plan)
+    if unstable is not None:
+        if plan.equilibria:
+            unstable.message += (f"; {len(plan.equilibria)} further equilibri{'um' if len(plan.equilibria) == 1 else 'a'} "
+                                 f"certified by {', '.join(sorted({e.evidence['certified_by'] for e in plan.equilibria}))}")
+        return unstable
+    return _certified_equilibrium_refutation(plan, claim)
+
+
+def _confirmation_text(outcome) -> str:
+    """What the runs from the certified equilibria showed: confirmation, never the evidence itself."""
+    parts = []
+    for e in outcome["equilibria"]:
+        if e["stays"]:
+            parts.append(f"the run started at {e['label']} stays put (drift {e['drift_over_horizon']:.2e} over "
+                         f"{e['horizon']:g} s)")
+        else:
+            parts.append(f"the run started at {e['label']} (its enclosure's midpoint) drifts "
+                         f"{e['drift_over_horizon']:.2e} over {e['horizon']:g} s (an unstable equilibrium leaves a "
+                         "point near it)")
+    return ("; in simulation (confirmation only): " + "; ".join(parts)) if parts else ""
+
+
+def vdot_witness(loop, V, trajectory, vdot_along, candidates: int = VDOT_CANDIDATES) -> dict | None:
+    """A sampled state of a run where V̇ > 0 in a 50-digit interval enclosure of the loop's own V̇ (``loop.derivative``)
+    at that exact state (the float sample read as the rational it is), or None. The candidates are the samples with
+    the largest floating-point V̇ > 0 (``vdot_along``, the float V̇ along the run); the enclosure is independent of
+    the compiled evaluator and of the integrator, so a positive lower end is a witness however the run was made."""
+    values = np.asarray(vdot_along, dtype=float)
+    positive = np.flatnonzero(np.isfinite(values) & (values > 0))
+    if positive.size == 0:
+        return None
+    order = positive[np.argsort(values[positive])[::-1]][:candidates]
+    rate = loop.derivative(V)
+    states = list(loop.states)
+    tried = []
+    for k in order:
+        point = [float(v) for v in trajectory.x[k]]
+        try:
+            lower, upper = rigorous_enclosure(rate, states, point)
+        except (TypeError, ValueError, ZeroDivisionError) as exc:
+            tried.append({"t": float(trajectory.t[k]), "not enclosed": str(exc)})
+            continue
+        tried.append({"t": float(trajectory.t[k]), "Vdot_float": float(values[k]),
+                      "Vdot_enclosure": outward_text(lower, upper)})
+        if lower > 0:
+            return {"state": point, "t": float(trajectory.t[k]), "Vdot_enclosure": outward_text(lower, upper),
+                    "Vdot_float": float(values[k]), "tried": tried}
+    return {"state": None, "tried": tried}
+
+
+def _slowest_mode_text(run, tolerance: float) -> str:
+    """The slowest linearised mode at the target and the horizon a run still away from it would need
+    (HorizonChoice.needed)."""
+    choice = run["horizon_choice"]
+    slow, needed = choice["slowest_real_part"], run["needed_horizon"]
+    if needed is None:
+        return (f"the slowest linearised mode at the target has Re s = {slow:.4g} ≥ 0 in floating point (no exact "
+                "decision), so no horizon can be read from it")
+    rate = abs(slow)
+    cap = (f"; the linearisation's horizon {choice['from_linearisation']:.4g} s was capped at "
+           f"{choice['cap (tolerances.sim_max_horizon)']:.4g} s (tolerances.sim_max_horizon)" if choice["capped"] else "")
+    return (f"the slowest linearised mode at the target has Re s = {slow:.4g} (time constant {1 / rate:.4g} s): "
+            f"coming within {tolerance:g} from {run['final_error']:.3g} at that rate needs a horizon of about "
+            f"{needed:.4g} s{cap}")
+
+
+def _from_runs(plan, outcome, claim: str, tolerances, details: dict) -> Result:
+    """The verdict the runs alone support: holds-numerically, refuted by a state where V̇ > 0 at 50 digits (the
+    Lyapunov step, not the conclusion), or inconclusive with the reason."""
+    reasons, searched = [], {}
+    for spec, run, (_, trajectory) in zip(plan.runs, outcome["runs"], outcome["trajectories"]):
+        rises, diverged = not run["monotonicity"]["non_increasing"], run["diverged"]
+        if not (rises or diverged or not run["converged"]):
+            continue
+        found = vdot_witness(spec.loop, spec.V, trajectory, trajectory.extras.get("Vdot", []))
+        if found is not None:
+            searched[run["label"]] = found["tried"]
+        if found is not None and found["state"] is not None:
+            details["vdot_search"] = searched
+            return Result(Verdict.REFUTED, "SIM + 50-digit interval enclosure of V̇ at a state of a run",
+                          f"{claim}: V̇ > 0 at a state of run '{run['label']}' (t = {found['t']:.4g} s): its 50-digit "
+                          f"interval enclosure of the loop's own V̇ there is {found['Vdot_enclosure']}, so V is not "
+                          "non-increasing along the loop (the Lyapunov step fails); by itself this does not refute the "
+                          "target's asymptotic stability",
+                          witness={"run": run["label"], "state": found["state"], "t": found["t"],
+                                   "Vdot_enclosure": found["Vdot_enclosure"]},
+                          details=details)
+        mode = _slowest_mode_text(run, tolerances.sim_converged_error)
+        enclosed = [c for c in (found or {}).get("tried", []) if "Vdot_enclosure" in c]
+        largest = (f" (at the largest floating-point V̇ it is {max(enclosed, key=lambda c: c['Vdot_float'])['Vdot_enclosure']})"
+                   if enclosed else "")
+        no_witness = (f"no sampled state has V̇ > 0 in a 50-digit enclosure{largest}" if found is not None
+                      else "the floating-point V̇ is not positive at any sample")
+        if diverged:
+            reasons.append(f"run '{run['label']}' leaves ‖x‖∞ ≤ {diverged['bound']:g} at t = {diverged['t']:.4g} s in "
+                           f"floating point, which proves nothing by itself: {no_witness}, and the target's linearisation "
+                           f"is not shown unstable exactly; {mode}")
+        elif rises:
+            reasons.append(f"V rises by up to {run['monotonicity']['max_increase']:.3g} along run '{run['label']}' in "
+                           f"floating point (allowance {run['monotonicity']['allowance']:.3g}), but {no_witness}: "
+                           "integration error, not a witness")
+        if not run["converged"] and not diverged:
+            reasons.append(f"run '{run['label']}' has not converged at its horizon ({run['final_error']:.3g} from the "
+                           f"target after {run['horizon']:.4g} s, V from {run['V0']:.3g} to {run['V_final']:.3g}"
+                           f"{', non-increasing' if not rises else ''}); {mode}")
+    if searched:
+        details["vdot_search"] = searched
+    if reasons:
+        return Result(Verdict.INCONCLUSIVE, "SIM", f"{claim}: inconclusive (no witness refutes it, and the runs do not "
+                      "confirm it): " + "; ".join(reasons), details=details)
+    worst = max(r["final_error"] for r in outcome["runs"])
+    return Result(Verdict.HOLDS_NUMERICALLY, f"SIM (scipy {tolerances.sim_method}, rtol/atol from tolerances)",
+                  f"{claim}: {len(outcome['runs'])} run(s) converge (max final error {worst:.2e}), V non-increasing",
+                  margin=tolerances.sim_converged_error - worst, details=details)
+
+
 def simulation_claim(get_plan, claim: str):
-    """GAS in simulation: every run converges with V non-increasing; every
-    spurious equilibrium supplied by the plan is confirmed (refutes GAS)."""
+    """GAS in simulation: every run converges with V non-increasing. Refuted only by a witness that rests on no run
+    (the target's linearisation unstable exactly, or an equilibrium other than the target certified by the plan's
+    LaSalle step; the runs then only confirm it) or by a state of a run where V̇ > 0 at 50 digits. Offline (recheck)
+    a refutation that rests on no run is re-derived without running anything."""
 
     def check(ctx) -> Result:
         plan = get_plan(ctx)
-        unstable = _exactly_unstable_target(plan)
+        exact = _exact_refutation(plan, claim)
+        if exact is not None and is_offline():
+            exact.details["simulation"] = "not run: offline, and the refutation rests on no run"
+            return exact
         try:
             outcome = runs_of(ctx, plan)
         except IntegrationError as exc:
-            if unstable is not None:
-                unstable.details["simulation"] = f"integration failed: {exc}"
-                return unstable
+            if exact is not None:
+                exact.details["simulation"] = f"integration failed: {exc}"
+                return exact
             return Result(Verdict.INCONCLUSIVE, "SIM", f"{claim}: integration failed ({exc})")
         details = summarise_runs(outcome)
-        if unstable is not None:
-            stays = [e["label"] for e in outcome["equilibria"] if e["stays"]]
-            unstable.details.update(details)
-            if stays:
-                unstable.message += f"; spurious equilibria confirmed in simulation: {', '.join(stays)}"
-            return unstable
-        confirmed = [e for e in outcome["equilibria"] if e["stays"]]
-        unstable_target = max((max(z.real for z in r["linearisation_at_target"]) for r in outcome["runs"]), default=0)
-        target_note = (f"; the target itself is unstable (linearisation eigenvalue with Re = {unstable_target:.4g})"
-                       if unstable_target > 0 else "")
-        details["target_linearisation_max_real_part"] = unstable_target
-        if confirmed:
-            e = confirmed[0]
-            return Result(Verdict.REFUTED, f"SIM (scipy {ctx.tolerances.sim_method})",
-                          f"{claim}: refuted; the loop started at the spurious equilibrium {e['label']} stays there "
-                          f"(drift {e['drift_over_horizon']:.2e} over {e['horizon']} s){target_note}",
-                          witness={"initial_state": e["state"], "drift": e["drift_over_horizon"],
-                                   "linearisation": details["equilibria"][0]["linearisation"]},
-                          refutes_conclusion=True, details=details)
-        for run in outcome["runs"]:
-            if run["diverged"]:
-                d = run["diverged"]
-                return Result(Verdict.REFUTED, "SIM", f"{claim}: run {run['label']} diverges: its state leaves "
-                              f"‖x‖∞ ≤ {d['bound']:g} at t = {d['t']:.4g} s",
-                              witness={"initial_state": run["x0"], "diverged": d},
-                              refutes_conclusion=True, details=details)
-            if not run["monotonicity"]["non_increasing"]:
-                return Result(Verdict.REFUTED, "SIM", f"{claim}: V increases along run {run['label']}",
-                              margin=-run["monotonicity"]["max_increase"],
-                              witness={"initial_state": run["x0"], "max_increase": run["monotonicity"]["max_increase"]},
-                              refutes_conclusion=True, details=details)
-            if not run["converged"]:
-                return Result(Verdict.REFUTED, "SIM", f"{claim}: run {run['label']} does not converge "
-                              f"(final error {run['final_error']:.3g} after {run['horizon']:.3g} s)",
-                              witness={"initial_state": run["x0"], "final_error": run["final_error"]},
-                              refutes_conclusion=True, details=details)
-        worst = max(r["final_error"] for r in outcome["runs"])
-        return Result(Verdict.HOLDS_NUMERICALLY, f"SIM (scipy {ctx.tolerances.sim_method}, rtol/atol from tolerances)",
-                      f"{claim}: {len(outcome['runs'])} run(s) converge (max final error {worst:.2e}), V non-increasing",
-                      margin=ctx.tolerances.sim_converged_error - worst, details=details)
+        target = max((max(z.real for z in r["linearisation_at_target"]) for r in outcome["runs"]), default=0.0)
+        details["target_linearisation_max_real_part"] = target
+        if exact is not None:
+            exact.details.update(details)
+            exact.message += _confirmation_text(outcome)
+            return exact
+        return _from_runs(plan, outcome, claim, ctx.tolerances, details)
 
     return check

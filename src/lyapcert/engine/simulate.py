@@ -22,7 +22,8 @@ from lyapcert.core.errors import IntegrationError
 from lyapcert.core.offline import require_online
 from lyapcert.core.tolerances import DEFAULT_TOLERANCES, Tolerances
 
-__all__ = ["Trajectory", "simulate", "simulate_compiled", "final_states", "monotonicity", "horizon_from_linearisation", "envelope_test"]
+__all__ = ["HorizonChoice", "Trajectory", "choose_horizon", "simulate", "simulate_compiled", "final_states", "monotonicity",
+           "horizon_from_linearisation", "envelope_test"]
 
 
 @dataclass
@@ -189,6 +190,51 @@ def horizon_from_linearisation(eigenvalues, tolerances: Tolerances = DEFAULT_TOL
         return tolerances.sim_min_horizon
     slow = float(np.max(stable))  # closest to the imaginary axis
     return max(tolerances.sim_min_horizon, tolerances.sim_horizon_factor / abs(slow))
+
+
+@dataclass(frozen=True)
+class HorizonChoice:
+    """How long a run is integrated, and why: the linearisation's horizon (``wanted``), capped at
+    tolerances.sim_max_horizon, and never under the gain file's ``floor`` (its simulation.t_final)."""
+
+    horizon: float
+    wanted: float  # sim_horizon_factor / |Re s_slow|, at least sim_min_horizon
+    floor: float | None
+    cap: float
+    slowest_real_part: float  # max Re s of the linearisation at the target (floating point)
+
+    @property
+    def capped(self) -> bool:
+        """The linearisation asked for more than the run got."""
+        return self.wanted > self.horizon
+
+    def needed(self, final_error: float, tolerance: float) -> float | None:
+        """The horizon a run still ``final_error`` away at the end would need to come within ``tolerance`` at the
+        slowest mode's rate (and never less than the linearisation's own horizon); None when no mode decays."""
+        if not self.slowest_real_part < 0:
+            return None
+        rate = abs(self.slowest_real_part)
+        onward = np.log(max(final_error, tolerance) / tolerance) / rate
+        return float(max(self.wanted, self.horizon + onward))
+
+    def to_dict(self) -> dict:
+        return {"horizon": self.horizon, "from_linearisation": self.wanted, "floor (simulation.t_final)": self.floor,
+                "cap (tolerances.sim_max_horizon)": self.cap, "capped": self.capped,
+                "slowest_real_part": self.slowest_real_part}
+
+
+def choose_horizon(eigenvalues, floor: float | None = None,
+                   tolerances: Tolerances = DEFAULT_TOLERANCES) -> HorizonChoice:
+    """The horizon of a run to the target whose linearisation has these eigenvalues: the linearisation's, capped at
+    tolerances.sim_max_horizon, and at least ``floor`` (the gain file's simulation.t_final, even above the cap)."""
+    real = np.real(np.asarray(eigenvalues, dtype=complex))
+    slowest = float(np.max(real)) if real.size else float("nan")
+    wanted = horizon_from_linearisation(eigenvalues, tolerances)
+    horizon = min(wanted, tolerances.sim_max_horizon)
+    if floor is not None:
+        horizon = max(horizon, float(floor))
+    return HorizonChoice(float(horizon), float(wanted), None if floor is None else float(floor),
+                         float(tolerances.sim_max_horizon), slowest)
 
 
 def envelope_test(t, values, tolerance, window=1.0, floor: float = 0.0) -> dict:

@@ -9,7 +9,7 @@ import numpy as np
 import sympy
 from sympy.polys.matrices import DomainMatrix
 
-__all__ = ["hurwitz_verdict"]
+__all__ = ["hurwitz_verdict", "right_half_plane"]
 
 
 def _routh_first_column(coefficients):
@@ -54,3 +54,14 @@ def hurwitz_verdict(matrix) -> dict:
             "charpoly": [str(c) for c in coefficients],
             "eigenvalues": [complex(e) for e in eigenvalues],
             "max_real_part": float(max(e.real for e in eigenvalues))}
+
+
+def right_half_plane(verdict: dict) -> bool:
+    """Does a hurwitz_verdict show, exactly, an eigenvalue with Re > 0? A negative coefficient of the characteristic
+    polynomial (its leading coefficient positive) or a sign change in a complete Routh column does. A zero
+    coefficient or pivot alone leaves an eigenvalue on the imaginary axis possible: not Hurwitz, but not shown
+    unstable either (the linearisation then decides nothing)."""
+    if any(Fraction(c) < 0 for c in verdict["charpoly"]):
+        return True
+    column = verdict["first_column"]
+    return column is not None and any(Fraction(c) < 0 for c in column)

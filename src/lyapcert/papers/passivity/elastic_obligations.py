@@ -59,8 +59,8 @@ def elastic_schema_sections(gains: dict, epsilon_doc: str, variants: dict, own_a
     """Gain-file sections shared by the elastic proofs: model, target, constants, simulation; ``own_arm``: the
     [model] table may name an arm of your own (URDF or DH) with its joints' stiffness and motor inertias."""
     model = dict(MODEL_FIELDS)
-    simulation = {"t_final": Scalar("horizon [s] (default: 10/|Re s_slow|, at least 40 s)", sign="positive",
-                                    required=False)}
+    simulation = {"t_final": Scalar("shortest horizon [s] of the runs (default none): they take 10/|Re s_slow| of the target's linearisation, at least 40 s and at most tolerances.sim_max_horizon (300 s), and never less than this",
+                                    sign="positive", required=False)}
     if own_arm:
         model.update(own_arm_fields("the spec's single link",
                                     "a joint's domain { joint = [lo, hi] } (the theorem's claims are global: M2-global, "
