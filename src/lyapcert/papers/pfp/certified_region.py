@@ -284,6 +284,18 @@ def find_witness(form: ManifoldForm, directions: int, seed: int):
 
 def confirm_rate(form: ManifoldForm, y) -> dict | None:
     """V_c and V̇_c at y from the sympy reconstruction at 60 digits, when V̇_c ≥ 0 and η̃ > 0 there."""
+    values = rate_at(form, y)
+    if not (values["Vdot"] >= 0 and values["eta_tilde"] > 0):
+        return None
+    return values["report"]
+
+
+def rate_at(form: ManifoldForm, y) -> dict:
+    """V and V̇ of the form's certificate at the point y of M's chart (read as rationals of denominator at most
+    10¹²), from the sympy reconstruction ż = F(z)z at 60 digits, never from the compiled evaluator, with the
+    controller's η̃ there: where η̃ > 0 the controller's `shortest` quaternion is the product one, and the
+    reconstruction is the physical loop (pfp-model O3). Returns {"V", "Vdot", "eta_tilde"} (60-digit sympy Floats),
+    the rational "point" and its "report"."""
     loop, params = form.loop, form.params
     digits = 60
     y = [sympy.Rational(Fraction(float(v)).limit_denominator(10**12)) for v in y]
@@ -315,9 +327,8 @@ def confirm_rate(form: ManifoldForm, y) -> dict | None:
     eta_tilde = eta * sympy.Rational(loop.q_tilde_inf[0]) - sum(e * sympy.Rational(v) for e, v in
                                                                 zip(eps, loop.q_tilde_inf[1:]))
     V_n, Vdot_n, eta_tilde_n = (sympy.N(v, digits) for v in (V, Vdot, eta_tilde))
-    if not (Vdot_n >= 0 and eta_tilde_n > 0):
-        return None
     names = ["ω1", "ω2", "ω3", "v1", "v2", "v3", "ε̂1", "ε̂2", "ε̂3", "p̂1", "p̂2", "p̂3"] + [
         f"s_r{i + 1}" for i in range(len(y) - 12)]
-    return {"y": dict(zip(names, [float(v) for v in y])), "V_c (60 digits)": float(V_n),
-            "V̇_c (60 digits)": float(Vdot_n), "V̇_c (60 digits, text)": str(Vdot_n), "η̃": float(eta_tilde_n)}
+    report = {"y": dict(zip(names, [float(v) for v in y])), "V_c (60 digits)": float(V_n),
+              "V̇_c (60 digits)": float(Vdot_n), "V̇_c (60 digits, text)": str(Vdot_n), "η̃": float(eta_tilde_n)}
+    return {"V": V_n, "Vdot": Vdot_n, "eta_tilde": eta_tilde_n, "point": y, "report": report}

@@ -4,8 +4,10 @@ the equilibria (O6–O7), F0 and its conserved quantities (O8) and the physicall
 from __future__ import annotations
 
 import itertools
+import math
 from dataclasses import replace
 from fractions import Fraction
+from functools import lru_cache
 
 import numpy as np
 import sympy
@@ -129,12 +131,16 @@ def loop_for_environment(loop: PfpLoop, name: str) -> PfpLoop:
     return replace(loop, env=env, q_inf=q_inf, p_inf=p_inf)
 
 
-def _symbolic_residual(loop: PfpLoop, s_eta: str, H_form: str):
-    """Rows (ν·D, s) of physical ż − F(z)z with q̃ := q̂ ⊗ q̃∞ (the product convention), exact."""
+@lru_cache(maxsize=64)
+def _symbolic_residual(loop: PfpLoop, s_eta: str, H_form: str, flip: bool = False):
+    """Rows (ν·D, s) of physical ż − F(z)z with q̃ := q̂ ⊗ q̃∞ (the product convention), exact; with ``flip`` the
+    controller's q̃ is −q̂ ⊗ q̃∞, as the `shortest` reading makes it where η̃ < 0."""
     g = loop.gains
     qh = list(QH)
     q_ti = [rat(v) for v in loop.q_tilde_inf]
     q_t = sym_qmul(qh, q_ti)
+    if flip:
+        q_t = [-v for v in q_t]
     p_inf = sympy.Matrix([rat(v) for v in loop.p_inf])
     p_d = sympy.Matrix([rat(v) for v in loop.p_d])
     ph, nu, Iw, wt = sympy.Matrix(PH), sympy.Matrix(NU), sympy.Matrix(IW), sympy.Matrix(WT)
@@ -171,6 +177,58 @@ def random_states(loop: PfpLoop, n: int, rng):
     if loop.env.has_state:
         parts.append(np.array([float(w / k) for w, k in zip(loop.w_d, loop.env.K_diag)]) + 0.01 * rng.normal(size=(n, 6)))
     return np.concatenate(parts, -1)
+
+
+def _unit_quaternions():
+    """Exactly unit rational quaternions (a, b, c, d)/m, a² + b² + c² + d² = m², entries |a| … |d| ≤ 4, in a fixed
+    order: the orientations an exact witness of O3 is looked for at."""
+    out = []
+    for entries in itertools.product(range(-4, 5), repeat=4):
+        square = sum(e * e for e in entries)
+        root = math.isqrt(square)
+        if square and root * root == square:
+            out.append(tuple(sympy.Rational(e, root) for e in entries))
+    return out
+
+
+#: the rest of an exact witness state of O3: p̂, ν, I_w, w̃ (small rationals, no symmetry among them)
+_WITNESS_REST = {PH: (sympy.Rational(1, 10), sympy.Rational(-1, 20), sympy.Rational(1, 30)),
+                 NU: tuple(sympy.Rational(a, b) for a, b in ((1, 2), (-1, 3), (1, 5), (1, 7), (-1, 4), (1, 6))),
+                 IW: tuple(sympy.Rational(a, b) for a, b in ((1, 3), (-1, 5), (1, 7), (-1, 2), (1, 4), (-1, 6))),
+                 WT: tuple(sympy.Rational(a, b) for a, b in ((1, 5), (1, 3), (-1, 7), (1, 2), (-1, 3), (1, 4)))}
+
+
+def _exact_witness(loop: PfpLoop, s_eta: str, H_form: str, qsign: str) -> tuple[dict | None, bool]:
+    """An exact rational state, with an exactly unit q̂, of some environment where the reading's physical ż differs
+    from F(z)z: its (ν·D, s) residual rows evaluated in rational arithmetic, at least one of them nonzero. Under
+    `shortest` the controller's q̃ is the product one where η̃ = (q̂ ⊗ q̃∞)₀ ≥ 0 and its negative where η̃ < 0. The
+    product residual is looked at first (where the controller uses it), then, under `shortest`, the flipped one.
+    Returns (witness or None, whether the product residual vanishes identically in every environment)."""
+    rest = {sym: value for symbols, values in _WITNESS_REST.items() for sym, value in zip(symbols, values)}
+    loops = [(name, loop_for_environment(loop, name)) for name in ENVIRONMENTS]
+    flips = (False, True) if qsign == "shortest" else (False,)
+    product_zero = True
+    for flip in flips:
+        for name, lp in loops:
+            r_nu, r_s = _symbolic_residual(lp, s_eta, H_form, flip)
+            if all(v == 0 for v in list(r_nu) + list(r_s)):
+                continue  # zero as polynomials: zero at every state of this environment
+            product_zero = product_zero and flip
+            q_ti = [rat(v) for v in lp.q_tilde_inf]
+            for q in _unit_quaternions():
+                eta_tilde = sym_qmul(list(q), q_ti)[0]
+                if qsign == "shortest" and (eta_tilde == 0 or (eta_tilde < 0) != flip):
+                    continue  # the controller does not use this residual here (η̃ = 0: its sign is a convention)
+                point = dict(zip(QH, q)) | rest
+                values_nu, values_s = r_nu.xreplace(point), r_s.xreplace(point)
+                if any(v != 0 for v in list(values_nu) + list(values_s)):
+                    return {"environment": name, "q̂": [str(v) for v in q], "p̂": [str(v) for v in _WITNESS_REST[PH]],
+                            "ν": [str(v) for v in _WITNESS_REST[NU]], "I_w": [str(v) for v in _WITNESS_REST[IW]],
+                            "w̃": [str(v) for v in _WITNESS_REST[WT]], "η̃ = (q̂ ⊗ q̃∞)₀": str(eta_tilde),
+                            "controller's q̃": "−q̂ ⊗ q̃∞ (shortest, η̃ < 0)" if flip else "q̂ ⊗ q̃∞",
+                            "residual ν-row·D": [str(v) for v in values_nu],
+                            "residual s-row": [str(v) for v in values_s]}, product_zero
+    return None, product_zero
 
 
 def closed_loop_form(s_eta: str, H_form: str, qsign: str, samples: int = 400):
@@ -211,14 +269,23 @@ def closed_loop_form(s_eta: str, H_form: str, qsign: str, samples: int = 400):
             return Result(Verdict.PROVED, "EXACT + SIM", f"ż = F(z)z exactly (symbolic) and on {3 * samples} random "
                           "states of E1–E3 (max relative residual "
                           f"{max(v['max_relative_residual'] for v in per_env.values()):.1e})", details=details)
-        if symbolic_zero and qsign == "shortest":
-            msg = ("F(z)z is exact where the controller's q̃ equals q̂ ⊗ q̃∞, i.e. on {η̂η̃∞ − ε̂ᵀε̃∞ ≥ 0}; where that "
-                   "η̃ < 0 the controller flips q̃ and the ν-row differs by 2k_PR·D⁻¹(ε̃; 0)")
-            return Result(Verdict.REFUTED, "EXACT + SIM", msg, witness=witness, details=details)
-        msg = ("the symbolic residual is not zero: " + ("ν-row " if any(v != 0 for v in r_nu) else "")
-               + ("s-row" if any(v != 0 for v in r_s) else ""))
-        return Result(Verdict.REFUTED, "EXACT + SIM", msg, witness=witness or {"symbolic": details[
-            "symbolic residual (ν-row·D, s-row) with q̃ = q̂ ⊗ q̃∞"]}, details=details)
+        details["floating-point mismatch (reported, not the witness)"] = witness
+        exact, product_zero = _exact_witness(loop, s_eta, H_form, qsign)
+        if exact is None:
+            return Result(Verdict.INCONCLUSIVE, "EXACT + SIM", "the random states disagree in floating point, but the "
+                          "residual rows vanish at every exact rational state tried: no witness", details=details)
+        nonzero = [name for name, key in (("ν-row", "residual ν-row·D"), ("s-row", "residual s-row"))
+                   if any(v != "0" for v in exact[key])]
+        rows = " and ".join(nonzero) + (" are" if len(nonzero) > 1 else " is")
+        if exact["controller's q̃"].startswith("−"):
+            exact_where = ("F(z)z is exact where the controller's q̃ equals q̂ ⊗ q̃∞ (the residual vanishes "
+                           "identically), i.e. on {η̂η̃∞ − ε̂ᵀε̃∞ ≥ 0}; " if product_zero else "")
+            msg = (f"{exact_where}where η̃ < 0 the controller flips q̃: at an exact rational state of "
+                   f"{exact['environment']} with η̃ = {exact['η̃ = (q̂ ⊗ q̃∞)₀']} (witness) the residual's {rows} not 0")
+        else:
+            msg = (f"physical ż ≠ F(z)z: at an exact rational state of {exact['environment']} (witness, q̂ exactly "
+                   f"unit) the residual's {rows} not 0")
+        return Result(Verdict.REFUTED, "EXACT (rational state of the loop)", msg, witness=exact, details=details)
     return check
 
 

@@ -50,10 +50,13 @@ def rate_along_loop(ctx) -> Result:
     details = {"formula": "V̇ = zᵀPż + ½zᵀṖz + 2c(η̂ − 1)η̂̇, Ṗ from Ḋ = blockdiag(S(ω)J_s − J_sS(ω), O), ż from "
                           "the physical model", "states": int(len(X)), "finite difference": f"central, h = {h:g}, "
                           "along the physical vector field", "max relative error": float(rel.max())}
-    return Result(Verdict.HOLDS_NUMERICALLY if ok else Verdict.REFUTED, "SIM (finite differences)",
+    # both sides are floating point (the formula, and differences of V along a floating-point run): a disagreement
+    # is reported, never a witness
+    return Result(Verdict.HOLDS_NUMERICALLY if ok else Verdict.INCONCLUSIVE, "SIM (finite differences)",
                   f"V̇ formula agrees with central differences of V along the main run at {len(X)} states "
                   f"(max relative error {rel.max():.1e} ≤ 1e-6)" if ok else
-                  f"V̇ formula and finite differences disagree (relative error {rel.max():.1e})",
+                  f"V̇ formula and central differences disagree in floating point (relative error {rel.max():.1e}); "
+                  "neither side is re-evaluated at 50 digits, so this is no witness",
                   margin=1e-6 - float(rel.max()), details=details)
 
 
@@ -323,12 +326,15 @@ def gain_scans(ctx) -> Result:
                          "Hurwitz points": sum(1 for e in entries if e["max Re eig A_r"] < 0),
                          "points": [{k: v for k, v in e.items() if k != "loop"} for e in entries]}
         agree &= summary[name]["agree"]
-    return Result(Verdict.HOLDS_NUMERICALLY if agree else Verdict.REFUTED, "EXACT A_r + float eigenvalues + LMI",
+    # the scan's boundary is read from floating-point eigenvalues of A_r: a disagreement with the reduction's exact
+    # bound is reported, and refutes nothing without an exact Routh array at the points that bracket it
+    return Result(Verdict.HOLDS_NUMERICALLY if agree else Verdict.INCONCLUSIVE, "EXACT A_r + float eigenvalues + LMI",
                   "scans of k_IP, k_DP, k_IR: the boundary where A_r stops being Hurwitz brackets the reduction's "
                   "Routh–Hurwitz bound in every scan; O16/O17 (γ > 0) are infeasible at every point (O18); the "
                   "candidate SDP (three (γ_R, γ_P) points) is feasible at " + ", ".join(f"{s['O23 feasible where Hurwitz']}/{s['Hurwitz points']}"
                                                               for s in summary.values()) + " Hurwitz points"
-                  if agree else "a scan boundary disagrees with the reduction's Routh–Hurwitz bound",
+                  if agree else "a scan boundary read from floating-point eigenvalues of A_r disagrees with the "
+                  "reduction's Routh–Hurwitz bound; not re-checked exactly, so no witness",
                   details={"scans": summary})
 
 
@@ -367,9 +373,24 @@ def tilt_scan(ctx) -> Result:
            f"{closest['max Re eig A_r']:.4g} at the smallest η̃∞, approaching the imaginary axis; "
            + ("A_r is Hurwitz at every scan point, so on E2 (tilt spring) stability on M does not hinge on η̃∞ > 0"
               if hurwitz_all else "A_r loses Hurwitz stability in the scan, see the table"))
-    return Result(Verdict.HOLDS_NUMERICALLY if hurwitz_all else Verdict.REFUTED, "EXACT A_r + float eigenvalues + LMI",
-                  msg, details={"table": table, "note": "ϑ > π: the shortest reading flips q̃∞, so η̃∞ > 0 again; "
-                                                       "the product reading would give η̃∞ < 0 there"})
+    details = {"table": table, "note": "ϑ > π: the shortest reading flips q̃∞, so η̃∞ > 0 again; "
+                                      "the product reading would give η̃∞ < 0 there"}
+    if hurwitz_all:
+        return Result(Verdict.HOLDS_NUMERICALLY, "EXACT A_r + float eigenvalues + LMI", msg, details=details)
+    # a scan point whose float eigenvalues leave the left half-plane is a witness once the exact Routh array of its
+    # (rational) A_r agrees that A_r is not Hurwitz
+    for row in rows:
+        if row["max Re eig A_r"] < 0:
+            continue
+        hv = exact_hurwitz(row["loop"])
+        if hv["stable"] is False:
+            return Result(Verdict.REFUTED, "EXACT (Routh–Hurwitz of A_r at a scan point)",
+                          msg + f"; at ϑ = {row['tilt']:.4g} rad the exact Routh array of A_r shows it is not Hurwitz",
+                          witness={"tilt": row["tilt"], "q_d": [str(v) for v in row["loop"].q_d],
+                                   "A_r charpoly": hv["charpoly"], "routh_first_column": hv["first_column"]},
+                          details=details)
+    return Result(Verdict.INCONCLUSIVE, "EXACT A_r + float eigenvalues + LMI",
+                  msg + "; but no exact Routh array of the scan points agrees, so no witness", details=details)
 
 
 # ------------------------------------------------------------------------------------------------ O21

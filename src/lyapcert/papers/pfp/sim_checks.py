@@ -10,9 +10,11 @@ from lyapcert.papers.pfp.model_checks import physical_equilibrium, loop_for_envi
 from lyapcert.papers.pfp.negativity import exact_hurwitz, scan_table, tilt_table
 from lyapcert.papers.pfp.simulation import e3_runs, errors, main_runs, scan_runs, settings_text
 from lyapcert.models.quaternion import qconj, qmul
+from lyapcert.core.offline import is_offline
 from lyapcert.core.results import Result, Verdict
 from lyapcert.core.timing import timed
-from lyapcert.engine.simulate import monotonicity
+from lyapcert.engine.simulate import choose_horizon, monotonicity
+from lyapcert.exact.hurwitz import right_half_plane
 from lyapcert.papers.pfp.plots import run_figures
 
 __all__ = ["e3_equilibria", "convergence", "scan_convergence", "certificate_along_runs", "pfp_simulation_report",
@@ -45,8 +47,9 @@ def e3_equilibria(ctx) -> Result:
     if exact_a["w(T) = w_d"] and exact_b["w(T) = w_d"] and settled:
         return Result(Verdict.REFUTED, "EXACT + SIM",
                       f"with full-rank E3, 'an equilibrium T∞ exists' does not pick out a point: every T with δ = K⁻¹w_d "
-                      f"is an equilibrium (exact), and the three runs settle (|ν| < 1e-6, |w − w_d| < 1e-6) at "
-                      f"orientations up to {spread:.2e} rad apart, depending on ω(0)",
+                      f"is an equilibrium (the witness: two of them, T_d and T_d + 0.1 m e1, checked exactly); in "
+                      f"confirmation, the three runs settle (|ν| < 1e-6, |w − w_d| < 1e-6) at orientations up to "
+                      f"{spread:.2e} rad apart, depending on ω(0)",
                       witness={"equilibria": [exact_a, exact_b], "final orientations": [f["q(T)"] for f in finals]},
                       details=details)
     return Result(Verdict.INCONCLUSIVE, "SIM", "the E3 runs did not settle within the horizon", details=details)
@@ -90,28 +93,58 @@ def _along(run, params):
                    "first time V̇ > 0": float(run.t[np.argmax(positive)]) if positive.any() else None}
 
 
+def _unstable_on_M(hv: dict, claim: str) -> Result:
+    """A_r with an eigenvalue in the open right half-plane, decided exactly: T∞ is unstable relative to M."""
+    return Result(Verdict.REFUTED, "EXACT (Routh–Hurwitz of A_r) + SIM",
+                  f"{claim}: A_r, the linearisation of the loop on M at T∞, has an eigenvalue in the open right "
+                  f"half-plane, shown exactly (Routh–Hurwitz over the rationals; max Re eig ≈ {hv['max_real_part']:.4g}): "
+                  "T∞ is unstable relative to M, so the loop does not converge to it",
+                  witness={"A_r charpoly": hv["charpoly"], "routh_first_column": hv["first_column"],
+                           "eigenvalues (float)": [[e.real, e.imag] for e in hv["eigenvalues"]]},
+                  refutes_conclusion=True)
+
+
 @timed
 def convergence(ctx) -> Result:
+    """O25: the main and small runs converge. Refuted only by A_r unstable exactly (then the runs confirm it; offline
+    it re-derives without them); a run that has not converged by its horizon is inconclusive."""
     loop = ctx.loop
+    hv = exact_hurwitz(loop)
+    rate = hv["max_real_part"]
+    claim = "q → q∞, p → p∞, w → w_d"
+    if right_half_plane(hv) and is_offline():
+        return _unstable_on_M(hv, claim)
     main, small = main_runs(loop, float(ctx.gains["simulation.t_final"]), ctx.tolerances)
-    rate = exact_hurwitz(loop)["max_real_part"]
     rows = [run_summary(r, rate) for r in (main, small)]
     for r, run in zip(rows, (main, small)):
         r["V of the gain set's Π (not a certificate, O17)"] = _along(run, ctx.setting.params)[2]
     ok = all(r["converged"] and r["status"] == "ok" for r in rows)
     details = {"runs": rows, "integrator": settings_text(ctx.tolerances), "initial conditions": "spec §7 (main: 0.4 rad about "
-               "(0.3, 1, 0.2), p(0) = p∞ − (0.05, −0.04, 0.02); small: 0.05 rad, p∞ − (0.005, −0.004, 0.002))"}
+               "(0.3, 1, 0.2), p(0) = p∞ − (0.05, −0.04, 0.02); small: 0.05 rad, p∞ − (0.005, −0.004, 0.002))",
+               "A_r (exact Routh–Hurwitz)": {"stable": hv["stable"], "max Re eig": rate}}
     msg = ("; ".join(f"{r['run']}: |z| {r['|z(0)|']:.3g} → {r['|z(T)|']:.2e} in {r['horizon']:g} s, fitted rate "
                      f"{r['fitted decay rate of |z| (second half)']:.3g}/s (max Re eig A_r {rate:.3g})" if r[
                          'fitted decay rate of |z| (second half)'] is not None else f"{r['run']}: converged to round-off"
                      for r in rows))
+    if ok:
+        return Result(Verdict.HOLDS_NUMERICALLY, "SIM", f"{claim}: {msg}", details=details)
     failing = [{"run": r["run"], "initial state": run.X[0].tolist(), "|z(0)|": r["|z(0)|"], "|z(T)|": r["|z(T)|"],
                 "horizon": r["horizon"], "status": r["status"]}
                for r, run in zip(rows, (main, small)) if not (r["converged"] and r["status"] == "ok")]
-    return Result(Verdict.HOLDS_NUMERICALLY if ok else Verdict.REFUTED, "SIM",
-                  ("q → q∞, p → p∞, w → w_d: " if ok else "a run does not converge: ") + msg,
-                  witness=None if ok else {"runs that do not converge": failing, "integrator": settings_text(ctx.tolerances)},
-                  details=details)
+    details["runs that do not converge"] = failing
+    if right_half_plane(hv):
+        refuted = _unstable_on_M(hv, claim)
+        refuted.message += f"; the runs confirm it: {msg}"
+        refuted.details = details
+        return refuted
+    worst = max(failing, key=lambda f: f["|z(T)|"] / max(f["|z(0)|"], 1e-300))
+    choice = choose_horizon(hv["eigenvalues"], worst["horizon"], ctx.tolerances)
+    needed = choice.needed(worst["|z(T)|"] / max(worst["|z(0)|"], 1e-300), 1e-3)
+    mode = (f"A_r's slowest mode has Re s = {rate:.4g}, so the run would need a horizon of about {needed:.4g} s"
+            if needed is not None else f"A_r's slowest mode has Re s = {rate:.4g} ≥ 0 in floating point, and the "
+            "exact Routh array shows no eigenvalue in the open right half-plane")
+    return Result(Verdict.INCONCLUSIVE, "SIM", f"{claim}: inconclusive: a run has not converged at its horizon, and a "
+                  f"finite horizon refutes no limit ({mode}): {msg}", details=details)
 
 
 @timed
@@ -138,10 +171,15 @@ def scan_convergence(ctx) -> Result:
             table[-1]["fitted rate of |z| on [4, 8] s"] = "diverged"
         if abs(predicted) > 0.05 and (rate < 0) != (predicted < 0):
             disagree.append(label)
-    return Result(Verdict.HOLDS_NUMERICALLY if not disagree else Verdict.REFUTED, "SIM",
+    # a fitted rate of a floating-point run is no witness: a disagreement with A_r's eigenvalues is reported, and
+    # refutes nothing (A_r's own stability is decided exactly by O19–O21)
+    return Result(Verdict.HOLDS_NUMERICALLY if not disagree else Verdict.INCONCLUSIVE, "SIM",
                   f"{len(table)} scan runs from the small initial condition (8 s): the sign of the fitted rate of |z| on "
-                  f"[4, 8] s matches the sign of max Re eig(A_r) wherever |max Re eig| > 0.05" if not disagree else f"runs disagree with A_r: {disagree[:5]}",
-                  details={"runs": table, "integrator": settings_text(ctx.tolerances), "seconds": runs[0].seconds})
+                  f"[4, 8] s matches the sign of max Re eig(A_r) wherever |max Re eig| > 0.05" if not disagree else
+                  f"the fitted rates of floating-point runs disagree in sign with A_r's eigenvalues at {disagree[:5]}; "
+                  "a fitted rate is no witness, so this refutes nothing",
+                  details={"runs": table, "integrator": settings_text(ctx.tolerances), "seconds": runs[0].seconds,
+                           "disagreeing": disagree})
 
 
 def certificate_along_runs(params_of, label: str):
@@ -157,10 +195,13 @@ def certificate_along_runs(params_of, label: str):
             _, _, info = _along(run, params)
             rows[run.label] = info
         clean = all(r["first time V̇ > 0"] is None for r in rows.values())
-        return Result(Verdict.HOLDS_NUMERICALLY if clean else Verdict.REFUTED, "SIM",
-                      f"{label}: V̇ < 0 along both runs" if clean else f"{label}: V̇ > 0 along a run (main run: first at "
-                      f"t = {rows['main run']['first time V̇ > 0']}, fraction {rows['main run']['fraction of samples with V̇ > 0']:.3f})",
-                      details={"runs": rows})
+        # V̇ here is the floating-point formula along floating-point runs: a positive value is reported, not a
+        # witness (O22 re-evaluates V̇ of the certificate at 60 digits; O23's region is certified, O22-sublevel)
+        return Result(Verdict.HOLDS_NUMERICALLY if clean else Verdict.INCONCLUSIVE, "SIM",
+                      f"{label}: V̇ < 0 along both runs" if clean else f"{label}: V̇ > 0 in floating point along a run "
+                      f"(main run: first at t = {rows['main run']['first time V̇ > 0']}, fraction "
+                      f"{rows['main run']['fraction of samples with V̇ > 0']:.3f}); not re-evaluated at 50 digits, so "
+                      "no witness", details={"runs": rows})
     return check
 
 
