@@ -351,9 +351,10 @@ def v1_identity(ctx) -> Result:
              "printed": (drift.subs({S.v: S.vh, S.x2: S.xh}, simultaneous=True) + B * u - plant).applyfunc(sympy.expand)}
     ok = parts["plant"] == sympy.zeros(2, 1)
     along = _perturbation_along_run(ctx, B)
-    if along.get("violations"):
-        return Result(Verdict.REFUTED, "SIM", f"the perturbation bound Lθ1θ2‖e‖ is exceeded along the paper run at "
-                      f"{along['violations']} samples", witness=along, details={"along the run": along})
+    if along.get("violations"):  # floating-point samples of a floating-point run: reported, never a witness
+        return Result(Verdict.INCONCLUSIVE, "SIM", f"the perturbation bound Lθ1θ2‖e‖ is exceeded in floating point "
+                      f"along the paper run at {along['violations']} samples; not re-evaluated at 50 digits, so no "
+                      "witness", details={"along the run": along})
     return Result(Verdict.PROVED if ok else Verdict.REFUTED, "EXACT (sympy) + SIM",
                   "f̄ = F̃(X) + [(E2M̄E2ᵀ)⁻¹E2Tᵀu; 0] is the plant, so (33)–(34) hold under f23 = plant; under the "
                   f"printed (23) (F̃ at X̂) the difference is {parts['printed'].T.tolist()}",

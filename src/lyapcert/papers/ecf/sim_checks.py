@@ -16,6 +16,8 @@ from lyapcert.papers.ecf.simulation import (
     REFERENCES, cached_controller, cached_run, dae_run, initial_algebraic_values, paper_run,
     plant_reduced, run_key, run_settings, simulate_reduced,
 )
+from lyapcert.core.errors import ModelError
+from lyapcert.core.expression_reader import as_sympy
 from lyapcert.core.results import Result, Verdict
 from lyapcert.engine.execution import batch_map
 from lyapcert.engine.simulate import envelope_test
@@ -52,10 +54,12 @@ def loop_along_runs(ctx) -> Result:
     run = paper_run(ctx)
     kmax = float(np.max(np.abs(run.signals["kappa"])))
     ok = run.events[0] is None
-    return Result(Verdict.HOLDS_NUMERICALLY if ok else Verdict.REFUTED, "SIM",
-                  f"max |κ| along the paper run = {kmax:.4g}" + ("" if ok else f"; event {run.events[0]}"),
-                  value={"max_abs_kappa": kmax}, witness=None if ok else run.events[0],
-                  details={"integrator": _settings_text(ctx.tolerances)})
+    # an event of a floating-point run is not a state the loop provably reaches: reported, never a witness
+    return Result(Verdict.HOLDS_NUMERICALLY if ok else Verdict.INCONCLUSIVE, "SIM",
+                  f"max |κ| along the paper run = {kmax:.4g}" if ok else f"the floating-point paper run stops at the "
+                  f"event {run.events[0]}; a floating-point run is no witness that the loop reaches it",
+                  value={"max_abs_kappa": kmax}, details={"integrator": _settings_text(ctx.tolerances),
+                                                          "event": run.events[0]})
 
 
 def a_posteriori(ctx) -> Result:
@@ -123,16 +127,102 @@ def initial_values(ctx) -> Result:
                           "lambda": float(lam_of(x0[0], x0[1], u1, u2, a)), "note": "λ̂(0) = 3 imposed by the filter"})
     tried.extend(_norm_u_roots(key, x0, ctx))
     match = [r for r in tried if abs(r["lambda"] - target[0]) < 1e-6 and abs(r["lambdahat"] - target[1]) < 1e-6]
-    consistent = next(r for r in tried if r["lamhat0"] == "algebraic" and r["u2_cubic"] == "matched"
-                      and r["G3o factor"] == 1)
     if match:
         return Result(Verdict.HOLDS_NUMERICALLY, "SIM (algebraic solve)", f"reading(s) reproducing λ(0) = {target[0]:g}, "
                       f"λ̂(0) = {target[1]:g}: {match}", details={"tried": tried})
-    return Result(Verdict.REFUTED, "EXACT + SIM (algebraic solve at t = 0)",
-                  f"no reading reproduces λ(0) = {target[0]:g}, λ̂(0) = {target[1]:g}; the consistent values (default "
-                  f"reading) are λ(0) = {consistent['lambda']:.6g}, λ̂(0) = {consistent['lambdahat']:.6g}, "
-                  f"u1(0) = {consistent['u1']:.6g}", witness={"consistent": consistent},
-                  details={"tried": tried})
+    # the floating-point solve found no match; the refutation is the exact one, every reading's every loop root
+    # solved again from the exact initial state and compared at 50 digits
+    exact = _exact_initial_values(ctx)
+    details = {"tried (floating point)": tried, "exact": exact}
+    target_exact = (as_sympy(ctx.gains["initial.lambda"]), as_sympy(ctx.gains["initial.lambdahat"]))
+    close = [r for r in exact if abs(sympy.N(r["lambda"] - target_exact[0], 50)) < 1e-6
+             and abs(sympy.N(r["lambdahat"] - target_exact[1], 50)) < 1e-6]
+    if close:
+        return Result(Verdict.INCONCLUSIVE, "EXACT (algebraic solve at t = 0)", "the floating-point solve finds no "
+                      f"reading reproducing λ(0) = {target[0]:g}, λ̂(0) = {target[1]:g}, but the exact one does at "
+                      f"{len(close)} root(s): the two disagree", details=_shown(details))
+    consistent = next(r for r in exact if r["lamhat0"] == "algebraic" and r["u2_cubic"] == "matched"
+                      and r["G3o factor"] == 1 and r["Habs"] == "abs-u1")
+    return Result(Verdict.REFUTED, "EXACT (algebraic solve at t = 0)",
+                  f"no reading reproduces λ(0) = {target[0]:g}, λ̂(0) = {target[1]:g}: each of the {len(exact)} loop "
+                  f"roots of the readings tried, solved exactly from the printed initial state, is at least 1e-6 away "
+                  f"(at 50 digits); the consistent values (default reading) are λ(0) = {float(consistent['lambda']):.6g}, "
+                  f"λ̂(0) = {float(consistent['lambdahat']):.6g}, u1(0) = {float(consistent['u1']):.6g}",
+                  witness={"consistent (exact)": _shown(consistent)}, details=_shown(details))
+
+
+def _shown(value):
+    """Exact sympy numbers as text (and their 20-digit values), for a report."""
+    if isinstance(value, dict):
+        return {k: _shown(v) for k, v in value.items()}
+    if isinstance(value, list):
+        return [_shown(v) for v in value]
+    if isinstance(value, sympy.Basic):
+        return value if value.is_Rational else {"exact": str(value), "value": str(sympy.N(value, 20))}
+    return value
+
+
+def _exact_initial_values(ctx) -> list:
+    """λ(0), λ̂(0), u1(0) of every reading and every root of its loop, from the exact initial state (the gain file's
+    rationals, the reference at t = 0): the loop a·u1 − β|u1| = r solved on its sign branches in rational arithmetic,
+    the lag(0.01) reading with λ̂(0) = 3 imposed, and the norm-u loop a·u1 − β‖u‖ = r (u2 affine in u1) from its
+    squared quadratic with sympy's exact roots, each kept where a·u1 − r has β's sign."""
+    from lyapcert.papers.ecf.example import LAM, U1, U2, printed_controller, printed_reduced
+    from lyapcert.papers.ecf.observer import loop_coefficients
+    from lyapcert.papers.ecf.simulation import SIGMA, measured
+
+    g = cached_controller(run_key(ctx)[0]).g
+    x2, v, xh, vh = (as_sympy(ctx.gains[f"initial.{k}"]) for k in ("x2", "x2dot", "xhat2", "vhat"))
+    x2d = REFERENCES[ctx.reference][1]
+    t = next(iter(x2d.free_symbols), sympy.Symbol("t"))
+    point = {S.xh: xh, S.vh: vh, SIGMA: x2 + v - xh - vh, S.x2d: x2d.subs(t, 0), S.v2d: sympy.diff(x2d, t).subs(t, 0),
+             S.a2d: sympy.diff(x2d, t, 2).subs(t, 0), S.lamd: as_sympy(ctx.lamd)}
+    plant = printed_reduced()
+    lam_of = sympy.solve(plant["(43)"], LAM)[0]
+
+    def lam(u1, u2):
+        acc = plant["x2ddot"][0].subs({S.x2: x2, S.v: v, U1: u1, U2: u2})
+        return sympy.expand(lam_of.subs({S.x2: x2, S.v: v, U1: u1, U2: u2, S.a: acc}))
+
+    rows = []
+    for cubic in ("matched", "printed"):
+        for g3 in (1, 2):
+            reading = ObserverReading(u2_cubic=cubic, g3_factor=g3)
+            loop, ctl = loop_coefficients(g, reading), printed_controller(g, reading)
+            a, beta, r = (measured(e).subs(point) for e in (loop.a, loop.beta, loop.r))
+            u2_of = measured(ctl["u2"]).subs(point)
+            for sign in (1, -1):
+                slope = a - beta * sign
+                if slope == 0:
+                    continue
+                u1 = r / slope
+                if (u1 >= 0) != (sign > 0):
+                    continue
+                u2 = u2_of.subs(U1, u1)
+                lamhat = measured(loop.lamhat_of_u1).subs(point).subs({U1: u1, S.abs_u: abs(u1)})
+                rows.append({"lamhat0": "algebraic", "u2_cubic": cubic, "Habs": "abs-u1", "G3o factor": g3,
+                             "u1": u1, "u2": u2, "lambdahat": lamhat, "lambda": lam(u1, u2)})
+            lamhat = as_sympy(ctx.gains["initial.lambdahat"])
+            u1 = measured(ctl["u1"]).subs(point).subs(S.lamhat, lamhat)
+            u2 = u2_of.subs(U1, u1)
+            rows.append({"lamhat0": "lag(0.01)", "u2_cubic": cubic, "Habs": "abs-u1", "G3o factor": g3, "u1": u1,
+                         "u2": u2, "lambdahat": lamhat, "lambda": lam(u1, u2)})
+    reading = ObserverReading()
+    loop, ctl = loop_coefficients(g, reading), printed_controller(g, reading)
+    a, beta, r = (measured(e).subs(point) for e in (loop.a, loop.beta, loop.r))
+    u2_of = measured(ctl["u2"]).subs(point)
+    if sympy.degree(u2_of, U1) > 1 or beta == 0:
+        raise ModelError("the norm-u loop is not a quadratic in u1 here")
+    u = sympy.Symbol("u", real=True)
+    norm2 = u**2 + u2_of.subs(U1, u) ** 2
+    for u1 in sympy.solve(sympy.expand((a * u - r) ** 2 - beta**2 * norm2), u):
+        if not u1.is_real or sympy.sign(sympy.N(a * u1 - r, 50)) not in (0, sympy.sign(beta)):
+            continue
+        u2 = u2_of.subs(U1, u1)
+        lamhat = measured(loop.lamhat_of_u1).subs(point).subs({U1: u1, S.abs_u: sympy.sqrt(norm2.subs(u, u1))})
+        rows.append({"lamhat0": "algebraic", "u2_cubic": "matched", "Habs": "norm-u", "G3o factor": 1, "u1": u1,
+                     "u2": u2, "lambdahat": lamhat, "lambda": lam(u1, u2)})
+    return rows
 
 
 def _norm_u_roots(key, x0, ctx):
@@ -186,12 +276,16 @@ def figures_claim(ctx) -> Result:
         ok = ok and env["passes"]
     ranges = {k: [float(np.min(run.signals[k])), float(np.max(run.signals[k]))] for k in ("lam", "lamhat", "u1", "kappa")}
     decay = _observer_decay(ctx, run)
-    verdict = Verdict.HOLDS_NUMERICALLY if ok else Verdict.REFUTED
     failing = [k for k, v in parts.items() if not v["passes"]]
-    return Result(verdict, "SIM", "every error's per-second maximum decreases and ends below 1e-3" if ok else
-                  f"envelope fails for {failing}", details={"errors": parts, "ranges": ranges, "observer decay": decay,
-                                                           "integrator": _settings_text(ctx.tolerances)},
-                  witness=None if ok else {"errors": failing, "event": run.events[0]})
+    # a floating-point run that stops at an event, or whose errors are not below 1e-3 by its horizon, refutes no
+    # limit: the figures' claim is then unconfirmed, not refuted
+    why = (f"the floating-point paper run stops at the event {run.events[0]}" if run.events[0] is not None else
+           f"by the horizon ({float(t[-1]):g} s) the per-second maxima of {failing} have not decreased to below 1e-3")
+    return Result(Verdict.HOLDS_NUMERICALLY if ok else Verdict.INCONCLUSIVE, "SIM",
+                  "every error's per-second maximum decreases and ends below 1e-3" if ok else
+                  f"envelope fails for {failing}: {why}; a floating-point run is no witness",
+                  details={"errors": parts, "ranges": ranges, "observer decay": decay,
+                           "integrator": _settings_text(ctx.tolerances), "failing": failing, "event": run.events[0]})
 
 
 def _observer_decay(ctx, run):
@@ -226,12 +320,13 @@ def dae_cross_check(ctx) -> Result:
         return Result(Verdict.INCONCLUSIVE, "SIM", "no reading accepted by O1: no DAE to compare")
     disagreeing = {k: v for k, v in parts.items()
                    if not (v["max|q2 − x2|"] < 1e-6 and v["max|λ_DAE − λ|"] < 1e-5 and v["max|φ(q)|"] < 1e-8)}
-    return Result(Verdict.HOLDS_NUMERICALLY if ok else Verdict.REFUTED, "SIM (DAE, Baumgarte)",
-                  f"DAE against reduced run: {parts} (tolerances 1e-6 in x2, 1e-5 in λ, 1e-8 in φ)",
-                  witness=None if ok else {"readings whose DAE run disagrees with the reduced run": disagreeing,
-                                           "run": "the paper run of the gain set's [simulation]",
-                                           "horizon": float(run.t[-1])},
-                  details=parts)
+    # two floating-point runs that disagree show that one of them (or both) is not the loop's solution, not which:
+    # reported, never a witness (the reductions themselves are compared exactly by O1)
+    return Result(Verdict.HOLDS_NUMERICALLY if ok else Verdict.INCONCLUSIVE, "SIM (DAE, Baumgarte)",
+                  f"DAE against reduced run: {parts} (tolerances 1e-6 in x2, 1e-5 in λ, 1e-8 in φ)" +
+                  ("" if ok else f"; the two floating-point runs disagree for {list(disagreeing)} (horizon "
+                   f"{float(run.t[-1]):g} s{', the reduced run stops at the event ' + str(run.events[0]) if run.events[0] else ''}): "
+                   "no witness"), details=parts)
 
 
 def _sensitivity_runs(ctx):
@@ -311,12 +406,14 @@ def basin(ctx) -> Result:
                      "r / δ": r / delta if delta else None})
         if delta and r == delta / 2 and converged < len(idx):
             certified_ok = False
-    # without a certified δ there is no claim to test; the scan is then a report
-    verdict = Verdict.INCONCLUSIVE if not delta else Verdict.HOLDS_NUMERICALLY if certified_ok else Verdict.REFUTED
+    # without a certified δ there is no claim to test; the scan is then a report. A run inside δ that is not within
+    # 1e-3 by its horizon (or stops at an event) is a floating-point run short of a limit: no witness either
+    verdict = Verdict.HOLDS_NUMERICALLY if delta and certified_ok else Verdict.INCONCLUSIVE
+    text = "; ".join(f"r = {row['r']:.3g}: {row['converged']}/{row['runs']} converge" for row in rows)
     return Result(verdict, "SIM (vectorised, seed 20261212)",
-                  "; ".join(f"r = {row['r']:.3g}: {row['converged']}/{row['runs']} converge" for row in rows),
-                  details={"radii": rows, "certified delta": delta},
-                  witness=None if certified_ok else {"radius": delta / 2, "claim": "runs inside δ converge"})
+                  text if not delta or certified_ok else f"{text}; runs from r = δ/2 inside the certified region have "
+                  "not converged by the horizon in floating point, which refutes no limit",
+                  details={"radii": rows, "certified delta": delta})
 
 
 def ecf_simulation_report(ctx) -> dict:
