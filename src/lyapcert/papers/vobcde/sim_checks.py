@@ -3,8 +3,9 @@ of every plant, update-law reading and initial condition, integrated once per
 verification and shared by the obligations that read them (O30–O32), with a
 Radau cross-check, and the paper-style figures.
 
-Simulation is sample evidence: a claim about the runs holds numerically or is
-refuted along the run (both integrators agreeing); it never proves.
+Simulation is sample evidence: a claim about the runs holds numerically at most, and two floating-point
+integrators that agree on a run are still two floating-point runs, no witness. A failure they show is
+reported and leaves the claim inconclusive; it never proves.
 """
 
 from __future__ import annotations
@@ -157,8 +158,10 @@ def _d_spread(summary):
 
 
 def assumption2_along_runs():
-    """O30: ḋ = 0 along the runs? The lumped d(t) = τ − Mn q̈ − Cn q̇ − Gn of each run. A refutation
-    needs a run on which both integrators (DOP853 and the Radau cross-check) show d varying."""
+    """O30: ḋ = 0 along the runs? The lumped d(t) = τ − Mn q̈ − Cn q̇ − Gn of each run. Both integrators (DOP853
+    and the Radau cross-check) showing d varying along a run is reported, and leaves the claim inconclusive: a state
+    where ḋ ≠ 0 at 50 digits would be a witness, but ḋ needs the third derivative of q through the plant's implicit
+    solve and through the friction's sign and saturation, which no enclosure here evaluates."""
 
     def check(ctx) -> Result:
         outcome = simulation_outcome(ctx)
@@ -173,19 +176,20 @@ def assumption2_along_runs():
             scale = max(1.0, max(abs(v) for v in summary["lumped_d"]["max"] + summary["lumped_d"]["min"]))
             return _d_spread(summary) > 1e-1 * scale  # far above any integration error (cross-check: 1e-6)
 
-        witnesses = [s for s in checked if varies(s) and varies(radau[s["label"]])]
-        if witnesses:
-            w = max(witnesses, key=_d_spread)
+        agreeing = [s for s in checked if varies(s) and varies(radau[s["label"]])]
+        if agreeing:
+            w = max(agreeing, key=_d_spread)
             r = radau[w["label"]]
-            return Result(Verdict.REFUTED, "SIM (DOP853 and Radau agree on the run)",
-                          f"Assumption 2 fails along the run {w['label']}: the lumped d ranges over "
+            details["varying run"] = {"run": w["label"], "range_DOP853": [w["lumped_d"]["min"], w["lumped_d"]["max"]],
+                                      "range_Radau": [r["lumped_d"]["min"], r["lumped_d"]["max"]],
+                                      "t_sup_rate": w["lumped_d"]["t_sup_rate"]}
+            return Result(Verdict.INCONCLUSIVE, "SIM (DOP853 and Radau agree on the run)",
+                          f"along the run {w['label']} the lumped d ranges over "
                           f"{[f'[{a:.3g}, {b:.3g}]' for a, b in zip(w['lumped_d']['min'], w['lumped_d']['max'])]} "
-                          f"(Radau: spread {_d_spread(r):.4g}), sup‖ḋ‖ ≈ {w['lumped_d']['sup_rate']:.4g}; "
-                          "d depends on q̈ and on the friction",
-                          margin=-_d_spread(w),
-                          witness={"run": w["label"], "range_DOP853": [w["lumped_d"]["min"], w["lumped_d"]["max"]],
-                                   "range_Radau": [r["lumped_d"]["min"], r["lumped_d"]["max"]],
-                                   "t_sup_rate": w["lumped_d"]["t_sup_rate"]}, details=details)
+                          f"(Radau: spread {_d_spread(r):.4g}), sup‖ḋ‖ ≈ {w['lumped_d']['sup_rate']:.4g}, in both "
+                          "floating-point integrations (d depends on q̈ and on the friction); two agreeing floating-point "
+                          "runs are no witness, and ḋ is not re-evaluated at a state at 50 digits",
+                          margin=-_d_spread(w), details=details)
         if not any(varies(s) for s in main):
             return Result(Verdict.HOLDS_NUMERICALLY, "SIM", "the lumped disturbance is constant along every run",
                           details=details)
@@ -256,22 +260,25 @@ def simulation_claims():
                    "runs": {s["label"]: {k: s[k] for k in ("last_second_max", "sup_speed", "H", "envelope")} for s in main}}
         counts = {k: len(v) for k, v in failures.items()}
         text = "; ".join(f"{k}: fails in {n}/{len(main)} runs" for k, n in counts.items())
-        # (b) and (c) are claims at finite times: refuted by a run on which both integrators show the failure
+        # (b) and (c) are claims at finite times, but a run on which both floating-point integrators show the
+        # failure is still no witness: a state where Ḣ > 0 at 50 digits would be one, and Ḣ needs the third
+        # derivative of q through the plant's implicit solve and its friction (sign, saturation), which no enclosure
+        # here evaluates. The agreement is reported.
         radau = outcome["radau_summaries"]
-        confirmed = [(s, radau[s["label"]]) for s in main if s["label"] in radau
-                     and (not s["H"]["non_increasing"] and not radau[s["label"]]["H"]["non_increasing"]
-                          or s["sup_speed"] > s["Vm"] and radau[s["label"]]["sup_speed"] > s["Vm"])]
-        if confirmed:
-            s, r = confirmed[0]
-            return Result(Verdict.REFUTED, "SIM (DOP853 max_step 2e-4 and Radau agree on the run)", text,
-                          witness={"run": s["label"], "H_increase": s["H"]["max_increase"],
-                                   "H_increase_Radau": r["H"]["max_increase"], "t": s["H"]["t_max_increase"],
-                                   "sup_speed": s["sup_speed"], "sup_speed_Radau": r["sup_speed"],
-                                   "t_sup_speed": s["t_sup_speed"]},
-                          details=details)
+        agreeing = [(s, radau[s["label"]]) for s in main if s["label"] in radau
+                    and (not s["H"]["non_increasing"] and not radau[s["label"]]["H"]["non_increasing"]
+                         or s["sup_speed"] > s["Vm"] and radau[s["label"]]["sup_speed"] > s["Vm"])]
+        if agreeing:
+            s, r = agreeing[0]
+            details["both integrators show (b) or (c) failing"] = {
+                "run": s["label"], "H_increase": s["H"]["max_increase"], "H_increase_Radau": r["H"]["max_increase"],
+                "t": s["H"]["t_max_increase"], "sup_speed": s["sup_speed"], "sup_speed_Radau": r["sup_speed"],
+                "t_sup_speed": s["t_sup_speed"]}
         if any(counts.values()):
-            return Result(Verdict.INCONCLUSIVE, "SIM", text + " (finite-horizon evidence cannot refute a limit)",
-                          details=details)
+            also = (f"; on the run {agreeing[0][0]['label']} DOP853 and Radau agree that H rises or ‖q̇‖ exceeds Vm, "
+                    "but two floating-point runs are no witness" if agreeing else "")
+            return Result(Verdict.INCONCLUSIVE, "SIM", text + " (finite-horizon evidence cannot refute a limit" + also
+                          + ")", details=details)
         return Result(Verdict.HOLDS_NUMERICALLY, "SIM", "every run meets (a)–(d)", details=details)
 
     return check
