@@ -22,8 +22,10 @@ from lyapcert.core.expression_reader import as_sympy
 from lyapcert.models.mechanics import Manipulator
 from lyapcert.models.robot_description import RobotDescription
 
-__all__ = ["DEFAULT_GRAVITY", "serial_manipulator"]
+__all__ = ["DEFAULT_GRAVITY", "MAX_POSE_NODES", "serial_manipulator"]
 
+#: the largest exact link pose built, in expression nodes (a Panda's hand: about 40 000)
+MAX_POSE_NODES = 2_000_000
 #: gravity in the base frame when the model gives none [m/s²]: −9.81 along z
 DEFAULT_GRAVITY = (sympy.Integer(0), sympy.Integer(0), sympy.Rational(-981, 100))
 
@@ -67,17 +69,19 @@ def serial_manipulator(description: RobotDescription, gravity=DEFAULT_GRAVITY, *
     for joint in description.joints:
         R0 = rotation[joint.parent] * _rotation_rpy(*joint.rpy)
         p0 = position[joint.parent] + rotation[joint.parent] * sympy.Matrix(joint.xyz)
+        if joint.kind == "fixed":  # a fixed joint's axis means nothing (the file may give none, or zero)
+            rotation[joint.child], position[joint.child] = R0, p0
+            continue
         k = _unit(joint.axis, f"{description.source}: joint '{joint.name}'")
         value = coordinate.get(joint.name, joint.locked_at if joint.locked_at is not None else 0)
         if joint.kind in ("revolute", "continuous"):
             rotation[joint.child], position[joint.child] = R0 * _axis_rotation(k, value), p0
-        elif joint.kind == "prismatic":
-            rotation[joint.child], position[joint.child] = R0, p0 + R0 * sympy.Matrix(k) * value
         else:
-            rotation[joint.child], position[joint.child] = R0, p0
+            rotation[joint.child], position[joint.child] = R0, p0 + R0 * sympy.Matrix(k) * value
         if joint.name in coordinate:
             axis_of[joint.name], origin_of[joint.name] = (joint.kind, R0 * sympy.Matrix(k)), p0
     ancestors = _moving_ancestors(description)
+    _check_pose_sizes(description, rotation, position, ancestors)
     D = sympy.zeros(n, n)
     potential = sympy.Integer(0)
     for link_name, link in description.links.items():
@@ -98,9 +102,55 @@ def serial_manipulator(description: RobotDescription, gravity=DEFAULT_GRAVITY, *
     # D does not depend on the first coordinate: moving the first joint moves the whole arm rigidly, which leaves
     # its kinetic energy unchanged. Written at q1 = 0, D says so structurally (interval covers then need not
     # rediscover sin²q1 + cos²q1 = 1 cell by cell)
-    D = D.xreplace({q[0]: 0})
+    D = _replaced(D, {q[0]: sympy.Integer(0)})
     D = sympy.Matrix(n, n, lambda i, j: D[min(i, j), max(i, j)])  # one expression per pair: symmetric by construction
     return Manipulator(name or description.name, tuple(q), tuple(qdot), D, potential, simplify_coriolis=False)
+
+
+def _check_pose_sizes(description, rotation, position, ancestors) -> None:
+    """Refuse, before D is assembled, an arm whose exact link poses are expressions of more than MAX_POSE_NODES
+    nodes (counted as the trees that differentiating D walks). Each rotation an origin composes multiplies them
+    (an angle that is not a multiple of π/2 stays a symbolic cos and sin): a seven-joint arm's reach 10⁴–10⁵, a
+    chain of a few dozen rotated frames would never finish."""
+    sizes = {}
+
+    def size(expr):
+        hit = sizes.get(id(expr))
+        if hit is None:
+            hit = sizes[id(expr)] = (expr, 1 + sum(size(a) for a in expr.args))
+        return hit[1]
+
+    for name, link in description.links.items():
+        if link.inertial is None or name not in rotation or not ancestors[name]:
+            continue
+        nodes = sum(size(e) for e in list(rotation[name]) + list(position[name]))
+        if nodes > MAX_POSE_NODES:
+            raise InputError(f"{description.source}: link '{name}': its exact pose is an expression of {nodes} nodes, "
+                             f"past the {MAX_POSE_NODES} lyapcert builds (every nonzero roll, pitch or yaw of the "
+                             f"origins between base '{description.base}' and it multiplies the size)")
+
+
+def _replaced(matrix: sympy.Matrix, rule: dict) -> sympy.Matrix:
+    """``matrix.xreplace(rule)``, the same expressions, with each shared subexpression replaced once: the entries of
+    D share their subtrees (a link's pose is its parent's, composed), which xreplace walks once per occurrence,
+    and that is most of the time a seven-joint arm's D takes to build."""
+    done = {}
+
+    def walk(expr):
+        hit = done.get(id(expr))
+        if hit is not None:
+            return hit[1]
+        if expr in rule:
+            out = rule[expr]
+        elif expr.args:
+            args = tuple(walk(a) if isinstance(a, sympy.Basic) else a for a in expr.args)
+            out = expr.func(*args) if any(new is not old for new, old in zip(args, expr.args)) else expr
+        else:
+            out = expr
+        done[id(expr)] = (expr, out)  # holds expr, so that its id is not reused while the walk runs
+        return out
+
+    return matrix.applyfunc(walk)
 
 
 def _moving_ancestors(description: RobotDescription) -> dict:
