@@ -5,14 +5,25 @@ parser hands back floats, and each becomes the rational of its shortest round-tr
 written in the file for every number of up to 15 significant digits. A DH table's entries go through the
 project's safe expression reader, so ``"pi/2"`` is π/2 exactly.
 
-The description is checked here, one line naming what is wrong: an unknown link or joint name, a floating or
-planar joint, a link with two parents (a closed chain), a moving branch off the base→tip chain that is not
-locked, or a moving link without an inertial.
+The file itself is read by ``urdf_file`` (a regular file of bounded size, unique link and joint names, the
+elements that carry no dynamics dropped). The description is checked here, one line naming what is wrong: an
+unknown link or joint name, a floating or planar joint, a link with two parents (a closed chain), a moving
+branch off the base→tip chain that is not locked, more than MAX_MOVING_JOINTS moving joints or MAX_MOVED_LINKS
+moved links, a moving joint with a zero axis or with lower > upper, a <mimic> coupling to a joint that moves,
+a moved link whose inertial is not physical or out of bounds (``physical_arm``), or a moving joint whose body
+has no mass.
+
+What the format allows is read as it says: a fixed joint's axis, limits and mimic mean nothing and are ignored
+(a zero axis included); a moving joint whose limits are equal cannot move and is held at that value, as a lock
+would hold it (a [model.limits] range for it moves it again); a joint that mimics a held joint is held where the
+<mimic> puts it; m = 0 with a zero inertia tensor is a massless frame. Links fixed to the base enter neither D
+nor τg and are not checked.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from collections import deque
+from dataclasses import dataclass, field, replace
 from fractions import Fraction
 from pathlib import Path
 
@@ -20,9 +31,16 @@ import sympy
 
 from lyapcert.core.errors import InputError
 from lyapcert.core.gainfile import exact_number
+from lyapcert.models.physical_arm import MAX_LENGTH, check_angle, check_inertial, check_length
+from lyapcert.models.urdf_file import parse_urdf, read_urdf_bytes
 
-__all__ = ["DOF_KINDS", "Inertial", "JointSpec", "LinkSpec", "RobotDescription", "dh_description", "urdf_description"]
+__all__ = ["DOF_KINDS", "MAX_MOVED_LINKS", "MAX_MOVING_JOINTS", "Inertial", "JointSpec", "LinkSpec", "RobotDescription",
+           "dh_description", "rigid_bodies", "urdf_description"]
 
+#: the most moving joints an arm may have: the certificates and covers are built and measured for up to seven
+MAX_MOVING_JOINTS = 7
+#: the most links an arm may move (a seven-joint arm with a gripper moves about twenty)
+MAX_MOVED_LINKS = 100
 #: joint kinds that carry a degree of freedom
 DOF_KINDS = ("revolute", "continuous", "prismatic")
 _RIGID_KINDS = ("fixed",)
@@ -49,9 +67,10 @@ class JointSpec:
     child: str
     xyz: tuple
     rpy: tuple
-    axis: tuple
+    axis: tuple | None  # None for a fixed joint: its axis means nothing
     limits: tuple | None = None  # (lower, upper) exact, from the file; None: none given
-    locked_at: sympy.Expr | None = None  # held fixed at this value (a `lock` entry)
+    locked_at: sympy.Expr | None = None  # held fixed at this value (a `lock` entry, equal limits or a <mimic>)
+    mimic: tuple | None = None  # (leader joint, multiplier, offset) of a <mimic>: value = multiplier·leader + offset
 
     @property
     def moves(self) -> bool:
@@ -116,29 +135,13 @@ def _inertia_matrix(ixx, ixy, ixz, iyy, iyz, izz) -> sympy.ImmutableMatrix:
 
 
 def urdf_description(path, *, base: str | None = None, tip: str | None = None, lock: dict | None = None,
-                     source: str | None = None) -> RobotDescription:
+                     source: str | None = None, ranged=()) -> RobotDescription:
     """The serial arm of a URDF file from ``base`` (default: the root link) to ``tip`` (default: the end of the
-    one chain of moving joints), with the joints of ``lock`` (name -> value) held fixed."""
-    from urdf_parser_py import xml_reflection
-    from urdf_parser_py.urdf import URDF
-
+    one chain of moving joints), with the joints of ``lock`` (name -> value) held fixed. ``ranged`` names the
+    joints whose domain the caller gives (a [model.limits] table): equal limits in the file do not hold them."""
     path = Path(path)
     where = source or str(path)
-    try:
-        text = path.read_text(encoding="utf-8")
-    except FileNotFoundError:
-        raise InputError(f"{where}: no such URDF file") from None
-    except (OSError, UnicodeDecodeError) as exc:
-        raise InputError(f"{where}: cannot read the URDF file ({exc})") from None
-    complaints = []
-    previous = xml_reflection.core.on_error
-    xml_reflection.core.on_error = complaints.append  # the parser's warnings (unknown tags) are not errors here
-    try:
-        robot = URDF.from_xml_string(text.encode("utf-8"))
-    except Exception as exc:  # the parser raises plain exceptions of several kinds for malformed files
-        raise InputError(f"{where}: not a valid URDF ({str(exc).splitlines()[0] if str(exc) else type(exc).__name__})") from None
-    finally:
-        xml_reflection.core.on_error = previous
+    robot = parse_urdf(read_urdf_bytes(path, where), where)
     links = {}
     for link in robot.links:
         inertial = None
@@ -161,19 +164,26 @@ def urdf_description(path, *, base: str | None = None, tip: str | None = None, l
             raise InputError(f"{at}: a {joint.type} joint is not supported (a serial arm on a fixed base only)")
         if joint.type not in DOF_KINDS + _RIGID_KINDS:
             raise InputError(f"{at}: unknown joint type '{joint.type}'")
-        limits = None
-        if joint.type in ("revolute", "prismatic") and joint.limit is not None and joint.limit.lower is not None \
-                and joint.limit.upper is not None and joint.limit.lower < joint.limit.upper:
-            limits = (_exact(joint.limit.lower, f"{at} limit lower"), _exact(joint.limit.upper, f"{at} limit upper"))
         origin = joint.origin
-        joints.append(JointSpec(joint.name, joint.type, joint.parent, joint.child,
-                                _triple(origin.xyz if origin else None, f"{at} origin xyz"),
-                                _triple(origin.rpy if origin else None, f"{at} origin rpy"),
-                                _triple(joint.axis, f"{at} axis", default=(1, 0, 0)), limits))
-    return _serial(robot.name or path.stem, links, joints, base, tip, lock or {}, where)
+        xyz = _triple(origin.xyz if origin else None, f"{at} origin xyz")
+        rpy = _triple(origin.rpy if origin else None, f"{at} origin rpy")
+        if joint.type == "fixed":  # its axis, limits and mimic mean nothing, and the format lets them be anything
+            joints.append(JointSpec(joint.name, joint.type, joint.parent, joint.child, xyz, rpy, None))
+            continue
+        limits = None  # a continuous joint's limits mean nothing; a revolute joint without <limit> turns freely
+        if joint.type in ("revolute", "prismatic") and joint.limit is not None:
+            limits = (_exact(joint.limit.lower, f"{at} limit lower"), _exact(joint.limit.upper, f"{at} limit upper"))
+        mimic = None
+        if joint.mimic is not None:
+            mimic = (joint.mimic.joint,
+                     _exact(1 if joint.mimic.multiplier is None else joint.mimic.multiplier, f"{at} mimic multiplier"),
+                     _exact(0 if joint.mimic.offset is None else joint.mimic.offset, f"{at} mimic offset"))
+        joints.append(JointSpec(joint.name, joint.type, joint.parent, joint.child, xyz, rpy,
+                                _triple(joint.axis, f"{at} axis", default=(1, 0, 0)), limits, mimic=mimic))
+    return _serial(robot.name or path.stem, links, joints, base, tip, lock or {}, where, set(ranged))
 
 
-def _serial(name, links, joints, base, tip, lock, where) -> RobotDescription:
+def _serial(name, links, joints, base, tip, lock, where, ranged=frozenset()) -> RobotDescription:
     children = {}
     for joint in joints:
         if joint.parent not in links or joint.child not in links:
@@ -194,18 +204,27 @@ def _serial(name, links, joints, base, tip, lock, where) -> RobotDescription:
     unknown = [j for j in lock if j not in names]
     if unknown:
         raise InputError(f"{where}: lock: unknown joint '{unknown[0]}'")
+    notes = []
     joints = [j if j.name not in lock else _locked(j, lock[j.name], where) for j in joints]
+    # a joint the caller gives a range for moves within it: the file's limits for it are not read
+    joints = [_held_by_limits(j, where, notes) if j.name not in ranged else replace(j, limits=None) for j in joints]
     by_parent = {}
     for joint in joints:
         by_parent.setdefault(joint.parent, []).append(joint)
-    subtree, frontier = [], [base]
+    subtree, frontier = [], deque([base])
     while frontier:  # breadth first from the base: every joint after its parent's
-        link = frontier.pop(0)
+        link = frontier.popleft()
         for joint in by_parent.get(link, []):
             subtree.append(joint)
             frontier.append(joint.child)
+    subtree = _mimics_resolved(subtree, {j.name: j for j in joints}, where, notes)
+    by_parent = {}
+    for joint in subtree:
+        by_parent.setdefault(joint.parent, []).append(joint)
+    for joint in subtree:
+        _check_joint(joint, where)
     if tip is None:
-        tip = _only_chain_end(base, by_parent, where)
+        tip = _only_chain_end(base, subtree, by_parent, where)
     chain, link = [], tip
     while link != base:
         joint = children.get(link)
@@ -215,28 +234,138 @@ def _serial(name, links, joints, base, tip, lock, where) -> RobotDescription:
         link = joint.parent
     chain.reverse()
     on_chain = {j.name for j in chain}
+    subtree_by_name = {j.name: j for j in subtree}
+    chain = [subtree_by_name[j.name] for j in chain]
     for joint in subtree:
         if joint.moves and joint.name not in on_chain:
             raise InputError(f"{where}: joint '{joint.name}' ({joint.kind}) moves a branch off the {base}→{tip} chain; "
                              f"lock it (lock = {{ {joint.name} = 0 }}) or choose another tip")
     dof = tuple(j.name for j in chain if j.moves)
     if not dof:
-        raise InputError(f"{where}: no moving joint between base '{base}' and tip '{tip}'")
+        held = [j.name for j in (chain or subtree) if j.kind in DOF_KINDS and j.name not in lock]
+        why = f" (held by their limits or a <mimic>: {', '.join(held)})" if held else ""
+        raise InputError(f"{where}: no moving joint between base '{base}' and tip '{tip}'{why}")
+    if len(dof) > MAX_MOVING_JOINTS:
+        raise InputError(f"{where}: {len(dof)} joints move between base '{base}' and tip '{tip}'; lyapcert models at "
+                         f"most {MAX_MOVING_JOINTS}: lock the others (lock = {{ {dof[-1]} = 0 }}) or choose another tip")
+    links = _physical_links(links, subtree, base, where)
     for joint in chain:
         if joint.moves and not any(links[link].inertial is not None
                                    for link in _rigidly_attached(joint.child, by_parent)):
-            raise InputError(f"{where}: link '{joint.child}' (moved by joint '{joint.name}') has no <inertial>, "
-                             "nor has any link fixed to it")
-    notes = tuple(f"link '{j.child}' has no inertial: a massless frame" for j in subtree
-                  if links[j.child].inertial is None)
-    return RobotDescription(name, base, tip, links, tuple(subtree), dof, where, notes)
+            raise InputError(f"{where}: link '{joint.child}' (moved by joint '{joint.name}') has no <inertial> with a "
+                             "mass, nor has any link fixed to it")
+    notes += [f"link '{j.child}' has no inertial: a massless frame" for j in subtree
+              if links[j.child].inertial is None]
+    return RobotDescription(name, base, tip, links, tuple(subtree), dof, where, tuple(notes))
+
+
+def _held_by_limits(joint: JointSpec, where, notes) -> JointSpec:
+    """A joint whose limits are equal cannot move: it is held at that value (as a lock would hold it)."""
+    if not joint.moves or joint.limits is None or joint.limits[0] != joint.limits[1]:
+        return joint
+    value = joint.limits[0]
+    notes.append(f"joint '{joint.name}': its <limit> has lower = upper = {value}, so it is held there (give its "
+                 "range in [model.limits] to move it)")
+    return replace(joint, locked_at=value)
+
+
+def _mimics_resolved(subtree, by_name, where, notes) -> list:
+    """Each moving-kind joint of the subtree with a <mimic> (value = multiplier·leader + offset) is held at the
+    value its leader's hold gives it, or, if held already, must agree with it; a coupling to a leader that moves is
+    refused: the model has one coordinate per moving joint."""
+    held = {}
+
+    def held_at(name, trail):
+        joint = by_name[name]
+        if joint.kind not in DOF_KINDS:
+            return sympy.Integer(0)  # a fixed joint stays at its origin
+        if joint.mimic is None or joint.name in held:
+            return joint.locked_at if joint.name not in held else held[joint.name]
+        leader, multiplier, offset = joint.mimic
+        at = f"{where}: joint '{joint.name}' <mimic joint='{leader}'>"
+        if leader not in by_name:
+            raise InputError(f"{at}: names no joint of the file")
+        if leader in trail:
+            raise InputError(f"{at}: the mimic joints form a cycle ({' → '.join(trail + (leader,))})")
+        value = held_at(leader, trail + (leader,))
+        if value is None:
+            raise InputError(f"{at}: '{joint.name}' follows '{leader}', which moves; one coordinate per moving joint "
+                             f"is modelled: lock '{leader}' (then '{joint.name}' follows it) or lock both")
+        follows = multiplier * value + offset
+        if joint.locked_at is not None and joint.locked_at != follows:
+            raise InputError(f"{at}: held at {joint.locked_at}, but the <mimic> makes it {multiplier}·{value} + "
+                             f"{offset} = {follows}")
+        held[joint.name] = follows
+        return follows
+
+    out = []
+    for joint in subtree:
+        if joint.kind in DOF_KINDS and joint.mimic is not None:
+            value = held_at(joint.name, (joint.name,))
+            if joint.locked_at is None:
+                notes.append(f"joint '{joint.name}' follows '{joint.mimic[0]}' (<mimic>): held at {value}")
+                joint = replace(joint, locked_at=value)
+        out.append(joint)
+    return out
+
+
+def _check_joint(joint: JointSpec, where) -> None:
+    """A joint of the arm: its numbers in bounds, a moving-kind joint's axis nonzero, a moving joint's limits in
+    order (a held joint's limits, like a fixed joint's, mean nothing)."""
+    at = f"{where}: joint '{joint.name}'"
+    for i, value in enumerate(joint.xyz):
+        check_length(value, f"{at} origin xyz[{i}]")
+    for i, value in enumerate(joint.rpy):
+        check_angle(value, f"{at} origin rpy[{i}]")
+    if joint.kind == "fixed":
+        return
+    axis = tuple(sympy.Integer(a) if isinstance(a, int) else a for a in joint.axis)  # the DH reader writes ints
+    if all(a == 0 for a in axis):
+        raise InputError(f"{at} <axis xyz='0 0 0'>: a {joint.kind} joint turns or slides about its axis, which must "
+                         "be nonzero")
+    if not all(a.is_real and a.is_finite for a in axis) or max(abs(a) for a in axis) > MAX_LENGTH:
+        raise InputError(f"{at} axis: expected a direction of finite components up to {MAX_LENGTH}")
+    bounded = check_length if joint.kind == "prismatic" else check_angle
+    if joint.locked_at is not None:
+        bounded(joint.locked_at, f"{at} held value")
+        return
+    if joint.limits is not None:
+        lower, upper = (bounded(v, f"{at} limit {side}") for v, side in zip(joint.limits, ("lower", "upper")))
+        if not lower < upper:
+            raise InputError(f"{at} <limit lower='{lower}' upper='{upper}'>: a moving joint needs lower < upper "
+                             "(lock it, or give its range in [model.limits])")
+
+
+def _physical_links(links, subtree, base, where) -> dict:
+    """The links the arm moves (below a moving joint) with their inertials checked (physical_arm.check_inertial);
+    m = 0 with I = 0 becomes a massless frame. Links fixed to the base enter neither D nor τg and are not read."""
+    moved, above = [], {base: False}
+    for joint in subtree:
+        above[joint.child] = above[joint.parent] or joint.moves
+        if above[joint.child]:
+            moved.append(joint.child)
+    if len(moved) > MAX_MOVED_LINKS:
+        raise InputError(f"{where}: the arm moves {len(moved)} links; lyapcert models at most {MAX_MOVED_LINKS} "
+                         "(a chain of frames after the tip is the usual cause: remove them, or choose another tip)")
+    links = dict(links)
+    for name in moved:
+        inertial = links[name].inertial
+        if inertial is None:
+            continue
+        at = f"{where}: link '{name}' inertial"
+        for i, value in enumerate(inertial.com):
+            check_length(value, f"{at} origin xyz[{i}]")
+        for i, value in enumerate(inertial.rpy):
+            check_angle(value, f"{at} origin rpy[{i}]")
+        if not check_inertial(inertial.mass, inertial.inertia, at):
+            links[name] = LinkSpec(name, None)
+    return links
 
 
 def _locked(joint: JointSpec, value, where) -> JointSpec:
     if joint.kind not in DOF_KINDS:
         raise InputError(f"{where}: lock: joint '{joint.name}' is {joint.kind}, not a moving joint")
-    return JointSpec(joint.name, joint.kind, joint.parent, joint.child, joint.xyz, joint.rpy, joint.axis, joint.limits,
-                     _exact(value, f"lock.{joint.name}"))
+    return replace(joint, locked_at=_exact(value, f"lock.{joint.name}"))
 
 
 def _rigidly_attached(link, by_parent) -> list:
@@ -250,20 +379,28 @@ def _rigidly_attached(link, by_parent) -> list:
     return body
 
 
-def _only_chain_end(base, by_parent, where) -> str:
+def rigid_bodies(description: RobotDescription) -> dict:
+    """moving joint -> the links of the body it moves: its child link and every link rigidly attached to it."""
+    by_parent = {}
+    for joint in description.joints:
+        by_parent.setdefault(joint.parent, []).append(joint)
+    return {name: _rigidly_attached(description.joint(name).child, by_parent) for name in description.dof}
+
+
+def _only_chain_end(base, subtree, by_parent, where) -> str:
+    moves_below = {}  # link -> whether a moving joint lies below it, children first
+    for joint in reversed(subtree):
+        moves_below[joint.parent] = moves_below.get(joint.parent, False) or joint.moves \
+            or moves_below.get(joint.child, False)
     link = base
     while True:
-        below = [j for j in by_parent.get(link, []) if _moves_below(j, by_parent)]
+        below = [j for j in by_parent.get(link, []) if j.moves or moves_below.get(j.child, False)]
         if len(below) > 1:
             raise InputError(f"{where}: the arm branches at link '{link}' (joints "
                              f"{', '.join(repr(j.name) for j in below)}); give the tip link")
         if not below:
             return link
         link = below[0].child
-
-
-def _moves_below(joint, by_parent) -> bool:
-    return joint.moves or any(_moves_below(j, by_parent) for j in by_parent.get(joint.child, []))
 
 
 #: the columns of a DH table row (standard convention: T = Rz(θ + q) Tz(d) Tx(a) Rx(α))
@@ -288,12 +425,14 @@ def dh_description(rows, *, name: str = "DH arm", source: str = "<input>") -> Ro
         missing = [c for c in DH_COLUMNS if c not in row and c != "theta"]
         if missing:
             raise InputError(f"{at}: missing field '{missing[0]}'")
-        a, alpha, d = (_exact(row[k], f"{at}.{k}") for k in ("a", "alpha", "d"))
-        theta = _exact(row.get("theta", 0), f"{at}.theta")
+        a, d = (check_length(_exact(row[k], f"{at}.{k}"), f"{at}.{k}") for k in ("a", "d"))
+        alpha = check_angle(_exact(row["alpha"], f"{at}.alpha"), f"{at}.alpha")
+        theta = check_angle(_exact(row.get("theta", 0), f"{at}.theta"), f"{at}.theta")
         mass = _exact(row["mass"], f"{at}.mass")
         if not (mass.is_number and mass > 0):
             raise InputError(f"{at}.mass: expected a positive number, found {row['mass']!r}")
         inertia = _dh_inertia(row["inertia"], f"{at}.inertia")
+        check_inertial(mass, inertia, at)  # before _serial's check of the same, to name the row
         # the joint turns about z of the previous DH frame; the link frame then follows Rz(θ) Tz(d) Tx(a) Rx(α):
         # a joint frame (turning, before the offset), and the link's DH frame as a fixed child of it
         turn, link = f"joint{index + 1}", f"link{index + 1}"
@@ -303,7 +442,8 @@ def dh_description(rows, *, name: str = "DH arm", source: str = "<input>") -> Ro
         joints.append(JointSpec(f"{link}_dh", "fixed", f"{link}_z", link, (a, 0, 0), (alpha, 0, 0), (1, 0, 0)))
         links[f"{turn}_frame"] = LinkSpec(f"{turn}_frame", None)
         links[f"{link}_z"] = LinkSpec(f"{link}_z", None)
-        links[link] = LinkSpec(link, Inertial(mass, _triple(row["com"], f"{at}.com"), (0, 0, 0), inertia))
+        com = tuple(check_length(c, f"{at}.com[{i}]") for i, c in enumerate(_triple(row["com"], f"{at}.com")))
+        links[link] = LinkSpec(link, Inertial(mass, com, (0, 0, 0), inertia))
     # each joint moves a massless joint frame; the link's mass sits on its DH frame, fixed below that frame
     return _serial(name, links, joints, "base", f"link{len(rows)}", {}, source)
 

@@ -26,8 +26,10 @@ from lyapcert.certify.region import Box
 from lyapcert.core.errors import InputError
 from lyapcert.core.gainfile import Raw, Text, exact_number
 from lyapcert.models.mechanics import Manipulator
+from lyapcert.models.physical_arm import check_angle, check_gravity, check_length
 from lyapcert.models.robot_description import RobotDescription, dh_description, urdf_description
 from lyapcert.models.serial_arm import DEFAULT_GRAVITY, serial_manipulator
+from lyapcert.models.urdf_file import read_urdf_bytes
 
 __all__ = ["Arm", "MODEL_KEYS", "arm_from_model_table", "own_arm_fields", "own_arm_table", "urdf_path_rebased"]
 
@@ -93,9 +95,9 @@ def _arm_key(table, path: str):
         return None
     urdf_bytes = b""
     if isinstance(table.get("urdf"), str) and table["urdf"]:
-        try:
-            urdf_bytes = _urdf_file(table["urdf"], _directory_of(path)).read_bytes()
-        except OSError:
+        try:  # bounded as the build reads it: never a device or an unbounded file
+            urdf_bytes = read_urdf_bytes(_urdf_file(table["urdf"], _directory_of(path)))
+        except InputError:
             return None
     text = json.dumps(table, sort_keys=True, default=repr)
     return text, path, hashlib.sha256(urdf_bytes).hexdigest()
@@ -129,8 +131,10 @@ def _built_arm(table: dict, path: str) -> Arm:
         lock = table.get("lock", {})
         if not isinstance(lock, dict):
             raise InputError(f"{path}: model.lock: expected a table of joint = value")
+        limits = table.get("limits", {})
         description = urdf_description(_urdf_file(table["urdf"], _directory_of(path)), base=table.get("base"), tip=table.get("tip"),
-                                       lock={k: exact_number(v, f"model.lock.{k}", path) for k, v in lock.items()})
+                                       lock={k: exact_number(v, f"model.lock.{k}", path) for k, v in lock.items()},
+                                       ranged=tuple(limits) if isinstance(limits, dict) else ())
     else:
         if any(k in table for k in ("base", "tip", "lock")):
             raise InputError(f"{path}: model: base, tip and lock name links and joints of a URDF; a DH table has none")
@@ -140,8 +144,8 @@ def _built_arm(table: dict, path: str) -> Arm:
         given = table["gravity"]
         if not isinstance(given, (list, tuple)) or len(given) != 3:
             raise InputError(f"{path}: model.gravity: expected 3 numbers [gx, gy, gz] in m/s²")
-        gravity = tuple(exact_number(g, f"model.gravity[{i}]", path) for i, g in enumerate(given))
-    model = serial_manipulator(description, gravity)
+        gravity = tuple(check_gravity(exact_number(g, f"model.gravity[{i}]", path), f"{path}: model.gravity[{i}]")
+                        for i, g in enumerate(given))
     limits = table.get("limits", {})
     if not isinstance(limits, dict):
         raise InputError(f"{path}: model.limits: expected a table of joint = [lower, upper]")
@@ -149,21 +153,25 @@ def _built_arm(table: dict, path: str) -> Arm:
         if name not in description.dof:
             raise InputError(f"{path}: model.limits.{name}: not a moving joint of the arm "
                              f"(expected one of {', '.join(description.dof)})")
-    bounds = {}
-    for q, joint in zip(model.q, description.dof):
+    domain = {}  # joint -> (lower, upper), every one read before the model is built
+    for joint in description.dof:
         if joint in limits:
             pair = limits[joint]
             if not isinstance(pair, (list, tuple)) or len(pair) != 2:
                 raise InputError(f"{path}: model.limits.{joint}: expected [lower, upper]")
-            lo, hi = (exact_number(v, f"model.limits.{joint}[{i}]", path) for i, v in enumerate(pair))
+            bounded = check_length if description.joint(joint).kind == "prismatic" else check_angle
+            lo, hi = (bounded(exact_number(v, f"model.limits.{joint}[{i}]", path), f"{path}: model.limits.{joint}[{i}]")
+                      for i, v in enumerate(pair))
             if not lo < hi:
                 raise InputError(f"{path}: model.limits.{joint}: expected lower < upper, found [{lo}, {hi}]")
-            bounds[q] = (lo, hi)
+            domain[joint] = (lo, hi)
         else:
             try:
-                bounds[q] = description.joint_domain(joint)
+                domain[joint] = description.joint_domain(joint)
             except InputError as exc:
                 raise InputError(f"{path}: model.limits: {exc}") from None
+    model = serial_manipulator(description, gravity)
+    bounds = {q: domain[joint] for q, joint in zip(model.q, description.dof)}
     return Arm(description, model, Box.of(bounds), gravity)
 
 
