@@ -18,6 +18,7 @@ from lyapcert.models.mechanics import (
     with_coriolis,
 )
 from lyapcert.core.obligation import Kind, Obligation, Proof
+from lyapcert.papers.vobcde.inertia_premise import inertia_positive_everywhere
 from lyapcert.papers.vobcde.known_robot_synthesis import KNOWN_ROBOT_SYNTHESIS
 from lyapcert.papers.vobcde.tracking import KnownRobotTracking
 from lyapcert.papers.vobcde.theorem_checks import known_robot_limit_premises
@@ -77,16 +78,20 @@ def build(gains, tolerances):
         model = _model(coriolis).with_values(PLANAR_TWO_LINK_PLANTS["nominal"])
         n, symbolic, plant = 2, symbolic_tracking(coriolis), TEMPLATE.with_values(PLANAR_TWO_LINK_PLANTS["nominal"])
         trajectory = trajectory_from_gains(gains, n, lambda: paper_two_link_trajectory(int(gains["variants.qd1_sign"])))
+        description = None
     else:
         if coriolis == "printed":
             raise GainFileError(gains.path, "variants.coriolis", "'christoffel' for an arm of your own (the printed "
                                 "matrix is paper 002's, for its 2-link arm)", "'printed'")
-        model = plant = arm_from_model_table(table, gains.path).model
+        arm = arm_from_model_table(table, gains.path)
+        model = plant = arm.model
+        description = arm.description
         n = model.n
         symbolic = generic_tracking(n)
         trajectory = trajectory_from_gains(gains, n, None)
     return {"tracking": KnownRobotTracking(model, square_of_size(gains, "gains.Kp", n), square_of_size(gains, "gains.Kv", n)),
-            "symbolic": symbolic, "plant": plant, "trajectory": trajectory, "own_arm": table is not None}
+            "symbolic": symbolic, "plant": plant, "trajectory": trajectory, "own_arm": table is not None,
+            "description": description}
 
 
 @lru_cache(maxsize=None)
@@ -124,7 +129,9 @@ OBLIGATIONS = (
                "needs lim Ë = 0, supplied here by Barbalat on Ė with bounded E⃛", "Ė → 0, Ë → 0 ⇒ E → 0",
                Kind.CONCLUSION, "LOGIC",
                conclusion_from(("O9",), "Barbalat twice (Ė, then Ë), then (17) with Kp ≻ 0",
-                               known_robot_limit_premises(lambda ctx: ctx.tracking, lambda ctx: ctx.trajectory)),
+                               known_robot_limit_premises(lambda ctx: ctx.tracking, lambda ctx: ctx.trajectory,
+                                                          lambda ctx: inertia_positive_everywhere(ctx.tracking.model,
+                                                                                                  ctx.description))),
                depends_on=("O9",)),
     Obligation("O10-sim", "Sec. 3.1 conclusion (simulation)", "with the gain set, the physical nominal plant and d = 0, E and Ė "
                "decay (window maxima decrease, last window below tolerance) from rest and from zero",

@@ -372,7 +372,9 @@ def conclusion_from(premises: tuple, argument: str, side_condition=None):
                           + ", ".join(f"{p} ({premise_verdicts[p].value})" for p in missing) + " not proved",
                           details={"premises": {p: v.value for p, v in premise_verdicts.items()}, "applies": False})
         side = side_condition(ctx) if side_condition else Result(Verdict.PROVED, "LOGIC", "no side condition")
-        return Result(side.verdict, f"LOGIC ({side.method})", f"{argument}; applies here ({', '.join(premises)} proved)",
+        message = (f"{argument}; applies here ({', '.join(premises)} proved)" if side.verdict is Verdict.PROVED else
+                   f"{argument}: {', '.join(premises)} proved, but not its side condition: {side.message}")
+        return Result(side.verdict, f"LOGIC ({side.method})", message,
                       margin=side.margin, certificates=side.certificates, witness=side.witness,
                       details={"premises": {p: v.value for p, v in premise_verdicts.items()}, "applies": True,
                                "side_condition": side.to_dict()})

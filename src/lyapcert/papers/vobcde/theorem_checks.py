@@ -422,13 +422,16 @@ def linearised_stability(reading: str, get_one_dof):
 
 
 # -- O10 ------------------------------------------------------------------------------------
-def known_robot_limit_premises(get_tracking, get_trajectory):
-    """Side conditions of the repaired Sec. 3.1 argument: Kp, Kv ≻ 0 and bounded q̇d, q̈d, q⃛d (for all t ≥ 0:
-    the trajectory is periodic, so one period suffices). Then V̇ = −ĖᵀKvĖ bounds E, Ė; Ė ∈ L₂ and Ë bounded
-    give Ė → 0 (Barbalat); E⃛ bounded makes Ë uniformly continuous, so Ë → 0; (17) then gives KpE → 0."""
+def known_robot_limit_premises(get_tracking, get_trajectory, get_inertia_premise):
+    """Side conditions of the repaired Sec. 3.1 argument: Mn(q) ≻ 0 at every q (``get_inertia_premise``: ctx ->
+    (holds, why)), Kp, Kv ≻ 0 and bounded q̇d, q̈d, q⃛d (for all t ≥ 0: the trajectory is periodic, so one period
+    suffices). Then V̇ = −ĖᵀKvĖ bounds E, Ė; Ė ∈ L₂ and Ë bounded give Ė → 0 (Barbalat); E⃛ bounded makes Ë
+    uniformly continuous, so Ë → 0; (17) then gives KpE → 0. Without Mn ≻ 0, V bounds nothing and the
+    argument does not apply, whatever the gains."""
 
     def check(ctx) -> Result:
         k, trajectory = get_tracking(ctx), get_trajectory(ctx)
+        ok_d, why_d = get_inertia_premise(ctx)
         ok_p, cert_p = positive_definite_certificate(k.Kp, 0, label="Kp")
         ok_v, cert_v = positive_definite_certificate(k.Kv, 0, label="Kv")
         bounds = {order: sup_norm(trajectory, order, over_period=True, tolerances=ctx.tolerances)
@@ -436,12 +439,15 @@ def known_robot_limit_premises(get_tracking, get_trajectory):
         bounded = all(b["certified"] and np.isfinite(b["norm"]["upper"]) for b in bounds.values())
         details = {"gap_in_paper": "'From (17), E → 0' needs lim Ë = 0, which the paper does not show",
                    "repair": "Barbalat on Ė (Ë uniformly continuous because E⃛ is bounded)",
+                   "inertia_positive_definite": why_d,
                    "sup_derivatives_over_one_period": {f"order {o}": b["norm"]["upper"] for o, b in bounds.items()}}
-        if ok_p and ok_v and bounded:
+        if ok_d and ok_p and ok_v and bounded:
             return Result(Verdict.PROVED, "LOGIC + EXACT (LDLᵀ) + ENCL (q̇d, q̈d, q⃛d bounded over a period)",
-                          "Kp, Kv ≻ 0 and qd has bounded derivatives up to order 3: the repaired argument applies",
-                          certificates=[cert_p, cert_v], details=details)
-        failed = [name for name, ok in (("Kp ≻ 0", ok_p), ("Kv ≻ 0", ok_v), ("bounded derivatives", bounded)) if not ok]
+                          "Mn(q) ≻ 0 at every q, Kp, Kv ≻ 0 and qd has bounded derivatives up to order 3: the "
+                          "repaired argument applies", certificates=[cert_p, cert_v], details=details)
+        failed = [name for name, ok in (("Mn(q) ≻ 0 at every q", ok_d), ("Kp ≻ 0", ok_p), ("Kv ≻ 0", ok_v),
+                                        ("bounded derivatives", bounded)) if not ok]
+        # a gain that is not positive definite is a witness (its LDLᵀ); an Mn not shown positive definite is not
         verdict = Verdict.REFUTED if not (ok_p and ok_v) else Verdict.INCONCLUSIVE
         return Result(verdict, "LOGIC", f"side condition(s) fail: {', '.join(failed)}",
                       witness={"failed": failed} if verdict is Verdict.REFUTED else None,
