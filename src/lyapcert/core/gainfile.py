@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import hashlib
 import math
+import re
 import tomllib
 from dataclasses import dataclass
 from pathlib import Path
@@ -356,13 +357,44 @@ def parse_gain_text(text: str, schema: Schema, proof_id: str, path="<memory>") -
     return gains
 
 
+#: a key TOML reads bare; any other is written quoted
+_BARE_KEY = re.compile(r"[A-Za-z0-9_-]+")
+
+
+def _toml_key(name) -> str:
+    if not isinstance(name, str):
+        raise TypeError(f"cannot write a key of type {type(name).__name__} to TOML")
+    return name if _BARE_KEY.fullmatch(name) else _toml_string(name)
+
+
+def _toml_string(text: str) -> str:
+    """A TOML basic string: backslash, quote and every control character escaped (a raw newline or tab inside
+    quotes is not valid TOML)."""
+    out = []
+    for c in text:
+        if c in '"\\':
+            out.append("\\" + c)
+        elif ord(c) < 0x20 or ord(c) == 0x7F:
+            out.append(f"\\u{ord(c):04X}")
+        else:
+            out.append(c)
+    return '"' + "".join(out) + '"'
+
+
 def _toml_value(value) -> str:
     if isinstance(value, bool):
         return "true" if value else "false"
-    if isinstance(value, (int, float)):
+    if isinstance(value, int):
+        return repr(value)
+    if isinstance(value, float):
+        if not math.isfinite(value):  # TOML has inf and nan, but no gain-file field takes them
+            raise TypeError(f"cannot write the non-finite number {value!r} to a gain file")
         return repr(value)
     if isinstance(value, str):
-        return '"' + value.replace("\\", "\\\\").replace('"', '\\"') + '"'
+        return _toml_string(value)
+    if isinstance(value, dict):  # an inline table: [model] lock = { finger = 0 }, a DH row, a joint's limits
+        entries = [f"{_toml_key(k)} = {_toml_value(v)}" for k, v in value.items() if v is not None]
+        return "{ " + ", ".join(entries) + " }" if entries else "{}"
     if isinstance(value, (list, tuple)):
         return "[" + ", ".join(_toml_value(v) for v in value) + "]"
     if isinstance(value, sympy.MatrixBase):
@@ -375,19 +407,20 @@ def _toml_value(value) -> str:
 
 
 def dump_gain_document(document: dict, header: str = "") -> str:
-    """Write a gain document (top-level scalars, then one table per section)."""
+    """Write a gain document (top-level scalars, then one table per section, a table inside a section inline), so
+    that tomllib reads back the document written: every field a gain file may hold, ``[model] lock`` and
+    ``limits`` included."""
     lines = [f"# {line}" for line in header.splitlines()] if header else []
     for key, value in document.items():
-        if not isinstance(value, dict):
-            lines.append(f"{key} = {_toml_value(value)}")
+        if not isinstance(value, dict) and value is not None:
+            lines.append(f"{_toml_key(key)} = {_toml_value(value)}")
     for key, value in document.items():
         if isinstance(value, dict):
             lines.append("")
-            lines.append(f"[{key}]")
+            lines.append(f"[{_toml_key(key)}]")
             for name, entry in value.items():
                 if entry is not None:
-                    bare = name if name.replace("_", "").replace("-", "").isalnum() else _toml_value(name)
-                    lines.append(f"{bare} = {_toml_value(entry)}")
+                    lines.append(f"{_toml_key(name)} = {_toml_value(entry)}")
     return "\n".join(lines) + "\n"
 
 
