@@ -29,8 +29,8 @@ from lyapcert.engine.execution import SPLIT_SLOWDOWN, emit, in_worker_process, p
 from lyapcert.engine.runner import ProofReport, build_context, check_one, run_obligations, selected_ids, verify
 
 __all__ = ["ReadTrackingResults", "selected_ids", "plan_units", "verify_on", "check_unit", "faithful_results",
-           "estimated_seconds", "record_seconds", "learned_links", "split_estimate", "PRIOR_SECONDS",
-           "EVERY_EARLIER"]
+           "estimated_seconds", "record_seconds", "timing_key", "unmeasured", "ARM_KEY", "learned_links", "split_estimate",
+           "PRIOR_SECONDS", "EVERY_EARLIER"]
 
 #: the cost assumed for an obligation never timed on this machine: simulation claims and obligations
 #: marked slow are assumed long, the rest short (a scheduling hint only)
@@ -98,20 +98,52 @@ class ReadTrackingResults(dict):
         return super().items()
 
 
+#: the prefix of an own arm's hint keys: its obligations' seconds depend on the arm, not on the gain set's name
+ARM_KEY = "arm:"
+
+
+def timing_key(gains) -> str:
+    """The key of a gain set's hints: its name for the proof's own plant; for an arm of your own, the arm
+    (robot_table.arm_digest: its [model] table and the URDF's bytes), since one proof on a 6-joint arm takes tens
+    of times what it takes on the paper's 2-link arm, whatever the gain file is called."""
+    from lyapcert.models.robot_table import arm_digest, own_arm_table
+
+    table = own_arm_table(gains)
+    if table is None:
+        return gains.name
+    digest = arm_digest(table, gains.path)
+    return ARM_KEY + (digest[:16] if digest else "unreadable")
+
+
 def estimated_seconds(proof, ids: list[str], gain_set: str | None = None) -> dict:
     """Seconds each obligation took last time on this machine (for this gain set, else for any set of the
-    proof: sets differ in scope), as shipped for the shipped sets, or the prior for its kind."""
+    proof: sets differ in scope), as shipped for the shipped sets, or the prior for its kind. For an arm of your
+    own (``gain_set`` a timing_key of an arm) only that arm's own figures count: the proof's are of the paper's
+    arm; an obligation never timed on it takes the prior (``unmeasured`` names them)."""
     hints = shipped_hints(OBLIGATION_HINTS) | read_hints(hints_path(OBLIGATION_HINTS))
     by_id = {o.id: o for o in proof.obligations}
     prior = {i: PRIOR_SECONDS["long" if by_id[i].slow or by_id[i].method == "SIM" else "short"] for i in ids}
+    if gain_set is not None and gain_set.startswith(ARM_KEY):
+        return {i: hints.get(f"{proof.id}/{gain_set}/{i}", prior[i]) for i in ids}
     return {i: hints.get(f"{proof.id}/{gain_set}/{i}", hints.get(f"{proof.id}/{i}", prior[i])) for i in ids}
+
+
+def unmeasured(proof, ids: list[str], gain_set: str | None) -> list[str]:
+    """The obligations of an own arm's set (``gain_set`` a timing_key) with no figure of that arm on this machine:
+    their estimate is a prior, not a measurement. Empty for the proof's own plant (its sets ship timings)."""
+    if gain_set is None or not gain_set.startswith(ARM_KEY):
+        return []
+    hints = shipped_hints(OBLIGATION_HINTS) | read_hints(hints_path(OBLIGATION_HINTS))
+    return [i for i in ids if f"{proof.id}/{gain_set}/{i}" not in hints]
 
 
 def record_seconds(proof, results: dict, gain_set: str | None = None, slowdown: float = 1.0) -> None:
     """Keep each result's seconds as this machine's hint, in this process's terms (``slowdown``: how much
-    slower the results ran, on workers side by side), for the gain set and for the proof."""
+    slower the results ran, on workers side by side), for the gain set and for the proof. An own arm's
+    (``gain_set`` a timing_key) are kept for that arm only: they say nothing of the paper's arm."""
     seconds = {i: r.seconds / slowdown for i, r in results.items()}
-    record_hints(OBLIGATION_HINTS, {f"{proof.id}/{i}": s for i, s in seconds.items()}
+    own_arm = gain_set is not None and gain_set.startswith(ARM_KEY)
+    record_hints(OBLIGATION_HINTS, ({} if own_arm else {f"{proof.id}/{i}": s for i, s in seconds.items()})
                  | ({f"{proof.id}/{gain_set}/{i}": s for i, s in seconds.items()} if gain_set else {}))
 
 
@@ -240,20 +272,26 @@ def verify_on(pool, proof, gains, *, tolerances=DEFAULT_TOLERANCES, progress=Non
     ids = selected_ids(proof, only)
     if pool is None or not pool.parallel or pool.size < 2:
         return _here(proof, gains, tolerances, progress, only, on_result, load_proof, "in this process")
-    costs = estimated_seconds(proof, ids, gains.name)
+    key = timing_key(gains)
+    costs = estimated_seconds(proof, ids, key)
     units = plan_units(proof, ids, pool.size, costs, learned_links(proof, ids))
     if len(units) < 2:
         return _here(proof, gains, tolerances, progress, only, on_result, load_proof,
                      "in this process (its obligations are linked: one unit)")
     here, split = split_estimate(costs, units, split_overhead(pool))
     modes = read_hints(hints_path(SET_MODE_HINTS)) if only is None else {}
-    split_mode = f"{proof.id}/{gains.name}/{pool_key(pool)}"
-    here_seen, split_seen = modes.get(f"{proof.id}/{gains.name}/here"), modes.get(split_mode)
+    split_mode = f"{proof.id}/{key}/{pool_key(pool)}"
+    here_seen, split_seen = modes.get(f"{proof.id}/{key}/here"), modes.get(split_mode)
     here, split = here_seen or here, split_seen or split
     basis = "measured" if here_seen and split_seen else "estimated"
+    # an own arm's obligations never timed on this machine have only a prior for their kind: a figure printed
+    # from it would be a guess (the paper's arm took 2 s where a 6-joint arm takes a minute)
+    guessed = unmeasured(proof, ids, key) if not (here_seen and split_seen) else []
+    estimate_text = (f"no estimate for this arm yet: {len(guessed)} of its {len(ids)} obligations never ran on this "
+                     "machine; this run's times are kept for the next" if guessed else
+                     f"{basis} {here:.0f} s here, {split:.0f} s split over {pool.size} workers")
     if pool.auto and split >= here:
-        return _here(proof, gains, tolerances, progress, only, on_result, load_proof,
-                     f"in this process ({basis} {here:.0f} s here, {split:.0f} s split over {pool.size} workers)")
+        return _here(proof, gains, tolerances, progress, only, on_result, load_proof, f"in this process ({estimate_text})")
     started = time.perf_counter()
     say(f"{proof.id}: {len(ids)} obligations in {len(units)} units on {pool.where}")
 
@@ -268,7 +306,7 @@ def verify_on(pool, proof, gains, *, tolerances=DEFAULT_TOLERANCES, progress=Non
     mapped = time.perf_counter() - started
     results = _merged(proof, gains, tolerances, progress, ids, faithful_results(ids, units, outs))
     if load_proof is not None:  # a shipped proof: its times and links are this machine's hints for the next split
-        record_seconds(proof, results, gains.name, slowdown=SPLIT_SLOWDOWN)
+        record_seconds(proof, results, key, slowdown=SPLIT_SLOWDOWN)
         lookups: dict = {}
         for out in outs:
             for obligation_id, found in out["lookups"].items():
@@ -280,7 +318,8 @@ def verify_on(pool, proof, gains, *, tolerances=DEFAULT_TOLERANCES, progress=Non
     if on_result is not None:
         for obligation_id, result in results.items():
             on_result(proof.obligation(obligation_id), result)
-    estimate = f"{basis} {split:.0f} s against {here:.0f} s here" if pool.auto else "as asked"
+    estimate = ("as asked" if not pool.auto else estimate_text if guessed
+                else f"{basis} {split:.0f} s against {here:.0f} s here")
     return ProofReport(proof, gains, results, tolerances, time.perf_counter() - started,
                        selection=sorted(only) if only else None,
                        execution=f"split into {len(units)} units on {pool.where} ({estimate})")
@@ -293,12 +332,13 @@ def _here(proof, gains, tolerances, progress, only, on_result, load_proof, where
                     results=tracking)
     results = dict(tracking.items())
     if load_proof is not None:
-        record_seconds(proof, results, gains.name)
+        key = timing_key(gains)
+        record_seconds(proof, results, key)
         _record_links(proof, tracking.lookups, [take_links(proof.id)])
         if only is None:
             # a set of `check` ran beside another on the other worker: in its own terms, as a verify would run it
             slowdown = SPLIT_SLOWDOWN if in_worker_process() else 1.0
-            record_hints(SET_MODE_HINTS, {f"{proof.id}/{gains.name}/here": report.seconds / slowdown})
+            record_hints(SET_MODE_HINTS, {f"{proof.id}/{key}/here": report.seconds / slowdown})
     else:
         take_links(proof.id)
     (progress or (lambda message: None))(f"{proof.id}: {where}")

@@ -29,7 +29,8 @@ from lyapcert.models.mechanics import Manipulator
 from lyapcert.models.robot_description import RobotDescription, dh_description, urdf_description
 from lyapcert.models.serial_arm import DEFAULT_GRAVITY, serial_manipulator
 
-__all__ = ["Arm", "MODEL_KEYS", "arm_from_model_table", "own_arm_fields", "own_arm_table", "urdf_path_rebased"]
+__all__ = ["Arm", "MODEL_KEYS", "arm_digest", "arm_from_model_table", "own_arm_fields", "own_arm_table", "urdf_digest",
+           "urdf_path_rebased"]
 
 MODEL_KEYS = ("urdf", "dh", "base", "tip", "lock", "gravity", "limits")
 
@@ -99,6 +100,30 @@ def _arm_key(table, path: str):
             return None
     text = json.dumps(table, sort_keys=True, default=repr)
     return text, path, hashlib.sha256(urdf_bytes).hexdigest()
+
+
+def urdf_digest(table, path: str) -> str | None:
+    """SHA-256 of the bytes of the URDF file a ``[model]`` table names (relative to ``path``, the file holding it);
+    None for a DH table or a file that cannot be read."""
+    if not isinstance(table, dict) or not isinstance(table.get("urdf"), str) or not table["urdf"]:
+        return None
+    try:
+        return hashlib.sha256(_urdf_file(table["urdf"], _directory_of(path)).read_bytes()).hexdigest()
+    except OSError:
+        return None
+
+
+def arm_digest(table, path: str) -> str | None:
+    """What names one arm wherever its files lie: SHA-256 of its ``[model]`` table with the URDF path replaced by
+    the file's content digest. None when the table is not one or its URDF cannot be read."""
+    if not isinstance(table, dict):
+        return None
+    named = dict(table)
+    if "urdf" in named:
+        named["urdf"] = urdf_digest(table, path)
+        if named["urdf"] is None:
+            return None
+    return hashlib.sha256(json.dumps(named, sort_keys=True, default=repr).encode()).hexdigest()
 
 
 def _directory_of(path: str) -> Path | None:
