@@ -2,10 +2,15 @@
 the joint that leaves a bracket open, suggested gains and gain-file templates; and the gain files around it
 (synthesize writes back every field, lock included)."""
 
+import hashlib
+import json
+import shutil
 import subprocess
 import sys
 import tomllib
 from pathlib import Path
+
+import pytest
 
 ROOT = Path(__file__).resolve().parent.parent
 ARM3 = ROOT / "examples" / "arm3"
@@ -81,3 +86,93 @@ def test_an_own_arms_estimate_is_its_own_measurement_or_says_there_is_none(tmp_p
     second = units.verify_on(_PendingPool(), proof, gains, load_proof=get_proof)
     assert f"estimated {sum(again.values()):.0f} s here" in second.execution
     assert [r.verdict for r in second.results.values()] == [r.verdict for r in first.results.values()]
+
+
+@pytest.fixture(scope="module")
+def arm3_result(tmp_path_factory):
+    """`lyapcert arm arm3.toml --json out/arm.json` in a directory of its own (the URDF beside the model file)."""
+    where = tmp_path_factory.mktemp("arm3-result")
+    for name in ("arm3.urdf", "arm3.toml"):
+        (where / name).write_bytes((ARM3 / name).read_bytes())
+    done = _lyapcert("arm", "arm3.toml", "--gap", "1e-6", "--json", "out/arm.json", cwd=where)
+    assert done.returncode == 0, done.stderr[-2000:]
+    return where
+
+
+def _no_solver(monkeypatch):
+    import cvxpy
+
+    monkeypatch.setattr(cvxpy.Problem, "solve", lambda *a, **k: (_ for _ in ()).throw(AssertionError("solved")))
+
+
+def _copied(source: Path, to: Path) -> Path:
+    shutil.copytree(source, to)
+    return to / "out" / "arm.json"
+
+
+def test_an_arm_result_rechecks_offline_from_another_directory_with_no_solver(arm3_result, tmp_path, monkeypatch):
+    from lyapcert.arm_result import recheck_arm
+
+    result = _copied(arm3_result, tmp_path / "moved")
+    body = json.loads(result.read_text())
+    assert body["model"]["urdf"] == "../arm3.urdf"  # relative to the result, pinned by its bytes
+    assert body["urdf_sha256"] == hashlib.sha256((ARM3 / "arm3.urdf").read_bytes()).hexdigest()
+    assert [s["kind"] for s in body["solves"]] == ["joint-by-joint Gram certificate"] * 2
+    _no_solver(monkeypatch)
+    monkeypatch.chdir(tmp_path)  # somewhere else than the result
+    outcome = recheck_arm(body, result.relative_to(tmp_path))
+    assert outcome.ok and outcome.rederived == ["Mm", "MM", "gamma"], outcome.failures
+    assert not outcome.not_rechecked
+    again = _lyapcert("recheck", str(result), cwd=ROOT)
+    assert again.returncode == 0 and "3 bracket(s) re-derived offline with no solver" in again.stdout, again.stdout
+
+
+def _forge_mm_lower(body, where):
+    body["constants"][0]["lower"] *= 1.001
+
+
+def _forge_certificate(body, where):
+    certificate = body["constants"][0]["chain"]["certificate"]
+    certificate["G"][0][0][0] = repr(float(certificate["G"][0][0][0]) * 1.5)
+
+
+def _forge_logged_certificate(body, where):
+    certificate = body["solves"][1]["certificate"]  # MM's, as the replay reads it
+    certificate["P"][0][0][1] = repr(float(certificate["P"][0][0][1]) + 1e-3)
+
+
+def _forge_domain(body, where):
+    body["domain"][1] = body["domain"][1].replace("[-pi/2, pi/2]", "[-pi/4, pi/4]")
+
+
+def _forge_limits(body, where):
+    body["model"]["limits"]["shoulder"] = ["-pi/4", "pi/4"]
+
+
+def _edit_urdf(body, where):
+    urdf = where / "arm3.urdf"
+    urdf.write_text(urdf.read_text().replace('<mass value="0.8"/>', '<mass value="0.9"/>'))
+
+
+@pytest.mark.parametrize("forge, field, words", [
+    (_forge_mm_lower, "constants.Mm", "lower: "),
+    (_forge_certificate, "constants.Mm", "chain.certificate.G[0][0][0]: the recorded evidence is not the re-derived"),
+    (_forge_logged_certificate, "constants.MM", "no certificate of that checks"),
+    (_forge_domain, "domain", "where the arm gives"),
+    (_forge_limits, "domain", "where the arm gives"),
+    (_edit_urdf, "model.urdf", "the URDF changed since the result"),
+], ids=["a raised Mm lower end", "a moved certificate entry", "a moved entry of the certificate replayed",
+        "a changed domain", "changed limits", "an edited URDF"])
+def test_a_forged_arm_result_fails_recheck_naming_the_field(arm3_result, tmp_path, monkeypatch, forge, field, words):
+    from lyapcert.arm_result import arm_digest_of, recheck_arm
+
+    result = _copied(arm3_result, tmp_path / "forged")
+    body = json.loads(result.read_text())
+    forge(body, result.parent.parent)
+    body["digest"] = arm_digest_of(body)  # a forger recomputes the digest: it detects accidents only
+    _no_solver(monkeypatch)
+    outcome = recheck_arm(body, result)
+    assert not outcome.ok
+    assert any(where == field and words in reason for where, reason in outcome.failures), outcome.failures
+    if forge is _edit_urdf:  # not a forgery: said as it is, and nothing re-derived
+        assert len(outcome.failures) == 1 and not outcome.rederived

@@ -152,7 +152,7 @@ def test_a_small_cell_budget_exits_3_with_brackets_that_still_hold(tmp_path):
         assert result.returncode == (3 if name == "small" else 0), result.stderr
         bodies[name] = {c["name"]: c for c in json.loads(out.read_text())["constants"]}
         outputs[name] = result.stdout
-    assert "cell budget of 50 per cover" in outputs["small"]
+    assert "open: the cell budget of 50 cells per cover (--max-cells)" in outputs["small"]
     for constant in ("Mm", "MM", "gamma"):
         small, full = bodies["small"][constant], bodies["default"][constant]
         # Mm and MM come from the joint-by-joint certificate, which no cell budget limits; γ from a cover

@@ -324,9 +324,12 @@ def cmd_check(args) -> int:
 
 
 def cmd_recheck(args) -> int:
+    from lyapcert.arm_result import ARM_FORMAT
     from lyapcert.recheck import recheck_body, read_result, rerun
 
     body = read_result(args.result)
+    if body.get("format") == ARM_FORMAT:
+        return _recheck_arm(body, args)
     say = _progress(True)
     try:
         outcome = recheck_body(body, rederive=not args.quick, progress=say)
@@ -353,6 +356,29 @@ def cmd_recheck(args) -> int:
           f"certificate(s) re-checked, {derived}, "
           + (f"{len(outcome.rerun)} re-run with the solver and simulations, " if outcome.rerun is not None else "")
           + f"{len(outcome.not_rechecked)} verdict(s) not re-checkable offline, {len(outcome.failures)} failure(s)")
+    return EXIT_OK if outcome.ok else EXIT_REFUTED
+
+
+def _recheck_arm(body: dict, args) -> int:
+    """``recheck`` of an ``arm --json`` result: the URDF beside it, the domain, each bracket re-derived offline."""
+    from lyapcert.arm_result import recheck_arm
+    from lyapcert.progress import StepProgress
+
+    if args.rerun:
+        raise InputError("--rerun: an arm result has nothing that needs a solver or a simulation to re-run")
+    progress = StepProgress()
+    outcome = recheck_arm(body, Path(args.result), rederive=not args.quick, progress=progress)
+    progress.clear()
+    for where, reason in outcome.failures:
+        print(f"FAILED {where}: {reason}")
+    for name, reason in outcome.not_rechecked:
+        print(f"not re-checkable offline: {name} ({reason})")
+    for note in outcome.notes:
+        print(f"note: {note}")
+    print(f"{args.result}: digest {'ok' if outcome.digest_ok else 'MISMATCH'} (a digest anyone can recompute: it "
+          f"detects accidents, not forgery), {len(outcome.rederived)} bracket(s) re-derived offline with no solver "
+          f"({', '.join(outcome.rederived) or 'none'}) in {outcome.seconds:.1f} s, {len(outcome.not_rechecked)} not "
+          f"re-checkable offline, {len(outcome.failures)} failure(s)")
     return EXIT_OK if outcome.ok else EXIT_REFUTED
 
 
@@ -399,20 +425,92 @@ def _arm_table(args) -> tuple[dict, str]:
     return document["model"], str(path)
 
 
+#: the exit status of a run stopped by a signal, as a shell reports one (128 + the signal's number)
+_SIGNAL_EXIT = {2: 130, 15: 143}
+
+
 def cmd_arm(args) -> int:
     import dataclasses
 
-    from lyapcert.checks.arm_constants import arm_constants
+    from lyapcert.arm_gains import OWN_ARM_PROOFS, SETPOINT_PROOFS, suggestions, template
+    from lyapcert.arm_result import arm_body
+    from lyapcert.checks.arm_constants import arm_constants, gamma_bracket
+    from lyapcert.core.gainfile import dump_gain_document
+    from lyapcert.core.offline import recording
     from lyapcert.core.tolerances import DEFAULT_TOLERANCES
-    from lyapcert.models.robot_table import arm_from_model_table
+    from lyapcert.models.robot_table import arm_from_model_table, urdf_path_rebased
+    from lyapcert.papers.passivity.rigid import configuration_box
+    from lyapcert.progress import StepProgress
 
     json_path = check_output_file(args.json, "--json")
+    out_path = check_output_file(args.out, "--out")
     if not 0 < args.gap < 1:
         raise InputError(f"--gap: expected a relative gap between 0 and 1, found {args.gap}")
     if args.max_cells is not None and args.max_cells < 1:
         raise InputError(f"--max-cells: expected a positive number of cells, found {args.max_cells}")
+    if args.time_limit is not None and not args.time_limit > 0:
+        raise InputError(f"--time-limit: expected a positive number of seconds, found {args.time_limit}")
+    if args.template is not None and args.template not in OWN_ARM_PROOFS:
+        raise InputError(f"--template: expected one of {', '.join(OWN_ARM_PROOFS)}, found {args.template!r}")
+    if out_path is not None and args.template is None:
+        raise InputError("--out: writes a --template PROOF; give the proof")
+    if out_path is not None and out_path.exists() and not args.force:
+        raise InputError(f"--out: {out_path} exists (--force overwrites it)")
     table, source = _arm_table(args)
-    arm = arm_from_model_table(table, source)
+    progress = StepProgress()
+    started = time.perf_counter()
+    tolerances = DEFAULT_TOLERANCES if args.max_cells is None else dataclasses.replace(
+        DEFAULT_TOLERANCES, region_max_cells=args.max_cells)
+    # a stop request (Ctrl-C, SIGTERM, --time-limit) from here on ends the work with the brackets that hold
+    with interrupt.keep_what_holds(args.time_limit), recording() as solves:
+        arm = arm_from_model_table(table, source)
+        _print_arm(arm)
+        constants = arm_constants(arm, relative_gap=args.gap, tolerances=tolerances, progress=progress)
+        extra = []
+        circle = configuration_box(arm.model.q)
+        if args.template in SETPOINT_PROOFS and interrupt.stop_reason() is None:
+            if (arm.domain.lower, arm.domain.upper) == (circle.lower, circle.upper):
+                extra.append(dataclasses.replace(next(c for c in constants if c.name == "gamma"), name="gamma_circle"))
+            else:  # the set-point theorems are global: their γ is over every joint's full circle
+                progress("γ over every joint's full circle, for the template")
+                extra.append(dataclasses.replace(gamma_bracket(dataclasses.replace(arm, domain=circle),
+                                                               relative_gap=args.gap, tolerances=tolerances,
+                                                               progress=progress), name="gamma_circle"))
+        stopped = interrupt.stop_reason()
+    progress.clear()
+    _print_constants(constants + extra, args.gap)
+    brackets = {c.name: c for c in constants + extra}
+    print("\nwhat each own-arm proof needs of its gains (ε = 1/100, their default margin):")
+    for line in suggestions(brackets, gamma_domain="over the domain above"):
+        print(f"  {line}")
+    if json_path is not None:
+        body = arm_body(arm=arm, table=table, source=source, json_path=json_path, relative_gap=args.gap,
+                        tolerances=tolerances, constants=constants, extra=extra, solves=solves, stopped=stopped,
+                        seconds=time.perf_counter() - started)
+        write_atomic(json_path, json.dumps(jsonable(body), indent=2) + "\n")
+        print(f"\nresult written to {json_path}" + (" (its open brackets marked)" if stopped else ""))
+    if args.template is not None:
+        document, header = template(args.template, table, arm.model.n, arm.domain, brackets)
+        where = (out_path or Path.cwd()).resolve().parent if out_path else Path.cwd()
+        document = urdf_path_rebased(document, Path(source).resolve().parent, where)
+        text = dump_gain_document(document, header=header)
+        if out_path is None:
+            print(f"\ntemplate of {args.template} (give --out FILE to write it):\n{text}")
+        else:
+            write_atomic(out_path, text)
+            print(f"\ntemplate of {args.template} written to {out_path}: lyapcert verify {args.template} --gains "
+                  f"{out_path}")
+    if stopped is not None:
+        print(f"\nstopped: {stopped}; the brackets shown hold, the open ones marked with why"
+              + (f" (exit {_SIGNAL_EXIT.get(interrupt.stop_signal(), 3)})"))
+        return _SIGNAL_EXIT.get(interrupt.stop_signal(), EXIT_INCONCLUSIVE)
+    if all(c.status == "proved" for c in constants):
+        return EXIT_OK
+    print("\nnot every bracket closed to the gap (exit 3): the brackets shown still hold, and each open one says why")
+    return EXIT_INCONCLUSIVE
+
+
+def _print_arm(arm) -> None:
     description = arm.description
     print(f"arm {description.name}: {arm.model.n} moving joints from '{description.base}' to '{description.tip}' "
           f"(gravity {[str(g) for g in arm.gravity]} m/s²)")
@@ -420,35 +518,27 @@ def cmd_arm(args) -> int:
         print(f"  {line}")
     for note in description.notes:
         print(f"  note: {note}")
-    say = _progress(True)
-    started = time.perf_counter()
-    tolerances = DEFAULT_TOLERANCES if args.max_cells is None else dataclasses.replace(
-        DEFAULT_TOLERANCES, region_max_cells=args.max_cells)
-    constants = arm_constants(arm, relative_gap=args.gap, tolerances=tolerances, progress=say)
-    _clear_progress(say)
-    print(f"\ncertified over the domain (relative gap {args.gap:g}):")
+    sys.stdout.flush()
+
+
+def _print_constants(constants: list, gap: float) -> None:
+    print(f"\ncertified over the domain (relative gap {gap:g}):")
     for c in constants:
+        label = "γ circle" if c.name == "gamma_circle" else c.name
+        meaning = c.meaning + (" over every joint's full circle" if c.name == "gamma_circle" else "")
+        if c.status == "not computed":
+            print(f"  {label:<8} = {meaning}: not computed ({c.reason})")
+            continue
+        lower = "−∞" if c.lower is None else f"{c.lower:.10g}"
+        upper = "+∞" if c.upper is None else f"{c.upper:.10g}"
         how = "joint-by-joint certificate" if c.method == "chain" else f"{c.cells} cells"
-        print(f"  {c.name:<6} = {c.meaning:<22} ∈ [{c.lower:.10g}, {c.upper:.10g}]  relative width "
-              f"{c.relative_width:.2e}  {c.status}  ({how}, {c.seconds:.1f} s)")
+        width = "" if c.relative_width is None else f"  relative width {c.relative_width:.2e}"
+        print(f"  {label:<8} = {meaning:<22} ∈ [{lower}, {upper}] {c.units}{width}  {c.status}  ({how}, "
+              f"{c.seconds:.1f} s)")
+        if c.reason:
+            print(f"           open: {c.reason}")
         if c.periods:
             print("           covered over one period of " + ", ".join(f"{q} ({p})" for q, p in c.periods.items()))
-    if json_path is not None:
-        body = {"arm": description.name, "source": source, "base": description.base, "tip": description.tip,
-                "joints": list(description.dof), "domain": arm.domain_text(), "gravity": [str(g) for g in arm.gravity],
-                "relative_gap": args.gap, "constants": [c.to_dict() for c in constants],
-                "seconds": time.perf_counter() - started}
-        write_atomic(json_path, json.dumps(jsonable(body), indent=2) + "\n")
-        print(f"result written to {json_path}")
-    if all(c.status == "proved" for c in constants):
-        return EXIT_OK
-    if any(c.status != "proved" and c.method != "chain" for c in constants):
-        print(f"\nnot every bracket closed to the gap within the cell budget of {tolerances.region_max_cells} per "
-              "cover (exit 3; --max-cells raises it); the brackets shown still hold")
-    else:
-        print("\nnot every bracket closed to the gap: the joint-by-joint certificate and the best configuration found "
-              "differ by more (exit 3); the brackets shown still hold")
-    return EXIT_INCONCLUSIVE
 
 
 def cmd_roa(args) -> int:
@@ -780,6 +870,14 @@ def build_parser() -> argparse.ArgumentParser:
 
     p.add_argument("--max-cells", type=int, metavar="N", help="cells per cover before it stops with the bracket it has "
                    f"(default {DEFAULT_TOLERANCES.region_max_cells})")
+    p.add_argument("--time-limit", type=float, metavar="SECONDS", help="stop after this long with the brackets that "
+                   "hold, the open ones marked (exit 3); Ctrl-C (exit 130) and SIGTERM (exit 143) do the same, a "
+                   "second one stops at once")
+    p.add_argument("--template", metavar="PROOF", help="also write a gain file of this own-arm proof for the arm "
+                   "(rigid-position-feedback, elastic-motor-feedback, elastic-link-feedback, vobcde-known-robot), "
+                   "its gains from the certified constants with a stated margin")
+    p.add_argument("--out", metavar="FILE", help="where --template writes the gain file (default: printed)")
+    p.add_argument("--force", action="store_true", help="overwrite --out if it exists")
     p.set_defaults(run=cmd_arm)
     p = sub.add_parser("bound", help="decide a claim of your own over a box: f < C, f > C, or a matrix ⪰ / ⪯ 0",
                        description="Examples: lyapcert bound 'x**2 + y**2 - 3' --var x=-1:1 --var y=-1:1 --below 0 ; "

@@ -3,7 +3,8 @@
 Off a terminal (CI logs, ``lyapcert check > log``) every line is written and flushed as it happens: one when a
 gain set starts, one when it ends (time, verdict, whether as expected), and one for every obligation slower
 than a few seconds. On a terminal, rich draws a bar with the running sets and prints the same end lines.
-Progress goes to stderr; stdout keeps the command's result.
+Progress goes to stderr; stdout keeps the command's result. StepProgress does the same for one long computation
+(``lyapcert arm``): its steps as lines in a log, redrawn in place on a terminal.
 """
 
 from __future__ import annotations
@@ -12,7 +13,7 @@ import sys
 import threading
 import time
 
-__all__ = ["CheckProgress"]
+__all__ = ["CheckProgress", "StepProgress"]
 
 
 class CheckProgress:
@@ -79,3 +80,41 @@ class CheckProgress:
         if self._rich is not None:
             self._rich.stop()
             self._rich = None
+
+
+class StepProgress:
+    """A long computation's steps (``progress(message)`` callbacks): on a terminal one line redrawn in place; in a
+    log a line per step, timed, and a repeat of the same step (a cover's next level) at most every ``every``
+    seconds, so a CI log shows the run is alive without a line per cell level."""
+
+    def __init__(self, *, stream=None, live: bool | None = None, every: float = 10.0):
+        self.stream = stream or sys.stderr
+        self.live = self.stream.isatty() if live is None else live
+        self.every = every
+        self.started = time.perf_counter()
+        self._last_kind, self._last_time = None, float("-inf")
+
+    def __call__(self, message: str) -> None:
+        now = time.perf_counter()
+        stamp = f"[{now - self.started:6.1f} s]"
+        if self.live:
+            self.stream.write(f"\r\033[K{stamp} {message[:100]}")
+        else:
+            kind = "".join(c for c in message if not (c.isdigit() or c in ".,[]()e+-"))
+            if kind == self._last_kind and now - self._last_time < self.every:
+                return
+            self._last_kind, self._last_time = kind, now
+            self.stream.write(f"{stamp} {message}\n")
+        self.stream.flush()
+
+    def line(self, message: str) -> None:
+        """A line that stays (a result as it is found), on a terminal too."""
+        if self.live:
+            self.stream.write("\r\033[K")
+        self.stream.write(f"[{time.perf_counter() - self.started:6.1f} s] {message}\n")
+        self.stream.flush()
+
+    def clear(self) -> None:
+        if self.live:
+            self.stream.write("\r\033[K")
+            self.stream.flush()

@@ -17,6 +17,7 @@ from lyapcert.certify.interval import Interval, compile_float, compile_interval,
 from lyapcert.certify.one_period import one_period_box
 from lyapcert.certify.region import Box, Enclosure, _Cover, cell_matrices
 from lyapcert.certify.trig_eigen_cover import trig_form, vertex_top_bound
+from lyapcert.core import interrupt
 from lyapcert.core.tolerances import DEFAULT_TOLERANCES, Tolerances
 
 __all__ = ["enclose_largest_eigenvalue", "enclose_spectral_norm", "NormEnclosure", "VERTEX_MAX_COORDINATES"]
@@ -35,7 +36,7 @@ class NormEnclosure:
     upper: float
     argmax: list
     status: str  # "proved" when both covers closed to their gap, else "inconclusive" (the bracket still holds)
-    covers: tuple  # the Enclosures of λmax(A) and of λmax(−A)
+    covers: tuple  # the Enclosures of λmax(A) and of λmax(−A); that of λmax(A) alone when asked to stop after it
 
 
 def enclose_spectral_norm(matrix, box: Box, *, relative_gap: float | None = None,
@@ -44,6 +45,8 @@ def enclose_spectral_norm(matrix, box: Box, *, relative_gap: float | None = None
     :func:`enclose_largest_eigenvalue`."""
     matrix = sympy.Matrix(matrix)
     up = enclose_largest_eigenvalue(matrix, box, relative_gap=relative_gap, tolerances=tolerances, progress=progress)
+    if interrupt.stop_reason() is not None:  # asked to stop (core.interrupt.keep_what_holds): the lower end holds
+        return NormEnclosure(max(up.attained, 0.0), float("inf"), up.argmax, "inconclusive", (up,))
     down = enclose_largest_eigenvalue(-matrix, box, relative_gap=relative_gap, tolerances=tolerances, progress=progress)
     inner = up if up.attained >= down.attained else down
     return NormEnclosure(max(up.attained, down.attained, 0.0), max(up.upper, down.upper, 0.0), inner.argmax,

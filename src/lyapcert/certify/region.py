@@ -18,6 +18,7 @@ import numpy as np
 import sympy
 from scipy import optimize
 
+from lyapcert.core import interrupt
 from lyapcert.core.expression_reader import as_sympy
 from lyapcert.certify.bernstein import (
     bernstein_form, cell_range, children_per_cell, corners_farthest_first, split_cells,
@@ -192,7 +193,7 @@ def bisect_cells(lo, hi, axis):
 
 
 def bisect_until_decided(decide, lo0, hi0, max_cells: int, choose_axis=None, progress=None,
-                         split_every_axis_up_to: int = 0):
+                         split_every_axis_up_to: int = 0, should_stop=None):
     """Bisect the cell [lo0, hi0] until ``decide(lo, hi) -> (done_mask, refuted_index_or_None)`` settles every
     cell. ``decide`` may return a third item, the per-cell sensitivity of each axis it computed anyway: the open
     cells are then cut across their most sensitive axis (``sensitive_axis``) without ``choose_axis``. Up to
@@ -201,7 +202,8 @@ def bisect_until_decided(decide, lo0, hi0, max_cells: int, choose_axis=None, pro
     Returns (status, cells, depth, payload): ("refuted", …, (lo, hi) of the refuting cell),
     ("inconclusive", …, (lo, hi) of the open cells) when the next level would pass ``max_cells``, or
     ("proved", …, None). The budget is of cells, never of seconds: the verdict must not depend on the
-    machine's load."""
+    machine's load. ``should_stop()`` (asked once a level) true ends it as the budget does, with the open cells:
+    a request of the user's (core.interrupt.keep_what_holds), never a verdict's."""
     lo, hi = lo0[None, :].copy(), hi0[None, :].copy()
     cells = depth = 0
     every_axis = lo0.size <= split_every_axis_up_to
@@ -213,7 +215,8 @@ def bisect_until_decided(decide, lo0, hi0, max_cells: int, choose_axis=None, pro
         lo, hi = lo[~done], hi[~done]
         if not lo.shape[0]:
             break
-        if cells + (2 ** lo.shape[1] if every_axis else 2) * lo.shape[0] > max_cells:
+        if cells + (2 ** lo.shape[1] if every_axis else 2) * lo.shape[0] > max_cells or (
+                should_stop is not None and should_stop()):
             return "inconclusive", cells, depth, (lo, hi)
         if every_axis:
             for axis in range(lo.shape[1]):
@@ -242,11 +245,21 @@ class _Cover:
     def run(self, decide, choose_axis=None, progress=None, split_every_axis_up_to: int = 0):
         """``decide(lo, hi) -> (done_mask, refuted_index_or_None[, sensitivity])``."""
         start = time.perf_counter()
+        asked = []
+
+        def should_stop():  # inside keep_what_holds only: a stopped cover keeps the bracket its open cells give
+            reason = interrupt.stop_reason()
+            if reason is not None:
+                asked.append(reason)
+            return reason is not None
+
         status, cells, depth, payload = bisect_until_decided(decide, self.lo0, self.hi0, self.tol.region_max_cells,
-                                                             choose_axis, progress, split_every_axis_up_to)
+                                                             choose_axis, progress, split_every_axis_up_to,
+                                                             should_stop)
         self.stats.cells += cells
         self.stats.max_depth = depth
-        self.stats.stopped_by = {"refuted": "witness", "inconclusive": "cell budget", "proved": "covered"}[status]
+        self.stats.stopped_by = asked[0] if asked and status == "inconclusive" else {
+            "refuted": "witness", "inconclusive": "cell budget", "proved": "covered"}[status]
         if status == "inconclusive":
             self._record_undecided(*payload)
         self.stats.seconds = time.perf_counter() - start

@@ -6,7 +6,9 @@
 Each is a bracket [lower, upper] that contains the true value, the inner end from an eigenvalue bound at a point,
 the outer end from a certificate: for Mm and MM the joint-by-joint Gram certificate of checks.inertia_enclosure
 (covers where it does not apply or leaves a gap), for γ a branch-and-bound cover of the domain
-(certify.eigen_cover), all rigorous. A cover that runs out of its cell budget still returns a valid, wider bracket, marked so.
+(certify.eigen_cover), all rigorous. A cover that runs out of its cell budget still returns a valid, wider bracket,
+marked so with the reason; so does work asked to stop (core.interrupt.keep_what_holds: Ctrl-C, SIGTERM, a time
+limit).
 """
 
 from __future__ import annotations
@@ -14,11 +16,14 @@ from __future__ import annotations
 import time
 from dataclasses import dataclass
 
+import numpy as np
+
 from lyapcert.certify.eigen_cover import enclose_spectral_norm
 from lyapcert.checks.inertia_enclosure import enclose_inertia_extreme
+from lyapcert.core import interrupt
 from lyapcert.core.tolerances import DEFAULT_TOLERANCES, Tolerances
 
-__all__ = ["ConstantBracket", "arm_constants", "INERTIA_COVER"]
+__all__ = ["ConstantBracket", "MEANINGS", "arm_constants", "constant_units", "gamma_bracket", "INERTIA_COVER"]
 
 #: the cell bound of the inertia covers: an arm's M(q) is a trigonometric polynomial of its revolute coordinates,
 #: and the vertex bound (certify.trig_eigen_cover) keeps its light directions apart from its heavy ones; "auto"
@@ -30,9 +35,11 @@ INERTIA_COVER = "auto"
 class ConstantBracket:
     name: str
     meaning: str
-    lower: float
-    upper: float
-    status: str  # "proved" (closed to the requested gap) or "inconclusive" (cell budget; the bracket still holds)
+    lower: float | None  # None: that end was not reached (asked to stop first); the other still holds
+    upper: float | None
+    #: "proved" (closed to the requested gap), "inconclusive" (the bracket holds, wider: ``reason`` says why) or
+    #: "not computed" (asked to stop before it started)
+    status: str
     at: dict  # coordinate -> value where the inner end is attained
     cells: int
     seconds: float
@@ -43,16 +50,38 @@ class ConstantBracket:
     #: cell bound ("vertex", "interval")
     method: str = "cover"
     chain: dict | None = None
+    reason: str = ""  # why a bracket is open: a cell budget, a time limit, an unlocked prismatic joint, …
+    units: str = ""
 
     @property
-    def relative_width(self) -> float:
+    def relative_width(self) -> float | None:
+        if self.lower is None or self.upper is None:
+            return None
         scale = max(abs(self.lower), abs(self.upper))
         return (self.upper - self.lower) / scale if scale > 0 else 0.0
 
     def to_dict(self) -> dict:
         return {"name": self.name, "meaning": self.meaning, "lower": self.lower, "upper": self.upper,
-                "relative_width": self.relative_width, "status": self.status, "at": self.at, "cells": self.cells,
-                "seconds": self.seconds, "periods": self.periods, "method": self.method, "chain": self.chain}
+                "relative_width": self.relative_width, "status": self.status, "reason": self.reason,
+                "units": self.units, "at": self.at, "cells": self.cells, "seconds": self.seconds,
+                "periods": self.periods, "method": self.method, "chain": self.chain}
+
+
+MEANINGS = {"Mm": "inf_q λmin(M(q))", "MM": "sup_q λmax(M(q))", "gamma": "sup_q ‖∂τg/∂q(q)‖₂"}
+
+
+def constant_units(arm) -> dict:
+    """The unit of each constant (SI): M's entries are kg·m² between revolute joints, kg between prismatic ones and
+    kg·m across; ∂τg/∂q's N·m/rad, N/m and N. With both kinds the eigenvalues mix them, so they hold in SI only."""
+    kinds = {arm.description.joint(j).kind == "prismatic" for j in arm.description.dof}
+    if kinds == {False}:
+        inertia, gravity = "kg·m²", "N·m/rad"
+    elif kinds == {True}:
+        inertia, gravity = "kg", "N/m"
+    else:
+        inertia = "SI: kg·m² between revolute joints, kg between prismatic ones, kg·m across"
+        gravity = "SI: N·m/rad between revolute joints, N/m between prismatic ones, N across"
+    return {"Mm": inertia, "MM": inertia, "gamma": gravity}
 
 
 def _enclose(arm, highest, gap, tolerances, progress):
@@ -62,31 +91,85 @@ def _enclose(arm, highest, gap, tolerances, progress):
     return enclosure, time.perf_counter() - started
 
 
+def _open_reason(status: str, stopped_by: str, chain: dict | None, tolerances: Tolerances) -> str:
+    """Why a bracket is wider than the gap, in the user's terms: a stop request is said as it is, a cover's budget
+    with its figure, and an unlocked prismatic joint (which the joint-by-joint certificate does not take) by name."""
+    if status == "proved":
+        return ""
+    text = (stopped_by or "").replace("cell budget", f"the cell budget of {tolerances.region_max_cells} cells "
+                                                    "per cover (--max-cells)")
+    if chain and chain.get("status") == "does not apply":
+        return f"{chain['reason']}: the joint-by-joint certificate does not apply, and the covers ended on {text}"
+    return text
+
+
+def _finite(value: float) -> float | None:
+    return float(value) if np.isfinite(value) else None
+
+
 def arm_constants(arm, *, relative_gap: float = 1e-6, tolerances: Tolerances = DEFAULT_TOLERANCES,
-                  progress=None) -> list[ConstantBracket]:
+                  progress=None, names: tuple = ("Mm", "MM", "gamma")) -> list[ConstantBracket]:
     """Mm, MM and γ of ``arm`` (a robot_table.Arm) over its domain, each closed to ``relative_gap`` where the
-    cell budget allows."""
+    cell budget allows. Inside core.interrupt.keep_what_holds a stop request ends the work with the brackets that
+    hold: the constant in progress keeps what it has, marked with the reason, and those not started are
+    "not computed". ``names``: which of them, in this order."""
     say = progress or (lambda message: None)
-    names = [str(q) for q in arm.model.q]
+    coordinates = [str(q) for q in arm.model.q]
+    units = constant_units(arm)
     out = []
 
     def at(point):
-        return dict(zip(names, point))
+        return dict(zip(coordinates, point))
 
-    say("Mm = inf λmin(M(q))")
-    low, seconds = _enclose(arm, False, relative_gap, tolerances, say)
-    out.append(ConstantBracket("Mm", "inf_q λmin(M(q))", -low.upper, -low.attained, low.status, at(low.argmax),
-                               low.stats.cells, seconds, low.stats.periods, low.stats.method, low.stats.chain))
-    say("MM = sup λmax(M(q))")
-    high, seconds = _enclose(arm, True, relative_gap, tolerances, say)
-    out.append(ConstantBracket("MM", "sup_q λmax(M(q))", high.attained, high.upper, high.status, at(high.argmax),
-                               high.stats.cells, seconds, high.stats.periods, high.stats.method, high.stats.chain))
+    def not_started(name) -> bool:
+        reason = interrupt.stop_reason()
+        if reason is not None:
+            out.append(ConstantBracket(name, MEANINGS[name], None, None, "not computed", {}, 0, 0.0, reason=reason,
+                                       units=units[name]))
+        return reason is not None
+
+    def inertia(name, highest):
+        say(f"{name} = {'sup λmax' if highest else 'inf λmin'}(M(q))")
+        found, seconds = _enclose(arm, highest, relative_gap, tolerances, say)
+        lower, upper = (found.attained, found.upper) if highest else (-found.upper, -found.attained)
+        reason = _open_reason(found.status, found.stats.stopped_by, found.stats.chain, tolerances)
+        out.append(ConstantBracket(name, MEANINGS[name], _finite(lower), _finite(upper), found.status,
+                                   at(found.argmax), found.stats.cells, seconds, found.stats.periods,
+                                   found.stats.method, found.stats.chain, reason, units[name]))
+
+    for name in names:
+        if not_started(name):
+            continue
+        if name == "gamma":
+            out.append(gamma_bracket(arm, relative_gap=relative_gap, tolerances=tolerances, progress=say))
+        else:
+            inertia(name, name == "MM")
+        done = out[-1]
+        say(f"{name} ∈ [{_shown(done.lower)}, {_shown(done.upper)}] {done.units}: {done.status} "
+            f"({done.seconds:.1f} s)")
+    return out
+
+
+def _shown(value: float | None) -> str:
+    return "?" if value is None else f"{value:.10g}"
+
+
+def gamma_bracket(arm, *, relative_gap: float = 1e-6, tolerances: Tolerances = DEFAULT_TOLERANCES,
+                  progress=None) -> ConstantBracket:
+    """γ = sup_q ‖∂τg/∂q(q)‖₂ over ``arm.domain`` (the one place γ is computed for an arm: ``lyapcert arm`` and
+    its templates, over the domain or over every joint's full circle)."""
+    say = progress or (lambda message: None)
     say("γ = sup ‖∂τg/∂q‖₂")
     started = time.perf_counter()
     # the Hessian of the potential: symmetric, so ‖·‖₂ = max |λ|
     norm = enclose_spectral_norm(arm.model.gravity_jacobian, arm.domain, relative_gap=relative_gap,
                                  tolerances=tolerances, progress=say)
-    out.append(ConstantBracket("gamma", "sup_q ‖∂τg/∂q(q)‖₂", norm.lower, norm.upper, norm.status, at(norm.argmax),
-                               sum(c.stats.cells for c in norm.covers), time.perf_counter() - started,
-                               norm.covers[0].stats.periods, norm.covers[0].stats.method))
-    return out
+    stopped = [c.stats.stopped_by for c in norm.covers if c.status != "proved"]
+    if len(norm.covers) < 2:  # asked to stop before the cover of λmax(−A)
+        stopped.append(interrupt.stop_reason() or "a stop request")
+    return ConstantBracket("gamma", MEANINGS["gamma"], norm.lower, _finite(norm.upper), norm.status,
+                           dict(zip([str(q) for q in arm.model.q], norm.argmax)),
+                           sum(c.stats.cells for c in norm.covers), time.perf_counter() - started,
+                           norm.covers[0].stats.periods, norm.covers[0].stats.method,
+                           reason=_open_reason(norm.status, stopped[0] if stopped else "", None, tolerances),
+                           units=constant_units(arm)["gamma"])

@@ -24,6 +24,7 @@ from lyapcert.certify.chain_certificate import certify_chain_bound
 from lyapcert.certify.eigen_cover import VERTEX_MAX_COORDINATES, enclose_largest_eigenvalue
 from lyapcert.certify.pointwise import rigorous_enclosure
 from lyapcert.certify.region import Box, CoverStats, Enclosure
+from lyapcert.core import interrupt
 from lyapcert.core.errors import InternalInconsistency
 from lyapcert.core.tolerances import DEFAULT_TOLERANCES, Tolerances
 from lyapcert.models.chain_recursion import NotARevoluteChain, revolute_chain
@@ -52,11 +53,17 @@ def enclose_inertia_extreme(arm, highest: bool, *, relative_gap: float | None = 
         chain = revolute_chain(arm.description)
     except NotARevoluteChain as exc:
         say(f"  the joint-by-joint certificate does not apply ({exc}): covers")
-        return enclose_largest_eigenvalue(Q, arm.domain, relative_gap=gap, tolerances=tolerances, progress=progress,
-                                          method=method)
+        cover = enclose_largest_eigenvalue(Q, arm.domain, relative_gap=gap, tolerances=tolerances, progress=progress,
+                                           method=method)
+        cover.stats.chain = {"status": "does not apply", "reason": str(exc)}
+        return cover
     sign = -1 if highest else 1  # λmin(s·D) ≥ μ  ⟺  λmax(−s·D) ≤ −μ
     _, point, vector = _search(chain, arm.domain, -sign)
     attained = _rayleigh_lower_bound(chain, model, highest, point, vector)
+    if interrupt.stop_reason() is not None:  # asked to stop (core.interrupt.keep_what_holds): the inner end holds
+        stats = CoverStats(method="chain", samples=SEARCH_SAMPLES, stopped_by=interrupt.stop_reason())
+        stats.seconds = time.perf_counter() - started
+        return Enclosure(attained, np.inf, [float(v) for v in point], "inconclusive", stats)
     say("  joint-by-joint Gram certificate (SDP, then exact and interval checks)")
     bound = certify_chain_bound(chain, sign, domain=arm.domain)
     boxes = [(bound, arm.domain)]
@@ -65,10 +72,16 @@ def enclose_inertia_extreme(arm, highest: bool, *, relative_gap: float | None = 
     upper = max(-b.bound if b.status == "proved" else np.inf for b, _ in boxes)
     evidence = bound.to_dict() if len(boxes) == 1 else {
         "boxes": [{"domain": box.to_dict(), **b.to_dict()} for b, box in boxes]}
-    stats = CoverStats(method="chain", samples=SEARCH_SAMPLES, chain=evidence)
+    stats = CoverStats(method="chain", samples=SEARCH_SAMPLES, chain=evidence, stopped_by="covered")
     stats.seconds = time.perf_counter() - started
     if _closed(upper, attained, gap):
         return Enclosure(attained, max(upper, attained), [float(v) for v in point], "proved", stats)
+    asked = interrupt.stop_reason()
+    stats.stopped_by = asked or (
+        f"the certificate's gap after {len(boxes)} boxes (at most {REFINE_BOXES})" if len(boxes) > 1
+        else f"the certificate's gap ({bound.reason})" if bound.status != "proved" else "the certificate's gap")
+    if asked is not None:
+        return Enclosure(attained, max(upper, attained), [float(v) for v in point], "inconclusive", stats)
     if len([x for x in model.q if model.D.has(x)]) > VERTEX_MAX_COORDINATES:
         # measured: covers of M's eigenvalues in four or more coordinates do not close (README, "inertia
         # bounds"); the certificate's bracket stands
@@ -78,6 +91,8 @@ def enclose_inertia_extreme(arm, highest: bool, *, relative_gap: float | None = 
     cover = enclose_largest_eigenvalue(Q, arm.domain, relative_gap=gap, tolerances=tolerances, progress=progress,
                                        method=method)
     cover.stats.chain = evidence
+    if cover.status != "proved":
+        cover.stats.stopped_by = f"{stats.stopped_by}; the covers after it: {cover.stats.stopped_by}"
     if cover.attained >= attained:
         attained, point = cover.attained, cover.argmax
     upper = min(upper, cover.upper)
@@ -99,8 +114,10 @@ def _search(chain, box, direction: int):
         return values[:, -1], vectors[:, :, -1]
 
     values, _ = top(samples)
-    best_point, best_value = None, -np.inf
+    best_point, best_value = samples[int(np.argmax(values))], float(values.max())
     for start in samples[np.argsort(-values)[:SEARCH_STARTS]]:
+        if interrupt.stop_reason() is not None:  # asked to stop: any point of the domain gives a valid inner end
+            break
         found = scipy.optimize.minimize(lambda x: -top(x)[0][0], start, method="L-BFGS-B",
                                         bounds=list(zip(lo, hi)), options={"ftol": 1e-15, "gtol": 1e-12})
         value = -float(found.fun)
@@ -120,6 +137,8 @@ def _refined(chain, sign: int, boxes: list, attained: float, gap: float, say) ->
         return np.inf if bound.status != "proved" else -bound.bound - attained
 
     for made in range(0, REFINE_BOXES, 2):
+        if interrupt.stop_reason() is not None:  # asked to stop: the boxes certified so far still tile the domain
+            break
         worst = max(boxes, key=gap_of)
         if _closed(attained + gap_of(worst), attained, gap):
             break
