@@ -27,7 +27,8 @@ from fractions import Fraction
 
 from lyapcert.core.errors import InputError
 
-__all__ = ["MARGIN", "EPSILON", "OWN_ARM_PROOFS", "SETPOINT_PROOFS", "suggestions", "template", "rounded_up"]
+__all__ = ["MARGIN", "EPSILON", "OWN_ARM_PROOFS", "SETPOINT_PROOFS", "check_template", "suggestions", "template",
+           "rounded_up"]
 
 #: the stated margin of every template: a gain this much above the least the condition allows
 MARGIN = Fraction(1, 2)
@@ -59,16 +60,21 @@ def _elastic(gamma: Fraction) -> tuple[Fraction, Fraction]:
     return kappa, rounded_up((1 + MARGIN) * least)
 
 
-def suggestions(brackets: dict, *, gamma_domain: str) -> list[str]:
+def suggestions(brackets: dict, *, gamma_domain: str, prismatic: tuple = ()) -> list[str]:
     """One line per own-arm proof: what it needs of the gains, in the certified figures (``brackets``: name ->
-    ConstantBracket, γ over the full circles as "gamma_circle" when known)."""
+    ConstantBracket, γ over the full circles as "gamma_circle" when known; ``prismatic``: the arm's moving
+    prismatic joints, which the set-point proofs refuse)."""
     gamma = brackets.get("gamma_circle") or brackets.get("gamma")
     MM = brackets.get("MM")
     Mm = brackets.get("Mm")
     g_up = None if gamma is None or gamma.upper is None else rounded_up(gamma.upper)
     where = "over every joint's full circle" if "gamma_circle" in brackets else gamma_domain
     lines = []
-    if g_up is None:
+    if prismatic:
+        lines.append(f"rigid-position-feedback, elastic-motor-feedback, elastic-link-feedback: refuse the prismatic "
+                     f"joint(s) {', '.join(prismatic)} (their bounds read every joint over the full circle): lock "
+                     f"them (--lock {prismatic[0]}=VALUE, or lock = {{ {prismatic[0]} = VALUE }} in [model])")
+    elif g_up is None:
         lines.append("rigid-position-feedback, elastic-motor-feedback, elastic-link-feedback: need γ's upper end, "
                      "which this run did not reach")
     else:
@@ -88,24 +94,30 @@ def suggestions(brackets: dict, *, gamma_domain: str) -> list[str]:
         lines.append(f"vobcde-known-robot: any diagonal Kp, Kv ≻ 0 (O9); Kp = ω²·MM⁺, Kv = 2ω·MM⁺ with MM⁺ = "
                      f"{float(rounded_up(MM.upper)):g} kg·m² ≥ MM damps every joint at least critically (ω = 2: "
                      f"Kp = Kv = {float(4 * rounded_up(MM.upper)):g})")
-    if Mm is None or Mm.lower is None:
-        lines.append("vobcde: the Mm you claim must lie below inf λmin(M), which this run did not bound from below")
+    if Mm is None or Mm.lower is None or Mm.lower <= 0:
+        lines.append("vobcde: the Mm you claim must lie below inf λmin(M), which this run did not bound from below by "
+                     "a positive number" + (f" ({Mm.reason})" if Mm is not None and Mm.reason else ""))
     else:
         lines.append(f"vobcde: the Mm you claim must be ≤ {Mm.lower:.6g} kg·m² (O1); its proof steps O15 and O17–O20 "
                      "are refuted on every arm checked, whatever the gains (README, paper 002)")
     return lines
 
 
-def template(proof_id: str, model_table: dict, n: int, domain, brackets: dict) -> tuple[dict, str]:
-    """A gain document for ``proof_id`` on the arm ``model_table`` names (n moving joints, ``domain`` its Box), with
-    gains from the certified ``brackets`` and the stated margin, and the header that says where each came from."""
+def check_template(proof_id: str) -> None:
+    """Refuse a --template no gain file of which could verify as written, in one line."""
     if proof_id not in OWN_ARM_PROOFS:
         raise InputError(f"--template: expected one of the own-arm proofs {', '.join(OWN_ARM_PROOFS)}, found "
                          f"{proof_id!r}")
     if proof_id == "vobcde":
         raise InputError("--template vobcde: its proof steps O15 and O17–O20 are refuted on every arm checked, "
-                         "whatever the gains, so no gain file of it verifies without a refutation; the constants it "
-                         "reads are printed above")
+                         "whatever the gains, so no gain file of it verifies without a refutation; `lyapcert arm` "
+                         "prints the constants it reads")
+
+
+def template(proof_id: str, model_table: dict, n: int, domain, brackets: dict) -> tuple[dict, str]:
+    """A gain document for ``proof_id`` on the arm ``model_table`` names (n moving joints, ``domain`` its Box), with
+    gains from the certified ``brackets`` and the stated margin, and the header that says where each came from."""
+    check_template(proof_id)
     qd = [_target(domain, i) for i in range(n)]
     header = [f"A gain-file template of {proof_id} for this arm, written by 'lyapcert arm --template {proof_id}'.",
               "Its gains come from the certified constants (outer ends rounded up to 3 digits)"

@@ -127,10 +127,13 @@ def _rederive(body: dict, arm, outcome: ArmRecheck, progress) -> None:
     # a constant stopped midway (or not started) cannot be re-derived to the point where it stopped: listed, never
     # passed; the ones before it ran to their end and are re-derived
     complete = [name for name in ("Mm", "MM", "gamma") if name in recorded and not _stopped(body, recorded[name])]
+    unstarted = [name for name, entry in recorded.items() if entry.get("status") == "not computed"]
+    if unstarted:
+        outcome.notes.append(f"{', '.join(unstarted)}: not computed (the run was stopped first), nothing to re-check")
     for name, entry in recorded.items():
-        if name not in complete:
+        if name not in complete and name not in unstarted:
             outcome.not_rechecked.append((name, f"{entry.get('status')}: {entry.get('reason') or 'stopped'}; the run "
-                                         "was stopped, and a re-derivation cannot stop where it did"))
+                                         "was stopped midway, and a re-derivation cannot stop where it did"))
     gap = body["relative_gap"]
     with offline([], body["solves"]):
         again = {c.name: c.to_dict() for c in arm_constants(arm, relative_gap=gap, tolerances=tolerances,

@@ -432,7 +432,7 @@ _SIGNAL_EXIT = {2: 130, 15: 143}
 def cmd_arm(args) -> int:
     import dataclasses
 
-    from lyapcert.arm_gains import OWN_ARM_PROOFS, SETPOINT_PROOFS, suggestions, template
+    from lyapcert.arm_gains import SETPOINT_PROOFS, check_template, suggestions, template
     from lyapcert.arm_result import arm_body
     from lyapcert.checks.arm_constants import arm_constants, gamma_bracket
     from lyapcert.core.gainfile import dump_gain_document
@@ -450,8 +450,8 @@ def cmd_arm(args) -> int:
         raise InputError(f"--max-cells: expected a positive number of cells, found {args.max_cells}")
     if args.time_limit is not None and not args.time_limit > 0:
         raise InputError(f"--time-limit: expected a positive number of seconds, found {args.time_limit}")
-    if args.template is not None and args.template not in OWN_ARM_PROOFS:
-        raise InputError(f"--template: expected one of {', '.join(OWN_ARM_PROOFS)}, found {args.template!r}")
+    if args.template is not None:
+        check_template(args.template)
     if out_path is not None and args.template is None:
         raise InputError("--out: writes a --template PROOF; give the proof")
     if out_path is not None and out_path.exists() and not args.force:
@@ -464,6 +464,10 @@ def cmd_arm(args) -> int:
     # a stop request (Ctrl-C, SIGTERM, --time-limit) from here on ends the work with the brackets that hold
     with interrupt.keep_what_holds(args.time_limit), recording() as solves:
         arm = arm_from_model_table(table, source)
+        prismatic = tuple(j for j in arm.description.dof if arm.description.joint(j).kind == "prismatic")
+        if args.template in SETPOINT_PROOFS and prismatic:
+            raise InputError(f"--template {args.template}: the proof refuses the prismatic joint '{prismatic[0]}' "
+                             f"(its bounds read every joint over the full circle); lock it: --lock {prismatic[0]}=VALUE")
         _print_arm(arm)
         constants = arm_constants(arm, relative_gap=args.gap, tolerances=tolerances, progress=progress)
         extra = []
@@ -481,7 +485,7 @@ def cmd_arm(args) -> int:
     _print_constants(constants + extra, args.gap)
     brackets = {c.name: c for c in constants + extra}
     print("\nwhat each own-arm proof needs of its gains (ε = 1/100, their default margin):")
-    for line in suggestions(brackets, gamma_domain="over the domain above"):
+    for line in suggestions(brackets, gamma_domain="over the domain above", prismatic=prismatic):
         print(f"  {line}")
     if json_path is not None:
         body = arm_body(arm=arm, table=table, source=source, json_path=json_path, relative_gap=args.gap,
@@ -501,8 +505,8 @@ def cmd_arm(args) -> int:
             print(f"\ntemplate of {args.template} written to {out_path}: lyapcert verify {args.template} --gains "
                   f"{out_path}")
     if stopped is not None:
-        print(f"\nstopped: {stopped}; the brackets shown hold, the open ones marked with why"
-              + (f" (exit {_SIGNAL_EXIT.get(interrupt.stop_signal(), 3)})"))
+        print(f"\nended early, {stopped}: the brackets shown hold, the open ones marked with why "
+              f"(exit {_SIGNAL_EXIT.get(interrupt.stop_signal(), EXIT_INCONCLUSIVE)})")
         return _SIGNAL_EXIT.get(interrupt.stop_signal(), EXIT_INCONCLUSIVE)
     if all(c.status == "proved" for c in constants):
         return EXIT_OK
@@ -529,11 +533,11 @@ def _print_constants(constants: list, gap: float) -> None:
         if c.status == "not computed":
             print(f"  {label:<8} = {meaning}: not computed ({c.reason})")
             continue
-        lower = "−∞" if c.lower is None else f"{c.lower:.10g}"
-        upper = "+∞" if c.upper is None else f"{c.upper:.10g}"
+        lower = "(−∞" if c.lower is None else f"[{c.lower:.10g}"
+        upper = "+∞)" if c.upper is None else f"{c.upper:.10g}]"
         how = "joint-by-joint certificate" if c.method == "chain" else f"{c.cells} cells"
         width = "" if c.relative_width is None else f"  relative width {c.relative_width:.2e}"
-        print(f"  {label:<8} = {meaning:<22} ∈ [{lower}, {upper}] {c.units}{width}  {c.status}  ({how}, "
+        print(f"  {label:<8} = {meaning:<22} ∈ {lower}, {upper} {c.units}{width}  {c.status}  ({how}, "
               f"{c.seconds:.1f} s)")
         if c.reason:
             print(f"           open: {c.reason}")

@@ -79,8 +79,7 @@ def constant_units(arm) -> dict:
     elif kinds == {True}:
         inertia, gravity = "kg", "N/m"
     else:
-        inertia = "SI: kg·m² between revolute joints, kg between prismatic ones, kg·m across"
-        gravity = "SI: N·m/rad between revolute joints, N/m between prismatic ones, N across"
+        inertia, gravity = "SI (mixed: kg·m², kg, kg·m)", "SI (mixed: N·m/rad, N/m, N)"
     return {"Mm": inertia, "MM": inertia, "gamma": gravity}
 
 
@@ -145,13 +144,9 @@ def arm_constants(arm, *, relative_gap: float = 1e-6, tolerances: Tolerances = D
         else:
             inertia(name, name == "MM")
         done = out[-1]
-        say(f"{name} ∈ [{_shown(done.lower)}, {_shown(done.upper)}] {done.units}: {done.status} "
-            f"({done.seconds:.1f} s)")
+        say(f"{name} ∈ {'(−∞' if done.lower is None else f'[{done.lower:.10g}'}, "
+            f"{'+∞)' if done.upper is None else f'{done.upper:.10g}]'} {done.units}: {done.status} ({done.seconds:.1f} s)")
     return out
-
-
-def _shown(value: float | None) -> str:
-    return "?" if value is None else f"{value:.10g}"
 
 
 def gamma_bracket(arm, *, relative_gap: float = 1e-6, tolerances: Tolerances = DEFAULT_TOLERANCES,
