@@ -375,3 +375,9 @@ def test_vobcde_has_no_template_and_says_why(tmp_path):
     done = _lyapcert("arm", str(ARM3 / "arm3.urdf"), "--template", "vobcde", "--out", str(tmp_path / "t.toml"))
     assert done.returncode == 2 and "O15 and O17–O20 are refuted on every arm checked" in done.stderr
     assert not (tmp_path / "t.toml").exists()
+
+
+@pytest.mark.slow  # minutes: the UR5's constants, then the proof's whole verify on six joints
+def test_the_ur5_known_robot_template_verifies_as_written(tmp_path, ur5_urdf):
+    document, report = _template_verifies(tmp_path, ur5_urdf, "vobcde-known-robot")
+    assert len(document["gains"]["Kp"]) == 6

@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import signal
 import sys
 import time
 from contextlib import contextmanager
@@ -426,7 +427,7 @@ def _arm_table(args) -> tuple[dict, str]:
 
 
 #: the exit status of a run stopped by a signal, as a shell reports one (128 + the signal's number)
-_SIGNAL_EXIT = {2: 130, 15: 143}
+_SIGNAL_EXIT = {signal.SIGINT: 130, signal.SIGTERM: 143}
 
 
 def cmd_arm(args) -> int:
@@ -495,7 +496,7 @@ def cmd_arm(args) -> int:
         print(f"\nresult written to {json_path}" + (" (its open brackets marked)" if stopped else ""))
     if args.template is not None:
         document, header = template(args.template, table, arm.model.n, arm.domain, brackets)
-        where = (out_path or Path.cwd()).resolve().parent if out_path else Path.cwd()
+        where = out_path.resolve().parent if out_path else Path.cwd()
         document = urdf_path_rebased(document, Path(source).resolve().parent, where)
         text = dump_gain_document(document, header=header)
         if out_path is None:
