@@ -494,7 +494,9 @@ def cmd_arm(args) -> int:
                         seconds=time.perf_counter() - started)
         write_atomic(json_path, json.dumps(jsonable(body), indent=2) + "\n")
         print(f"\nresult written to {json_path}" + (" (its open brackets marked)" if stopped else ""))
-    if args.template is not None:
+    if args.template is not None and stopped is not None:
+        print(f"\nno template of {args.template} written: the run ended early, before every constant it reads")
+    elif args.template is not None:
         document, header = template(args.template, table, arm.model.n, arm.domain, brackets)
         where = out_path.resolve().parent if out_path else Path.cwd()
         document = urdf_path_rebased(document, Path(source).resolve().parent, where)

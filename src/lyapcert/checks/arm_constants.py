@@ -22,6 +22,7 @@ from lyapcert.certify.eigen_cover import enclose_spectral_norm
 from lyapcert.checks.inertia_enclosure import enclose_inertia_extreme
 from lyapcert.core import interrupt
 from lyapcert.core.tolerances import DEFAULT_TOLERANCES, Tolerances
+from lyapcert.models.chain_recursion import NotARevoluteChain, revolute_chain
 
 __all__ = ["ConstantBracket", "MEANINGS", "arm_constants", "constant_units", "gamma_bracket", "INERTIA_COVER"]
 
@@ -90,16 +91,26 @@ def _enclose(arm, highest, gap, tolerances, progress):
     return enclosure, time.perf_counter() - started
 
 
-def _open_reason(status: str, stopped_by: str, chain: dict | None, tolerances: Tolerances) -> str:
+def _open_reason(status: str, stopped_by: str, tolerances: Tolerances, not_a_chain: str | None = None) -> str:
     """Why a bracket is wider than the gap, in the user's terms: a stop request is said as it is, a cover's budget
-    with its figure, and an unlocked prismatic joint (which the joint-by-joint certificate does not take) by name."""
+    with its figure, and an unlocked prismatic joint (which the joint-by-joint certificate does not take, so
+    ``not_a_chain`` says why) by name."""
     if status == "proved":
         return ""
     text = (stopped_by or "").replace("cell budget", f"the cell budget of {tolerances.region_max_cells} cells "
                                                     "per cover (--max-cells)")
-    if chain and chain.get("status") == "does not apply":
-        return f"{chain['reason']}: the joint-by-joint certificate does not apply, and the covers ended on {text}"
+    if not_a_chain:
+        return f"{not_a_chain}: the joint-by-joint certificate does not apply, and the covers ended on {text}"
     return text
+
+
+def _not_a_chain(arm) -> str | None:
+    """Why the joint-by-joint certificate does not take this arm (an unlocked prismatic joint, by name), or None."""
+    try:
+        revolute_chain(arm.description)
+    except NotARevoluteChain as exc:
+        return str(exc)
+    return None
 
 
 def _finite(value: float) -> float | None:
@@ -131,7 +142,8 @@ def arm_constants(arm, *, relative_gap: float = 1e-6, tolerances: Tolerances = D
         say(f"{name} = {'sup λmax' if highest else 'inf λmin'}(M(q))")
         found, seconds = _enclose(arm, highest, relative_gap, tolerances, say)
         lower, upper = (found.attained, found.upper) if highest else (-found.upper, -found.attained)
-        reason = _open_reason(found.status, found.stats.stopped_by, found.stats.chain, tolerances)
+        reason = _open_reason(found.status, found.stats.stopped_by, tolerances,
+                              _not_a_chain(arm) if found.status != "proved" and found.stats.method != "chain" else None)
         out.append(ConstantBracket(name, MEANINGS[name], _finite(lower), _finite(upper), found.status,
                                    at(found.argmax), found.stats.cells, seconds, found.stats.periods,
                                    found.stats.method, found.stats.chain, reason, units[name]))
@@ -166,5 +178,5 @@ def gamma_bracket(arm, *, relative_gap: float = 1e-6, tolerances: Tolerances = D
                            dict(zip([str(q) for q in arm.model.q], norm.argmax)),
                            sum(c.stats.cells for c in norm.covers), time.perf_counter() - started,
                            norm.covers[0].stats.periods, norm.covers[0].stats.method,
-                           reason=_open_reason(norm.status, stopped[0] if stopped else "", None, tolerances),
+                           reason=_open_reason(norm.status, stopped[0] if stopped else "", tolerances),
                            units=constant_units(arm)["gamma"])

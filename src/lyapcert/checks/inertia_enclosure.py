@@ -53,10 +53,8 @@ def enclose_inertia_extreme(arm, highest: bool, *, relative_gap: float | None = 
         chain = revolute_chain(arm.description)
     except NotARevoluteChain as exc:
         say(f"  the joint-by-joint certificate does not apply ({exc}): covers")
-        cover = enclose_largest_eigenvalue(Q, arm.domain, relative_gap=gap, tolerances=tolerances, progress=progress,
-                                           method=method)
-        cover.stats.chain = {"status": "does not apply", "reason": str(exc)}
-        return cover
+        return enclose_largest_eigenvalue(Q, arm.domain, relative_gap=gap, tolerances=tolerances, progress=progress,
+                                          method=method)
     sign = -1 if highest else 1  # λmin(s·D) ≥ μ  ⟺  λmax(−s·D) ≤ −μ
     _, point, vector = _search(chain, arm.domain, -sign)
     attained = _rayleigh_lower_bound(chain, model, highest, point, vector)
