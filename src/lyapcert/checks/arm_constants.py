@@ -5,8 +5,9 @@
 
 Each is a bracket [lower, upper] that contains the true value, the inner end from an eigenvalue bound at a point,
 the outer end from a certificate: for Mm and MM the joint-by-joint Gram certificate of checks.inertia_enclosure
-(covers where it does not apply or leaves a gap), for γ a branch-and-bound cover of the domain
-(certify.eigen_cover), all rigorous. A cover that runs out of its cell budget still returns a valid, wider bracket, marked so.
+(covers where it does not apply or leaves a gap), for γ the joint-by-joint certificate of
+checks.gravity_enclosure (covers of certify.eigen_cover for an arm with a prismatic joint), all rigorous. A cover
+that runs out of its cell budget still returns a valid, wider bracket, marked so.
 """
 
 from __future__ import annotations
@@ -14,7 +15,7 @@ from __future__ import annotations
 import time
 from dataclasses import dataclass
 
-from lyapcert.certify.eigen_cover import enclose_spectral_norm
+from lyapcert.checks.gravity_enclosure import enclose_gravity_constant
 from lyapcert.checks.inertia_enclosure import enclose_inertia_extreme
 from lyapcert.core.tolerances import DEFAULT_TOLERANCES, Tolerances
 
@@ -82,11 +83,9 @@ def arm_constants(arm, *, relative_gap: float = 1e-6, tolerances: Tolerances = D
     out.append(ConstantBracket("MM", "sup_q λmax(M(q))", high.attained, high.upper, high.status, at(high.argmax),
                                high.stats.cells, seconds, high.stats.periods, high.stats.method, high.stats.chain))
     say("γ = sup ‖∂τg/∂q‖₂")
-    started = time.perf_counter()
     # the Hessian of the potential: symmetric, so ‖·‖₂ = max |λ|
-    norm = enclose_spectral_norm(arm.model.gravity_jacobian, arm.domain, relative_gap=relative_gap,
-                                 tolerances=tolerances, progress=say)
+    norm = enclose_gravity_constant(arm, relative_gap=relative_gap, tolerances=tolerances, progress=say)
     out.append(ConstantBracket("gamma", "sup_q ‖∂τg/∂q(q)‖₂", norm.lower, norm.upper, norm.status, at(norm.argmax),
-                               sum(c.stats.cells for c in norm.covers), time.perf_counter() - started,
-                               norm.covers[0].stats.periods, norm.covers[0].stats.method))
+                               norm.cells, norm.seconds, norm.periods, norm.method,
+                               norm.evidence if norm.method == "chain" else None))
     return out
