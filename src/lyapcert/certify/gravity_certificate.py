@@ -58,8 +58,10 @@ _W, _V, _G, _H, _RHO, _NV = (0, 1, 2), 3, (4, 5, 6), (7, 8, 9), 10, 11
 #: storage monomials in (ĝ, ĥ) beside ωωᵀ: 1, ĝ_c, ĥ_c, ĝ_c ĥ_d, ĥ_c ĥ_d
 _PAIRS = ((0, 0), (1, 1), (2, 2), (0, 1), (0, 2), (1, 2))
 #: floors of every Gram matrix's least eigenvalue, tried in turn until the certificate checks: above the proof's
-#: residuals (about 1e-10 on a 7-joint arm), and as low as the solver's accuracy lets the least γ stay
-FLOORS = (1e-7, 1e-6, 1e-5, 1e-4)
+#: residuals (about 1e-10 on a 7-joint arm) and above what the solver's PSD cones give up to its tolerance (the
+#: least eigenvalues of Gram matrices asked for ⪰ 1e-7·I came back as low as −3e-6 on arm3 and the Panda); the
+#: floor 1e-5 raised the Panda's γ by 4e-7 relative
+FLOORS = (1e-5, 1e-4)
 
 
 @dataclass
@@ -558,8 +560,9 @@ def _symmetrised(matrix) -> np.ndarray:
 
 
 def _tight_then_loose(program, layout, floor: float, solver: dict, label: str):
-    """Clarabel at 1e-10, then at its usual 1e-8 when the tight solve does not end optimal; every status kept."""
-    for tolerance in (1e-10, 1e-8):
+    """Clarabel at its usual 1e-8, then at 1e-7 when that does not end optimal (at 1e-10 these SDPs end
+    'inaccurate' more often than not: measured on arm3 and the Panda); every status kept."""
+    for tolerance in (1e-8, 1e-7):
         info, values = _solve(program, layout, tolerance, floor)
         solver[f"{label} (tolerance {tolerance:g})"] = info
         if values is not None:
