@@ -5,10 +5,10 @@
 
 Each is a bracket [lower, upper] that contains the true value, the inner end from an eigenvalue bound at a point,
 the outer end from a certificate: for Mm and MM the joint-by-joint Gram certificate of checks.inertia_enclosure
-(covers where it does not apply or leaves a gap), for γ a branch-and-bound cover of the domain
-(certify.eigen_cover), all rigorous. A cover that runs out of its cell budget still returns a valid, wider bracket,
-marked so with the reason; so does work asked to stop (core.interrupt.keep_what_holds: Ctrl-C, SIGTERM, a time
-limit).
+(covers where it does not apply or leaves a gap), for γ the joint-by-joint certificate of
+checks.gravity_enclosure (covers of certify.eigen_cover for an arm with a prismatic joint), all rigorous. A cover
+that runs out of its cell budget still returns a valid, wider bracket, marked so with the reason; so does work
+asked to stop (core.interrupt.keep_what_holds: Ctrl-C, SIGTERM, a time limit).
 """
 
 from __future__ import annotations
@@ -18,7 +18,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from lyapcert.certify.eigen_cover import enclose_spectral_norm
+from lyapcert.checks.gravity_enclosure import enclose_gravity_constant
 from lyapcert.checks.inertia_enclosure import enclose_inertia_extreme
 from lyapcert.core import interrupt
 from lyapcert.core.tolerances import DEFAULT_TOLERANCES, Tolerances
@@ -167,16 +167,11 @@ def gamma_bracket(arm, *, relative_gap: float = 1e-6, tolerances: Tolerances = D
     its templates, over the domain or over every joint's full circle)."""
     say = progress or (lambda message: None)
     say("γ = sup ‖∂τg/∂q‖₂")
-    started = time.perf_counter()
     # the Hessian of the potential: symmetric, so ‖·‖₂ = max |λ|
-    norm = enclose_spectral_norm(arm.model.gravity_jacobian, arm.domain, relative_gap=relative_gap,
-                                 tolerances=tolerances, progress=say)
-    stopped = [c.stats.stopped_by for c in norm.covers if c.status != "proved"]
-    if len(norm.covers) < 2:  # asked to stop before the cover of λmax(−A)
-        stopped.append(interrupt.stop_reason() or "a stop request")
+    norm = enclose_gravity_constant(arm, relative_gap=relative_gap, tolerances=tolerances, progress=say)
+    # the certificate's own reason says why its bracket is open; a cover's stop is said in the user's terms
+    reason = norm.reason if norm.method == "chain" else _open_reason(norm.status, norm.reason, tolerances)
     return ConstantBracket("gamma", MEANINGS["gamma"], norm.lower, _finite(norm.upper), norm.status,
-                           dict(zip([str(q) for q in arm.model.q], norm.argmax)),
-                           sum(c.stats.cells for c in norm.covers), time.perf_counter() - started,
-                           norm.covers[0].stats.periods, norm.covers[0].stats.method,
-                           reason=_open_reason(norm.status, stopped[0] if stopped else "", tolerances),
-                           units=constant_units(arm)["gamma"])
+                           dict(zip([str(q) for q in arm.model.q], norm.argmax)), norm.cells, norm.seconds,
+                           norm.periods, norm.method, norm.evidence if norm.method == "chain" else None,
+                           reason=reason, units=constant_units(arm)["gamma"])
