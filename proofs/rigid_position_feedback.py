@@ -16,7 +16,8 @@ from lyapcert.checks.generic import (
     negative_at_witness, vertex_lambda_min, vertex_spectral_norm,
 )
 from lyapcert.engine.confirmation import VSlice, lasalle_equilibria, plan_simulation, setpoint_plan, simulation_claim
-from lyapcert.checks.arm_cover import cover_lambda_min_positive, cover_matrix_bound, cover_spectral_norm
+from lyapcert.checks.arm_certificates import certified_gravity_norm, certified_gravity_shift_bound, certified_inertia_positive
+from lyapcert.checks.arm_cover import cover_matrix_bound, cover_spectral_norm
 from lyapcert.core.errors import GainFileError
 from lyapcert.core.gainfile import Choice, Matrix, Scalar, Schema, Vector, square_of_size, vector_of_size
 from lyapcert.models.mechanics import PLANAR_TWO_LINK_PLANTS, christoffel_coriolis, generic_manipulator, planar_two_link
@@ -86,7 +87,7 @@ def build(gains, tolerances):
     model, n = arm.model, arm.model.n
     return setpoint_objects(model, {}, vector_of_size(gains, "target.qd", n), square_of_size(gains, "gains.Kp", n),
                             gains["gains.lambda"], gains["gains.k"]) | {
-        "symbolic": symbolic_instance(n), "own_arm": True,
+        "symbolic": symbolic_instance(n), "own_arm": True, "arm": arm,
         "q0": vector_of_size(gains, "simulation.q0", n, default_zero=True)}
 
 
@@ -192,7 +193,7 @@ def _slice(ctx):
 #: D(q) ⪰ d·I with d > 0 for every configuration (R7, and the properness of V^σ for `roa --proof`)
 _inertia_positive = _for_arm(vertex_lambda_min(lambda ctx: ctx.model.D, lambda ctx: Q, lambda ctx: INERTIA_FEATURES,
                                                "D(q) ⪰ d·I with d > 0"),
-                             cover_lambda_min_positive(lambda ctx: ctx.model.D, _joint_circle, "D(q) ⪰ d·I with d > 0"))
+                             certified_inertia_positive(lambda ctx: ctx.arm, "D(q) ⪰ d·I with d > 0"))
 
 
 def _invariance_chain(ctx):
@@ -255,7 +256,9 @@ OBLIGATIONS = (
                "γ = sup_q ‖∂τg/∂q‖₂", Kind.MODEL_CONSTANT, "ENCL",
                _for_arm(vertex_spectral_norm(lambda ctx: ctx.model.gravity_jacobian, lambda ctx: Q, lambda ctx: FEATURES,
                                              lambda ctx: configuration_box(Q)),
-                        cover_spectral_norm(lambda ctx: ctx.model.gravity_jacobian, _joint_circle))),
+                        certified_gravity_norm(lambda ctx: ctx.arm,
+                                               cover_spectral_norm(lambda ctx: ctx.model.gravity_jacobian,
+                                                                   _joint_circle)))),
     Obligation("R4", "Sec. 4.1, λmin(Kp) > γ", "the paper's sufficient condition λmin(Kp) > γ", "λmin(Kp) − γ > 0",
                Kind.HYPOTHESIS, "EXACT", eigenvalue_exceeds_constant(lambda ctx: ctx.setpoint.Kp, "R3", "λmin(Kp) > γ"),
                depends_on=("R3",)),
@@ -265,8 +268,11 @@ OBLIGATIONS = (
                _for_arm(matrix_bound_at_vertices(lambda ctx: ctx.setpoint.Kp + ctx.model.gravity_jacobian, lambda ctx: Q,
                                                  lambda ctx: FEATURES, lambda ctx: configuration_box(Q),
                                                  lambda ctx: ctx.gains["constants.epsilon"], "Kp + ∂τg/∂q ⪰ εI"),
-                        cover_matrix_bound(lambda ctx: ctx.setpoint.Kp + ctx.model.gravity_jacobian, _joint_circle,
-                                           lambda ctx: ctx.gains["constants.epsilon"], "Kp + ∂τg/∂q ⪰ εI"))),
+                        certified_gravity_shift_bound(
+                            lambda ctx: ctx.arm, lambda ctx: ctx.setpoint.Kp, lambda ctx: ctx.gains["constants.epsilon"],
+                            "Kp + ∂τg/∂q ⪰ εI",
+                            cover_matrix_bound(lambda ctx: ctx.setpoint.Kp + ctx.model.gravity_jacobian, _joint_circle,
+                                               lambda ctx: ctx.gains["constants.epsilon"], "Kp + ∂τg/∂q ⪰ εI")))),
     Obligation("R6", "Sec. 4.1, λmin(Kp) > γ ⇒ ∇²U ≻ 0", "R4 implies R5 (Weyl; ∂τg/∂q symmetric)",
                "λmin(Kp + A) ≥ λmin(Kp) − ‖A‖₂ ≥ λmin(Kp) − γ", Kind.PROOF_STEP, "LOGIC",
                implication(("R4",), "R5", "Weyl's inequality for symmetric Kp and ∂τg/∂q",

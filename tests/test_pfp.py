@@ -57,7 +57,10 @@ def test_reconstruction_is_exact_under_the_product_reading_and_fails_exactly_whe
     assert product.verdict is Verdict.PROVED
     shortest = closed_loop_form("eta_hat", "eps_hat", "shortest", samples=200)(ctx)
     assert shortest.verdict is Verdict.REFUTED
-    assert shortest.witness["eta_tilde_product"] < 0
+    # the witness is an exact rational state where the controller flips q̃ (η̃ < 0) and a residual row is not 0
+    assert sympy.Rational(shortest.witness["η̃ = (q̂ ⊗ q̃∞)₀"]) < 0
+    assert shortest.witness["controller's q̃"].startswith("−")
+    assert any(v != "0" for v in shortest.witness["residual ν-row·D"] + shortest.witness["residual s-row"])
     assert all(v["mismatch set = {η̃ < 0}"] for v in shortest.details["random states"].values())
     one = closed_loop_form("one", "eps_hat", "product", samples=50)(ctx)
     assert one.verdict is Verdict.REFUTED  # η̂ → 1 leaves k_PR(1 − η̂)ε̃∞ in the ν-row

@@ -292,8 +292,9 @@ def _unit_gravity(num, k: int) -> list:
     return [Poly.constant(_NV, x / num.g_norm) for x in constant]
 
 
-def _forms(num, sign: int, layout: _Layout) -> list:
-    """Every local form f_k, built from the chain's constants in ``num``'s number type."""
+def _forms(num, sign: int, layout: _Layout, shift=None) -> list:
+    """Every local form f_k, built from the chain's constants in ``num``'s number type; with ``shift`` (one
+    number per joint, in that type) f_k also holds Δ_k v², so that the forms bound λmax(s·∂τg/∂q − Δ)."""
     n = num.gc.n
     forms, multiplier = [], layout.total
     layout.multiplier_first = []
@@ -314,6 +315,8 @@ def _forms(num, sign: int, layout: _Layout) -> list:
         t = _dot(_cross(g, [omega[i].scaled(2.0) + ahat[i] * v for i in range(3)]), _cross(ahat, h_tilde)) * v
         f = Poly.decision(_NV, 0) * (v * v)
         f.add(t, float(sign))
+        if shift is not None and shift[k] != 0:
+            f.add(Poly.constant(_NV, shift[k]) * (v * v))
         if k > 0:
             centre = num.centre[k - 1]
             h_in = [(h_tilde[i] + Poly.constant(_NV, centre[i])).scaled(1 / num.scale_n[k - 1]) for i in range(3)]
@@ -574,14 +577,14 @@ def _tight_then_loose(program, layout, floor: float, solver: dict, label: str):
 # the proof
 
 
-def _verify(gravity_chain, sign: int, decisions, grams) -> tuple[bool, list]:
+def _verify(gravity_chain, sign: int, decisions, grams, shift=None) -> tuple[bool, list]:
     """Every local form nonnegative wherever its variables can be, for the stated floats; (λ_k, ρ_k) per form."""
     old = flint.ctx.prec
     flint.ctx.prec = PRECISION_BITS
     try:
         num = _Numbers(gravity_chain, exact=True)
         layout = _layout(num)
-        forms = _forms(num, sign, layout)
+        forms = _forms(num, sign, layout, None if shift is None else [arb_of(x) for x in shift])
         if len(decisions) != layout.multiplier_end or len(grams) != len(forms):
             return False, []
         values = {i: flint.arb(float(x)) for i, x in enumerate(decisions)}
@@ -622,27 +625,51 @@ def _verify(gravity_chain, sign: int, decisions, grams) -> tuple[bool, list]:
         flint.ctx.prec = old
 
 
-def certify_gravity_bound(gravity_chain, sign: int = 1, *, floors: tuple = FLOORS) -> GravityBound:
-    """λmax(sign·∂τg/∂q(q)) ≤ bound for every configuration, proved, or inconclusive with the reason.
+def certify_gravity_bound(gravity_chain, sign: int = 1, *, floors: tuple = FLOORS, shift=None) -> GravityBound:
+    """λmax(sign·∂τg/∂q(q) − Δ) ≤ bound for every configuration, proved, or inconclusive with the reason; Δ is
+    diag(``shift``), exact numbers (sympy or Fraction) one per joint, 0 when not given. With sign −1 and Δ = K,
+    λmin(K + ∂τg/∂q(q)) ≥ −bound for every q.
 
     The SDP's least γ with every Gram matrix ⪰ floor·I is tried for each floor in turn until its certificate
     checks. Every call is logged
     for an offline re-derivation (core.offline), which replays the logged certificate of the identical problem
     through the same checks and never solves."""
-    key = _fingerprint(gravity_chain, sign, floors)
+    shift = _exact_shift(gravity_chain, shift)
+    key = _fingerprint(gravity_chain, sign, floors, shift)
     if recorded_certificates() is not None:
-        return _replayed(gravity_chain, sign, key)
-    bound = _certified(gravity_chain, sign, floors)
+        return _replayed(gravity_chain, sign, key, shift)
+    bound = _certified(gravity_chain, sign, floors, shift)
     record_solve({"problem": key, "kind": "joint-by-joint gravity certificate", "status": bound.status,
                   "certificate": bound.certificate})
     return bound
 
 
-def _certified(gravity_chain, sign: int, floors: tuple) -> GravityBound:
+def _exact_shift(gravity_chain, shift):
+    """The shift as sympy rationals, one per joint, or None where it is absent or zero."""
+    if shift is None:
+        return None
+    values = [_rational(x) for x in shift]
+    if len(values) != gravity_chain.n or any(v is None or not v.is_Rational for v in values):
+        raise ValueError("the shift is one rational number per joint")
+    return None if all(v == 0 for v in values) else values
+
+
+def _rational(x):
+    """An exact number as a sympy number (a float as the binary fraction it is); None for anything else."""
+    if isinstance(x, sympy.Basic):
+        return x
+    if isinstance(x, (int, Fraction)):
+        return sympy.Rational(Fraction(x).numerator, Fraction(x).denominator)
+    if isinstance(x, float):
+        return sympy.Rational(*Fraction(x).as_integer_ratio())
+    return None
+
+
+def _certified(gravity_chain, sign: int, floors: tuple, shift=None) -> GravityBound:
     started = time.perf_counter()
     num = _Numbers(gravity_chain, exact=False)
     layout = _layout(num)
-    forms = _forms(num, sign, layout)
+    forms = _forms(num, sign, layout, None if shift is None else [float(x) for x in shift])
     program = _program(num, layout, forms)
     solver, margins, reasons = {}, [], []
     for floor in floors:
@@ -651,9 +678,10 @@ def _certified(gravity_chain, sign: int, floors: tuple) -> GravityBound:
             reasons.append(f"floor {floor:g}: the SDP ended {info['status']}")
             continue
         gamma = float(values["decisions"][0])
-        holds, margins = _verify(gravity_chain, sign, values["decisions"], values["grams"])
+        holds, margins = _verify(gravity_chain, sign, values["decisions"], values["grams"], shift)
         if holds:
             certificate = {"sign": sign, "gamma": repr(gamma), "floor": repr(floor),
+                           "shift": None if shift is None else [str(x) for x in shift],
                            "decisions": [repr(float(x)) for x in values["decisions"]],
                            "grams": [[_text(G) for G in mine] for mine in values["grams"]]}
             return GravityBound(sign, "proved", gamma, f"the SDP's least γ with every Gram matrix ⪰ {floor:g}·I",
@@ -671,25 +699,31 @@ def _matrix(rows) -> np.ndarray:
     return np.array([[float(x) for x in row] for row in rows], dtype=float)
 
 
-def recheck_gravity_bound(gravity_chain, certificate: dict) -> bool:
-    """Repeat the proof of a stored certificate without a solver: True when every local form is nonnegative."""
+def recheck_gravity_bound(gravity_chain, certificate: dict, shift=None) -> bool:
+    """Repeat the proof of a stored certificate without a solver: True when every local form is nonnegative.
+    ``shift`` is the problem's (the stored one is not trusted: it must be the same)."""
+    shift = _exact_shift(gravity_chain, shift)
+    stored = certificate.get("shift")
+    if (None if shift is None else [str(x) for x in shift]) != stored:
+        return False
     sign = int(certificate["sign"])
     decisions = [float(x) for x in certificate["decisions"]]
     if float(certificate["gamma"]) != decisions[0]:
         return False
     grams = [[_matrix(G) for G in mine] for mine in certificate["grams"]]
-    return _verify(gravity_chain, sign, decisions, grams)[0]
+    return _verify(gravity_chain, sign, decisions, grams, shift)[0]
 
 
-def _fingerprint(gravity_chain, sign: int, floors: tuple) -> str:
-    """SHA-256 of the problem's exact data: the chain's constants, gravity, the sign and the floors."""
+def _fingerprint(gravity_chain, sign: int, floors: tuple, shift=None) -> str:
+    """SHA-256 of the problem's exact data: the chain's constants, gravity, the sign, the floors and the shift."""
     data = {"sign": sign, "floors": [repr(x) for x in floors], "gravity": str(gravity_chain.gravity.tolist()),
+            **({} if shift is None else {"shift": [str(x) for x in shift]}),
             "chain": [[str(sympy.Matrix(m).tolist()) for m in (s.E0, s.Ec, s.Es, s.axis, s.origin, s.moment)]
                       + [str(s.mass)] for s in gravity_chain.steps]}
     return hashlib.sha256(json.dumps(data, sort_keys=True).encode()).hexdigest()
 
 
-def _replayed(gravity_chain, sign: int, key: str) -> GravityBound:
+def _replayed(gravity_chain, sign: int, key: str, shift=None) -> GravityBound:
     entry = recorded_solve(key)
     if entry is None:
         note_unrecorded("joint-by-joint gravity certificate")
@@ -699,7 +733,7 @@ def _replayed(gravity_chain, sign: int, key: str) -> GravityBound:
     if not isinstance(certificate, dict):
         return GravityBound(sign, "inconclusive", None, f"recorded as {entry.get('status')} (offline replay)")
     try:
-        holds = int(certificate["sign"]) == sign and recheck_gravity_bound(gravity_chain, certificate)
+        holds = int(certificate["sign"]) == sign and recheck_gravity_bound(gravity_chain, certificate, shift)
         bound = float(certificate["gamma"])
     except (KeyError, TypeError, ValueError):
         holds = False

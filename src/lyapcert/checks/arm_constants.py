@@ -169,8 +169,8 @@ def gamma_bracket(arm, *, relative_gap: float = 1e-6, tolerances: Tolerances = D
     say("γ = sup ‖∂τg/∂q‖₂")
     # the Hessian of the potential: symmetric, so ‖·‖₂ = max |λ|
     norm = enclose_gravity_constant(arm, relative_gap=relative_gap, tolerances=tolerances, progress=say)
-    # the certificate's own reason says why its bracket is open; a cover's stop is said in the user's terms
-    reason = norm.reason if norm.method == "chain" else _open_reason(norm.status, norm.reason, tolerances)
+    # a cover's budget is said in the user's terms (with its figure and flag); the certificate's reasons as they are
+    reason = _open_reason(norm.status, norm.reason, tolerances)
     return ConstantBracket("gamma", MEANINGS["gamma"], norm.lower, _finite(norm.upper), norm.status,
                            dict(zip([str(q) for q in arm.model.q], norm.argmax)), norm.cells, norm.seconds,
                            norm.periods, norm.method, norm.evidence if norm.method == "chain" else None,

@@ -34,6 +34,10 @@ __all__ = ["GravityEnclosure", "enclose_gravity_constant", "SEARCH_SAMPLES", "SE
 #: the inner end's search: seeded samples of the domain, then local ascents from the best few of them
 SEARCH_SAMPLES = 4096
 SEARCH_STARTS = 32
+#: where the certificate leaves the bracket open (or does not check) and ∂τg/∂q depends on at most this many
+#: coordinates, the covers of certify.eigen_cover close it (they do in seconds for arm3 and the UR5; in five or
+#: more coordinates they do not close in minutes)
+COVER_COORDINATES = 3
 
 
 @dataclass
@@ -73,6 +77,29 @@ def enclose_gravity_constant(arm, *, relative_gap: float | None = None, toleranc
         say(f"  λmax({'+' if sign > 0 else '−'}∂τg/∂q): joint-by-joint Gram certificate (SDP, then exact and arb checks)")
         bounds.append(certify_gravity_bound(chain, sign))
     evidence = {"certificates": [b.to_dict() for b in bounds]}
+    certified = _certified_bracket(chain, arm, bounds, point, lower, gap, evidence, started)
+    if certified.status == "proved" or len(_coordinates(arm)) > COVER_COORDINATES or interrupt.stop_reason():
+        return certified
+    say(f"  the certificate leaves [{certified.lower:.10g}, {certified.upper:.10g}] open "
+        f"({certified.reason or 'not proved'}): covers of the {len(_coordinates(arm))} coordinates ∂τg/∂q depends on")
+    covered = _covered(arm, gap, tolerances, progress, started)
+    # both brackets hold, so their intersection does
+    low, high = max(covered.lower, certified.lower), min(covered.upper, certified.upper)
+    at = covered.argmax if covered.lower >= certified.lower else certified.argmax
+    closed = high - low <= gap * abs(low)
+    reason = "" if closed else (covered.reason or certified.reason)
+    return GravityEnclosure(low, high, at, "proved" if closed else "inconclusive",
+                            covered.method if covered.upper <= certified.upper else "chain", reason, covered.cells,
+                            covered.periods, {**evidence, **covered.evidence}, time.perf_counter() - started)
+
+
+def _coordinates(arm) -> set:
+    """The coordinates ∂τg/∂q depends on."""
+    return set().union(*(e.free_symbols for e in arm.model.gravity_jacobian)) & set(arm.model.q)
+
+
+def _certified_bracket(chain, arm, bounds, point, lower, gap, evidence, started) -> GravityEnclosure:
+    """The bracket the two certificates and the inner end give."""
     if any(b.status != "proved" for b in bounds):
         reason = "; ".join(f"λmax({'+' if b.sign > 0 else '−'}∂τg/∂q): {b.reason}" for b in bounds
                            if b.status != "proved")

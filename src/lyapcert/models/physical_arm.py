@@ -10,7 +10,7 @@ rationals the files hold: principal minors, no eigenvalue computed.
 Magnitudes no real arm reaches are refused (named constants below), so that no later floating-point step meets
 an overflow: a mass of 1e300 kg once made the conic solver panic.
 
-``positive_definite_everywhere`` is the premise a proof needs of a model built from a description: D(q) ≻ 0 at
+``robot_description.positive_definite_everywhere`` is the premise a proof needs of a model built from a description: D(q) ≻ 0 at
 every configuration q, shown from the links alone (see its docstring).
 """
 
@@ -23,7 +23,7 @@ import sympy
 from lyapcert.core.errors import InputError
 
 __all__ = ["MAX_ANGLE", "MAX_GRAVITY", "MAX_INERTIA", "MAX_LENGTH", "MAX_MASS", "MIN_MASS", "check_angle",
-           "check_gravity", "check_inertial", "check_length", "positive_definite_everywhere"]
+           "check_gravity", "check_inertial", "check_length", "definite_inertia"]
 
 #: the heaviest link read [kg] (industrial arms' heaviest links weigh about a tonne)
 MAX_MASS = sympy.Integer(10)**4
@@ -108,30 +108,6 @@ def _semidefinite(matrix) -> bool:
                for size in (1, 2, 3) for rows in combinations(range(3), size))
 
 
-def _definite(matrix) -> bool:
+def definite_inertia(matrix) -> bool:
     """Leading principal minors > 0 (Sylvester), exactly."""
     return all(matrix[:k, :k].det() > 0 for k in (1, 2, 3))
-
-
-def positive_definite_everywhere(description) -> tuple[bool, str]:
-    """Whether D(q) ≻ 0 at every configuration follows from the links alone, and why.
-
-    With V_k the twist of the body moved by the k-th moving joint (its child link and every link rigidly attached
-    to it) and Ī_k its spatial inertia, q̇ᵀD(q)q̇ = Σ_k V_kᵀĪ_kV_k, V_1 = S_1 q̇_1, V_k = X_k(q)V_{k−1} + S_kq̇_k, each
-    S_k ≠ 0 (a unit axis). When every Ī_k ≻ 0, q̇ᵀDq̇ = 0 forces V_1 = 0, so q̇_1 = 0, then V_2 = S_2q̇_2 = 0, and so
-    on: D(q) ≻ 0 for every q. Ī_k ≻ 0 holds when the body holds a link with m > 0 and I ≻ 0 (the other links add
-    positive semidefinite terms); this is checked exactly. A body of point masses or rods alone may still have
-    Ī_k ≻ 0, which this test does not decide: it then says so and proves nothing."""
-    from lyapcert.models.robot_description import rigid_bodies
-
-    undecided = []
-    for joint, links in rigid_bodies(description).items():
-        if not any(description.links[link].inertial is not None and description.links[link].inertial.mass > 0
-                   and _definite(description.links[link].inertial.inertia) for link in links):
-            undecided.append(joint)
-    if undecided:
-        return False, ("no link with m > 0 and a positive definite inertia tensor on the body moved by joint(s) "
-                       + ", ".join(f"'{j}'" for j in undecided) + ": D(q) ≻ 0 is not shown from the links alone")
-    return True, (f"every body the {len(description.dof)} moving joints carry holds a link with m > 0 and I ≻ 0 "
-                  "(exact): its spatial inertia is positive definite, so q̇ᵀD(q)q̇ = 0 forces q̇ = 0 joint by joint, "
-                  "at every q")

@@ -31,10 +31,10 @@ import sympy
 
 from lyapcert.core.errors import InputError
 from lyapcert.core.gainfile import exact_number
-from lyapcert.models.physical_arm import MAX_LENGTH, check_angle, check_inertial, check_length
+from lyapcert.models.physical_arm import MAX_LENGTH, check_angle, check_inertial, check_length, definite_inertia
 from lyapcert.models.urdf_file import parse_urdf, read_urdf_bytes
 
-__all__ = ["DOF_KINDS", "MAX_MOVED_LINKS", "MAX_MOVING_JOINTS", "Inertial", "JointSpec", "LinkSpec", "RobotDescription",
+__all__ = ["DOF_KINDS", "positive_definite_everywhere", "MAX_MOVED_LINKS", "MAX_MOVING_JOINTS", "Inertial", "JointSpec", "LinkSpec", "RobotDescription",
            "dh_description", "rigid_bodies", "urdf_description"]
 
 #: the most moving joints an arm may have: the certificates and covers are built and measured for up to seven
@@ -459,3 +459,25 @@ def _dh_inertia(value, where) -> sympy.ImmutableMatrix:
             raise InputError(f"{where}: the inertia tensor must be symmetric")
         return matrix
     raise InputError(f"{where}: expected [ixx, ixy, ixz, iyy, iyz, izz] or a 3x3 list")
+
+
+def positive_definite_everywhere(description) -> tuple[bool, str]:
+    """Whether D(q) ≻ 0 at every configuration follows from the links alone, and why.
+
+    With V_k the twist of the body moved by the k-th moving joint (its child link and every link rigidly attached
+    to it) and Ī_k its spatial inertia, q̇ᵀD(q)q̇ = Σ_k V_kᵀĪ_kV_k, V_1 = S_1 q̇_1, V_k = X_k(q)V_{k−1} + S_kq̇_k, each
+    S_k ≠ 0 (a unit axis). When every Ī_k ≻ 0, q̇ᵀDq̇ = 0 forces V_1 = 0, so q̇_1 = 0, then V_2 = S_2q̇_2 = 0, and so
+    on: D(q) ≻ 0 for every q. Ī_k ≻ 0 holds when the body holds a link with m > 0 and I ≻ 0 (the other links add
+    positive semidefinite terms); this is checked exactly. A body of point masses or rods alone may still have
+    Ī_k ≻ 0, which this test does not decide: it then says so and proves nothing."""
+    undecided = []
+    for joint, links in rigid_bodies(description).items():
+        if not any(description.links[link].inertial is not None and description.links[link].inertial.mass > 0
+                   and definite_inertia(description.links[link].inertial.inertia) for link in links):
+            undecided.append(joint)
+    if undecided:
+        return False, ("no link with m > 0 and a positive definite inertia tensor on the body moved by joint(s) "
+                       + ", ".join(f"'{j}'" for j in undecided) + ": D(q) ≻ 0 is not shown from the links alone")
+    return True, (f"every body the {len(description.dof)} moving joints carry holds a link with m > 0 and I ≻ 0 "
+                  "(exact): its spatial inertia is positive definite, so q̇ᵀD(q)q̇ = 0 forces q̇ = 0 joint by joint, "
+                  "at every q")

@@ -39,6 +39,8 @@ class ElasticJoint:
     D2: sympy.Matrix
     K: sympy.Matrix
     qd: sympy.Matrix
+    #: the robot_table.Arm of an arm of your own, whose joint-by-joint certificates read its description
+    arm: object = None
 
     @property
     def n(self):

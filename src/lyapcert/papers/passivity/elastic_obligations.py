@@ -16,6 +16,8 @@ import sympy
 import numpy as np
 
 from lyapcert.certify.interval import Interval, compile_interval
+from lyapcert.checks.arm_certificates import (certified_gravity_shift_bound, certified_inertia_positive,
+                                              certified_potential_hessian)
 from lyapcert.checks.arm_cover import cover_lambda_min_positive, cover_matrix_bound
 from lyapcert.checks.generic import all_of, identity, matrix_bound_at_vertices, negative_at_witness
 from lyapcert.papers.passivity.elastic_checks import (
@@ -101,7 +103,7 @@ def elastic_instance(gains) -> tuple[ElasticJoint, bool]:
     n = arm.model.n
     K = sympy.diag(*vector_of_size(gains, "model.stiffness", n))
     D2 = sympy.diag(*vector_of_size(gains, "model.motor_inertia", n))
-    return ElasticJoint(arm.model, D2, K, vector_of_size(gains, "target.qd", n)), True
+    return ElasticJoint(arm.model, D2, K, vector_of_size(gains, "target.qd", n), arm), True
 
 
 def arm_structure_claims(ej) -> dict:
@@ -166,6 +168,9 @@ def _schur_from_cover(premise: str, get_box, claim: str):
     holds at q exactly when H_SF(q) ≻ 0 (the Schur complement lemma), and H_SF has no inverse in it. So a cover
     of λmin(H_SF) decides it, and a configuration where H_SF is not positive definite refutes it."""
     hessian = cover_lambda_min_positive(lambda ctx: ctx.ej.hessian_in_q(ctx.Kp), get_box, "H_SF ≻ 0")
+    if get_box is _joint_circle:  # every configuration: the gravity certificate of the Schur-reduced form
+        hessian = certified_potential_hessian(lambda ctx: ctx.ej.arm, lambda ctx: ctx.ej.K, lambda ctx: ctx.Kp,
+                                              lambda ctx: 0, "H_SF ≻ 0", hessian, strict=True)
 
     def check(ctx) -> Result:
         first = ctx.result(premise)
@@ -209,7 +214,10 @@ def positivity_obligations() -> tuple:
                "inf_q λmin(K + ∂τg/∂q) > 0", Kind.HYPOTHESIS, "ENCL (interval; your arm: eigenvalue cover)",
                for_arm(scalar_field_positive(lambda ctx: ctx.ej.K[0, 0] + ctx.ej.link.gravity_jacobian[0, 0], _q_box,
                                               lambda ctx: 0, "K + ∂τg/∂q > 0 ∀q"),
-                        cover_lambda_min_positive(_link_stiffness, _joint_circle, "K + ∂τg/∂q ≻ 0 ∀q"))),
+                        certified_gravity_shift_bound(
+                            lambda ctx: ctx.ej.arm, lambda ctx: ctx.ej.K, lambda ctx: 0, "K + ∂τg/∂q ≻ 0 ∀q",
+                            cover_lambda_min_positive(_link_stiffness, _joint_circle, "K + ∂τg/∂q ≻ 0 ∀q"),
+                            strict=True))),
     Obligation("M2-at-target", "Sec. 4.3 (i), reading 'at-target'", "K + ∂τg/∂q(qd) ≻ 0 at the target",
                "K + ∂τg/∂q(qd) ≻ 0", Kind.HYPOTHESIS, "EXACT (your arm: ENCL at qd)",
                for_arm(matrix_positive_at(_link_stiffness, _at_target, lambda ctx: 0, "K + ∂τg/∂q(qd) ≻ 0"),
@@ -234,8 +242,11 @@ def positivity_obligations() -> tuple:
                                                         lambda ctx: (sympy.cos(ctx.q),), _q_box,
                                                         lambda ctx: ctx.gains["constants.epsilon"], "H_SF ⪰ εI"),
                                identity(_schur_identity, "block LDLᵀ: H_SF ≅ diag(K + ∂τg/∂q, Schur complement)")),
-                        cover_matrix_bound(lambda ctx: ctx.ej.hessian_in_q(ctx.Kp), _joint_circle,
-                                           lambda ctx: ctx.gains["constants.epsilon"], "H_SF ⪰ εI"))),
+                        certified_potential_hessian(
+                            lambda ctx: ctx.ej.arm, lambda ctx: ctx.ej.K, lambda ctx: ctx.Kp,
+                            lambda ctx: ctx.gains["constants.epsilon"], "H_SF ⪰ εI",
+                            cover_matrix_bound(lambda ctx: ctx.ej.hessian_in_q(ctx.Kp), _joint_circle,
+                                               lambda ctx: ctx.gains["constants.epsilon"], "H_SF ⪰ εI")))),
     )
 
 
@@ -352,7 +363,7 @@ def _link_inertia_positive(ctx):
     if not D1.free_symbols & set(ctx.ej.link.q):
         holds, _ = positive_definite_certificate(D1, 0, label="D1")
         return holds, f"D1 = {D1.tolist()} ≻ 0 (exact LDLᵀ): {holds}"
-    result = cover_lambda_min_positive(lambda c: c.ej.link.D, _joint_circle, "D1(q) ⪰ d·I with d > 0")(ctx)
+    result = certified_inertia_positive(lambda c: c.ej.arm, "D1(q) ⪰ d·I with d > 0")(ctx)
     return result.verdict is Verdict.PROVED, f"{result.message} ({result.verdict.value})"
 
 

@@ -6,14 +6,14 @@ continuous Mn that is positive definite at every q is uniformly so. The premise 
 
 * paper 002's two-link arm (point masses m2 at the tips): Mn22 = m2·l2² and det Mn = m2·l1²·l2²·(m1 + m2·sin²q2),
   an identity checked with the gain set's parameters, both positive when the masses and lengths are;
-* an arm of your own: from its links (``physical_arm.positive_definite_everywhere``).
+* an arm of your own: from its links (``robot_description.positive_definite_everywhere``).
 """
 
 from __future__ import annotations
 
 import sympy
 
-from lyapcert.models.physical_arm import positive_definite_everywhere
+from lyapcert.models.robot_description import positive_definite_everywhere
 
 __all__ = ["inertia_positive_everywhere"]
 
