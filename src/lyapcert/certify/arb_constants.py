@@ -1,6 +1,6 @@
-"""Exact real constants (sympy numbers: rationals, π, square roots, cos and sin of them, their sums, products and
-integer powers) as arb balls of python-flint: midpoint-radius enclosures whose radii FLINT proves, transcendental
-functions included. Nothing here assumes the accuracy of a math library.
+"""Exact real constants (sympy numbers: rationals, π, e, square roots, cos, sin, exp and log of them, their
+sums, products and integer powers) as arb balls of python-flint: midpoint-radius enclosures whose radii FLINT
+proves, transcendental functions included. Nothing here assumes the accuracy of a math library.
 """
 
 from __future__ import annotations
@@ -49,6 +49,8 @@ def _arb(value) -> flint.arb:
         return flint.arb(sympy.Rational(value).p) / flint.arb(sympy.Rational(value).q)
     if value is sympy.pi:
         return flint.arb.pi()
+    if value is sympy.E:
+        return flint.arb.const_e()
     if isinstance(value, sympy.Add):
         total = flint.arb(0)
         for term in value.args:
@@ -78,6 +80,8 @@ def _arb(value) -> flint.arb:
         return _arb(value.args[0]).tan()
     if isinstance(value, sympy.exp):
         return _arb(value.args[0]).exp()
+    if isinstance(value, sympy.log) and len(value.args) == 1:
+        return _arb(value.args[0]).log()
     if isinstance(value, (sympy.atan, sympy.asin, sympy.acos)):
         inner = _arb(value.args[0])
         return inner.atan() if isinstance(value, sympy.atan) else inner.asin() if isinstance(value, sympy.asin) \

@@ -3,12 +3,15 @@ sympy expressions to interval (and float) evaluators.
 
 Soundness model. IEEE-754 +, -, *, / and sqrt are correctly rounded (error at
 most half an ulp), so widening each result by one ulp (``nextafter``) encloses
-the exact result. numpy's sin, cos and exp are not guaranteed to be correctly
-rounded; their results are widened by ``TRANSCENDENTAL_ABS`` (absolute, for
-sin/cos whose values are bounded by 1) or ``TRANSCENDENTAL_REL`` (relative,
-for exp), far above the few-ulp error of the libm/SVML kernels numpy uses.
-Arguments of sin/cos are restricted to |x| <= 1e6, where argument reduction
-is accurate; beyond that the enclosure falls back to [-1, 1].
+the exact result. sin, cos, exp and log assume nothing of a math library: at
+the interval ends that decide the enclosure they are ``certify.elementary``'s,
+arguments reduced exactly to a grid whose values are arb balls of
+python-flint (radii proved by FLINT), the rest Taylor polynomials with every
+rounding bounded. Which ends decide (whether a sin or cos interval holds an
+extremum) is found in floats with a margin that can only widen the enclosure;
+an interval with an end beyond 1e6 in magnitude falls back to [-1, 1], a
+point of any size is enclosed to a few ulps. Constants (pi, sqrt(2),
+cos(1/3), ...) are arb balls too, rounded to the neighbouring floats.
 """
 
 from __future__ import annotations
@@ -19,13 +22,15 @@ from fractions import Fraction
 
 import numpy as np
 import sympy
+from lyapcert.certify.arb_constants import arb_of
+from lyapcert.certify.arb_elementary import directed_floats
+from lyapcert.certify.elementary import exp_enclosure, log_enclosure, sin_cos_enclosure
 from lyapcert.core.expression_reader import as_sympy
 
 __all__ = ["Interval", "compile_interval", "compile_float", "interval_constant"]
 
-TRANSCENDENTAL_ABS = 4e-15
-TRANSCENDENTAL_REL = 16 * np.finfo(float).eps
 _INF = np.inf
+_LARGEST = np.finfo(float).max
 
 
 def _down(x):
@@ -164,51 +169,83 @@ class Interval:
         return Interval(lo, hi)
 
     def exp(self):
-        with np.errstate(over="ignore"):
-            lo = np.exp(self.lo) * (1 - TRANSCENDENTAL_REL)
-            hi = np.exp(self.hi) * (1 + TRANSCENDENTAL_REL)
-        return Interval(np.maximum(_down(lo), 0.0), _up(hi))
+        # exp is increasing: its enclosure at the lower end bounds from below, at the upper end from above
+        lower, upper = _increasing(self.lo, self.hi, exp_enclosure, at_plus_inf=(_LARGEST, _INF),
+                                   at_minus_inf=(0.0, 0.0))
+        return Interval(lower, upper)
 
     def log(self):
-        with np.errstate(divide="ignore", invalid="ignore"):
-            lo = np.where(self.lo > 0, np.log(np.maximum(self.lo, 1e-320)), -_INF)
-            hi = np.log(np.maximum(self.hi, 1e-320))
-        slack = TRANSCENDENTAL_REL * np.maximum(np.abs(lo), np.abs(hi)) + TRANSCENDENTAL_ABS
-        return Interval(_down(lo - slack), _up(hi + slack))
+        # ln is increasing on (0, inf). A lower end <= 0 leaves the enclosure unbounded below; an upper end <= 0
+        # (no logarithm on the cell at all) is taken at 1e-320 as it always was.
+        lo, hi = np.broadcast_arrays(self.lo, self.hi)
+        positive = lo > 0
+        lower, upper = _increasing(np.where(positive, lo, 1.0), np.where(hi > 0, hi, 1e-320), log_enclosure,
+                                   at_plus_inf=(_LARGEST, _INF), at_minus_inf=(np.nan, np.nan))
+        return Interval(np.where(positive, lower, -_INF), upper)
 
     def sin(self):
-        return self._periodic(np.sin, np.pi / 2)
+        return self._periodic(0, np.pi / 2)
 
     def cos(self):
-        return self._periodic(np.cos, 0.0)
+        return self._periodic(2, 0.0)
 
-    def _periodic(self, fn, peak):
-        """Enclosure of fn in {sin, cos}: endpoints plus extrema inside the interval.
+    def _periodic(self, row, peak):
+        """Enclosure of sin (``row`` 0 of sin_cos_enclosure) or cos (row 2): its ends plus extrema inside.
 
         ``peak`` is the location of a maximum (sin: pi/2, cos: 0); minima are at
         peak + pi. Extremum detection uses a slightly enlarged interval, which
-        can only add an extremum (a wider, still valid enclosure).
+        can only add an extremum (a wider, still valid enclosure). The ends are
+        enclosed only where they decide a bound; a point (lo == hi) is enclosed
+        by its ends, whatever its size.
         """
         lo, hi = np.broadcast_arrays(self.lo, self.hi)
-        two_pi = 2 * np.pi
-        slack = 1e-9 * (1 + np.abs(lo) + np.abs(hi))
-        a, b = lo - slack, hi + slack
-        fa, fb = fn(lo), fn(hi)
-        out_lo = np.minimum(fa, fb) - TRANSCENDENTAL_ABS
-        out_hi = np.maximum(fa, fb) + TRANSCENDENTAL_ABS
-        k_max = np.ceil((a - peak) / two_pi)
-        has_max = peak + k_max * two_pi <= b
-        k_min = np.ceil((a - peak - np.pi) / two_pi)
-        has_min = peak + np.pi + k_min * two_pi <= b
-        wide = ((hi - lo) >= two_pi) | (np.abs(lo) > 1e6) | (np.abs(hi) > 1e6) | ~np.isfinite(lo) | ~np.isfinite(hi)
-        out_hi = np.where(has_max | wide, 1.0, np.minimum(out_hi, 1.0))
-        out_lo = np.where(has_min | wide, -1.0, np.maximum(out_lo, -1.0))
+        if self.lo is self.hi or (lo == hi).all():  # points (centres of cells, say): their ends are all there is
+            ends = sin_cos_enclosure(lo)
+            return Interval(ends[row].copy(), ends[row + 1].copy())
+        two_pi, trough = 2 * np.pi, peak + np.pi
+        with np.errstate(invalid="ignore", over="ignore"):
+            magnitude = np.maximum(np.abs(lo), np.abs(hi))
+            point = lo == hi
+            # a point needs no margin: flagged or not, its enclosure is sound
+            slack = 2e-9 * (1 + magnitude) * ~point
+            a, b = lo - slack, hi + slack
+            has_max = peak + np.ceil((a - peak) / two_pi) * two_pi <= b
+            has_min = trough + np.ceil((a - trough) / two_pi) * two_pi <= b
+            # a NaN or infinite end fails the first test; a long way out, only a point is enclosed by its ends
+            wide = ~((hi - lo) < two_pi) | ((magnitude > 1e6) & ~point)
+        needs_ends = ~(wide | (has_max & has_min))
+        if not needs_ends.any():
+            return Interval(np.full(lo.shape, -1.0), np.full(lo.shape, 1.0))
+        every = needs_ends.all()
+        ends = sin_cos_enclosure(np.stack([lo, hi]) if every else np.stack([lo[needs_ends], hi[needs_ends]]))
+        upper = np.where(has_max if every else has_max[needs_ends], 1.0, np.maximum(ends[row + 1, 0], ends[row + 1, 1]))
+        lower = np.where(has_min if every else has_min[needs_ends], -1.0, np.minimum(ends[row, 0], ends[row, 1]))
+        if every:
+            return Interval(lower, upper)
+        out_lo, out_hi = np.full(lo.shape, -1.0), np.full(lo.shape, 1.0)
+        out_lo[needs_ends], out_hi[needs_ends] = lower, upper
         return Interval(out_lo, out_hi)
 
     def intersect(self, other):
         """Intersection of two enclosures of the same quantity (both valid)."""
         o = self._coerce(other)
         return Interval(np.maximum(self.lo, o.lo), np.minimum(self.hi, o.hi))
+
+
+def _increasing(lo, hi, enclosure, *, at_plus_inf, at_minus_inf):
+    """For an increasing function: (a lower bound at each lower end, an upper bound at each upper end), from
+    ``enclosure`` at finite ends and the given (lower, upper) pairs at infinite ones; NaN stays NaN."""
+    ends = np.stack(np.broadcast_arrays(np.asarray(lo, dtype=float), np.asarray(hi, dtype=float)))
+    finite = np.isfinite(ends)
+    if finite.all():
+        bounds = enclosure(ends)
+        return bounds[0, 0], bounds[1, 1]
+    lower, upper = np.full(ends.shape, np.nan), np.full(ends.shape, np.nan)
+    if finite.any():
+        lower[finite], upper[finite] = enclosure(ends[finite])
+    for value, (low, high) in ((_INF, at_plus_inf), (-_INF, at_minus_inf)):
+        lower[ends == value], upper[ends == value] = low, high
+    return lower[0], upper[1]
 
 
 def interval_constant(value) -> Interval:
@@ -232,7 +269,13 @@ def interval_constant(value) -> Interval:
     if value.is_Float:
         return Interval(float(value))
     if value.is_number and value.is_real:
-        # pi, E, sqrt(2), cos(1/3) ...: 30 correct digits, then widened.
+        try:  # pi, E, sqrt(2), cos(1/3) ...: an arb ball, its radius proved
+            lower, upper = directed_floats(arb_of(value))
+        except ValueError:
+            lower = upper = np.nan
+        if np.isfinite(lower) and np.isfinite(upper):
+            return Interval(lower, upper)
+        # a constant arb_of does not take: 30 digits from sympy's evalf, then widened
         approx = sympy.N(value, 30)
         f = float(approx)
         err = abs(sympy.Rational(approx) - sympy.Rational(f)) + sympy.Rational(1, 10**25) * max(1, abs(f))
