@@ -90,6 +90,8 @@ def exp_enclosure(points) -> np.ndarray:
     """(lower, upper) of exp at finite float points (NaN elsewhere): an array (2, *shape), the lower end never
     negative."""
     points = np.asarray(points, dtype=float)
+    if points.size and -DENSE_LIMIT <= points.min() and points.max() <= DENSE_LIMIT:
+        return _reduced_exp(points)  # never below e⁻⁶⁴/2 there
     # beyond these arb's balls are unbounded; exp is increasing, exp(UNDERFLOW) < 2⁻¹⁰⁷⁴ and exp(OVERFLOW) exceeds
     # the largest double, so the enclosure there, with 0 below and ∞ above, holds further out
     below, above = points < EXP_UNDERFLOW, points > EXP_OVERFLOW

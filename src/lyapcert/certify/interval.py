@@ -198,8 +198,8 @@ class Interval:
         enclosed only where they decide a bound; a point (lo == hi) is enclosed
         by its ends, whatever its size.
         """
-        lo, hi = np.broadcast_arrays(self.lo, self.hi)
-        if self.lo is self.hi or (lo == hi).all():  # points (centres of cells, say): their ends are all there is
+        lo, hi = (self.lo, self.hi) if self.lo.shape == self.hi.shape else np.broadcast_arrays(self.lo, self.hi)
+        if lo is hi or (lo == hi).all():  # points (centres of cells, say): their ends are all there is
             ends = sin_cos_enclosure(lo)
             return Interval(ends[row].copy(), ends[row + 1].copy())
         two_pi, trough = 2 * np.pi, peak + np.pi
@@ -235,7 +235,8 @@ class Interval:
 def _increasing(lo, hi, enclosure, *, at_plus_inf, at_minus_inf):
     """For an increasing function: (a lower bound at each lower end, an upper bound at each upper end), from
     ``enclosure`` at finite ends and the given (lower, upper) pairs at infinite ones; NaN stays NaN."""
-    ends = np.stack(np.broadcast_arrays(np.asarray(lo, dtype=float), np.asarray(hi, dtype=float)))
+    lo, hi = np.asarray(lo, dtype=float), np.asarray(hi, dtype=float)
+    ends = np.stack([lo, hi] if lo.shape == hi.shape else np.broadcast_arrays(lo, hi))
     finite = np.isfinite(ends)
     if finite.all():
         bounds = enclosure(ends)
