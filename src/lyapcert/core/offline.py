@@ -16,8 +16,12 @@ from contextvars import ContextVar
 
 from lyapcert.core.affinity import note_made, note_reused
 
-__all__ = ["NeedsOnline", "has_solve_log", "is_offline", "logged_cache", "unreplayed", "note_unrecorded", "offline", "record_solve", "recorded_certificates",
+__all__ = ["NOT_RUN_OFFLINE", "NeedsOnline", "has_solve_log", "is_offline", "logged_cache", "unreplayed", "note_unrecorded", "offline", "record_solve", "recorded_certificates",
            "recorded_solve", "recording", "require_online", "unrecorded"]
+
+#: the ``details["simulation"]`` of a refutation re-derived offline without the runs that only confirm it: recheck
+#: then compares the part of the recorded message and details the runs did not add
+NOT_RUN_OFFLINE = "not run: offline, and the refutation rests on no run"
 
 _RECORDED: ContextVar[list | None] = ContextVar("lyapcert_offline_certificates", default=None)
 _MISSES: ContextVar[list | None] = ContextVar("lyapcert_offline_misses", default=None)

@@ -23,7 +23,7 @@ from lyapcert.models.dynamics import ClosedLoop
 from lyapcert.core.cache import ProcessMemo
 from lyapcert.core.errors import IntegrationError
 from lyapcert.core.obligation import Simulation
-from lyapcert.core.offline import is_offline
+from lyapcert.core.offline import NOT_RUN_OFFLINE, is_offline
 from lyapcert.core.results import Result, Verdict
 from lyapcert.engine.run_plots import plot_runs
 from lyapcert.engine.runner import run_obligations
@@ -453,7 +453,7 @@ def simulation_claim(get_plan, claim: str):
         plan = get_plan(ctx)
         exact = _exact_refutation(plan, claim)
         if exact is not None and is_offline():
-            exact.details["simulation"] = "not run: offline, and the refutation rests on no run"
+            exact.details["simulation"] = NOT_RUN_OFFLINE
             return exact
         try:
             outcome = runs_of(ctx, plan)

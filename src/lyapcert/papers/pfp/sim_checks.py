@@ -10,7 +10,7 @@ from lyapcert.papers.pfp.model_checks import physical_equilibrium, loop_for_envi
 from lyapcert.papers.pfp.negativity import exact_hurwitz, scan_table, tilt_table
 from lyapcert.papers.pfp.simulation import e3_runs, errors, main_runs, scan_runs, settings_text
 from lyapcert.models.quaternion import qconj, qmul
-from lyapcert.core.offline import is_offline
+from lyapcert.core.offline import NOT_RUN_OFFLINE, is_offline
 from lyapcert.core.results import Result, Verdict
 from lyapcert.core.timing import timed
 from lyapcert.engine.simulate import choose_horizon, monotonicity
@@ -113,7 +113,9 @@ def convergence(ctx) -> Result:
     rate = hv["max_real_part"]
     claim = "q → q∞, p → p∞, w → w_d"
     if right_half_plane(hv) and is_offline():
-        return _unstable_on_M(hv, claim)
+        refuted = _unstable_on_M(hv, claim)
+        refuted.details["simulation"] = NOT_RUN_OFFLINE
+        return refuted
     main, small = main_runs(loop, float(ctx.gains["simulation.t_final"]), ctx.tolerances)
     rows = [run_summary(r, rate) for r in (main, small)]
     for r, run in zip(rows, (main, small)):
