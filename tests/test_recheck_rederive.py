@@ -59,6 +59,8 @@ def test_an_embedded_document_that_does_not_match_its_hash_is_rejected(body):
 
 
 def test_a_valid_certificate_of_another_matrix_is_rejected(body):
+    edited = []  # the obligation edited (kept outside the result: a field lyapcert does not write is a failure)
+
     def edit(b):
         entry = next(o for o in b["obligations"] if any(c["type"] == "ldl-positive-definite" for c in o["certificates"]))
         cert = next(c for c in entry["certificates"] if c["type"] == "ldl-positive-definite")
@@ -66,11 +68,10 @@ def test_a_valid_certificate_of_another_matrix_is_rejected(body):
         holds, forged = positive_definite_certificate(moved, Fraction(cert["shift"]), cert["label"])
         assert holds  # the forged certificate is itself correct algebra
         cert.update({k: forged[k] for k in ("matrix", "L", "D")})
-        b["forged"] = entry["id"]
+        edited.append(entry["id"])
 
-    tampered = _resealed(body, edit)
-    outcome = recheck_body(tampered)
-    assert outcome.checked and tampered["forged"] in _failed_ids(outcome)
+    outcome = recheck_body(_resealed(body, edit))
+    assert outcome.checked and edited[0] in _failed_ids(outcome)
     assert not any("does not verify" in reason for _, _, reason in outcome.failures)  # only the re-derivation saw it
 
 
@@ -102,10 +103,10 @@ def test_rerun_runs_the_simulation_and_agrees(holds_body):
     assert outcome.not_rechecked == []
 
 
-def test_rerun_catches_a_simulation_verdict_that_was_changed(body):
-    tampered = _resealed(body, lambda b: _by_id(b, "R14").update(verdict="holds-numerically", witness=None))
+def test_rerun_catches_a_simulation_verdict_that_was_changed(holds_body):
+    tampered = _resealed(holds_body, lambda b: _by_id(b, "R14").update(verdict="inconclusive", margin=None))
     outcome = recheck_body(tampered)
-    assert outcome.ok  # offline, a simulation verdict is only listed ...
+    assert outcome.ok  # offline, a simulation verdict that rests on runs is only listed ...
     assert "R14" in {i for i, _, _ in outcome.not_rechecked}
     rerun(tampered, outcome)
     assert "R14" in _failed_ids(outcome)  # ... and the re-run tells

@@ -349,7 +349,8 @@ def cmd_recheck(args) -> int:
         print(f"note: {note}")
     if args.rerun and not outcome.ok:
         print("note: nothing re-run: the offline checks already failed")
-    derived = ("not re-derived (--quick)" if outcome.rederive_seconds is None else
+    derived = (f"not re-derived ({'--quick' if args.quick else 'the checks above already fail'})"
+               if outcome.rederive_seconds is None else
                f"{len(outcome.rederived)} proved/refuted verdict(s) re-derived offline from the embedded gain document "
                f"in {outcome.rederive_seconds:.1f} s")
     print(f"{args.result}: digest {'ok' if outcome.digest_ok else 'MISMATCH'} (a digest anyone can recompute: it "

@@ -1,14 +1,17 @@
 """Re-check a saved result without any solver.
 
 Checks (1) the result's SHA-256 digest (an edit that does not recompute it is detected; anyone can
-recompute it, so it proves nothing about who wrote the result), (2) the result's structure against the
-proof's declaration: the obligations are exactly the declared ones, in order, with their declared kind,
-label, required strength and dependencies, and no conclusion is proved on a premise that is not, (3) every exact rational
-certificate (LDLᵀ factors multiply back to the matrix with positive pivots; witness directions give
-xᵀQx <= 0), (4) every symbolic identity certificate reduces to zero again, and (5) whether the gain file
-the result names still has the bytes it was run on. What it cannot re-derive offline (a verdict with no
-certificate: interval covers, simulations, exact brackets kept only as numbers) it lists, obligation by
-obligation, as not re-checkable offline: never silently passed.
+recompute it, so it proves nothing about who wrote the result), (2) every field the result states against
+where it comes from: the obligations, their order, kind, label, statement, math, required strength and
+dependencies against the proof's declaration, ``selection`` against the obligations present, each verdict
+against its declared kind and the evidence it needs, each ``expected`` against the embedded gain file, each
+``consequence``, the top-level ``verdict`` and ``summary`` against the verdicts listed, the tolerances against
+the ones lyapcert runs with, and no field that lyapcert does not write; (3) every exact rational certificate
+(LDLᵀ factors multiply back to the matrix with positive pivots; witness directions give xᵀQx <= 0), (4) every
+symbolic identity certificate reduces to zero again, (5) whether the gain file the result names still has the
+bytes it was run on, and (6) every field of every obligation re-derived offline (:mod:`lyapcert.rederive`).
+What it cannot re-derive offline (a simulation) it lists, obligation by obligation, as not re-checkable
+offline: never silently passed.
 """
 
 from __future__ import annotations
@@ -18,17 +21,18 @@ from dataclasses import dataclass, field
 from pathlib import Path
 import hashlib
 
-from lyapcert.core.errors import LyapcertError, RecheckError
+from lyapcert.core.cache import bypassed
+from lyapcert.core.errors import GainFileError, LyapcertError, RecheckError
 from lyapcert.core.expression_reader import read_srepr
+from lyapcert.core.gainfile import parse_gain_document, parse_gain_text
+from lyapcert.core.obligation import Kind, consequence_of
+from lyapcert.core.results import Result, Verdict, jsonable
+from lyapcert.core.tolerances import DEFAULT_TOLERANCES
+from lyapcert.engine.runner import RESULT_FORMAT, ProofReport, digest_of, selected_ids, verify
 from lyapcert.exact.identities import check_zero
 from lyapcert.exact.rational import verify_infeasibility_certificate, verify_psd_certificate
+from lyapcert.rederive import recorded_result, recorded_tolerances
 from lyapcert.rederive import rederive as rederive_offline
-from lyapcert.engine.runner import RESULT_FORMAT, digest_of
-from lyapcert.core.cache import bypassed
-from lyapcert.core.gainfile import parse_gain_text
-from lyapcert.core.results import Verdict
-from lyapcert.engine.runner import verify
-from lyapcert.rederive import recorded_tolerances
 from lyapcert.registry import get_proof, proof_ids
 
 __all__ = ["RecheckOutcome", "read_result", "recheck_file", "recheck_body", "rerun"]
@@ -64,6 +68,10 @@ def recheck_body(body: dict, *, symbolic: bool = True, rederive: bool = True, pr
     for where, problem in _shape_problems(body):
         raise RecheckError(f"not a lyapcert result: {where} {problem}")
     proof = _check_structure(body, obligations, outcome)
+    if proof is not None:
+        _check_verdicts_as_a_whole(body, proof, obligations, outcome)
+        _check_gain_document(body, proof, obligations, outcome)
+    _check_fields(body, obligations, outcome)
     _check_gain_file(body, outcome)
     for obligation in obligations:
         for cert in obligation.get("certificates") or []:
@@ -87,8 +95,8 @@ def recheck_body(body: dict, *, symbolic: bool = True, rederive: bool = True, pr
         return outcome
     outcome.rederived = again.rederived
     outcome.rederive_seconds = again.seconds
-    for obligation_id, what in again.differs:
-        outcome.failures.append((obligation_id, "re-derivation", what))
+    outcome.failures += again.differs
+    outcome.notes += again.notes
     for obligation_id, verdict, reason in again.not_rederived:
         outcome.not_rechecked.append((obligation_id, verdict, reason))
     return outcome
@@ -140,6 +148,9 @@ def _check_structure(body: dict, obligations: list, outcome: RecheckOutcome):
         outcome.failures.append(("(result)", "proof", f"unknown proof {proof_id!r}"))
         return None
     proof = get_proof(proof_id)
+    for key, value in (("title", proof.title), ("paper", proof.paper)):
+        if body.get(key) != value:
+            outcome.failures.append(("(result)", key, f"{body.get(key)!r} where {proof_id} declares {value!r}"))
     declared = {o.id: o for o in proof.obligations}
     order = list(declared)
     ids = [o.get("id") for o in obligations]
@@ -152,10 +163,7 @@ def _check_structure(body: dict, obligations: list, outcome: RecheckOutcome):
     present = [i for i in ids if i in declared]
     if present != [i for i in order if i in present]:
         outcome.failures.append(("(result)", "structure", "the obligations are not in the proof's order"))
-    selection = body.get("selection")
-    missing = [i for i in order if i not in present]
-    if missing and selection is None:
-        outcome.failures.append(("(result)", "structure", f"obligations missing: {', '.join(missing)}"))
+    _check_selection(body.get("selection"), proof, present, outcome)
     verdicts = {o.get("id"): o.get("verdict") for o in obligations}
     values = {o.get("id"): o.get("value") for o in obligations}
     known = {v.value for v in Verdict}
@@ -166,36 +174,143 @@ def _check_structure(body: dict, obligations: list, outcome: RecheckOutcome):
         spec = declared[i]
         if entry.get("verdict") not in known:
             outcome.failures.append((i, "verdict", f"not a verdict: {entry.get('verdict')!r}"))
-        for key, value in (("kind", spec.kind.value), ("label", spec.label), ("required", spec.required.value),
-                           ("depends_on", list(spec.depends_on))):
+        for key, value in (("kind", spec.kind.value), ("label", spec.label), ("statement", spec.statement),
+                           ("math", spec.math), ("required", spec.required.value), ("depends_on", list(spec.depends_on))):
             if entry.get(key) != value:
                 outcome.failures.append((i, key, f"{entry.get(key)!r} where {proof_id} declares {value!r}"))
-        for reason in _evidence_missing(entry):
+        for reason in _evidence_missing(entry, spec.kind):
             outcome.failures.append((i, "evidence", reason))
-        if spec.kind.value == "conclusion" and entry.get("verdict") == "proved":
+        consequence = consequence_of(spec.kind, recorded_result(entry))
+        if entry.get("consequence") != consequence:
+            outcome.failures.append((i, "consequence", f"{entry.get('consequence')!r} where its verdict, kind and "
+                                     f"refuted premises give {consequence!r}"))
+        if spec.kind is Kind.CONCLUSION and entry.get("verdict") == "proved":
             # a refuted model constant refutes the paper's printed number; its certified value, which the
             # conclusion reads, stands
             weak = [d for d in spec.depends_on if verdicts.get(d, "proved") != "proved"
-                    and not (d in declared and declared[d].kind.value == "model constant" and values.get(d) is not None)]
+                    and not (d in declared and declared[d].kind is Kind.MODEL_CONSTANT and values.get(d) is not None)]
             if weak:
                 outcome.failures.append((i, "dependencies", f"a proved conclusion resting on {', '.join(weak)} "
                                          f"({', '.join(str(verdicts.get(d)) for d in weak)})"))
     return proof
 
 
+def _check_selection(selection, proof, present: list, outcome: RecheckOutcome) -> None:
+    """``selection`` is null (every obligation) or the sorted, distinct ids asked for, which lyapcert checks with
+    their dependencies: the obligations present must be exactly those."""
+    declared = [o.id for o in proof.obligations]
+    if selection is None:
+        wanted = declared
+    else:
+        unknown = [i for i in selection if not isinstance(i, str) or i not in declared]
+        if unknown or not selection:
+            outcome.failures.append(("(result)", "selection", f"{selection!r}: expected null or a non-empty list of "
+                                     f"obligation ids of {proof.id}" + (f" ({', '.join(map(repr, unknown))} is not one)"
+                                                                        if unknown else "")))
+            return
+        if selection != sorted(set(selection)):
+            outcome.failures.append(("(result)", "selection", f"{selection!r}: lyapcert writes the ids asked for "
+                                     "sorted and once each"))
+        wanted = selected_ids(proof, set(selection))
+    missing = [i for i in wanted if i not in present]
+    extra = [i for i in present if i not in wanted]
+    if missing:
+        outcome.failures.append(("(result)", "structure" if selection is None else "selection",
+                                 f"obligations missing: {', '.join(missing)}"
+                                 + (f" (the selection {', '.join(selection)} needs them)" if selection else "")))
+    if extra:
+        outcome.failures.append(("(result)", "selection", f"{', '.join(extra)} listed, but neither selected nor "
+                                 f"a dependency of {', '.join(selection)}"))
+
+
+def _check_verdicts_as_a_whole(body: dict, proof, obligations: list, outcome: RecheckOutcome) -> None:
+    """The top-level verdict and summary are what the listed verdicts give, as a live run computes them."""
+    declared = {o.id for o in proof.obligations}
+    results = {e.get("id"): recorded_result(e) for e in obligations if e.get("id") in declared}
+    whole = ProofReport(proof, None, results, DEFAULT_TOLERANCES, 0.0, versions={})
+    if body.get("verdict") != whole.verdict.value:
+        outcome.failures.append(("(result)", "verdict", f"{body.get('verdict')!r} where the obligations' verdicts "
+                                 f"give {whole.verdict.value!r}"))
+    summary, recorded = whole.summary(), body.get("summary")
+    if not isinstance(recorded, dict) or set(recorded) != set(summary):
+        outcome.failures.append(("(result)", "summary", f"not a table of {', '.join(summary)}"))
+        return
+    for key, ids in summary.items():
+        if recorded[key] != ids:
+            outcome.failures.append(("(result)", f"summary.{key}", f"{recorded[key]!r} where the obligations' "
+                                     f"verdicts give {ids!r}"))
+
+
+def _check_gain_document(body: dict, proof, obligations: list, outcome: RecheckOutcome) -> None:
+    """The gain set's name and parsed document, and each obligation's ``expected``, are the embedded gain file's."""
+    gain_set = body.get("gain_set") or {}
+    text, document = gain_set.get("text"), gain_set.get("document")
+    path = gain_set.get("path", "<result>")
+    try:
+        if isinstance(text, str) and text:
+            gains = parse_gain_text(text, proof.schema, proof.id, path=path)
+        elif isinstance(document, dict):  # a document built in memory has no text
+            gains = parse_gain_document(document, proof.schema, proof.id, path=path)
+        else:
+            outcome.failures.append(("(result)", "gain_set", "neither an embedded text nor a document to read the "
+                                     "gain set from"))
+            return
+    except GainFileError as exc:
+        outcome.failures.append(("(result)", "gain_set", f"the embedded gain document does not load: {exc}"))
+        return
+    if jsonable(gains.raw) != document:
+        outcome.failures.append(("(result)", "gain_set.document", "not the document its embedded text reads as"))
+    if gain_set.get("name") != gains.name:
+        outcome.failures.append(("(result)", "gain_set.name", f"{gain_set.get('name')!r} where the gain file names "
+                                 f"{gains.name!r}"))
+    for entry in obligations:
+        expected = gains.expected.get(entry.get("id"))
+        expected = expected.value if expected is not None else None
+        if entry.get("expected") != expected:
+            outcome.failures.append((entry.get("id"), "expected", f"{entry.get('expected')!r} where the gain file's "
+                                     f"[expected] says {expected!r}"))
+
+
+#: the fields lyapcert writes (engine.runner.ProofReport.to_dict): a result with others says something unchecked
+_TOP_FIELDS = {"format", "proof", "title", "paper", "gain_set", "selection", "verdict", "summary", "obligations",
+               "tolerances", "versions", "seconds", "digest"}
+_GAIN_SET_FIELDS = {"name", "path", "document", "sha256", "text"}
+_OBLIGATION_FIELDS = ({"id", "label", "statement", "math", "kind", "method", "depends_on", "required", "consequence",
+                       "expected"} | set(Result(Verdict.INCONCLUSIVE, "").to_dict()))
+
+
+def _check_fields(body: dict, obligations: list, outcome: RecheckOutcome) -> None:
+    """Exactly the fields lyapcert writes, and the tolerances it runs with (no command or API sets others)."""
+    tables = [("(result)", "", body, _TOP_FIELDS)]
+    if isinstance(body.get("gain_set"), dict):
+        tables.append(("(result)", "gain_set.", body["gain_set"], _GAIN_SET_FIELDS))
+    tables += [(entry.get("id"), "", entry, _OBLIGATION_FIELDS) for entry in obligations]
+    for where, prefix, table, fields in tables:
+        for key in sorted(set(table) - fields, key=str):
+            outcome.failures.append((where, f"{prefix}{key}", "not a field lyapcert writes"))
+        for key in sorted(fields - set(table)):
+            outcome.failures.append((where, f"{prefix}{key}", "missing"))
+    recorded, default = body.get("tolerances"), DEFAULT_TOLERANCES.to_dict()
+    if isinstance(recorded, dict):
+        for key in sorted(set(recorded) | set(default), key=str):
+            if recorded.get(key, "(missing)") != default.get(key, "(not a tolerance)"):
+                outcome.failures.append(("(result)", f"tolerances.{key}", f"{recorded.get(key, '(missing)')!r} where "
+                                         f"lyapcert runs with {default.get(key, '(not a tolerance)')!r}"))
+
+
 def _certificate_types(entry: dict) -> set:
     return {c.get("type") for c in entry.get("certificates") or [] if isinstance(c, dict)}
 
 
-def _evidence_missing(entry: dict) -> list[str]:
-    """The verdict ↔ evidence rules: what a verdict needs, by the method that reached it."""
+def _evidence_missing(entry: dict, kind: Kind) -> list[str]:
+    """The verdict ↔ evidence rules: what a verdict needs, by the declared kind and the method that reached it."""
     verdict, method = entry.get("verdict"), str(entry.get("method") or "")
     types, out = _certificate_types(entry), []
     if verdict == "refuted" and not (entry.get("witness") or types or entry.get("caused_by")):
         out.append("refuted with no witness, certificate or refuted premise")
-    # by kind as well as by method: a simulation claim refuted by an exact witness names that witness's method, and
-    # must still never be relabelled proved
-    if (method.startswith("SIM") or entry.get("kind") == "simulation claim") and verdict == "proved":
+    # by the declared kind: a simulation claim refuted by an exact witness names that witness's method
+    # ("EXACT (Routh–Hurwitz ...)"), and must still never be relabelled proved
+    if (kind is Kind.SIMULATION_CLAIM or method.startswith("SIM")) and verdict == "proved":
         out.append("a simulation never proves: at most holds-numerically")
     if method.startswith("LMI") and verdict == "proved" and "ldl-positive-definite" not in types:
         out.append("an LMI verdict proved without an exact LDLᵀ certificate")
@@ -230,8 +345,7 @@ def rerun(body: dict, outcome: RecheckOutcome, *, progress=None) -> None:
     if not wanted:
         return
     proof = get_proof(body["proof"])
-    gains = parse_gain_text(body["gain_set"]["text"], proof.schema, proof.id,
-                            path=f"{body['gain_set'].get('path', '<result>')} (embedded)")
+    gains = parse_gain_text(body["gain_set"]["text"], proof.schema, proof.id, path=body["gain_set"].get("path", "<result>"))
     with bypassed():
         report = verify(proof, gains, tolerances=recorded_tolerances(body.get("tolerances")), progress=progress,
                         only=set(wanted))
