@@ -65,6 +65,10 @@ def pinocchio_differences(arm, urdf: str, locked: tuple, samples: int = 20) -> d
     return worst
 
 
+def _end(value, infinite: str) -> str:
+    return infinite if value is None else f"{value:.10g}"
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--arm", action="append", choices=sorted(ARMS), help="arms (default: panda and xarm7)")
@@ -87,8 +91,11 @@ def main() -> None:
               + ", ".join(f"{k} {v:.1e}" for k, v in differences.items()), flush=True)
         for c in arm_constants(arm, relative_gap=args.gap):
             how = "joint-by-joint" if c.method == "chain" else f"{c.cells} cells"
-            print(f"  {c.name:<6} [{c.lower:.10g}, {c.upper:.10g}]  width {c.relative_width:.1e}  {c.status:<12} "
-                  f"{how:>15}  {c.seconds:7.1f} s", flush=True)
+            width = "—" if c.relative_width is None else f"{c.relative_width:.1e}"
+            print(f"  {c.name:<6} [{_end(c.lower, '−∞')}, {_end(c.upper, '+∞')}] {c.units}  width {width}  "
+                  f"{c.status:<12} {how:>15}  {c.seconds:7.1f} s", flush=True)
+            if c.reason:
+                print(f"         open: {c.reason}", flush=True)
         print(f"  total {time.perf_counter() - started:.1f} s", flush=True)
 
 

@@ -169,10 +169,23 @@ def test_arb_balls_become_floats_on_either_side(numerator, denominator, scale):
     exact = Fraction(numerator, denominator) * Fraction(10) ** scale
     ball = flint.arb(flint.fmpq(exact.numerator, exact.denominator))
     lower, upper = directed_floats(ball)
-    assert Fraction(lower) <= exact <= Fraction(upper)
-    assert np.nextafter(np.nextafter(lower, np.inf), np.inf) >= upper  # at most two steps apart
+    _encloses(lower, upper, exact)
+    if np.isfinite(lower) and np.isfinite(upper):
+        # the ball's own radius and the outward rounding: at most three steps apart (a step more where the two
+        # ends straddle a power of two, below which the floats are twice as dense)
+        stepped = lower
+        for _ in range(3):
+            stepped = np.nextafter(stepped, np.inf)
+        assert stepped >= upper
     many_lower, many_upper = outward_floats([ball])
-    assert Fraction(float(many_lower[0])) <= exact <= Fraction(float(many_upper[0]))
+    _encloses(float(many_lower[0]), float(many_upper[0]), exact)
+
+
+def _encloses(lower: float, upper: float, exact: Fraction) -> None:
+    """lower ≤ exact ≤ upper, an end infinite only beyond the largest float."""
+    largest = Fraction(float(np.finfo(float).max))
+    assert (Fraction(lower) <= exact) if np.isfinite(lower) else exact < -largest
+    assert (exact <= Fraction(upper)) if np.isfinite(upper) else exact > largest
 
 
 @pytest.mark.parametrize("constant", [sympy.pi, sympy.E, sympy.sqrt(2), sympy.cos(sympy.Rational(1, 3)),
