@@ -9,10 +9,11 @@ from __future__ import annotations
 import base64
 import json
 import tempfile
-from html import escape
+from html import escape as _html_escape
 from pathlib import Path
 
 from lyapcert.core.results import jsonable
+from lyapcert.core.text import visible
 from lyapcert.report import format_margin, witness_text
 
 __all__ = ["report_html", "index_html", "report_figures"]
@@ -31,6 +32,12 @@ th { background: #f4f4f4; }
 figure { margin: 1.5em 0; } figcaption { color: #555; font-size: 0.9em; } img { max-width: 100%; }
 section.obligation { border-left: 4px solid #ddd; padding-left: 1em; margin: 1.2em 0; }
 """
+
+
+def escape(text) -> str:
+    """Text for the page: HTML's special characters escaped, and every control character written visibly (HTML
+    forbids most of them, and a name read from a gain file may hold any)."""
+    return _html_escape(visible(text, keep_layout=True))
 
 
 def _badge(verdict: str) -> str:
@@ -150,7 +157,7 @@ def report_figures(proof, gains, results: dict, progress=None):
     hook = proof.simulation.report(ctx)
     with tempfile.TemporaryDirectory(prefix="lyapcert-figures-") as directory:
         target = Path(directory) / ("figure.png" if proof.simulation.figures == "file" else "figures")
-        paths = hook["plot"](target, f"{proof.id} — {gains.name}")
+        paths = hook["plot"](target, visible(f"{proof.id} — {gains.name}"))  # a figure's title holds no control
         figures = [(Path(p).stem.replace("_", " ").replace("-", " "), Path(p).read_bytes()) for p in paths]
     note = "simulation: " + ("every run confirms the claim" if hook["ok"] else "; ".join(hook.get("why") or []))
     return figures, note

@@ -12,7 +12,8 @@ and the obligation id as name. A case:
 
 The per-obligation verdict, expectation, margin, method and label are properties of the suite, named
 ``ID.verdict`` and so on: Jenkins' JUnit schema allows properties on a suite, not on a case. Every case also
-carries its evidence as ``system-out``. Built with the standard library's ElementTree.
+carries its evidence as ``system-out``. Built with the standard library's ElementTree; every control character of a
+text is written as a visible escape (``\\x1b``), which keeps the document well-formed XML 1.0.
 """
 
 from __future__ import annotations
@@ -23,6 +24,7 @@ import xml.etree.ElementTree as ET
 from datetime import datetime, timezone
 
 from lyapcert.core.results import Verdict
+from lyapcert.core.text import visible
 
 __all__ = ["junit_xml", "case_outcome"]
 
@@ -108,6 +110,16 @@ def _suite(root, body: dict, timestamp: str, hostname: str) -> dict:
     return {"tests": len(entries), "failures": counts["failed"], "errors": counts["error"], "time": seconds}
 
 
+def _well_formed(root) -> None:
+    """Every control character of every attribute and text written as a visible escape: XML 1.0 forbids most of
+    them, and a gain set's name, a message or a traceback may hold any. A text keeps its line breaks."""
+    for element in root.iter():
+        for key, value in element.attrib.items():
+            element.set(key, visible(value))
+        if element.text:
+            element.text = visible(element.text, keep_layout=True)
+
+
 def junit_xml(bodies: list[dict], *, name: str = "lyapcert", timestamp: str | None = None,
               hostname: str | None = None) -> str:
     """The JUnit XML document of these result bodies (``ProofReport.to_dict()``), one suite each."""
@@ -119,5 +131,6 @@ def junit_xml(bodies: list[dict], *, name: str = "lyapcert", timestamp: str | No
     for key in ("tests", "failures", "errors"):
         root.set(key, str(sum(t[key] for t in totals)))
     root.set("time", f"{sum(t['time'] for t in totals):.3f}")
+    _well_formed(root)
     ET.indent(root)
     return '<?xml version="1.0" encoding="UTF-8"?>\n' + ET.tostring(root, encoding="unicode") + "\n"

@@ -13,6 +13,8 @@ import sys
 import threading
 import time
 
+from lyapcert.core.text import visible
+
 __all__ = ["CheckProgress", "StepProgress"]
 
 
@@ -40,6 +42,7 @@ class CheckProgress:
         return f"[{time.perf_counter() - self.started:7.1f} s]"
 
     def _line(self, text: str) -> None:
+        text = visible(text)  # a unit's name is a gain set's, from its file
         with self.lock:
             if self._rich is not None:
                 self._rich.console.print(f"{self._stamp()} {text}", highlight=False, markup=False)
@@ -49,7 +52,7 @@ class CheckProgress:
 
     def _refresh(self) -> None:
         if self._rich is not None:
-            names = ", ".join(self.running)
+            names = visible(", ".join(self.running))
             self._rich.update(self._task, completed=self.done, description=names[:80])
 
     def event(self, event: dict) -> None:
@@ -95,6 +98,7 @@ class StepProgress:
         self._last_kind, self._last_time = None, float("-inf")
 
     def __call__(self, message: str) -> None:
+        message = visible(message)
         now = time.perf_counter()
         stamp = f"[{now - self.started:6.1f} s]"
         if self.live:
@@ -109,6 +113,7 @@ class StepProgress:
 
     def line(self, message: str) -> None:
         """A line that stays (a result as it is found), on a terminal too."""
+        message = visible(message)
         if self.live:
             self.stream.write("\r\033[K")
         self.stream.write(f"[{time.perf_counter() - self.started:6.1f} s] {message}\n")
