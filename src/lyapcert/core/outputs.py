@@ -5,13 +5,19 @@ A reader, or a run stopped by Ctrl-C, sees either the previous file or the whole
 
 from __future__ import annotations
 
+import hashlib
 import os
+import re
 import tempfile
 from pathlib import Path
 
 from lyapcert.core.errors import InputError
 
-__all__ = ["check_output_file", "check_output_directory", "write_atomic"]
+__all__ = ["check_output_file", "check_output_directory", "write_atomic", "safe_file_stems"]
+
+#: the characters a file name made from a name read from outside keeps; every other one becomes "_"
+_UNSAFE = re.compile(r"[^A-Za-z0-9._-]")
+_MAX_STEM = 120
 
 
 def _writable_directory(directory: Path, option: str, what: str) -> None:
@@ -73,3 +79,25 @@ def write_atomic(path: Path | str, text: str) -> Path:
             pass
         raise
     return path
+
+
+def safe_file_stems(names: list[str]) -> list[str]:
+    """A file name stem for each name (a gain set's PROOF.SET, say), none of which can choose a path outside the
+    folder it is written in, and no two alike, also on a file system that ignores case.
+
+    Letters, digits, "." (not leading), "_" and "-" are kept, every other character becomes "_", and the length
+    is at most 120; a name so changed gets the first 8 hex digits of its SHA-256, so that two names that differ
+    only in replaced characters stay apart. A stem still taken by an earlier name gets "-2", "-3", ..."""
+    stems, taken = [], set()
+    for name in names:
+        stem = _UNSAFE.sub("_", name)
+        stem = "_" + stem[1:] if stem.startswith(".") else stem
+        if stem != name or len(stem) > _MAX_STEM or not stem:
+            stem = f"{stem[:_MAX_STEM]}-{hashlib.sha256(name.encode('utf-8', 'surrogatepass')).hexdigest()[:8]}"
+        unique, k = stem, 1
+        while unique.casefold() in taken:
+            k += 1
+            unique = f"{stem}-{k}"
+        taken.add(unique.casefold())
+        stems.append(unique)
+    return stems
