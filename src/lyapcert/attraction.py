@@ -12,8 +12,10 @@ import sympy
 
 from lyapcert.certify.roa import RoaBracket, roa_bracket
 from lyapcert.core.errors import InputError
-from lyapcert.core.expression_reader import read_expression
+from lyapcert.core.expression_cost import bernstein_size, check_expression_cost, check_variable_count, degree_bound
+from lyapcert.core.expression_reader import check_variable_name, read_expression
 from lyapcert.core.gainfile import exact_number
+from lyapcert.core.limits import MAX_BERNSTEIN_COEFFICIENTS, MAX_DEGREE, MAX_RUN_COORDINATES
 from lyapcert.core.tolerances import DEFAULT_TOLERANCES, Tolerances
 
 __all__ = ["ROA_FUNCTIONS", "region_of_attraction"]
@@ -26,10 +28,10 @@ ROA_FUNCTIONS = {"sin": sympy.sin, "cos": sympy.cos, "tan": sympy.tan, "exp": sy
 def _symbols(names) -> dict:
     if not names:
         raise InputError("--var: at least one state variable NAME is needed")
+    check_variable_count(len(names), "--var")
     symbols = {}
     for name in names:
-        if not isinstance(name, str) or not name.isidentifier():
-            raise InputError(f"--var: expected a variable name such as x1, found {name!r}")
+        check_variable_name(name, "--var")
         if name in symbols:
             raise InputError(f"--var: {name} is declared twice")
         symbols[name] = sympy.Symbol(name, real=True)
@@ -72,6 +74,43 @@ def _equilibrium(at, n: int) -> list:
             for i, item in enumerate(items)]
 
 
+def _check_cost(rhs: list, V, symbols: list) -> None:
+    """Refuse f, V or V̇ = ∇V·f above the stated degree, and polynomial W and V̇ whose shared Bernstein basis
+    would exceed the stated size (lyapcert.core.limits)."""
+    for i, fi in enumerate(rhs):
+        check_expression_cost(fi, symbols, f"--f[{i}]")
+    degrees_V = check_expression_cost(V, symbols, "--V")
+    Vdot = sum((sympy.diff(V, s) * fi for s, fi in zip(symbols, rhs)), sympy.Integer(0))
+    total, degrees_Vdot = degree_bound(Vdot, symbols)
+    if total > MAX_DEGREE:
+        raise InputError(f"--V and --f: expected V̇ = ∇V·f of degree at most {MAX_DEGREE} (MAX_DEGREE, counted "
+                         f"without expanding), found degree {total}")
+    if all(e.is_polynomial(*symbols) for e in [V, *rhs]):
+        basis = [max(degrees_V.get(s, 0), degrees_Vdot.get(s, 0)) for s in symbols]
+        if bernstein_size(basis) > MAX_BERNSTEIN_COEFFICIENTS:
+            raise InputError(f"--V and --f: expected V and V̇ whose Bernstein forms have at most "
+                             f"{MAX_BERNSTEIN_COEFFICIENTS} coefficients (MAX_BERNSTEIN_COEFFICIENTS: the product "
+                             f"of degree + 1 over the variables), found {bernstein_size(basis)}")
+
+
+def _check_smooth_at(rhs: list, V, symbols: list, at: list) -> None:
+    """Refuse a V or f that is not real and finite at x*, with its derivatives up to those the local certificate
+    reads (V̇ and its gradient and Hessian there): sqrt(x1) and log(x1**2 + x2**2) at 0 are not."""
+    point = dict(zip(symbols, at))
+    Vdot = sum((sympy.diff(V, s) * fi for s, fi in zip(symbols, rhs)), sympy.Integer(0))
+    gradient = [sympy.diff(Vdot, s) for s in symbols]
+    checks = [("--V", "V", V)] + [(f"--f[{i}]", f"f[{i}]", fi) for i, fi in enumerate(rhs)]
+    checks += [("--V", f"∂V/∂{s}", sympy.diff(V, s)) for s in symbols]
+    both = "--V and --f"
+    checks += [(both, "V̇ = ∇V·f", Vdot)] + [(both, f"∂V̇/∂{s}", g) for s, g in zip(symbols, gradient)]
+    checks += [(both, f"∂²V̇/∂{s}∂{t}", sympy.diff(g, t)) for s, g in zip(symbols, gradient) for t in symbols]
+    for field, name, expr in checks:
+        value = expr.xreplace(point)
+        if not (value.is_extended_real is True and value.is_finite is True):
+            raise InputError(f"{field}: expected a function real, finite and twice differentiable at x* "
+                             f"(the local certificate needs them there), found {name} = {value} at x*")
+
+
 def region_of_attraction(f, V, variables, *, at=None, relative_width: float = 1e-6, max_cells: int | None = None,
                          runs: int = 200, seed: int = 0, tolerances: Tolerances = DEFAULT_TOLERANCES,
                          progress=None) -> RoaBracket:
@@ -100,12 +139,20 @@ def region_of_attraction(f, V, variables, *, at=None, relative_width: float = 1e
     """
     if not 0 < relative_width < 1:
         raise InputError(f"--width: expected a number in (0, 1), found {relative_width!r}")
+    if max_cells is not None and not max_cells >= 1:
+        raise InputError(f"--max-cells: expected a positive number of cells, found {max_cells}")
     symbols = _symbols(variables)
+    if not 0 <= runs <= MAX_RUN_COORDINATES // len(symbols):
+        raise InputError(f"--runs: expected a count from 0 to {MAX_RUN_COORDINATES // len(symbols)} for "
+                         f"{len(symbols)} variables (MAX_RUN_COORDINATES = {MAX_RUN_COORDINATES} runs × variables), "
+                         f"found {runs}")
     rhs = _read(f, symbols, "--f", matrix=True)
     if len(rhs) != len(symbols):
         raise InputError(f"--f: expected {len(symbols)} entries (one per --var), found {len(rhs)}")
     function = _read(V, symbols, "--V")
     equilibrium = _equilibrium(at, len(symbols))
+    _check_cost(rhs, function, list(symbols.values()))
+    _check_smooth_at(rhs, function, list(symbols.values()), equilibrium)
     from lyapcert.engine.roa_runs import monte_carlo_check
 
     def simulated(model, bracket):

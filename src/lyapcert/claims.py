@@ -16,8 +16,10 @@ from itertools import islice, product
 import numpy as np
 import sympy
 from lyapcert.core.errors import InputError
-from lyapcert.core.expression_reader import CLAIM_FUNCTIONS, read_expression
+from lyapcert.core.expression_cost import check_expression_cost, check_variable_count
+from lyapcert.core.expression_reader import CLAIM_FUNCTIONS, check_variable_name, read_expression
 from lyapcert.core.gainfile import exact_number
+from lyapcert.core.limits import MAX_CLAIM_MATRIX_SIZE
 from lyapcert.certify.region import Box, certify_below, certify_matrix_lower_bound
 from lyapcert.core.results import Result, Verdict
 from lyapcert.core.tolerances import DEFAULT_TOLERANCES, Tolerances
@@ -31,7 +33,8 @@ __all__ = ["check_bound", "check_matrix", "parse_claim_expression"]
 def _symbols(variables: dict):
     if not variables:
         raise InputError("--var: at least one variable NAME=LO:HI is needed")
-    symbols = {name: sympy.Symbol(name, real=True) for name in variables}
+    check_variable_count(len(variables), "--var")
+    symbols = {check_variable_name(name, "--var"): sympy.Symbol(name, real=True) for name in variables}
     bounds = {}
     for name, (lo, hi) in variables.items():
         lo_v, hi_v = exact_number(lo, f"--var {name} (lower)"), exact_number(hi, f"--var {name} (upper)")
@@ -56,6 +59,7 @@ def parse_claim_expression(text, symbols: dict, what: str = "EXPR", *, matrix: b
     unknown = sorted(str(s) for s in expr.free_symbols if s not in set(symbols.values()))
     if unknown:
         raise InputError(f"{what}: unknown symbol(s) {', '.join(unknown)}; declare them with --var NAME=LO:HI")
+    check_expression_cost(expr, list(symbols.values()), what)
     return expr
 
 
@@ -72,7 +76,12 @@ def check_bound(expr, variables: dict, *, below=None, above=None, outside_ball=N
     f = parse_claim_expression(expr, symbols)
     threshold = exact_number(below if below is not None else above, "--below/--above")
     g, c = (f, threshold) if below is not None else (-f, -threshold)
-    ball = float(exact_number(outside_ball, "--outside-ball")) if outside_ball is not None else None
+    ball = None
+    if outside_ball is not None:
+        radius = exact_number(outside_ball, "--outside-ball")
+        if not radius > 0:
+            raise InputError(f"--outside-ball: expected a radius R > 0, found {outside_ball}")
+        ball = float(radius)
     origin = {s: 0 for s in box.symbols}
     contains_origin = all(lo <= 0 <= hi for lo, hi in zip(box.lower, box.upper))
     equilibrium = ball is None and c == 0 and contains_origin and sympy.simplify(g.subs(origin)) == 0
@@ -223,6 +232,11 @@ def check_matrix(matrix, variables: dict, *, kind: str, margin=0, tolerances: To
         Q = sympy.Matrix(matrix)
     if Q.rows != Q.cols:
         raise InputError(f"--matrix: expected a square matrix, found {Q.rows}x{Q.cols}")
+    if Q.rows > MAX_CLAIM_MATRIX_SIZE:
+        raise InputError(f"--matrix: expected at most {MAX_CLAIM_MATRIX_SIZE} rows (MAX_CLAIM_MATRIX_SIZE), "
+                         f"found {Q.rows}")
+    if not isinstance(matrix, str):  # read from text, its entries were held to the limits already
+        check_expression_cost(Q, list(symbols.values()), "--matrix")
     if sympy.simplify(Q - Q.T) != sympy.zeros(Q.rows, Q.cols):
         raise InputError("--matrix: expected a symmetric matrix")
     level = exact_number(margin, "--margin")

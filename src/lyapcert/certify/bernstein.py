@@ -31,7 +31,14 @@ import numpy as np
 import sympy
 
 __all__ = ["BernsteinForm", "bernstein_form", "cell_range", "children_per_cell", "halve", "halve_every_axis",
-           "corners_farthest_first", "polynomial_degrees", "split_cells"]
+           "corners_farthest_first", "polynomial_degrees", "split_cells", "MAX_COVER_COEFFICIENTS",
+           "past_coefficient_budget"]
+
+#: interval coefficients one Bernstein cover computes in all (its cells times the coefficients of a cell): a
+#: polynomial with many coefficients gets fewer cells, so the cover's time and memory stay bounded whatever the
+#: degrees (at this budget, measured: at most about 1 GB and 20 s); past it the cover stops undecided, as it does
+#: at its cell budget
+MAX_COVER_COEFFICIENTS = 2**25
 
 _INF = np.inf
 _UNIT = np.finfo(float).eps / 2  # unit roundoff of round-to-nearest doubles
@@ -279,4 +286,11 @@ def corners_farthest_first(lo, hi):
 
 def children_per_cell(n: int) -> int:
     return 2**n if n <= SPLIT_ALL_UP_TO else 2
+
+
+def past_coefficient_budget(cells: int, coefficients) -> bool:
+    """Would ``cells`` cells in all, of the coefficient tensors of ``coefficients`` (lo/hi, cell, …), pass
+    MAX_COVER_COEFFICIENTS?"""
+    per_cell = math.prod(coefficients.shape[2:])
+    return cells * per_cell > MAX_COVER_COEFFICIENTS
 

@@ -222,7 +222,11 @@ def interval_constant(value) -> Interval:
     if isinstance(value, np.ndarray):
         return Interval(value)
     if isinstance(value, Fraction):
-        f = float(value)
+        try:
+            f = float(value)
+        except OverflowError:  # beyond the doubles: between the largest one and infinity
+            largest = np.finfo(float).max
+            return Interval(largest, np.inf) if value > 0 else Interval(-np.inf, -largest)
         if Fraction(f) == value:
             return Interval(f)
         return Interval(_down(f), _up(f))
@@ -365,4 +369,13 @@ def compile_float(exprs, symbols):
 
 @functools.lru_cache(maxsize=256)
 def _compiled_float(exprs, symbols: tuple, single: bool):
-    return sympy.lambdify(list(symbols), exprs if single else list(exprs), modules="numpy", cse=True)
+    exprs = _float_ready(exprs) if single else [_float_ready(e) for e in exprs]
+    return sympy.lambdify(list(symbols), exprs, modules="numpy", cse=True)
+
+
+def _float_ready(expr):
+    """``expr`` with each exact number too long to print as code (a high power of a witness's exact coordinates)
+    replaced by its 17-digit float: this evaluator is a float one, where such a number is that float anyway."""
+    long = {r: sympy.Float(r, 17) for r in expr.atoms(sympy.Rational)
+            if max(abs(r.p).bit_length(), abs(r.q).bit_length()) > 3000}
+    return expr.xreplace(long) if long else expr

@@ -21,7 +21,7 @@ from scipy import optimize
 from lyapcert.core import interrupt
 from lyapcert.core.expression_reader import as_sympy
 from lyapcert.certify.bernstein import (
-    bernstein_form, cell_range, children_per_cell, corners_farthest_first, split_cells,
+    bernstein_form, cell_range, children_per_cell, corners_farthest_first, past_coefficient_budget, split_cells,
 )
 from lyapcert.certify.interval import Interval, compile_float, compile_interval, interval_constant
 from lyapcert.certify.local import local_negativity
@@ -379,9 +379,10 @@ def _bernstein_cover(form, expr, box: Box, threshold, strict: bool, tolerances: 
     n, best_upper, depth = len(symbols), -np.inf, 0
     scale = np.finfo(float).eps * float(np.max(np.abs(np.concatenate([form.root_lo, form.root_hi]))))
 
-    def finish(status, upper=None, witness=None):
+    def finish(status, upper=None, witness=None, stopped_by=None):
         stats.max_depth, stats.seconds = depth, time.perf_counter() - start
-        stats.stopped_by = {"refuted": "witness", "inconclusive": "cell budget", "proved": "covered"}[status]
+        stats.stopped_by = stopped_by or {"refuted": "witness", "inconclusive": "cell budget",
+                                          "proved": "covered"}[status]
         point, value = witness if witness else (None, None)
         return BoundOutcome(status, upper, point, value, stats)
 
@@ -412,9 +413,11 @@ def _bernstein_cover(form, expr, box: Box, threshold, strict: bool, tolerances: 
             break
         keep = ~ok
         coefficients, cell_lo, cell_hi = coefficients[:, keep], cell_lo[keep], cell_hi[keep]
-        if stats.cells + children_per_cell(n) * coefficients.shape[1] > tolerances.region_max_cells:
+        following = stats.cells + children_per_cell(n) * coefficients.shape[1]
+        if following > tolerances.region_max_cells or past_coefficient_budget(following, coefficients):
             stats.undecided_cells = int(coefficients.shape[1])
-            return finish("inconclusive")
+            return finish("inconclusive", stopped_by="cell budget" if following > tolerances.region_max_cells
+                          else "coefficient budget")
         coefficients, cell_lo, cell_hi = split_cells(coefficients, cell_lo, cell_hi, form.degrees)
         depth += 1
         if progress:

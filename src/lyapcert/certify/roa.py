@@ -29,7 +29,8 @@ import numpy as np
 import sympy
 from scipy import optimize
 
-from lyapcert.certify.bernstein import bernstein_form, children_per_cell, polynomial_degrees, split_cells
+from lyapcert.certify.bernstein import (bernstein_form, children_per_cell, past_coefficient_budget, polynomial_degrees,
+                                       split_cells)
 from lyapcert.certify.interval import Interval, compile_float, compile_interval
 from lyapcert.certify.local import local_negativity
 from lyapcert.certify.pointwise import confirms, rigorous_enclosure
@@ -271,7 +272,8 @@ def _bernstein_level_cover(model: _Shifted, level: float, R: float, local_radius
         coefficients, cell_lo, cell_hi = coefficients[:, keep], cell_lo[keep], cell_hi[keep]
         if not coefficients.shape[1]:
             break
-        if cells + children_per_cell(n) * coefficients.shape[1] > max_cells:
+        following = cells + children_per_cell(n) * coefficients.shape[1]
+        if following > max_cells or past_coefficient_budget(following, coefficients):
             return "inconclusive", cells, None
         coefficients, cell_lo, cell_hi = split_cells(coefficients, cell_lo, cell_hi, model.degrees,
                                                      steering=coefficients[:, :, 1])

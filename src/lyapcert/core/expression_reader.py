@@ -17,6 +17,7 @@ hostile or careless input from exhausting memory or the stack. Every refusal is 
 from __future__ import annotations
 
 import ast
+import keyword
 import sys
 from collections.abc import Mapping
 from contextlib import contextmanager
@@ -25,8 +26,8 @@ import sympy
 
 from lyapcert.core.errors import InputError
 
-__all__ = ["ExpressionError", "read_expression", "read_srepr", "as_sympy", "CLAIM_FUNCTIONS", "MAX_LENGTH", "MAX_DEPTH",
-           "MAX_EXPONENT", "MAX_BITS"]
+__all__ = ["ExpressionError", "read_expression", "read_srepr", "as_sympy", "check_variable_name", "CLAIM_FUNCTIONS",
+           "MAX_LENGTH", "MAX_DEPTH", "MAX_EXPONENT", "MAX_BITS"]
 
 MAX_LENGTH = 10_000  # characters of one expression
 MAX_SREPR_LENGTH = 5_000_000  # characters of one saved certificate expression
@@ -48,6 +49,18 @@ class ExpressionError(InputError, ValueError):
     def __init__(self, field: str, expected: str, found: str):
         self.field, self.expected, self.found = field, expected, found
         super().__init__(f"{field}: expected {expected}, found {found}")
+
+
+def check_variable_name(name, field: str) -> str:
+    """``name`` if it can be a variable of an expression: an identifier that is not a Python keyword and not a
+    name this reader already gives a meaning (``pi``, ``E``, a function such as ``sin``): declared as a
+    variable, such a name would mean two things in one claim."""
+    if not isinstance(name, str) or not name.isidentifier() or keyword.iskeyword(name):
+        raise ExpressionError(field, "a variable name such as x1", repr(name))
+    if name in CONSTANTS or name in CLAIM_FUNCTIONS:
+        what = "a constant" if name in CONSTANTS else "a function"
+        raise ExpressionError(field, "a variable name such as x1", f"{name!r}, which expressions read as {what}")
+    return name
 
 
 def _shown(text: str) -> str:
