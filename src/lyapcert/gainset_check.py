@@ -16,7 +16,7 @@ from lyapcert.core.tolerances import DEFAULT_TOLERANCES
 from lyapcert.core import cache
 from lyapcert.core.hints import hints_path, read_hints, record_hints
 from lyapcert.core.errors import GainFileError, InputError
-from lyapcert.core.gainfile import load_gain_file
+from lyapcert.core.gainfile import load_gain_file, read_gain_text
 from lyapcert.engine.obligation_units import verify_on
 from lyapcert.registry import gains_dir, get_proof, proof_ids
 
@@ -106,9 +106,7 @@ def record_costs(outcomes: list[dict]) -> None:
 def _declared_proof(path: Path, named: bool) -> str | None:
     """The ``proof = "..."`` of a gain file; None for a TOML file without one found in a directory."""
     try:
-        document = tomllib.loads(path.read_text(encoding="utf-8"))
-    except (OSError, UnicodeDecodeError) as exc:
-        raise GainFileError(path, "(file)", "a readable UTF-8 TOML file", str(exc)) from None
+        document = tomllib.loads(read_gain_text(path))
     except tomllib.TOMLDecodeError as exc:
         raise GainFileError(path, "(syntax)", "valid TOML", str(exc)) from None
     proof_id = document.get("proof")

@@ -21,6 +21,8 @@ import sympy
 
 from lyapcert.core.errors import GainFileError
 from lyapcert.core.expression_reader import ExpressionError, read_expression
+from lyapcert.core.gain_text import read_gain_text
+from lyapcert.core.limits import MAX_GAIN_FILE_BYTES, MAX_GAIN_LIST_LENGTH, MAX_GAIN_TABLE_ITEMS
 from lyapcert.core.results import Verdict
 
 __all__ = [
@@ -34,6 +36,7 @@ __all__ = [
     "Schema",
     "GainSet",
     "load_gain_file",
+    "read_gain_text",
     "parse_gain_document",
     "exact_number",
     "format_number",
@@ -117,6 +120,7 @@ class Vector:
     def parse(self, raw, where, path):
         if self.scalar_ok and not isinstance(raw, (list, dict)):
             raw = [raw]
+        _check_length(raw, where, path)
         if not isinstance(raw, list) or not raw or (self.length is not None and len(raw) != self.length):
             found = f"a list of length {len(raw)}" if isinstance(raw, list) else _describe(raw)
             expected = f"a list of {self.length} numbers" if self.length is not None else "a non-empty list of numbers"
@@ -127,6 +131,13 @@ class Vector:
             if bad is not None:
                 raise GainFileError(path, f"{where}[{bad}]", "a positive number", _describe(raw[bad]))
         return vector
+
+
+def _check_length(raw, where, path) -> None:
+    """Refuse a list longer than MAX_GAIN_LIST_LENGTH before any of its entries is read."""
+    if isinstance(raw, list) and len(raw) > MAX_GAIN_LIST_LENGTH:
+        raise GainFileError(path, where, f"a list of at most {MAX_GAIN_LIST_LENGTH} entries (MAX_GAIN_LIST_LENGTH)",
+                            f"a list of length {len(raw)}")
 
 
 def _leading_minors(matrix: sympy.Matrix) -> list:
@@ -151,6 +162,9 @@ class Matrix:
     def parse(self, raw, where, path):
         if self.scalar_ok and not isinstance(raw, (list, dict)):
             raw = [raw]
+        _check_length(raw, where, path)
+        for i, row in enumerate(raw if isinstance(raw, list) else []):
+            _check_length(row, f"{where}[{i}]", path)
         n = self.size if self.size is not None else (len(raw) if isinstance(raw, list) and raw else 1)
         if isinstance(raw, list) and len(raw) == n and all(not isinstance(r, list) for r in raw):
             entries = [exact_number(v, f"{where}[{i}]", path) for i, v in enumerate(raw)]
@@ -231,6 +245,15 @@ class Raw:
     def parse(self, raw, where, path):
         if not isinstance(raw, self.kind):
             raise GainFileError(path, where, "a table" if self.kind is dict else "a list", _describe(raw))
+        count, pending = 0, [raw]
+        while pending:  # every value inside, counted without recursion (TOML nests arrays and tables)
+            value = pending.pop()
+            inner = list(value.values()) if isinstance(value, dict) else value if isinstance(value, list) else []
+            count += len(inner)
+            if count > MAX_GAIN_TABLE_ITEMS:
+                raise GainFileError(path, where, f"at most {MAX_GAIN_TABLE_ITEMS} values in all (MAX_GAIN_TABLE_ITEMS)",
+                                    "more")
+            pending.extend(inner)
         return raw
 
 
@@ -330,22 +353,14 @@ def parse_gain_document(document: dict, schema: Schema, proof_id: str, path: str
 
 def load_gain_file(path, schema: Schema, proof_id: str) -> GainSet:
     path = Path(path)
-    try:
-        data = path.read_bytes()
-    except FileNotFoundError:
-        raise GainFileError(path, "(file)", "an existing TOML file", "no such file") from None
-    except OSError as exc:
-        raise GainFileError(path, "(file)", "a readable TOML file", exc.strerror or str(exc)) from None
-    try:
-        text = data.decode("utf-8")
-    except UnicodeDecodeError as exc:
-        raise GainFileError(path, "(file)", "a UTF-8 text file", f"byte 0x{data[exc.start]:02x} at offset {exc.start}, "
-                            "not UTF-8") from None
-    return parse_gain_text(text, schema, proof_id, path)
+    return parse_gain_text(read_gain_text(path), schema, proof_id, path)
 
 
 def parse_gain_text(text: str, schema: Schema, proof_id: str, path="<memory>") -> GainSet:
     """A gain file's text (UTF-8 TOML), as load_gain_file reads it; ``path`` names it in messages."""
+    if len(text) > MAX_GAIN_FILE_BYTES or len(text.encode("utf-8", "surrogatepass")) > MAX_GAIN_FILE_BYTES:
+        raise GainFileError(path, "(file)", f"a gain file of at most {MAX_GAIN_FILE_BYTES} bytes (MAX_GAIN_FILE_BYTES)",
+                            "a larger one")
     try:
         document = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
