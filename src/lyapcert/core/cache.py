@@ -85,7 +85,15 @@ class DiskCache:
     directory: Path
     stats: CacheStats = field(default_factory=CacheStats)
 
-    def _key(self) -> bytes:
+    def _key(self) -> bytes | None:
+        """The secret key, made on first use; None when the directory gives no usable one (the key is a
+        directory, the directory is a file or not writable): the cache then holds nothing, each lookup a miss."""
+        try:
+            return self._read_or_make_key()
+        except OSError:
+            return None
+
+    def _read_or_make_key(self) -> bytes | None:
         self.directory.mkdir(parents=True, exist_ok=True)
         path = self.directory / "key"
         try:
@@ -105,7 +113,8 @@ class DiskCache:
             pass
         finally:
             os.unlink(tmp)
-        return path.read_bytes()
+        key = path.read_bytes()
+        return key if len(key) == 32 else None
 
     def _entry(self, namespace: str, key: bytes) -> Path:
         name = hashlib.sha256(namespace.encode() + b"\0" + key + b"\0" + code_fingerprint().encode()).hexdigest()
@@ -121,8 +130,12 @@ class DiskCache:
         except OSError:
             self.stats.misses += 1
             return False, None
+        secret = self._key()
+        if secret is None:  # nothing can be authenticated: nothing is trusted
+            self.stats.misses += 1
+            return False, None
         tag, payload = data[len(_MAGIC):len(_MAGIC) + 32], data[len(_MAGIC) + 32:]
-        expected = hmac.new(self._key(), namespace.encode() + b"\0" + key + b"\0" + payload, "sha256").digest()
+        expected = hmac.new(secret, namespace.encode() + b"\0" + key + b"\0" + payload, "sha256").digest()
         if not data.startswith(_MAGIC) or not hmac.compare_digest(tag, expected):
             self._reject(path)
             return False, None
@@ -147,8 +160,11 @@ class DiskCache:
             payload = pickle.dumps(value, protocol=pickle.HIGHEST_PROTOCOL)
         except (pickle.PicklingError, TypeError, AttributeError):
             return  # not storable: computed again next time
+        secret = self._key()
+        if secret is None:
+            return  # no key to sign with: computed again next time
         try:
-            tag = hmac.new(self._key(), namespace.encode() + b"\0" + key + b"\0" + payload, "sha256").digest()
+            tag = hmac.new(secret, namespace.encode() + b"\0" + key + b"\0" + payload, "sha256").digest()
             path = self._entry(namespace, key)
             path.parent.mkdir(parents=True, exist_ok=True)
             fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=".tmp-")
