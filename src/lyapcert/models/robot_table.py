@@ -109,9 +109,9 @@ def urdf_digest(table, path: str) -> str | None:
     None for a DH table or a file that cannot be read."""
     if not isinstance(table, dict) or not isinstance(table.get("urdf"), str) or not table["urdf"]:
         return None
-    try:
-        return hashlib.sha256(_urdf_file(table["urdf"], _directory_of(path)).read_bytes()).hexdigest()
-    except OSError:
+    try:  # bounded as the build reads it: /dev/zero is refused there, in one line, not read here
+        return hashlib.sha256(read_urdf_bytes(_urdf_file(table["urdf"], _directory_of(path)))).hexdigest()
+    except (InputError, OSError):
         return None
 
 
