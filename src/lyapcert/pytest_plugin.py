@@ -11,17 +11,24 @@ every obligation declared before it that is not checked yet. So an item's verdic
 verify`` gives, whatever ``-k`` selects and however pytest-xdist shares the items out.
 
 The ini option ``lyapcert_gains`` (paths, relative to the rootdir) restricts collection to gain files
-under those paths; without it, every gain file that pytest's collection visits is collected.
+under those paths; without it, every gain file that pytest's collection visits is collected. A file that cannot
+be read as TOML is one failing item naming the file and why: every such file under the configured paths, and,
+without them, every such file whose text declares ``proof = ...`` before its first table (another broken TOML
+file is not a gain file and is left to other plugins).
 """
 
 from __future__ import annotations
 
+import re
 import tomllib
 from pathlib import Path
 
 import pytest
 
-from lyapcert.core.errors import LyapcertError
+from lyapcert.core.errors import GainFileError, LyapcertError
+from lyapcert.core.gain_text import read_gain_text
+from lyapcert.core.limits import MAX_GAIN_FILE_BYTES
+from lyapcert.core.text import visible
 
 __all__ = ["GainFile", "GainSet", "ObligationItem"]
 
@@ -39,11 +46,31 @@ def _configured(config, path: Path) -> bool | None:
     return any(path == Path(root) or Path(root) in path.parents for root in roots)
 
 
+#: a top-level ``proof = ...`` line (bare or quoted key); a table header ends the top level
+_PROOF_KEY = re.compile(r"""\s*(proof|"proof"|'proof')\s*=""")
+_TABLE_HEADER = re.compile(r"\s*\[")
+
+
+def _declares_proof(path: Path) -> bool:
+    """Does the text of this (unreadable) TOML file declare a proof = key before its first table?"""
+    try:
+        with path.open("rb") as handle:
+            text = handle.read(MAX_GAIN_FILE_BYTES).decode("utf-8", errors="replace")
+    except OSError:
+        return False
+    for line in text.splitlines():
+        if _TABLE_HEADER.match(line):
+            return False
+        if _PROOF_KEY.match(line):
+            return True
+    return False
+
+
 def _declared_proof(path: Path, required: bool):
     try:
-        document = tomllib.loads(path.read_text(encoding="utf-8"))
-    except (OSError, UnicodeDecodeError, tomllib.TOMLDecodeError):
-        if required:
+        document = tomllib.loads(read_gain_text(path))
+    except (GainFileError, tomllib.TOMLDecodeError):
+        if required or _declares_proof(path):
             raise
         return None
     return document.get("proof") if isinstance(document, dict) else None
@@ -57,7 +84,7 @@ def pytest_collect_file(parent, file_path: Path):
         return None
     try:
         proof_id = _declared_proof(file_path, required=bool(configured))
-    except (OSError, UnicodeDecodeError, tomllib.TOMLDecodeError) as exc:
+    except (GainFileError, tomllib.TOMLDecodeError) as exc:
         return BrokenGainFile.from_parent(parent, path=file_path, reason=f"{file_path}: not a readable TOML file ({exc})")
     if proof_id is None:
         return None
@@ -65,14 +92,31 @@ def pytest_collect_file(parent, file_path: Path):
 
 
 class BrokenGainFile(pytest.File):
-    """A file under the configured paths that cannot be read: a collection error naming it."""
+    """A gain file that cannot be read as TOML: one failing item naming it and why."""
 
     def __init__(self, *, reason: str, **kwargs):
         super().__init__(**kwargs)
         self.reason = reason
 
     def collect(self):
-        raise self.CollectError(self.reason)
+        yield UnreadableGainFile.from_parent(self, name="unreadable", reason=visible(self.reason))
+
+
+class UnreadableGainFile(pytest.Item):
+    """The one item of a gain file that cannot be read: it fails with the reason, in one line."""
+
+    def __init__(self, *, reason: str, **kwargs):
+        super().__init__(**kwargs)
+        self.reason = reason
+
+    def runtest(self):
+        raise ObligationFailed(self.reason)
+
+    def repr_failure(self, excinfo):
+        return str(excinfo.value) if isinstance(excinfo.value, ObligationFailed) else super().repr_failure(excinfo)
+
+    def reportinfo(self):
+        return self.path, None, ""
 
 
 class GainFile(pytest.File):
@@ -92,8 +136,9 @@ class GainFile(pytest.File):
             proof = get_proof(self.proof_id)
             gains = load_gain_file(self.path, proof.schema, proof.id)
         except LyapcertError as exc:
-            raise self.CollectError(str(exc)) from None
-        yield GainSet.from_parent(self, name=f"{proof.id}.{gains.name}", proof=proof, gains=gains)
+            raise self.CollectError(visible(exc, keep_layout=True)) from None
+        # the name is shown on the terminal and in reports: its control characters written visibly
+        yield GainSet.from_parent(self, name=visible(f"{proof.id}.{gains.name}"), proof=proof, gains=gains)
 
 
 class GainSet(pytest.Collector):
