@@ -14,8 +14,11 @@ from pathlib import Path
 from lyapcert.core import interrupt
 from lyapcert.core.version import __version__
 from lyapcert.core.errors import InputError, IntegrationError, LyapcertError, RecheckError
-from lyapcert.core.outputs import check_output_directory, check_output_file, write_atomic
+from lyapcert.core.limits import (MAX_BERNSTEIN_COEFFICIENTS, MAX_CLAIM_MATRIX_SIZE, MAX_CLAIM_VARIABLES, MAX_DEGREE,
+                                  MAX_PROOF_RUNS, MAX_RUN_COORDINATES, MAX_WORKERS)
+from lyapcert.core.outputs import check_output_directory, check_output_file, safe_file_stems, write_atomic
 from lyapcert.core.results import jsonable
+from lyapcert.core.text import VisibleStream, visible
 
 EXIT_OK, EXIT_REFUTED, EXIT_USAGE, EXIT_INCONCLUSIVE = 0, 1, 2, 3
 
@@ -26,7 +29,7 @@ def _progress(enabled: bool):
     started = time.perf_counter()
 
     def say(message: str):
-        sys.stderr.write(f"\r\033[K[{time.perf_counter() - started:6.1f} s] {message[:100]}")
+        sys.stderr.write(f"\r\033[K[{time.perf_counter() - started:6.1f} s] {visible(message[:100])}")
         sys.stderr.flush()
 
     return say
@@ -164,7 +167,7 @@ def cmd_simulate(args) -> int:
     print()
     print("\n".join(report["lines"]))
     if args.plot:
-        paths = report["plot"](Path(args.plot), f"{proof.id} — {gains.name}")
+        paths = report["plot"](Path(args.plot), visible(f"{proof.id} — {gains.name}"))
         print(f"\n{'plot' if proof.simulation.figures == 'file' else 'figures'} written: "
               f"{', '.join(str(p) for p in paths)}")
     if args.json:
@@ -198,10 +201,13 @@ def cmd_synthesize(args) -> int:
     proof = get_proof(args.proof)
     base = None
     if args.base:
+        from lyapcert.core.errors import GainFileError
+        from lyapcert.core.gainfile import read_gain_text
+
         try:
-            base = tomllib.loads(Path(args.base).read_text(encoding="utf-8"))
-        except FileNotFoundError:
-            raise InputError(f"--base: {args.base}: no such file") from None
+            base = tomllib.loads(read_gain_text(args.base))
+        except GainFileError as exc:
+            raise InputError(f"--base: {args.base}: expected {exc.expected}, found {exc.found}") from None
         except tomllib.TOMLDecodeError as exc:
             raise InputError(f"--base: {args.base}: not valid TOML ({exc})") from None
     out = check_output_file(args.out, "--out")
@@ -302,9 +308,11 @@ def cmd_check(args) -> int:
     print(f"\n{len(units)} gain set(s), {len(rows)} obligation checks, {failures} not as expected "
           f"({time.perf_counter() - progress.started:.1f} s; {pool.where}"
           + (f"; {reused} set(s) unchanged since a cached check, not recomputed" if reused else "") + ")")
+    # a gain set's name comes from its file: the files it names stay inside the folder asked for
+    stems = safe_file_stems([outcome["unit"] for outcome in outcomes])
     if json_dir is not None:
-        for outcome in outcomes:
-            write_json(outcome["body"], json_dir / f"{outcome['unit']}.json")
+        for outcome, stem in zip(outcomes, stems):
+            write_json(outcome["body"], json_dir / f"{stem}.json")
         print(f"results written to {json_dir}/")
     if junit_path is not None:
         write_atomic(junit_path, junit_xml([outcome["body"] for outcome in outcomes]))
@@ -314,8 +322,8 @@ def cmd_check(args) -> int:
 
         html_dir.mkdir(parents=True, exist_ok=True)
         entries = []
-        for outcome in outcomes:
-            page = f"{outcome['unit']}.html"
+        for outcome, stem in zip(outcomes, stems):
+            page = f"{stem}.html"
             write_atomic(html_dir / page, outcome["html"])
             entries.append((page, outcome["proof"], outcome["gain_set"], outcome["verdict"], len(outcome["rows"]),
                             outcome["failures"]))
@@ -390,6 +398,8 @@ def _parse_vars(items):
         lo, sep2, hi = rest.partition(":")
         if not sep or not sep2 or not name.isidentifier():
             raise InputError(f"--var: expected NAME=LO:HI (e.g. x=-1:1 or q=0:2*pi), found {item!r}")
+        if name in variables:
+            raise InputError(f"--var: {name} is declared twice ({name}={':'.join(variables[name])} and {item})")
         variables[name] = (lo, hi)
     return variables
 
@@ -415,10 +425,13 @@ def _arm_table(args) -> tuple[dict, str]:
     if args.base or args.tip or args.lock or args.gravity:
         raise InputError("--base, --tip, --lock and --gravity go with a .urdf MODEL; a .toml file's [model] table "
                          "holds them")
+    from lyapcert.core.errors import GainFileError
+    from lyapcert.core.gainfile import read_gain_text
+
     try:
-        document = tomllib.loads(path.read_text(encoding="utf-8"))
-    except FileNotFoundError:
-        raise InputError(f"MODEL: {path}: no such file") from None
+        document = tomllib.loads(read_gain_text(path))
+    except GainFileError as exc:
+        raise InputError(f"MODEL: {path}: expected {exc.expected}, found {exc.found}") from None
     except tomllib.TOMLDecodeError as exc:
         raise InputError(f"MODEL: {path}: not valid TOML ({exc})") from None
     if "model" not in document:
@@ -608,8 +621,8 @@ def _roa_of_proof(args, json_path, plot_path) -> int:
                         ("--max-cells", args.max_cells)):
         if value:
             raise InputError(f"{flag}: not with --proof (the proof gives the loop, V and x*)")
-    if args.runs is not None and args.runs < 0:
-        raise InputError(f"--runs: expected a count >= 0, found {args.runs}")
+    if args.runs is not None and not 0 <= args.runs <= MAX_PROOF_RUNS:
+        raise InputError(f"--runs: expected a count from 0 to {MAX_PROOF_RUNS} (MAX_PROOF_RUNS), found {args.runs}")
     proof, gains = _load(args.proof, args.gains)
     say = _progress(True)
     if isinstance(proof.region, ObligationRegion):
@@ -778,13 +791,55 @@ def _print_cover(result, cover) -> None:
                   + (f" in {cross['seconds']:.2f} s" if "seconds" in cross else "") + f" ({agrees})")
 
 
+#: the schemes of a Dask scheduler's address
+_SCHEDULER_SCHEMES = ("tcp", "tls", "ws", "wss", "ucx")
+
+
+def _scheduler_problem(address: str) -> str | None:
+    """What is wrong with a Dask scheduler address, or None for one of the form SCHEME://HOST[:PORT]."""
+    from urllib.parse import urlsplit
+
+    try:
+        parts = urlsplit(address)
+        port = parts.port
+    except ValueError as exc:
+        return str(exc)
+    if parts.scheme not in _SCHEDULER_SCHEMES:
+        return f"the scheme {parts.scheme or '(none)'} is not one of {', '.join(_SCHEDULER_SCHEMES)}"
+    if not parts.hostname:
+        return "no host"
+    if port == 0:
+        return "port 0"
+    if parts.username or parts.password or parts.path not in ("", "/") or parts.query or parts.fragment:
+        return "more than SCHEME://HOST:PORT"
+    return None
+
+
+def _check_execution(args) -> None:
+    """--workers and --scheduler (or $LYAPCERT_SCHEDULER), refused before any work or connection."""
+    from lyapcert.engine.execution import SCHEDULER_ENV
+
+    workers = getattr(args, "workers", None)
+    if workers is not None and not 1 <= workers <= MAX_WORKERS:
+        raise InputError(f"--workers: expected a number of worker processes from 1 to {MAX_WORKERS} (MAX_WORKERS), "
+                         f"found {workers}")
+    flag, address = ("--scheduler", args.scheduler) if getattr(args, "scheduler", None) else \
+        (f"${SCHEDULER_ENV}", os.environ.get(SCHEDULER_ENV) or None)
+    if address is not None:
+        problem = _scheduler_problem(address)
+        if problem is not None:
+            raise InputError(f"{flag}: expected an address such as tcp://HOST:PORT (scheme "
+                             f"{', '.join(_SCHEDULER_SCHEMES)}; PORT a number from 1 to 65535), found {address!r} "
+                             f"({problem})")
+
+
 def _cache_option(p) -> None:
     p.add_argument("--no-cache", action="store_true", help="bypass the on-disk cache of gain-independent work "
                    "(nothing read, nothing written)")
 
 
 def _execution_options(p, workers_help: str) -> None:
-    p.add_argument("--workers", type=int, metavar="N", help=workers_help)
+    p.add_argument("--workers", type=int, metavar="N", help=f"{workers_help}; at most {MAX_WORKERS}")
     p.add_argument("--scheduler", metavar="tcp://HOST:PORT", help="run on this Dask cluster instead "
                    "(default: $LYAPCERT_SCHEDULER if set)")
     _cache_option(p)
@@ -793,6 +848,13 @@ def _execution_options(p, workers_help: str) -> None:
 _VERIFY_WORKERS_HELP = ("split the obligations over N local Dask worker processes (default: one per core, started "
                         "only when this machine's timings say a split pays, else in this process; 1: in this "
                         "process); the verdicts are the same either way")
+
+
+#: the bounds on a claim's input, as --help states them (lyapcert.core.limits)
+_CLAIM_LIMITS = (f"Limits (refused in one line before any work): at most {MAX_CLAIM_VARIABLES} variables "
+                 f"(MAX_CLAIM_VARIABLES); each expression of degree at most {MAX_DEGREE} (MAX_DEGREE), counted without "
+                 f"expanding; a polynomial's Bernstein form of at most {MAX_BERNSTEIN_COEFFICIENTS} coefficients "
+                 f"(MAX_BERNSTEIN_COEFFICIENTS); variable names other than pi, E and the function names.")
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -888,7 +950,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(run=cmd_arm)
     p = sub.add_parser("bound", help="decide a claim of your own over a box: f < C, f > C, or a matrix ⪰ / ⪯ 0",
                        description="Examples: lyapcert bound 'x**2 + y**2 - 3' --var x=-1:1 --var y=-1:1 --below 0 ; "
-                                   "lyapcert bound --matrix '[[2, sin(q)], [sin(q), 2]]' --var q=0:2*pi --psd")
+                                   "lyapcert bound --matrix '[[2, sin(q)], [sin(q), 2]]' --var q=0:2*pi --psd. "
+                                   + _CLAIM_LIMITS + f" --matrix: at most {MAX_CLAIM_MATRIX_SIZE} rows "
+                                   "(MAX_CLAIM_MATRIX_SIZE).")
     p.add_argument("expr", nargs="?", metavar="EXPR", help="scalar sympy expression in the declared variables")
     p.add_argument("--var", action="append", metavar="NAME=LO:HI", help="a variable and its range (repeatable)")
     group = p.add_mutually_exclusive_group()
@@ -914,7 +978,9 @@ def build_parser() -> argparse.ArgumentParser:
                        "proofs/gains/pfp-candidate.gb.toml. Exit status: "
                        "0 the bracket meets --width (with --proof: a region is certified), 3 a budget ran out first "
                        "(the bracket reached is still reported; with --proof: no region), 2 bad input, 1 a "
-                       "simulation from inside the certified set did not converge.")
+                       "simulation from inside the certified set did not converge. " + _CLAIM_LIMITS
+                       + f" --runs × variables at most {MAX_RUN_COORDINATES} (MAX_RUN_COORDINATES); with --proof, "
+                       f"--runs at most {MAX_PROOF_RUNS} (MAX_PROOF_RUNS).")
     p.add_argument("--f", metavar="'[f1, f2, ...]'", help="the right-hand side ẋ = f(x), one entry "
                    "per --var (polynomials and sin, cos, tan, exp, log, sqrt)")
     p.add_argument("--V", metavar="EXPR", help="the Lyapunov function candidate")
@@ -952,15 +1018,21 @@ def main(argv=None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
     interrupt.install()
+    stdout = sys.stdout
+    # what a command prints may hold text from its inputs (a gain set's name, a URDF's joint names): no control
+    # character of it reaches the terminal
+    sys.stdout = VisibleStream(stdout)
     try:
+        if hasattr(args, "workers"):
+            _check_execution(args)
         if hasattr(args, "no_cache"):
             _configure_cache(args)
         return args.run(args)
     except RecheckError as exc:
-        print(f"lyapcert: recheck: {exc}", file=sys.stderr)
+        print(f"lyapcert: recheck: {visible(exc)}", file=sys.stderr)  # one line, whatever a name holds
         return EXIT_USAGE
     except (InputError, IntegrationError, LyapcertError) as exc:
-        print(f"lyapcert: error: {exc}", file=sys.stderr)
+        print(f"lyapcert: error: {visible(exc)}", file=sys.stderr)
         return EXIT_USAGE if isinstance(exc, InputError) else EXIT_REFUTED
     except (KeyboardInterrupt, SystemError) as exc:
         # numba turns a KeyboardInterrupt raised inside compiled code into "SystemError: ... returned a result with
@@ -975,8 +1047,10 @@ def main(argv=None) -> int:
                       file=sys.stderr)
         return 130
     except BrokenPipeError:  # e.g. `lyapcert list | head`: the reader left, which is not an error
-        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        os.dup2(os.open(os.devnull, os.O_WRONLY), stdout.fileno())
         return EXIT_OK
+    finally:
+        sys.stdout = stdout
 
 
 if __name__ == "__main__":
