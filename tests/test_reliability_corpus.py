@@ -2,7 +2,7 @@
 the folder it was asked to, shows text from outside without letting it act, and answers bad input with one line
 (exit 2), never a traceback or a hang.
 
-The URDF cases of the same audit are covered where the URDF reader is tested, tests/test_arm_input.py: a duplicate
+The hostile URDF inputs are covered where the URDF reader is tested, tests/test_arm_input.py: a duplicate
 <link> (test_a_name_defined_twice_is_refused), a <mimic> joint (test_a_fixed_joints_zero_axis_limits_and_mimic_mean_
 nothing, test_a_joint_that_mimics_a_held_joint_is_held_where_the_mimic_puts_it, test_a_mimic_of_an_unknown_joint_is_
 refused), reversed limits (test_reversed_limits_on_a_moving_joint_are_refused_and_a_locked_joints_are_not_read), a
