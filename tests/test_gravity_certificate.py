@@ -223,7 +223,10 @@ def test_offline_a_logged_certificate_is_replayed_through_the_checks_and_never_s
         assert certify_gravity_bound(chain, -1).status == "inconclusive"
 
 
-def test_the_enclosure_brackets_the_searched_extreme_of_the_model(arm3_bounds):
+def test_the_enclosure_brackets_the_searched_extreme_of_the_model(arm3_bounds, monkeypatch):
+    from lyapcert.checks import gravity_enclosure
+
+    monkeypatch.setattr(gravity_enclosure, "COVER_COORDINATES", 0)  # the certificate, not arm3's covers
     arm, chain, bounds, _ = arm3_bounds
     enclosure = enclose_gravity_constant(arm, relative_gap=1e-3)
     assert enclosure.method == "chain" and enclosure.status == "proved"

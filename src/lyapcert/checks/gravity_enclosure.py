@@ -1,13 +1,14 @@
-"""γ = sup_q ‖∂τg/∂q(q)‖₂ over an arm's domain: a joint-by-joint certificate first, covers where it does not apply.
+"""γ = sup_q ‖∂τg/∂q(q)‖₂ over an arm's domain: covers where ∂τg/∂q depends on few coordinates, a joint-by-joint
+certificate where it depends on more or the covers leave the bracket open.
 
 The outer end comes from ``certify.gravity_certificate``: λmax(±∂τg/∂q(q)) ≤ γ± for every configuration, proved by
-Gram matrices checked in exact and arb ball arithmetic, in seconds for seven joints, where covers of a gravity
-Jacobian in five or six coordinates never close. The inner end is a rigorous Rayleigh quotient of the model's own
-∂τg/∂q, in interval arithmetic at the best point a seeded multi-start search in the domain finds (the recursion's
-Hessian is compared with the model's there first). The certificate holds for every configuration, so where the
-joint limits keep the arm from its unrestricted extreme the bracket stays open by that much, and says so. For an
-arm with a prismatic joint, where the certificate does not apply, the covers of ``certify.eigen_cover`` run as
-before.
+Gram matrices checked in exact and arb ball arithmetic, where covers of a gravity Jacobian in five or six
+coordinates never close. The inner end is a rigorous Rayleigh quotient of the model's own ∂τg/∂q, in interval
+arithmetic at the best point a seeded multi-start search in the domain finds (the recursion's Hessian is compared
+with the model's there first). The certificate holds for every configuration, so where the joint limits keep the
+arm from its unrestricted extreme the bracket stays open by that much, and says so. Where ∂τg/∂q depends on at
+most COVER_COORDINATES coordinates the covers of ``certify.eigen_cover`` run first, and where both run the
+brackets are intersected; an arm with a prismatic joint, which the certificate does not take, has the covers only.
 """
 
 from __future__ import annotations
@@ -34,9 +35,9 @@ __all__ = ["GravityEnclosure", "enclose_gravity_constant", "SEARCH_SAMPLES", "SE
 #: the inner end's search: seeded samples of the domain, then local ascents from the best few of them
 SEARCH_SAMPLES = 4096
 SEARCH_STARTS = 32
-#: where the certificate leaves the bracket open (or does not check) and ∂τg/∂q depends on at most this many
-#: coordinates, the covers of certify.eigen_cover close it (they do in seconds for arm3 and the UR5; in five or
-#: more coordinates they do not close in minutes)
+#: where ∂τg/∂q depends on at most this many coordinates the covers of certify.eigen_cover run first (they close
+#: in seconds for arm3 and the UR5, where the certificate's Gram floor alone leaves about 1e-5; in five or more
+#: coordinates they do not close in minutes), and the certificate only where they leave the bracket open
 COVER_COORDINATES = 3
 
 
@@ -65,6 +66,13 @@ def enclose_gravity_constant(arm, *, relative_gap: float | None = None, toleranc
     except NotARevoluteChain as exc:
         say(f"  the joint-by-joint certificate does not apply ({exc}): covers")
         return _covered(arm, gap, tolerances, progress, started)
+    covered = None
+    coordinates = len(_coordinates(arm))
+    if coordinates <= COVER_COORDINATES:
+        say(f"  ∂τg/∂q depends on {coordinates} coordinate(s): covers first")
+        covered = _covered(arm, gap, tolerances, progress, started)
+        if covered.status == "proved" or interrupt.stop_reason() is not None:
+            return covered
     point, vector = _search(chain, arm.domain)
     lower = _norm_lower_bound(chain, arm.model, point, vector)
     bounds = []
@@ -78,11 +86,8 @@ def enclose_gravity_constant(arm, *, relative_gap: float | None = None, toleranc
         bounds.append(certify_gravity_bound(chain, sign))
     evidence = {"certificates": [b.to_dict() for b in bounds]}
     certified = _certified_bracket(chain, arm, bounds, point, lower, gap, evidence, started)
-    if certified.status == "proved" or len(_coordinates(arm)) > COVER_COORDINATES or interrupt.stop_reason():
+    if covered is None:
         return certified
-    say(f"  the certificate leaves [{certified.lower:.10g}, {certified.upper:.10g}] open "
-        f"({certified.reason or 'not proved'}): covers of the {len(_coordinates(arm))} coordinates ∂τg/∂q depends on")
-    covered = _covered(arm, gap, tolerances, progress, started)
     # both brackets hold, so their intersection does
     low, high = max(covered.lower, certified.lower), min(covered.upper, certified.upper)
     at = covered.argmax if covered.lower >= certified.lower else certified.argmax
