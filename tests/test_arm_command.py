@@ -119,9 +119,8 @@ def test_an_arm_result_rechecks_offline_from_another_directory_with_no_solver(ar
     body = json.loads(result.read_text())
     assert body["model"]["urdf"] == "../arm3.urdf"  # relative to the result, pinned by its bytes
     assert body["urdf_sha256"] == hashlib.sha256((ARM3 / "arm3.urdf").read_bytes()).hexdigest()
-    # Mm's and MM's inertia certificates, then γ's two gravity certificates: every one replayed below
-    assert [s["kind"] for s in body["solves"]] == (["joint-by-joint Gram certificate"] * 2
-                                                  + ["joint-by-joint gravity certificate"] * 2)
+    # Mm's and MM's inertia certificates, replayed below (arm3's γ, in two coordinates, closes by covers)
+    assert [s["kind"] for s in body["solves"]] == ["joint-by-joint Gram certificate"] * 2
     _no_solver(monkeypatch)
     monkeypatch.chdir(tmp_path)  # somewhere else than the result
     outcome = recheck_arm(body, result.relative_to(tmp_path))
