@@ -15,6 +15,7 @@ import math
 import sympy
 
 from lyapcert.core.errors import InputError
+from lyapcert.core.expression_reader import as_sympy
 from lyapcert.core.limits import MAX_BERNSTEIN_COEFFICIENTS, MAX_CLAIM_VARIABLES, MAX_DEGREE
 
 __all__ = ["degree_bound", "check_expression_cost", "check_variable_count", "bernstein_size"]
@@ -56,7 +57,7 @@ def degree_bound(expr, symbols) -> tuple[int, dict]:
         memo[node] = result
         return result
 
-    total, each = visit(sympy.sympify(expr))
+    total, each = visit(as_sympy(expr))
     return max(total, inner[0]), each
 
 
@@ -92,7 +93,7 @@ def check_expression_cost(expr, symbols, field: str) -> dict:
                              f"without expanding), found degree {total}")
         for symbol, degree in each.items():
             degrees[symbol] = max(degrees.get(symbol, 0), degree)
-        polynomial = sympy.sympify(entry).is_polynomial(*symbols)
+        polynomial = as_sympy(entry).is_polynomial(*symbols)
         size = bernstein_size(each.get(s, 0) for s in symbols)
         if polynomial and size > MAX_BERNSTEIN_COEFFICIENTS:
             raise InputError(f"{field}: expected a polynomial whose Bernstein form has at most "
