@@ -1,5 +1,5 @@
 """The trigonometric annulus claims of benchmarks/claims.py decided --repeat times each in one process, for timing
-the interval cover as a whole process (farm-bench pairs two checkouts on it).
+the interval cover as a whole process (run it from two checkouts side by side to compare them).
 
 Run: python benchmarks/annuli.py [--repeat N]
 """
